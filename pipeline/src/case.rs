@@ -1,0 +1,419 @@
+//! The case file: one TOML file per study case, SI units throughout (metres, degrees for angles).
+//!
+//! Dimensions of the carotid are given relative to the common carotid diameter `D`, as the
+//! Bharadvaj model is defined; the tube is given in metres. Unknown keys are errors, and every
+//! error names the file and the field (`geometry.carotid.ica_diameter`) in one line.
+
+use serde::Deserialize;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A parsed and validated case.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Case name; defaults to the file stem. Names the output folder.
+    #[serde(default)]
+    pub name: String,
+    pub geometry: Geometry,
+    #[serde(default)]
+    pub mesh: MeshSettings,
+}
+
+/// Exactly one of the geometry kinds.
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    pub tube: Option<Tube>,
+    pub carotid: Option<Carotid>,
+}
+
+/// The straight flexible tube of the validation case (the paper's Sec. 3).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Tube {
+    /// Lumen diameter [m].
+    pub diameter: f64,
+    /// Length [m].
+    pub length: f64,
+    /// Wall thickness [m].
+    pub wall_thickness: f64,
+}
+
+impl Default for Tube {
+    /// The paper's tube: D = 0.02 m, h = 0.002 m, L = 0.1 m.
+    fn default() -> Self {
+        Tube {
+            diameter: 0.02,
+            length: 0.1,
+            wall_thickness: 0.002,
+        }
+    }
+}
+
+/// A Bharadvaj-style carotid bifurcation, in the plane z = 0, CCA along +x, ICA towards +y.
+/// Lengths other than `cca_diameter` are multiples of the CCA diameter D.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Carotid {
+    /// CCA diameter D [m].
+    pub cca_diameter: f64,
+    /// Distal ICA diameter, × D.
+    pub ica_diameter: f64,
+    /// ECA diameter, × D.
+    pub eca_diameter: f64,
+    /// Largest diameter of the carotid sinus (bulb), × D.
+    pub sinus_diameter: f64,
+    /// Where the sinus is widest: distance from the bifurcation point along the ICA axis, × D.
+    pub sinus_position: f64,
+    /// Length over which the sinus tapers to the ICA diameter, × D.
+    pub sinus_taper: f64,
+    /// Angle of the ICA axis from the CCA axis [degrees].
+    pub ica_angle: f64,
+    /// Angle of the ECA axis from the CCA axis, on the other side [degrees].
+    pub eca_angle: f64,
+    /// CCA length, inlet to bifurcation point, × D.
+    pub cca_length: f64,
+    /// ICA length, bifurcation point to outlet, × D.
+    pub ica_length: f64,
+    /// ECA length, bifurcation point to outlet, × D.
+    pub eca_length: f64,
+    /// Radius of the fillet rounding the flow divider (apex) and the ECA root, × D.
+    pub apex_radius: f64,
+    /// Radius of the arc that turns the CCA axis into the ICA axis, × D.
+    pub bend_radius: f64,
+    /// Wall thickness as a fraction of the local lumen diameter.
+    pub wall_thickness_ratio: f64,
+}
+
+impl Default for Carotid {
+    /// The commonly quoted Bharadvaj/Gijsen proportions; see `docs/geometry.md` for sources and
+    /// for the choices the model leaves open.
+    fn default() -> Self {
+        Carotid {
+            cca_diameter: 0.008,
+            ica_diameter: 0.70,
+            eca_diameter: 0.58,
+            sinus_diameter: 1.10,
+            sinus_position: 1.5,
+            sinus_taper: 2.0,
+            ica_angle: 25.0,
+            eca_angle: 25.0,
+            cca_length: 5.0,
+            ica_length: 12.0,
+            eca_length: 8.0,
+            apex_radius: 0.15,
+            bend_radius: 1.0,
+            wall_thickness_ratio: 0.10,
+        }
+    }
+}
+
+/// Mesh resolution. A named profile gives the sizes; any size given here overrides it.
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSettings {
+    #[serde(default)]
+    pub profile: Profile,
+    /// Global element size, × the reference diameter (tube D, carotid CCA D).
+    pub size: Option<f64>,
+    /// Element size at the apex, × D (carotid only).
+    pub apex_size: Option<f64>,
+    /// Element size in the sinus, × D (carotid only).
+    pub sinus_size: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Profile {
+    /// A whole study runs in minutes on two cores.
+    #[default]
+    Coarse,
+    /// About the paper's element counts.
+    Paper,
+}
+
+impl Profile {
+    pub fn name(self) -> &'static str {
+        match self {
+            Profile::Coarse => "coarse",
+            Profile::Paper => "paper",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Profile> {
+        match s {
+            "coarse" => Some(Profile::Coarse),
+            "paper" => Some(Profile::Paper),
+            _ => None,
+        }
+    }
+}
+
+/// The geometry, resolved to one kind.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GeometryKind<'a> {
+    Tube(&'a Tube),
+    Carotid(&'a Carotid),
+}
+
+/// A bad case file: which file, which field, what was expected. Displays as one line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseError {
+    pub file: PathBuf,
+    /// Dotted path of the field, empty when the file as a whole is at fault.
+    pub field: String,
+    pub message: String,
+}
+
+impl fmt::Display for CaseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(f, "{}: {}", self.file.display(), self.message)
+        } else {
+            write!(f, "{}: {}: {}", self.file.display(), self.field, self.message)
+        }
+    }
+}
+
+impl std::error::Error for CaseError {}
+
+impl Case {
+    /// Read, parse and validate a case file.
+    pub fn load(path: &Path) -> Result<Case, CaseError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CaseError {
+            file: path.to_path_buf(),
+            field: String::new(),
+            message: format!("cannot read the case file: {e}"),
+        })?;
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "case".into());
+        Case::parse(&text, path, &stem)
+    }
+
+    /// Parse and validate case text; `file` is only used in messages, `stem` is the default name.
+    pub fn parse(text: &str, file: &Path, stem: &str) -> Result<Case, CaseError> {
+        let de = toml::Deserializer::new(text);
+        let mut case: Case = serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = e.path().to_string();
+            let inner = e.into_inner();
+            // toml's messages carry a source snippet over several lines; keep the first.
+            let message = inner
+                .message()
+                .lines()
+                .next()
+                .unwrap_or("invalid value")
+                .to_string();
+            CaseError {
+                file: file.to_path_buf(),
+                field: if field == "." { String::new() } else { field },
+                message,
+            }
+        })?;
+        if case.name.is_empty() {
+            case.name = stem.to_string();
+        }
+        case.validate().map_err(|(field, message)| CaseError {
+            file: file.to_path_buf(),
+            field,
+            message,
+        })?;
+        Ok(case)
+    }
+
+    /// The one geometry kind of this case.
+    pub fn geometry_kind(&self) -> GeometryKind<'_> {
+        match (&self.geometry.tube, &self.geometry.carotid) {
+            (Some(t), None) => GeometryKind::Tube(t),
+            (None, Some(c)) => GeometryKind::Carotid(c),
+            _ => unreachable!("validated: exactly one geometry kind"),
+        }
+    }
+
+    /// The reference diameter mesh sizes are relative to: the tube's, or the CCA's.
+    pub fn reference_diameter(&self) -> f64 {
+        match self.geometry_kind() {
+            GeometryKind::Tube(t) => t.diameter,
+            GeometryKind::Carotid(c) => c.cca_diameter,
+        }
+    }
+
+    fn validate(&self) -> Result<(), (String, String)> {
+        if !self
+            .name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(field(
+                "name",
+                format!("'{}' must use only letters, digits, '-' and '_'", self.name),
+            ));
+        }
+        match (&self.geometry.tube, &self.geometry.carotid) {
+            (Some(t), None) => validate_tube(t)?,
+            (None, Some(c)) => validate_carotid(c)?,
+            (None, None) => {
+                return Err(field(
+                    "geometry",
+                    "expected one of [geometry.tube] or [geometry.carotid]".into(),
+                ))
+            }
+            (Some(_), Some(_)) => {
+                return Err(field(
+                    "geometry",
+                    "expected one geometry, found both [geometry.tube] and [geometry.carotid]"
+                        .into(),
+                ))
+            }
+        }
+        let m = &self.mesh;
+        for (name, v) in [
+            ("mesh.size", m.size),
+            ("mesh.apex_size", m.apex_size),
+            ("mesh.sinus_size", m.sinus_size),
+        ] {
+            if let Some(v) = v {
+                in_range(name, v, 0.01, 2.0, "× the reference diameter")?;
+            }
+        }
+        if self.geometry.tube.is_some() && (m.apex_size.is_some() || m.sinus_size.is_some()) {
+            return Err(field(
+                "mesh.apex_size",
+                "apex and sinus sizes apply to the carotid only".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn field(name: &str, message: String) -> (String, String) {
+    (name.to_string(), message)
+}
+
+fn in_range(name: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), (String, String)> {
+    if !v.is_finite() || v < lo || v > hi {
+        return Err(field(
+            name,
+            format!("{v} is out of range; expected {lo} to {hi} {unit}"),
+        ));
+    }
+    Ok(())
+}
+
+fn validate_tube(t: &Tube) -> Result<(), (String, String)> {
+    in_range("geometry.tube.diameter", t.diameter, 1e-4, 1.0, "m")?;
+    in_range("geometry.tube.length", t.length, t.diameter, 100.0 * t.diameter, "m (1 to 100 diameters)")?;
+    if !(t.wall_thickness > 0.0) {
+        return Err(field(
+            "geometry.tube.wall_thickness",
+            format!("{} must be positive", t.wall_thickness),
+        ));
+    }
+    if t.wall_thickness >= 0.5 * t.diameter {
+        return Err(field(
+            "geometry.tube.wall_thickness",
+            format!(
+                "{} m is not less than the lumen radius {} m",
+                t.wall_thickness,
+                0.5 * t.diameter
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn validate_carotid(c: &Carotid) -> Result<(), (String, String)> {
+    let p = "geometry.carotid.";
+    let f = |n: &str| format!("{p}{n}");
+    in_range(&f("cca_diameter"), c.cca_diameter, 1e-4, 0.1, "m")?;
+    for (n, v) in [("ica_diameter", c.ica_diameter), ("eca_diameter", c.eca_diameter)] {
+        if !(v > 0.0) {
+            return Err(field(&f(n), format!("{v} must be positive (× D)")));
+        }
+        if v >= 1.0 {
+            return Err(field(
+                &f(n),
+                format!("{v} × D is not narrower than the CCA; expected a branch below 1.0 × D"),
+            ));
+        }
+        in_range(&f(n), v, 0.2, 1.0, "× D")?;
+    }
+    if c.sinus_diameter < c.ica_diameter || c.sinus_diameter > 1.5 {
+        return Err(field(
+            &f("sinus_diameter"),
+            format!(
+                "{} × D is out of range; expected from the ICA diameter ({}) to 1.5 × D",
+                c.sinus_diameter, c.ica_diameter
+            ),
+        ));
+    }
+    in_range(&f("sinus_position"), c.sinus_position, 0.5, 4.0, "× D")?;
+    in_range(&f("sinus_taper"), c.sinus_taper, 0.5, 6.0, "× D")?;
+    for (n, v) in [("ica_angle", c.ica_angle), ("eca_angle", c.eca_angle)] {
+        in_range(&f(n), v, 10.0, 60.0, "degrees from the CCA axis")?;
+    }
+    in_range(&f("cca_length"), c.cca_length, 2.0, 50.0, "× D")?;
+    let ica_min = c.sinus_position + c.sinus_taper + 1.0;
+    in_range(&f("ica_length"), c.ica_length, ica_min, 100.0, "× D (past the end of the sinus)")?;
+    in_range(&f("eca_length"), c.eca_length, 3.0, 100.0, "× D")?;
+    in_range(&f("apex_radius"), c.apex_radius, 0.02, 0.4, "× D")?;
+    in_range(&f("bend_radius"), c.bend_radius, 0.2, 5.0, "× D")?;
+    let t = c.wall_thickness_ratio;
+    if !(t > 0.0) {
+        return Err(field(&f("wall_thickness_ratio"), format!("{t} must be positive")));
+    }
+    if t >= 0.5 {
+        return Err(field(
+            &f("wall_thickness_ratio"),
+            format!("{t} × the local diameter is not less than the radius; expected below 0.5"),
+        ));
+    }
+    in_range(&f("wall_thickness_ratio"), t, 0.01, 0.5, "× the local lumen diameter")?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Case, CaseError> {
+        Case::parse(text, Path::new("cases/x.toml"), "x")
+    }
+
+    #[test]
+    fn defaults_fill_the_carotid() {
+        let c = parse("[geometry.carotid]\n").unwrap();
+        assert_eq!(c.name, "x");
+        assert_eq!(c.geometry.carotid, Some(Carotid::default()));
+        assert_eq!(c.mesh.profile, Profile::Coarse);
+    }
+
+    #[test]
+    fn errors_name_the_field_in_one_line() {
+        let cases = [
+            ("[geometry.carotid]\nica_diameter = 1.2\n", "geometry.carotid.ica_diameter"),
+            ("[geometry.carotid]\nwall_thickness_ratio = 0.5\n", "geometry.carotid.wall_thickness_ratio"),
+            ("[geometry.carotid]\nica_angle = 80.0\n", "geometry.carotid.ica_angle"),
+            ("[geometry.carotid]\nica_diamter = 0.7\n", "geometry.carotid"),
+            ("[geometry.tube]\nwall_thickness = 0.01\n", "geometry.tube.wall_thickness"),
+            ("[geometry.tube]\ndiameter = \"big\"\n", "geometry.tube.diameter"),
+            ("[geometry]\n", "geometry"),
+            ("[geometry.tube]\n[mesh]\nprofile = \"fine\"\n", "mesh.profile"),
+        ];
+        for (text, expected) in cases {
+            let e = parse(text).unwrap_err();
+            let line = e.to_string();
+            assert!(line.starts_with("cases/x.toml: "), "{line}");
+            assert!(line.contains(expected), "{line} should name {expected}");
+            assert!(!line.contains('\n'), "{line:?} is not one line");
+        }
+    }
+
+    #[test]
+    fn unknown_key_is_named() {
+        let e = parse("[geometry.carotid]\nica_diamter = 0.7\n").unwrap_err();
+        assert!(e.to_string().contains("ica_diamter"), "{e}");
+    }
+}

@@ -1,0 +1,18 @@
+//! What the stages of the pipeline share, and nothing else: the case-file schema ([`case`]), the
+//! geometry sidecar ([`sidecar`]), the tagged mesh model ([`mesh`]), and the file formats the
+//! stages talk through — VTU for meshes and fields ([`vtu`]), Parquet for tables ([`table`]).
+//!
+//! Every output is written to a temporary file in the destination folder and renamed into place
+//! ([`atomic`]), so a failed stage never leaves a half-written file behind.
+
+pub mod atomic;
+pub mod case;
+pub mod gmsh;
+pub mod mesh;
+pub mod sidecar;
+pub mod table;
+pub mod vtu;
+
+pub use case::{Case, CaseError};
+pub use mesh::{Region, SurfaceTag, TaggedMesh};
+pub use sidecar::Sidecar;

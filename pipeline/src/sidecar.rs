@@ -1,0 +1,106 @@
+//! The geometry stage's sidecar (`geometry.json`): what later stages need to know about the
+//! geometry that a mesh does not say — where the openings are, the centerlines, the apex, and
+//! the planes of the sections the extraction samples. Coordinates in metres.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+pub type Point = [f64; 3];
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Sidecar {
+    /// `tube` or `carotid`.
+    pub kind: String,
+    /// Diameter that mesh sizes are relative to (tube D or CCA D) [m].
+    pub reference_diameter: f64,
+    /// Inlet first, then the outlets.
+    pub openings: Vec<Opening>,
+    pub centerlines: Vec<Centerline>,
+    /// The tip of the flow divider (carotid only).
+    pub apex: Option<Point>,
+    /// Sampling planes: for the carotid `A`, `B` (2 and 5 CCA radii downstream of the apex,
+    /// normal to the ICA axis) and `sinus_max` (the widest section of the bulb).
+    pub sections: Vec<Section>,
+    /// Regions the mesher refines.
+    pub refinements: Vec<Refinement>,
+    /// Exact measures of the geometry where they are known in closed form (the tube), for checks.
+    pub nominal: Nominal,
+}
+
+/// A planar opening of the lumen with its wall's end ring.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Opening {
+    /// Surface tag name of the lumen disk: `inlet`, `outlet`, `outlet_ica`, `outlet_eca`.
+    pub name: String,
+    pub center: Point,
+    /// Unit normal pointing out of the domain.
+    pub normal: Point,
+    pub lumen_radius: f64,
+    pub outer_radius: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Centerline {
+    /// `cca`, `ica`, `eca`, or `tube`.
+    pub name: String,
+    pub points: Vec<Point>,
+    /// Lumen radius at each point.
+    pub radii: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Section {
+    pub name: String,
+    /// Where the plane meets the vessel's centerline.
+    pub origin: Point,
+    /// Unit normal, along the vessel axis (downstream).
+    pub normal: Point,
+    /// Unit vector in the plane and in the bifurcation plane, pointing from the divider wall to
+    /// the non-divider wall; with `normal` it fixes the in-plane axes of the section.
+    pub in_plane: Point,
+    /// Lumen radius of the construction at this section.
+    pub lumen_radius: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Refinement {
+    pub name: String,
+    pub center: Point,
+    pub radius: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+pub struct Nominal {
+    pub fluid_volume: Option<f64>,
+    pub wall_volume: Option<f64>,
+    pub lumen_area: Option<f64>,
+}
+
+impl Sidecar {
+    pub fn opening(&self, name: &str) -> Option<&Opening> {
+        self.openings.iter().find(|o| o.name == name)
+    }
+
+    pub fn section(&self, name: &str) -> Option<&Section> {
+        self.sections.iter().find(|s| s.name == name)
+    }
+
+    pub fn read(path: &Path) -> Result<Sidecar, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("{}: cannot read the geometry sidecar: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| {
+            format!(
+                "{}: not a geometry sidecar (line {}, column {}): {}",
+                path.display(),
+                e.line(),
+                e.column(),
+                e
+            )
+        })
+    }
+
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).expect("sidecar serialises");
+        crate::atomic::write(path, text.as_bytes())
+    }
+}

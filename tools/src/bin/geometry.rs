@@ -1,0 +1,33 @@
+//! `geometry CASE.toml`: the parametric artery of a case, as a CAD model gmsh can mesh.
+//!
+//! Writes into the case folder `geometry.geo` (the OpenCASCADE script, openable in gmsh),
+//! `geometry.brep` (the CAD model: lumen and wall volumes sharing the lumen surface) and
+//! `geometry.json` (the sidecar: openings, centerlines, apex, section planes).
+
+use clap::Parser;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(about = "Build the artery geometry of a case (lumen and wall) with gmsh/OpenCASCADE")]
+struct Args {
+    /// The case file (TOML).
+    case: PathBuf,
+    /// Case output folder (default: out/<case name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+fn main() {
+    let args = Args::parse();
+    let case = tools::load_case(&args.case);
+    let dir = tools::case_dir(&case, args.out.as_deref());
+    let model = geometry::model(&case);
+    let seconds = model.build(&dir).unwrap_or_else(|e| tools::fail(e));
+    println!(
+        "geometry {}: {} in {:.1} s -> {}",
+        case.name,
+        model.sidecar.kind,
+        seconds,
+        dir.display()
+    );
+}

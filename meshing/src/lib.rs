@@ -1,0 +1,184 @@
+//! The mesh stage: gmsh meshes the geometry stage's CAD model headless into quadratic
+//! tetrahedra (edge nodes on the curved surfaces); this crate turns them into the tagged mesh
+//! ([`tagging`]), checks it, and writes `mesh.vtu`, `boundary.vtu`, the gmsh file and the mesh
+//! report (JSON and Parquet).
+
+pub mod msh;
+pub mod report;
+pub mod tagging;
+
+use pipeline::case::{Case, GeometryKind, Profile};
+use pipeline::{gmsh, Sidecar, TaggedMesh};
+use report::MeshReport;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Element sizes in metres.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Sizes {
+    pub size: f64,
+    /// Carotid only: at the apex and in the sinus.
+    pub apex: Option<f64>,
+    pub sinus: Option<f64>,
+    /// Elements per 2π radians of surface curvature (gmsh's `MeshSizeFromCurvature`): the size
+    /// follows the local vessel radius, so small branches and the fillet get enough elements
+    /// around, and wall elements stay close to the wall's thickness in shape.
+    pub per_turn: u32,
+}
+
+/// The sizes of a profile, × the reference diameter, with the case's overrides.
+///
+/// `paper` is tuned to the paper's element counts (tube: ~67,000 fluid and ~38,000 wall
+/// tetrahedra; carotid: ~28,000 and ~8,000); `coarse` so that a whole study runs in minutes on
+/// two cores. The benchmark (`cargo bench -p meshing`) prints what each gives.
+pub fn sizes(case: &Case, profile: Profile) -> Sizes {
+    let d = case.reference_diameter();
+    let m = &case.mesh;
+    let (size, apex, sinus, per_turn) = match (case.geometry_kind(), profile) {
+        (GeometryKind::Tube(_), Profile::Coarse) => (0.15, None, None, 0),
+        (GeometryKind::Tube(_), Profile::Paper) => (0.08, None, None, 0),
+        (GeometryKind::Carotid(_), Profile::Coarse) => (0.25, Some(0.08), Some(0.18), 10),
+        (GeometryKind::Carotid(_), Profile::Paper) => (0.15, Some(0.05), Some(0.12), 16),
+    };
+    Sizes {
+        size: d * m.size.unwrap_or(size),
+        apex: apex.map(|a| d * m.apex_size.unwrap_or(a)),
+        sinus: sinus.map(|s| d * m.sinus_size.unwrap_or(s)),
+        per_turn,
+    }
+}
+
+/// The gmsh script that meshes `brep`: global size, refinement fields, second order.
+pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
+    let g = |v: f64| format!("{v:e}");
+    let mut s = String::new();
+    s.push_str("// Written by the mesh stage.\n");
+    s.push_str(&format!("Merge \"{brep}\";\n"));
+    s.push_str(&format!("Mesh.MeshSizeMax = {};\n", g(sizes.size)));
+    let finest = [Some(sizes.size), sizes.apex, sizes.sinus].into_iter().flatten().fold(f64::INFINITY, f64::min);
+    s.push_str(&format!("Mesh.MeshSizeMin = {};\n", g(0.25 * finest)));
+    // Sizes come from the fields below, not from the CAD points' characteristic lengths.
+    s.push_str("Mesh.MeshSizeFromPoints = 0;\nMesh.MeshSizeExtendFromBoundary = 0;\n");
+    s.push_str("Mesh.Algorithm = 6;\nMesh.Algorithm3D = 1;\nMesh.Optimize = 1;\n");
+    s.push_str(&format!("Mesh.MeshSizeFromCurvature = {};\n", sizes.per_turn));
+    // Quadratic elements with edge nodes on the CAD surfaces; the tagging straightens any that
+    // come out (nearly) inverted, which is cheaper and more predictable than gmsh's optimiser.
+    s.push_str("Mesh.ElementOrder = 2;\nMesh.HighOrderOptimize = 4;\n");
+    s.push_str("Mesh.SaveAll = 1;\nGeneral.NumThreads = 2;\n");
+    let mut fields = Vec::new();
+    let zones = [("apex", sizes.apex), ("sinus", sizes.sinus)];
+    for (name, h) in zones {
+        let (Some(h), Some(r)) = (h, sidecar.refinements.iter().find(|r| r.name == name)) else {
+            continue;
+        };
+        let id = fields.len() + 1;
+        let c = r.center;
+        // h inside the zone, growing by 0.3 per unit distance outside it, capped at the global size.
+        s.push_str(&format!(
+            "Field[{id}] = MathEval;\nField[{id}].F = \"min({}, max({}, {} + 0.3*(Sqrt((x-({}))^2+(y-({}))^2+(z-({}))^2) - {})))\";\n",
+            g(sizes.size), g(h), g(h), g(c[0]), g(c[1]), g(c[2]), g(r.radius)
+        ));
+        fields.push(id);
+    }
+    let uniform = fields.len() + 1;
+    s.push_str(&format!("Field[{uniform}] = MathEval;\nField[{uniform}].F = \"{}\";\n", g(sizes.size)));
+    fields.push(uniform);
+    let min = fields.len() + 1;
+    let list: Vec<String> = fields.iter().map(|f| f.to_string()).collect();
+    s.push_str(&format!("Field[{min}] = Min;\nField[{min}].FieldsList = {{{}}};\nBackground Field = {min};\n", list.join(", ")));
+    s
+}
+
+/// The files of the mesh stage in a profile folder.
+pub struct MeshFiles {
+    pub volume: PathBuf,
+    pub boundary: PathBuf,
+    pub msh: PathBuf,
+    pub script: PathBuf,
+    pub report_json: PathBuf,
+    pub report_parquet: PathBuf,
+    pub log: PathBuf,
+}
+
+impl MeshFiles {
+    pub fn in_dir(dir: &Path) -> MeshFiles {
+        MeshFiles {
+            volume: dir.join("mesh.vtu"),
+            boundary: dir.join("boundary.vtu"),
+            msh: dir.join("mesh.msh"),
+            script: dir.join("mesh.geo"),
+            report_json: dir.join("mesh_report.json"),
+            report_parquet: dir.join("mesh_report.parquet"),
+            log: dir.join("mesh.log"),
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum MeshError {
+    #[error("{0}")]
+    Input(String),
+    #[error(transparent)]
+    Gmsh(#[from] gmsh::GmshError),
+    #[error("{0}")]
+    Tagging(#[from] tagging::TaggingError),
+    #[error(transparent)]
+    Vtu(#[from] pipeline::vtu::VtuError),
+    #[error("{path}: {source}")]
+    Io { path: String, source: std::io::Error },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> MeshError + '_ {
+    move |source| MeshError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Mesh a case whose geometry is in `case_dir`, writing into `case_dir/<profile>/`.
+pub fn run(case: &Case, case_dir: &Path, profile: Profile) -> Result<(TaggedMesh, MeshReport), MeshError> {
+    let start = Instant::now();
+    let geo = geometry::GeometryFiles::in_dir(case_dir);
+    if !geo.brep.exists() {
+        return Err(MeshError::Input(format!(
+            "{}: no geometry; run the geometry stage first (just geometry {})",
+            geo.brep.display(),
+            case.name
+        )));
+    }
+    let sidecar = Sidecar::read(&geo.sidecar).map_err(MeshError::Input)?;
+    let dir = case_dir.join(profile.name());
+    std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+    let files = MeshFiles::in_dir(&dir);
+    let sizes = sizes(case, profile);
+    let brep_rel = Path::new("..").join("geometry.brep");
+    let script = mesh_script(&brep_rel.to_string_lossy(), &sidecar, &sizes);
+    let tmp_script = gmsh::temp_output(&files.script);
+    let tmp_msh = gmsh::temp_output(&files.msh);
+    let cleanup = || {
+        let _ = std::fs::remove_file(&tmp_script);
+        let _ = std::fs::remove_file(&tmp_msh);
+    };
+    std::fs::write(&tmp_script, &script).map_err(io_err(&tmp_script))?;
+    let name = |p: &Path| p.file_name().expect("file").to_string_lossy().into_owned();
+    let result = (|| {
+        let run = gmsh::run(
+            Path::new(&name(&tmp_script)),
+            &["-3", "-format", "msh22", "-o", &name(&tmp_msh)],
+            &dir,
+            &files.log,
+        )?;
+        let msh = msh::read(&tmp_msh).map_err(MeshError::Input)?;
+        let (mesh, stats) = tagging::tag(msh, &sidecar)?;
+        let report = MeshReport::new(case, profile, &sizes, &sidecar, &mesh, &stats, &run, start.elapsed().as_secs_f64());
+        mesh.write(&files.volume, &files.boundary)?;
+        report.write(&files.report_json, &files.report_parquet).map_err(io_err(&files.report_json))?;
+        pipeline::atomic::commit(&tmp_msh, &files.msh).map_err(io_err(&files.msh))?;
+        pipeline::atomic::commit(&tmp_script, &files.script).map_err(io_err(&files.script))?;
+        Ok((mesh, report))
+    })();
+    if result.is_err() {
+        cleanup();
+    }
+    result
+}

@@ -1,0 +1,298 @@
+//! From gmsh's quadratic tetrahedra to the tagged mesh: node order, orientation, regions,
+//! curved-element validity, and the boundary and interface faces with their surface tags.
+
+use crate::msh::MshTets;
+use pipeline::mesh::{affine_det, curved_jacobian_ratio, Point, Region, SurfaceTag, TaggedMesh, TET10_EDGES, TET_FACES};
+use pipeline::Sidecar;
+use rayon::prelude::*;
+
+/// Curved elements whose det J falls below this fraction of the straight element's anywhere
+/// are straightened: a nearly singular isoparametric map spoils the P2 solution near it.
+pub const MIN_JACOBIAN_RATIO: f64 = 1e-3;
+
+#[derive(Debug, thiserror::Error)]
+pub enum TaggingError {
+    #[error("mesh: {0}")]
+    Invalid(String),
+}
+
+fn invalid<T>(m: impl Into<String>) -> Result<T, TaggingError> {
+    Err(TaggingError::Invalid(m.into()))
+}
+
+fn sub(a: Point, b: Point) -> Point {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: Point, b: Point) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn cross(a: Point, b: Point) -> Point {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+fn mid(a: Point, b: Point) -> Point {
+    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])]
+}
+fn norm2(a: Point) -> f64 {
+    dot(a, a)
+}
+
+/// gmsh's 10-node tetrahedron lists its edge nodes on (0,1) (1,2) (2,0) (3,0) (3,2) (3,1); VTK's
+/// on (0,1) (1,2) (0,2) (0,3) (1,3) (2,3): the last two are swapped.
+fn to_vtk_order(t: &[u32; 10]) -> [u32; 10] {
+    [t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7], t[9], t[8]]
+}
+
+/// Whether each edge node of a (VTK-ordered) tetrahedron is nearer its own edge's midpoint
+/// than any other edge's. Counted over the mesh, this checks the node-order table above
+/// against the file: a few curved elements may fail it, a wrong table fails nearly all.
+fn edge_nodes_in_place(t: &[u32; 10], points: &[Point]) -> bool {
+    let v = [0, 1, 2, 3].map(|i| points[t[i] as usize]);
+    (0..6).all(|k| {
+        let p = points[t[4 + k] as usize];
+        let nearest = TET10_EDGES
+            .iter()
+            .enumerate()
+            .map(|(j, &(a, b))| (j, norm2(sub(p, mid(v[a], v[b])))))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(j, _)| j);
+        nearest == Some(k)
+    })
+}
+
+/// Swap vertices 1 and 2 (and the edge nodes that follow them) to flip the orientation.
+fn flipped(t: [u32; 10]) -> [u32; 10] {
+    // Edges (0,1)(1,2)(0,2)(0,3)(1,3)(2,3) become (0,2)(2,1)(0,1)(0,3)(2,3)(1,3).
+    [t[0], t[2], t[1], t[3], t[6], t[5], t[4], t[7], t[9], t[8]]
+}
+
+/// Barycentric coordinates of `p` in the straight tetrahedron with vertices `v`.
+fn barycentric(v: &[Point; 4], p: Point) -> [f64; 4] {
+    let (a, b, c, d) = (sub(v[1], v[0]), sub(v[2], v[0]), sub(v[3], v[0]), sub(p, v[0]));
+    let det = dot(a, cross(b, c));
+    let l1 = dot(d, cross(b, c)) / det;
+    let l2 = dot(a, cross(d, c)) / det;
+    let l3 = dot(a, cross(b, d)) / det;
+    [1.0 - l1 - l2 - l3, l1, l2, l3]
+}
+
+/// Radius-ratio quality of the straight element, 3 r_in / r_circ: 1 for the regular
+/// tetrahedron, 0 for a degenerate one (gmsh's "gamma").
+pub fn radius_ratio(v: &[Point; 4]) -> f64 {
+    let (a, b, c) = (sub(v[1], v[0]), sub(v[2], v[0]), sub(v[3], v[0]));
+    let six_v = dot(a, cross(b, c)).abs();
+    if six_v == 0.0 {
+        return 0.0;
+    }
+    let area = |p: Point, q: Point, r: Point| 0.5 * norm2(cross(sub(q, p), sub(r, p))).sqrt();
+    let s = area(v[0], v[1], v[2]) + area(v[0], v[1], v[3]) + area(v[0], v[2], v[3]) + area(v[1], v[2], v[3]);
+    let r_in = 0.5 * six_v / s; // 3V/S with V = six_v/6
+    let (bc, ca, ab) = (cross(b, c), cross(c, a), cross(a, b));
+    let num = [0, 1, 2].map(|i| norm2(a) * bc[i] + norm2(b) * ca[i] + norm2(c) * ab[i]);
+    let r_circ = norm2(num).sqrt() / (2.0 * six_v); // |…| / (12 V)
+    3.0 * r_in / r_circ
+}
+
+/// The outcome of tagging, beside the mesh itself.
+#[derive(Debug, Clone, Default)]
+pub struct TaggingStats {
+    /// Edge nodes moved back to their edge's midpoint to keep curved elements valid.
+    pub straightened_edges: usize,
+}
+
+/// Build the tagged mesh from gmsh's tetrahedra and the geometry's sidecar.
+pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats), TaggingError> {
+    let MshTets {
+        mut points,
+        tets,
+        volumes,
+    } = msh;
+    let mut tets: Vec<[u32; 10]> = tets.iter().map(to_vtk_order).collect();
+    let misplaced = tets.par_iter().filter(|t| !edge_nodes_in_place(t, &points)).count();
+    if misplaced * 10 > tets.len() {
+        return invalid(format!(
+            "{misplaced} of {} tetrahedra have edge nodes off their edges: unexpected gmsh node order",
+            tets.len()
+        ));
+    }
+    for t in tets.iter_mut() {
+        let x = t.map(|i| points[i as usize]);
+        let det = affine_det(&x);
+        if det == 0.0 {
+            return invalid(format!("degenerate tetrahedron with vertices {:?}", &t[..4]));
+        }
+        if det < 0.0 {
+            *t = flipped(*t);
+        }
+    }
+
+    // Regions: the CAD volume holding a point just inside the inlet is the fluid.
+    let mut entities: Vec<i32> = volumes.clone();
+    entities.sort_unstable();
+    entities.dedup();
+    if entities.len() != 2 {
+        return invalid(format!(
+            "expected two volumes (fluid and wall), gmsh produced {}",
+            entities.len()
+        ));
+    }
+    let inlet = &sidecar.openings[0];
+    let probe = [0, 1, 2].map(|i| inlet.center[i] - 0.5 * inlet.lumen_radius * inlet.normal[i]);
+    let holder = tets
+        .par_iter()
+        .position_any(|t| {
+            let v = [0, 1, 2, 3].map(|i| points[t[i] as usize]);
+            barycentric(&v, probe).iter().all(|&l| l >= -1e-9)
+        })
+        .ok_or_else(|| TaggingError::Invalid(format!("no element holds the point {probe:?} inside the inlet")))?;
+    let fluid_entity = volumes[holder];
+    let regions: Vec<Region> = volumes
+        .iter()
+        .map(|&v| if v == fluid_entity { Region::Fluid } else { Region::Wall })
+        .collect();
+
+    // Curved validity: where an element's map is (nearly) singular, straighten its most curved
+    // edge (the edge node farthest from the edge's midpoint, relative to the edge's length) and
+    // look again; straightening one edge at a time keeps as much of the curved boundary as can be.
+    let mut stats = TaggingStats::default();
+    for _pass in 0..64 {
+        let bad: Vec<usize> = (0..tets.len())
+            .into_par_iter()
+            .filter(|&t| curved_jacobian_ratio(&tets[t].map(|i| points[i as usize])) < MIN_JACOBIAN_RATIO)
+            .collect();
+        if bad.is_empty() {
+            break;
+        }
+        for t in bad {
+            let tet = tets[t];
+            let offset = |k: usize| {
+                let (a, b) = TET10_EDGES[k];
+                let (pa, pb) = (points[tet[a] as usize], points[tet[b] as usize]);
+                norm2(sub(points[tet[4 + k] as usize], mid(pa, pb))) / norm2(sub(pa, pb))
+            };
+            let k = (0..6).max_by(|&i, &j| offset(i).total_cmp(&offset(j))).expect("six edges");
+            if offset(k) > 0.0 {
+                let (a, b) = TET10_EDGES[k];
+                points[tet[4 + k] as usize] = mid(points[tet[a] as usize], points[tet[b] as usize]);
+                stats.straightened_edges += 1;
+            }
+        }
+    }
+
+    // Faces, keyed by sorted vertex triple; sorted for a deterministic result.
+    let mut keyed: Vec<([u32; 3], u32, u8)> = tets
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(t, tet)| {
+            TET_FACES.iter().enumerate().map(move |(f, lf)| {
+                let mut k = [tet[lf[0]], tet[lf[1]], tet[lf[2]]];
+                k.sort_unstable();
+                (k, t as u32, f as u8)
+            })
+        })
+        .collect();
+    keyed.par_sort_unstable();
+
+    let tol = 1e-6 * sidecar.reference_diameter;
+    let classify_boundary = |key: &[u32; 3], region: Region| -> Result<SurfaceTag, TaggingError> {
+        for o in &sidecar.openings {
+            let on_plane = key.iter().all(|&i| {
+                let d = sub(points[i as usize], o.center);
+                dot(d, o.normal).abs() < tol && norm2(d).sqrt() < o.outer_radius * (1.0 + 1e-6) + tol
+            });
+            if on_plane {
+                let (disk, ring) = SurfaceTag::opening(&o.name)
+                    .ok_or_else(|| TaggingError::Invalid(format!("unknown opening '{}'", o.name)))?;
+                return Ok(if region == Region::Fluid { disk } else { ring });
+            }
+        }
+        match region {
+            Region::Wall => Ok(SurfaceTag::Outer),
+            Region::Fluid => invalid(format!(
+                "a fluid boundary face at {:?} lies on no opening: the fluid is not enclosed by the wall",
+                points[key[0] as usize]
+            )),
+        }
+    };
+
+    let mut faces = Vec::new();
+    let mut face_tags = Vec::new();
+    let mut face_cells = Vec::new();
+    let face_nodes = |t: u32, f: u8| -> [u32; 6] {
+        let tet = &tets[t as usize];
+        let [a, b, c] = TET_FACES[f as usize];
+        let edge = |i: usize, j: usize| {
+            let k = TET10_EDGES
+                .iter()
+                .position(|&(p, q)| (p, q) == (i, j) || (p, q) == (j, i))
+                .expect("face edge");
+            tet[4 + k]
+        };
+        [tet[a], tet[b], tet[c], edge(a, b), edge(b, c), edge(c, a)]
+    };
+    let mut i = 0;
+    while i < keyed.len() {
+        let mut j = i + 1;
+        while j < keyed.len() && keyed[j].0 == keyed[i].0 {
+            j += 1;
+        }
+        match j - i {
+            1 => {
+                let (key, t, f) = keyed[i];
+                face_tags.push(classify_boundary(&key, regions[t as usize])?);
+                faces.push(face_nodes(t, f));
+                face_cells.push(t);
+            }
+            2 => {
+                let (a, b) = (keyed[i], keyed[i + 1]);
+                let (ra, rb) = (regions[a.1 as usize], regions[b.1 as usize]);
+                if ra != rb {
+                    let (t, f) = if ra == Region::Fluid { (a.1, a.2) } else { (b.1, b.2) };
+                    faces.push(face_nodes(t, f));
+                    face_tags.push(SurfaceTag::Lumen);
+                    face_cells.push(t);
+                }
+            }
+            n => return invalid(format!("a face is shared by {n} tetrahedra: the mesh is not manifold")),
+        }
+        i = j;
+    }
+
+    let mesh = TaggedMesh {
+        points,
+        tets,
+        regions,
+        faces,
+        face_tags,
+        face_cells,
+    };
+    Ok((mesh, stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn regular_tetrahedron_has_quality_one() {
+        let s = 1.0 / 2f64.sqrt();
+        let v = [[1.0, 0.0, -s], [-1.0, 0.0, -s], [0.0, 1.0, s], [0.0, -1.0, s]];
+        assert!((radius_ratio(&v) - 1.0).abs() < 1e-12);
+        let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, 0.3, 1e-6]];
+        assert!(radius_ratio(&flat) < 1e-4);
+    }
+
+    #[test]
+    fn flipping_keeps_edge_nodes_on_their_edges() {
+        let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let mut points: Vec<Point> = v.to_vec();
+        for &(a, b) in &TET10_EDGES {
+            points.push(mid(v[a], v[b]));
+        }
+        let t = flipped([0, 1, 2, 3, 4, 5, 6, 7, 8, 9]);
+        let x = t.map(|i| points[i as usize]);
+        assert!(affine_det(&x) < 0.0);
+        for (k, &(a, b)) in TET10_EDGES.iter().enumerate() {
+            assert_eq!(x[4 + k], mid(x[a], x[b]));
+        }
+    }
+}

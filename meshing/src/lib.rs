@@ -61,9 +61,11 @@ pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
     s.push_str("Mesh.MeshSizeFromPoints = 0;\nMesh.MeshSizeExtendFromBoundary = 0;\n");
     s.push_str("Mesh.Algorithm = 6;\nMesh.Algorithm3D = 1;\nMesh.Optimize = 1;\n");
     s.push_str(&format!("Mesh.MeshSizeFromCurvature = {};\n", sizes.per_turn));
-    // Quadratic elements with edge nodes on the CAD surfaces; the tagging straightens any that
-    // come out (nearly) inverted, which is cheaper and more predictable than gmsh's optimiser.
-    s.push_str("Mesh.ElementOrder = 2;\nMesh.HighOrderOptimize = 4;\n");
+    // Quadratic elements with edge nodes on the CAD surfaces. In the thin wall, curving the
+    // boundary edges alone inverts slivers; gmsh's elastic smoothing (3) carries the curvature
+    // into the interior nodes at twice the meshing time, and the tagging straightens what is
+    // still inverted. Full optimisation (2) took minutes and still failed on the fillet.
+    s.push_str("Mesh.ElementOrder = 2;\nMesh.HighOrderOptimize = 3;\n");
     s.push_str("Mesh.SaveAll = 1;\nGeneral.NumThreads = 2;\n");
     let mut fields = Vec::new();
     let zones = [("apex", sizes.apex), ("sinus", sizes.sinus)];

@@ -134,14 +134,20 @@ impl Construction {
         let s0 = -self.bend_half() - 0.25 * self.d;
         let s1 = (self.s_sinus + self.l_taper + 0.5 * self.d).max(self.bend_half() + 0.5 * self.d);
         let n = ((s1 - s0) / (0.25 * self.d)).round().max(4.0) as usize;
-        let mut st: Vec<f64> = (0..=n).map(|k| s0 + (s1 - s0) * k as f64 / n as f64).collect();
+        let mut st: Vec<f64> = (0..=n)
+            .map(|k| s0 + (s1 - s0) * k as f64 / n as f64)
+            .collect();
         // The widest section is a station, so the surface passes through it exactly.
         let nearest = st
             .iter()
             .enumerate()
             .skip(1)
             .take(n - 1)
-            .min_by(|a, b| (a.1 - self.s_sinus).abs().total_cmp(&(b.1 - self.s_sinus).abs()))
+            .min_by(|a, b| {
+                (a.1 - self.s_sinus)
+                    .abs()
+                    .total_cmp(&(b.1 - self.s_sinus).abs())
+            })
             .map(|(i, _)| i)
             .expect("several stations");
         st[nearest] = self.s_sinus;
@@ -184,7 +190,10 @@ impl Construction {
         let s = 0.5 * (lo + hi);
         let p = self.ica_divider_wall(s);
         let h = 1e-6 * self.d;
-        let tw = unit(add(self.ica_divider_wall(s + h), scale(self.ica_divider_wall(s - h), -1.0)));
+        let tw = unit(add(
+            self.ica_divider_wall(s + h),
+            scale(self.ica_divider_wall(s - h), -1.0),
+        ));
         let b = unit(add(tw, self.d_eca()));
         let half = dot(tw, b).clamp(-1.0, 1.0).acos();
         Ok(add(p, scale(b, self.fillet * (1.0 / half.sin() - 1.0))))
@@ -203,14 +212,14 @@ impl Construction {
         let loft = s.tag("newv");
         s.line(format!("ThruSections({loft}) = {{{}}};", loops.join(", ")));
         let (s0, s1) = (stations[0], *stations.last().expect("stations"));
-        let cca = s.cylinder([-self.l_cca, 0.0, 0.0], [self.l_cca + s0, 0.0, 0.0], k * self.r_cca);
+        let cca = s.cylinder(
+            [-self.l_cca, 0.0, 0.0],
+            [self.l_cca + s0, 0.0, 0.0],
+            k * self.r_cca,
+        );
         let (c1, _) = self.axis(s1);
         let (c_end, _) = self.axis(self.l_ica);
-        let ica = s.cylinder(
-            p3(c1),
-            p3(add(c_end, scale(c1, -1.0))),
-            k * self.radius(s1),
-        );
+        let ica = s.cylinder(p3(c1), p3(add(c_end, scale(c1, -1.0))), k * self.radius(s1));
         let a = self.eca_start();
         let de = self.d_eca();
         let r_eca = k * self.r_eca;
@@ -255,7 +264,11 @@ impl Construction {
             g(de[0]),
             g(de[1])
         ));
-        s.line(format!("    If (Fabs(dist - {}) > {}) ok = 0; EndIf", g(r_eca), g(1e3 * tol)));
+        s.line(format!(
+            "    If (Fabs(dist - {}) > {}) ok = 0; EndIf",
+            g(r_eca),
+            g(1e3 * tol)
+        ));
         s.line("  EndFor");
         s.line("  bb() = BoundingBox Curve{c};");
         s.line(format!("  If (bb(3) - bb(0) < {}) ok = 0; EndIf", g(tol)));
@@ -319,7 +332,9 @@ fn sidecar(k: &Construction, outer_scale: f64) -> Sidecar {
     let s_of = |dist: f64| dot(apex, di) + dist;
     let sample = |from: f64, to: f64| -> Vec<f64> {
         let n = ((to - from) / (0.25 * k.d)).ceil().max(1.0) as usize;
-        (0..=n).map(|i| from + (to - from) * i as f64 / n as f64).collect()
+        (0..=n)
+            .map(|i| from + (to - from) * i as f64 / n as f64)
+            .collect()
     };
     let tb = k.bend_half();
     let ica_st = sample(-tb, k.l_ica);

@@ -71,7 +71,8 @@ impl Model {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
         let tmp_script = gmsh::temp_output(&files.script);
         let tmp_brep = gmsh::temp_output(&files.brep);
-        let name = |p: &std::path::Path| p.file_name().expect("file").to_string_lossy().into_owned();
+        let name =
+            |p: &std::path::Path| p.file_name().expect("file").to_string_lossy().into_owned();
         let cleanup = || {
             let _ = std::fs::remove_file(&tmp_script);
             let _ = std::fs::remove_file(&tmp_brep);
@@ -100,7 +101,9 @@ impl Model {
         let commit = (|| {
             atomic::commit(&tmp_brep, &files.brep).map_err(io(&files.brep))?;
             atomic::commit(&tmp_script, &files.script).map_err(io(&files.script))?;
-            self.sidecar.write(&files.sidecar).map_err(io(&files.sidecar))
+            self.sidecar
+                .write(&files.sidecar)
+                .map_err(io(&files.sidecar))
         })();
         if let Err(e) = commit {
             cleanup();

@@ -12,7 +12,11 @@ pub struct Script {
 impl Script {
     pub fn new(title: &str) -> Script {
         let mut text = String::new();
-        writeln!(text, "// {title}\n// Written by the geometry stage; units are metres.").unwrap();
+        writeln!(
+            text,
+            "// {title}\n// Written by the geometry stage; units are metres."
+        )
+        .unwrap();
         writeln!(text, "SetFactory(\"OpenCASCADE\");").unwrap();
         // Tolerances relative to the model's size are set by the caller.
         Script { text, next: 1 }
@@ -55,10 +59,15 @@ impl Script {
         let t = self.tag("newc");
         // gmsh 4.8's Circle lies in z = const; turn its normal from z to x, then to `dir`.
         self.line(format!("Circle({t}) = {{0, 0, 0, {}}};", g(r)));
-        self.line(format!("Rotate {{{{0, 1, 0}}, {{0, 0, 0}}, Pi/2}} {{ Curve{{{t}}}; }}"));
+        self.line(format!(
+            "Rotate {{{{0, 1, 0}}, {{0, 0, 0}}, Pi/2}} {{ Curve{{{t}}}; }}"
+        ));
         let angle = dir[1].atan2(dir[0]);
         if angle != 0.0 {
-            self.line(format!("Rotate {{{{0, 0, 1}}, {{0, 0, 0}}, {}}} {{ Curve{{{t}}}; }}", g(angle)));
+            self.line(format!(
+                "Rotate {{{{0, 0, 1}}, {{0, 0, 0}}, {}}} {{ Curve{{{t}}}; }}",
+                g(angle)
+            ));
         }
         self.line(format!(
             "Translate {{{}, {}, {}}} {{ Curve{{{t}}}; }}",

@@ -24,6 +24,9 @@ pub struct Sizes {
     /// follows the local vessel radius, so small branches and the fillet get enough elements
     /// around, and wall elements stay close to the wall's thickness in shape.
     pub per_turn: u32,
+    /// Smooth the curved elements elastically (gmsh's `HighOrderOptimize = 3`): needed where a
+    /// thin wall meets curved surfaces (the carotid); the tube's elements are valid without.
+    pub smooth_high_order: bool,
 }
 
 /// The sizes of a profile, × the reference diameter, with the case's overrides.
@@ -36,7 +39,7 @@ pub fn sizes(case: &Case, profile: Profile) -> Sizes {
     let m = &case.mesh;
     let (size, apex, sinus, per_turn) = match (case.geometry_kind(), profile) {
         (GeometryKind::Tube(_), Profile::Coarse) => (0.15, None, None, 0),
-        (GeometryKind::Tube(_), Profile::Paper) => (0.08, None, None, 0),
+        (GeometryKind::Tube(_), Profile::Paper) => (0.065, None, None, 0),
         (GeometryKind::Carotid(_), Profile::Coarse) => (0.25, Some(0.08), Some(0.18), 10),
         (GeometryKind::Carotid(_), Profile::Paper) => (0.15, Some(0.05), Some(0.12), 16),
     };
@@ -45,6 +48,7 @@ pub fn sizes(case: &Case, profile: Profile) -> Sizes {
         apex: apex.map(|a| d * m.apex_size.unwrap_or(a)),
         sinus: sinus.map(|s| d * m.sinus_size.unwrap_or(s)),
         per_turn,
+        smooth_high_order: matches!(case.geometry_kind(), GeometryKind::Carotid(_)),
     }
 }
 
@@ -55,17 +59,26 @@ pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
     s.push_str("// Written by the mesh stage.\n");
     s.push_str(&format!("Merge \"{brep}\";\n"));
     s.push_str(&format!("Mesh.MeshSizeMax = {};\n", g(sizes.size)));
-    let finest = [Some(sizes.size), sizes.apex, sizes.sinus].into_iter().flatten().fold(f64::INFINITY, f64::min);
+    let finest = [Some(sizes.size), sizes.apex, sizes.sinus]
+        .into_iter()
+        .flatten()
+        .fold(f64::INFINITY, f64::min);
     s.push_str(&format!("Mesh.MeshSizeMin = {};\n", g(0.25 * finest)));
     // Sizes come from the fields below, not from the CAD points' characteristic lengths.
     s.push_str("Mesh.MeshSizeFromPoints = 0;\nMesh.MeshSizeExtendFromBoundary = 0;\n");
     s.push_str("Mesh.Algorithm = 6;\nMesh.Algorithm3D = 1;\nMesh.Optimize = 1;\n");
-    s.push_str(&format!("Mesh.MeshSizeFromCurvature = {};\n", sizes.per_turn));
+    s.push_str(&format!(
+        "Mesh.MeshSizeFromCurvature = {};\n",
+        sizes.per_turn
+    ));
     // Quadratic elements with edge nodes on the CAD surfaces. In the thin wall, curving the
     // boundary edges alone inverts slivers; gmsh's elastic smoothing (3) carries the curvature
     // into the interior nodes at twice the meshing time, and the tagging straightens what is
     // still inverted. Full optimisation (2) took minutes and still failed on the fillet.
-    s.push_str("Mesh.ElementOrder = 2;\nMesh.HighOrderOptimize = 3;\n");
+    s.push_str(&format!(
+        "Mesh.ElementOrder = 2;\nMesh.HighOrderOptimize = {};\n",
+        if sizes.smooth_high_order { 3 } else { 0 }
+    ));
     s.push_str("Mesh.SaveAll = 1;\nGeneral.NumThreads = 2;\n");
     let mut fields = Vec::new();
     let zones = [("apex", sizes.apex), ("sinus", sizes.sinus)];
@@ -83,11 +96,17 @@ pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
         fields.push(id);
     }
     let uniform = fields.len() + 1;
-    s.push_str(&format!("Field[{uniform}] = MathEval;\nField[{uniform}].F = \"{}\";\n", g(sizes.size)));
+    s.push_str(&format!(
+        "Field[{uniform}] = MathEval;\nField[{uniform}].F = \"{}\";\n",
+        g(sizes.size)
+    ));
     fields.push(uniform);
     let min = fields.len() + 1;
     let list: Vec<String> = fields.iter().map(|f| f.to_string()).collect();
-    s.push_str(&format!("Field[{min}] = Min;\nField[{min}].FieldsList = {{{}}};\nBackground Field = {min};\n", list.join(", ")));
+    s.push_str(&format!(
+        "Field[{min}] = Min;\nField[{min}].FieldsList = {{{}}};\nBackground Field = {min};\n",
+        list.join(", ")
+    ));
     s
 }
 
@@ -127,7 +146,10 @@ pub enum MeshError {
     #[error(transparent)]
     Vtu(#[from] pipeline::vtu::VtuError),
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> MeshError + '_ {
@@ -138,7 +160,11 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> MeshError + '_ {
 }
 
 /// Mesh a case whose geometry is in `case_dir`, writing into `case_dir/<profile>/`.
-pub fn run(case: &Case, case_dir: &Path, profile: Profile) -> Result<(TaggedMesh, MeshReport), MeshError> {
+pub fn run(
+    case: &Case,
+    case_dir: &Path,
+    profile: Profile,
+) -> Result<(TaggedMesh, MeshReport), MeshError> {
     let start = Instant::now();
     let geo = geometry::GeometryFiles::in_dir(case_dir);
     if !geo.brep.exists() {
@@ -172,9 +198,20 @@ pub fn run(case: &Case, case_dir: &Path, profile: Profile) -> Result<(TaggedMesh
         )?;
         let msh = msh::read(&tmp_msh).map_err(MeshError::Input)?;
         let (mesh, stats) = tagging::tag(msh, &sidecar)?;
-        let report = MeshReport::new(case, profile, &sizes, &sidecar, &mesh, &stats, &run, start.elapsed().as_secs_f64());
+        let report = MeshReport::new(
+            case,
+            profile,
+            &sizes,
+            &sidecar,
+            &mesh,
+            &stats,
+            &run,
+            start.elapsed().as_secs_f64(),
+        );
         mesh.write(&files.volume, &files.boundary)?;
-        report.write(&files.report_json, &files.report_parquet).map_err(io_err(&files.report_json))?;
+        report
+            .write(&files.report_json, &files.report_parquet)
+            .map_err(io_err(&files.report_json))?;
         pipeline::atomic::commit(&tmp_msh, &files.msh).map_err(io_err(&files.msh))?;
         pipeline::atomic::commit(&tmp_script, &files.script).map_err(io_err(&files.script))?;
         Ok((mesh, report))

@@ -46,7 +46,11 @@ pub fn parse(text: &str) -> Result<MshTets, String> {
                     let l = lines.next().ok_or("truncated $Nodes")?;
                     let mut f = l.split_whitespace();
                     let id = num(f.next(), "node")? as u64;
-                    let p = [num(f.next(), "node")?, num(f.next(), "node")?, num(f.next(), "node")?];
+                    let p = [
+                        num(f.next(), "node")?,
+                        num(f.next(), "node")?,
+                        num(f.next(), "node")?,
+                    ];
                     ids.insert(id, out.points.len() as u32);
                     out.points.push(p);
                 }
@@ -69,7 +73,9 @@ pub fn parse(text: &str) -> Result<MshTets, String> {
                     }
                     let mut t = [0u32; 10];
                     for (k, id) in nodes.iter().enumerate() {
-                        t[k] = *ids.get(id).ok_or_else(|| format!("element refers to missing node {id}"))?;
+                        t[k] = *ids
+                            .get(id)
+                            .ok_or_else(|| format!("element refers to missing node {id}"))?;
                     }
                     out.tets.push(t);
                     out.volumes.push(f[4] as i32);

@@ -68,12 +68,18 @@ impl MeshReport {
         let regions = Region::ALL
             .iter()
             .map(|&r| {
-                let ids: Vec<usize> = (0..mesh.tets.len()).filter(|&t| mesh.regions[t] == r).collect();
+                let ids: Vec<usize> = (0..mesh.tets.len())
+                    .filter(|&t| mesh.regions[t] == r)
+                    .collect();
                 let q: Vec<(f64, f64, f64)> = ids
                     .par_iter()
                     .map(|&t| {
                         let x = mesh.tet_nodes(t);
-                        (radius_ratio(&[x[0], x[1], x[2], x[3]]), mesh.min_jacobian_ratio(t), mesh.tet_volume(t))
+                        (
+                            radius_ratio(&[x[0], x[1], x[2], x[3]]),
+                            mesh.min_jacobian_ratio(t),
+                            mesh.tet_volume(t),
+                        )
                     })
                     .collect();
                 let n = q.len().max(1) as f64;
@@ -169,7 +175,13 @@ impl MeshReport {
     pub fn summary(&self) -> String {
         let mut s = format!(
             "{} ({}, {}): {} nodes, gmsh {:.1} s, total {:.1} s, {} edges straightened\n",
-            self.case, self.kind, self.profile, self.nodes, self.gmsh_seconds, self.total_seconds, self.straightened_edges
+            self.case,
+            self.kind,
+            self.profile,
+            self.nodes,
+            self.gmsh_seconds,
+            self.total_seconds,
+            self.straightened_edges
         );
         for r in &self.regions {
             s += &format!(

@@ -2,7 +2,10 @@
 //! curved-element validity, and the boundary and interface faces with their surface tags.
 
 use crate::msh::MshTets;
-use pipeline::mesh::{affine_det, curved_jacobian_ratio, Point, Region, SurfaceTag, TaggedMesh, TET10_EDGES, TET_FACES};
+use pipeline::mesh::{
+    affine_det, curved_jacobian_ratio, Point, Region, SurfaceTag, TaggedMesh, TET10_EDGES,
+    TET_FACES,
+};
 use pipeline::Sidecar;
 use rayon::prelude::*;
 
@@ -27,10 +30,18 @@ fn dot(a: Point, b: Point) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 fn cross(a: Point, b: Point) -> Point {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 fn mid(a: Point, b: Point) -> Point {
-    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])]
+    [
+        0.5 * (a[0] + b[0]),
+        0.5 * (a[1] + b[1]),
+        0.5 * (a[2] + b[2]),
+    ]
 }
 fn norm2(a: Point) -> f64 {
     dot(a, a)
@@ -67,7 +78,12 @@ fn flipped(t: [u32; 10]) -> [u32; 10] {
 
 /// Barycentric coordinates of `p` in the straight tetrahedron with vertices `v`.
 fn barycentric(v: &[Point; 4], p: Point) -> [f64; 4] {
-    let (a, b, c, d) = (sub(v[1], v[0]), sub(v[2], v[0]), sub(v[3], v[0]), sub(p, v[0]));
+    let (a, b, c, d) = (
+        sub(v[1], v[0]),
+        sub(v[2], v[0]),
+        sub(v[3], v[0]),
+        sub(p, v[0]),
+    );
     let det = dot(a, cross(b, c));
     let l1 = dot(d, cross(b, c)) / det;
     let l2 = dot(a, cross(d, c)) / det;
@@ -84,7 +100,10 @@ pub fn radius_ratio(v: &[Point; 4]) -> f64 {
         return 0.0;
     }
     let area = |p: Point, q: Point, r: Point| 0.5 * norm2(cross(sub(q, p), sub(r, p))).sqrt();
-    let s = area(v[0], v[1], v[2]) + area(v[0], v[1], v[3]) + area(v[0], v[2], v[3]) + area(v[1], v[2], v[3]);
+    let s = area(v[0], v[1], v[2])
+        + area(v[0], v[1], v[3])
+        + area(v[0], v[2], v[3])
+        + area(v[1], v[2], v[3]);
     let r_in = 0.5 * six_v / s; // 3V/S with V = six_v/6
     let (bc, ca, ab) = (cross(b, c), cross(c, a), cross(a, b));
     let num = [0, 1, 2].map(|i| norm2(a) * bc[i] + norm2(b) * ca[i] + norm2(c) * ab[i]);
@@ -107,7 +126,10 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
         volumes,
     } = msh;
     let mut tets: Vec<[u32; 10]> = tets.iter().map(to_vtk_order).collect();
-    let misplaced = tets.par_iter().filter(|t| !edge_nodes_in_place(t, &points)).count();
+    let misplaced = tets
+        .par_iter()
+        .filter(|t| !edge_nodes_in_place(t, &points))
+        .count();
     if misplaced * 10 > tets.len() {
         return invalid(format!(
             "{misplaced} of {} tetrahedra have edge nodes off their edges: unexpected gmsh node order",
@@ -118,7 +140,10 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
         let x = t.map(|i| points[i as usize]);
         let det = affine_det(&x);
         if det == 0.0 {
-            return invalid(format!("degenerate tetrahedron with vertices {:?}", &t[..4]));
+            return invalid(format!(
+                "degenerate tetrahedron with vertices {:?}",
+                &t[..4]
+            ));
         }
         if det < 0.0 {
             *t = flipped(*t);
@@ -143,11 +168,21 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
             let v = [0, 1, 2, 3].map(|i| points[t[i] as usize]);
             barycentric(&v, probe).iter().all(|&l| l >= -1e-9)
         })
-        .ok_or_else(|| TaggingError::Invalid(format!("no element holds the point {probe:?} inside the inlet")))?;
+        .ok_or_else(|| {
+            TaggingError::Invalid(format!(
+                "no element holds the point {probe:?} inside the inlet"
+            ))
+        })?;
     let fluid_entity = volumes[holder];
     let regions: Vec<Region> = volumes
         .iter()
-        .map(|&v| if v == fluid_entity { Region::Fluid } else { Region::Wall })
+        .map(|&v| {
+            if v == fluid_entity {
+                Region::Fluid
+            } else {
+                Region::Wall
+            }
+        })
         .collect();
 
     // Curved validity: where an element's map is (nearly) singular, straighten its most curved
@@ -157,7 +192,9 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
     for _pass in 0..64 {
         let bad: Vec<usize> = (0..tets.len())
             .into_par_iter()
-            .filter(|&t| curved_jacobian_ratio(&tets[t].map(|i| points[i as usize])) < MIN_JACOBIAN_RATIO)
+            .filter(|&t| {
+                curved_jacobian_ratio(&tets[t].map(|i| points[i as usize])) < MIN_JACOBIAN_RATIO
+            })
             .collect();
         if bad.is_empty() {
             break;
@@ -169,7 +206,9 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
                 let (pa, pb) = (points[tet[a] as usize], points[tet[b] as usize]);
                 norm2(sub(points[tet[4 + k] as usize], mid(pa, pb))) / norm2(sub(pa, pb))
             };
-            let k = (0..6).max_by(|&i, &j| offset(i).total_cmp(&offset(j))).expect("six edges");
+            let k = (0..6)
+                .max_by(|&i, &j| offset(i).total_cmp(&offset(j)))
+                .expect("six edges");
             if offset(k) > 0.0 {
                 let (a, b) = TET10_EDGES[k];
                 points[tet[4 + k] as usize] = mid(points[tet[a] as usize], points[tet[b] as usize]);
@@ -197,11 +236,13 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
         for o in &sidecar.openings {
             let on_plane = key.iter().all(|&i| {
                 let d = sub(points[i as usize], o.center);
-                dot(d, o.normal).abs() < tol && norm2(d).sqrt() < o.outer_radius * (1.0 + 1e-6) + tol
+                dot(d, o.normal).abs() < tol
+                    && norm2(d).sqrt() < o.outer_radius * (1.0 + 1e-6) + tol
             });
             if on_plane {
-                let (disk, ring) = SurfaceTag::opening(&o.name)
-                    .ok_or_else(|| TaggingError::Invalid(format!("unknown opening '{}'", o.name)))?;
+                let (disk, ring) = SurfaceTag::opening(&o.name).ok_or_else(|| {
+                    TaggingError::Invalid(format!("unknown opening '{}'", o.name))
+                })?;
                 return Ok(if region == Region::Fluid { disk } else { ring });
             }
         }
@@ -246,13 +287,21 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
                 let (a, b) = (keyed[i], keyed[i + 1]);
                 let (ra, rb) = (regions[a.1 as usize], regions[b.1 as usize]);
                 if ra != rb {
-                    let (t, f) = if ra == Region::Fluid { (a.1, a.2) } else { (b.1, b.2) };
+                    let (t, f) = if ra == Region::Fluid {
+                        (a.1, a.2)
+                    } else {
+                        (b.1, b.2)
+                    };
                     faces.push(face_nodes(t, f));
                     face_tags.push(SurfaceTag::Lumen);
                     face_cells.push(t);
                 }
             }
-            n => return invalid(format!("a face is shared by {n} tetrahedra: the mesh is not manifold")),
+            n => {
+                return invalid(format!(
+                    "a face is shared by {n} tetrahedra: the mesh is not manifold"
+                ))
+            }
         }
         i = j;
     }
@@ -275,15 +324,30 @@ mod tests {
     #[test]
     fn regular_tetrahedron_has_quality_one() {
         let s = 1.0 / 2f64.sqrt();
-        let v = [[1.0, 0.0, -s], [-1.0, 0.0, -s], [0.0, 1.0, s], [0.0, -1.0, s]];
+        let v = [
+            [1.0, 0.0, -s],
+            [-1.0, 0.0, -s],
+            [0.0, 1.0, s],
+            [0.0, -1.0, s],
+        ];
         assert!((radius_ratio(&v) - 1.0).abs() < 1e-12);
-        let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, 0.3, 1e-6]];
+        let flat = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.3, 0.3, 1e-6],
+        ];
         assert!(radius_ratio(&flat) < 1e-4);
     }
 
     #[test]
     fn flipping_keeps_edge_nodes_on_their_edges() {
-        let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let v = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
         let mut points: Vec<Point> = v.to_vec();
         for &(a, b) in &TET10_EDGES {
             points.push(mid(v[a], v[b]));

@@ -16,7 +16,10 @@ pub fn temp_path(path: &Path) -> PathBuf {
 
 /// Write `path` through `fill`, which receives a buffered writer on a temporary file. On any
 /// error the temporary file is removed and `path` is left as it was.
-pub fn write_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<()> {
+pub fn write_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
     if let Some(dir) = path.parent() {
         if !dir.as_os_str().is_empty() {
             fs::create_dir_all(dir)?;

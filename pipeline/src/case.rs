@@ -171,7 +171,13 @@ impl fmt::Display for CaseError {
         if self.field.is_empty() {
             write!(f, "{}: {}", self.file.display(), self.message)
         } else {
-            write!(f, "{}: {}: {}", self.file.display(), self.field, self.message)
+            write!(
+                f,
+                "{}: {}: {}",
+                self.file.display(),
+                self.field,
+                self.message
+            )
         }
     }
 }
@@ -304,8 +310,14 @@ fn in_range(name: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), (Str
 
 fn validate_tube(t: &Tube) -> Result<(), (String, String)> {
     in_range("geometry.tube.diameter", t.diameter, 1e-4, 1.0, "m")?;
-    in_range("geometry.tube.length", t.length, t.diameter, 100.0 * t.diameter, "m (1 to 100 diameters)")?;
-    if !(t.wall_thickness > 0.0) {
+    in_range(
+        "geometry.tube.length",
+        t.length,
+        t.diameter,
+        100.0 * t.diameter,
+        "m (1 to 100 diameters)",
+    )?;
+    if t.wall_thickness.is_nan() || t.wall_thickness <= 0.0 {
         return Err(field(
             "geometry.tube.wall_thickness",
             format!("{} must be positive", t.wall_thickness),
@@ -328,8 +340,11 @@ fn validate_carotid(c: &Carotid) -> Result<(), (String, String)> {
     let p = "geometry.carotid.";
     let f = |n: &str| format!("{p}{n}");
     in_range(&f("cca_diameter"), c.cca_diameter, 1e-4, 0.1, "m")?;
-    for (n, v) in [("ica_diameter", c.ica_diameter), ("eca_diameter", c.eca_diameter)] {
-        if !(v > 0.0) {
+    for (n, v) in [
+        ("ica_diameter", c.ica_diameter),
+        ("eca_diameter", c.eca_diameter),
+    ] {
+        if v.is_nan() || v <= 0.0 {
             return Err(field(&f(n), format!("{v} must be positive (× D)")));
         }
         if v >= 1.0 {
@@ -356,13 +371,22 @@ fn validate_carotid(c: &Carotid) -> Result<(), (String, String)> {
     }
     in_range(&f("cca_length"), c.cca_length, 2.0, 50.0, "× D")?;
     let ica_min = c.sinus_position + c.sinus_taper + 1.0;
-    in_range(&f("ica_length"), c.ica_length, ica_min, 100.0, "× D (past the end of the sinus)")?;
+    in_range(
+        &f("ica_length"),
+        c.ica_length,
+        ica_min,
+        100.0,
+        "× D (past the end of the sinus)",
+    )?;
     in_range(&f("eca_length"), c.eca_length, 3.0, 100.0, "× D")?;
     in_range(&f("apex_radius"), c.apex_radius, 0.02, 0.4, "× D")?;
     in_range(&f("bend_radius"), c.bend_radius, 0.2, 5.0, "× D")?;
     let t = c.wall_thickness_ratio;
-    if !(t > 0.0) {
-        return Err(field(&f("wall_thickness_ratio"), format!("{t} must be positive")));
+    if t.is_nan() || t <= 0.0 {
+        return Err(field(
+            &f("wall_thickness_ratio"),
+            format!("{t} must be positive"),
+        ));
     }
     if t >= 0.5 {
         return Err(field(
@@ -370,7 +394,13 @@ fn validate_carotid(c: &Carotid) -> Result<(), (String, String)> {
             format!("{t} × the local diameter is not less than the radius; expected below 0.5"),
         ));
     }
-    in_range(&f("wall_thickness_ratio"), t, 0.01, 0.5, "× the local lumen diameter")?;
+    in_range(
+        &f("wall_thickness_ratio"),
+        t,
+        0.01,
+        0.5,
+        "× the local lumen diameter",
+    )?;
     Ok(())
 }
 
@@ -393,14 +423,35 @@ mod tests {
     #[test]
     fn errors_name_the_field_in_one_line() {
         let cases = [
-            ("[geometry.carotid]\nica_diameter = 1.2\n", "geometry.carotid.ica_diameter"),
-            ("[geometry.carotid]\nwall_thickness_ratio = 0.5\n", "geometry.carotid.wall_thickness_ratio"),
-            ("[geometry.carotid]\nica_angle = 80.0\n", "geometry.carotid.ica_angle"),
-            ("[geometry.carotid]\nica_diamter = 0.7\n", "geometry.carotid"),
-            ("[geometry.tube]\nwall_thickness = 0.01\n", "geometry.tube.wall_thickness"),
-            ("[geometry.tube]\ndiameter = \"big\"\n", "geometry.tube.diameter"),
+            (
+                "[geometry.carotid]\nica_diameter = 1.2\n",
+                "geometry.carotid.ica_diameter",
+            ),
+            (
+                "[geometry.carotid]\nwall_thickness_ratio = 0.5\n",
+                "geometry.carotid.wall_thickness_ratio",
+            ),
+            (
+                "[geometry.carotid]\nica_angle = 80.0\n",
+                "geometry.carotid.ica_angle",
+            ),
+            (
+                "[geometry.carotid]\nica_diamter = 0.7\n",
+                "geometry.carotid",
+            ),
+            (
+                "[geometry.tube]\nwall_thickness = 0.01\n",
+                "geometry.tube.wall_thickness",
+            ),
+            (
+                "[geometry.tube]\ndiameter = \"big\"\n",
+                "geometry.tube.diameter",
+            ),
             ("[geometry]\n", "geometry"),
-            ("[geometry.tube]\n[mesh]\nprofile = \"fine\"\n", "mesh.profile"),
+            (
+                "[geometry.tube]\n[mesh]\nprofile = \"fine\"\n",
+                "mesh.profile",
+            ),
         ];
         for (text, expected) in cases {
             let e = parse(text).unwrap_err();

@@ -8,7 +8,9 @@ use std::time::Instant;
 
 #[derive(Debug, thiserror::Error)]
 pub enum GmshError {
-    #[error("gmsh not found (looked for '{0}'); install it with 'bash tools/setup.sh' or set GMSH")]
+    #[error(
+        "gmsh not found (looked for '{0}'); install it with 'bash tools/setup.sh' or set GMSH"
+    )]
     NotFound(String),
     #[error("gmsh failed on {script}: {first_error} (full log: {log})")]
     Failed {
@@ -35,7 +37,12 @@ pub fn executable() -> String {
 }
 
 /// Run `gmsh <args> <script>` with `dir` as working directory; write its log to `log_path`.
-pub fn run(script: &Path, args: &[&str], dir: &Path, log_path: &Path) -> Result<GmshRun, GmshError> {
+pub fn run(
+    script: &Path,
+    args: &[&str],
+    dir: &Path,
+    log_path: &Path,
+) -> Result<GmshRun, GmshError> {
     let exe = executable();
     let start = Instant::now();
     let out = Command::new(&exe)
@@ -51,10 +58,12 @@ pub fn run(script: &Path, args: &[&str], dir: &Path, log_path: &Path) -> Result<
     let mut log = String::from_utf8_lossy(&out.stdout).into_owned();
     log.push_str(&String::from_utf8_lossy(&out.stderr));
     crate::atomic::write(log_path, log.as_bytes())?;
-    let first_error = log
-        .lines()
-        .find(|l| l.starts_with("Error"))
-        .map(|l| l.trim_start_matches("Error").trim_start_matches([' ', ':']).trim().to_string());
+    let first_error = log.lines().find(|l| l.starts_with("Error")).map(|l| {
+        l.trim_start_matches("Error")
+            .trim_start_matches([' ', ':'])
+            .trim()
+            .to_string()
+    });
     if !out.status.success() || first_error.is_some() {
         return Err(GmshError::Failed {
             script: script.display().to_string(),
@@ -77,7 +86,13 @@ pub fn run(script: &Path, args: &[&str], dir: &Path, log_path: &Path) -> Result<
 /// A path gmsh will write to (it picks the format from the extension, so the temporary name
 /// keeps it): `dir/.name.partial-PID.ext`.
 pub fn temp_output(path: &Path) -> PathBuf {
-    let ext = path.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
-    let stem = path.file_stem().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let stem = path
+        .file_stem()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{stem}.partial-{}.{ext}", std::process::id()))
 }

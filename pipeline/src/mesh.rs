@@ -349,7 +349,12 @@ mod tests {
 
     /// The unit tetrahedron with straight edges, then with one edge node pushed outward.
     fn unit_tet() -> [Point; 10] {
-        let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let v = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
         let mut x = [[0.0; 3]; 10];
         x[..4].copy_from_slice(&v);
         for (k, &(a, b)) in TET10_EDGES.iter().enumerate() {
@@ -383,7 +388,11 @@ mod tests {
         let eps = 0.3;
         let x = unit_tet().map(|p| [p[0] + eps * p[0] * p[0], p[1], p[2]]);
         let m = mesh_of(x);
-        assert!((m.tet_volume(0) - (1.0 / 6.0 + eps / 12.0)).abs() < 1e-14, "{}", m.tet_volume(0));
+        assert!(
+            (m.tet_volume(0) - (1.0 / 6.0 + eps / 12.0)).abs() < 1e-14,
+            "{}",
+            m.tet_volume(0)
+        );
         assert!(m.min_jacobian_ratio(0) > 0.0);
     }
 

@@ -158,31 +158,31 @@ impl Grid {
         if conn.iter().any(|&i| i as usize >= points.len()) {
             return Err(fail("connectivity refers to a missing point".into()));
         }
-        let fields = |attrs: Vec<Attribute>, count: usize, what: &str| -> Result<Vec<Field>, VtuError> {
-            let mut out = Vec::new();
-            for a in attrs {
-                if let Attribute::DataArray(d) = a {
-                    let values: Vec<f64> = d
-                        .data
-                        .cast_into()
-                        .ok_or_else(|| fail(format!("{what} array {} is not numeric", d.name)))?;
-                    let components = if count == 0 { 1 } else { values.len() / count };
-                    if components == 0 || components * count != values.len() {
-                        return Err(fail(format!(
-                            "{what} array {} has {} values for {count} entries",
-                            d.name,
-                            values.len()
-                        )));
+        let fields =
+            |attrs: Vec<Attribute>, count: usize, what: &str| -> Result<Vec<Field>, VtuError> {
+                let mut out = Vec::new();
+                for a in attrs {
+                    if let Attribute::DataArray(d) = a {
+                        let values: Vec<f64> = d.data.cast_into().ok_or_else(|| {
+                            fail(format!("{what} array {} is not numeric", d.name))
+                        })?;
+                        let components = values.len().checked_div(count).unwrap_or(1);
+                        if components == 0 || components * count != values.len() {
+                            return Err(fail(format!(
+                                "{what} array {} has {} values for {count} entries",
+                                d.name,
+                                values.len()
+                            )));
+                        }
+                        out.push(Field {
+                            name: d.name,
+                            components,
+                            values,
+                        });
                     }
-                    out.push(Field {
-                        name: d.name,
-                        components,
-                        values,
-                    });
                 }
-            }
-            Ok(out)
-        };
+                Ok(out)
+            };
         let n_cells = types.len();
         Ok(Grid {
             point_data: fields(piece.data.point, points.len(), "point")?,
@@ -244,13 +244,22 @@ impl TaggedMesh {
             message: m,
         };
         if v.cell_type != VTK_QUADRATIC_TETRA {
-            return Err(fail(volume, "expected quadratic tetrahedra (VTK type 24)".into()));
+            return Err(fail(
+                volume,
+                "expected quadratic tetrahedra (VTK type 24)".into(),
+            ));
         }
         if b.cell_type != VTK_QUADRATIC_TRIANGLE {
-            return Err(fail(boundary, "expected quadratic triangles (VTK type 22)".into()));
+            return Err(fail(
+                boundary,
+                "expected quadratic triangles (VTK type 22)".into(),
+            ));
         }
         if b.points.len() != v.points.len() {
-            return Err(fail(boundary, "its points are not the volume mesh's".into()));
+            return Err(fail(
+                boundary,
+                "its points are not the volume mesh's".into(),
+            ));
         }
         let region = v
             .cell_field("region")
@@ -258,7 +267,14 @@ impl TaggedMesh {
         let regions = region
             .values
             .iter()
-            .map(|&r| Region::from_id(r as i32).ok_or_else(|| fail(volume, format!("region: unknown id {r}, expected 1 (fluid) or 2 (wall)"))))
+            .map(|&r| {
+                Region::from_id(r as i32).ok_or_else(|| {
+                    fail(
+                        volume,
+                        format!("region: unknown id {r}, expected 1 (fluid) or 2 (wall)"),
+                    )
+                })
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let tag = b
             .cell_field("tag")
@@ -266,7 +282,10 @@ impl TaggedMesh {
         let face_tags = tag
             .values
             .iter()
-            .map(|&t| SurfaceTag::from_id(t as i32).ok_or_else(|| fail(boundary, format!("tag: unknown surface id {t}"))))
+            .map(|&t| {
+                SurfaceTag::from_id(t as i32)
+                    .ok_or_else(|| fail(boundary, format!("tag: unknown surface id {t}")))
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let cell = b
             .cell_field("cell")

@@ -27,7 +27,10 @@ pub fn case_dir(case: &Case, out: Option<&Path>) -> PathBuf {
 pub fn profile(case: &Case, cli: Option<&str>) -> Profile {
     match cli {
         None => case.mesh.profile,
-        Some(p) => Profile::parse(p)
-            .unwrap_or_else(|| fail(format!("--profile: '{p}' is not a profile; expected coarse or paper"))),
+        Some(p) => Profile::parse(p).unwrap_or_else(|| {
+            fail(format!(
+                "--profile: '{p}' is not a profile; expected coarse or paper"
+            ))
+        }),
     }
 }

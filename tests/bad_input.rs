@@ -1,0 +1,123 @@
+//! Bad input: each invalid parameter gives a one-line error naming the file and the field, a
+//! non-zero exit, and no output file.
+
+mod common;
+
+use common::*;
+
+/// Write `text` as a case file in a scratch folder, run the geometry stage on it with an output
+/// folder beside it, and check the error.
+fn rejects(name: &str, text: &str, field: &str) {
+    let dir = scratch(&format!("bad-{name}"));
+    let case = dir.join(format!("{name}.toml"));
+    std::fs::write(&case, text).unwrap();
+    let out = dir.join("out");
+    let r = run(
+        env!("CARGO_BIN_EXE_geometry"),
+        &[case.to_str().unwrap(), "--out", out.to_str().unwrap()],
+    );
+    assert_ne!(r.status, 0, "{name}: accepted");
+    let err = r.stderr.trim_end();
+    assert_eq!(
+        err.lines().count(),
+        1,
+        "{name}: error is not one line:\n{err}"
+    );
+    assert!(err.starts_with("error: "), "{name}: {err}");
+    assert!(
+        err.contains(case.to_str().unwrap()),
+        "{name}: error does not name the file: {err}"
+    );
+    assert!(
+        err.contains(field),
+        "{name}: error does not name {field}: {err}"
+    );
+    assert!(!err.contains("panicked"), "{name}: {err}");
+    assert!(!out.exists(), "{name}: left output behind");
+    println!("{name}: {err}");
+}
+
+#[test]
+fn wider_branch_than_the_cca() {
+    rejects(
+        "wide-ica",
+        "[geometry.carotid]\nica_diameter = 1.2\n",
+        "geometry.carotid.ica_diameter",
+    );
+    rejects(
+        "wide-eca",
+        "[geometry.carotid]\neca_diameter = 1.0\n",
+        "geometry.carotid.eca_diameter",
+    );
+}
+
+#[test]
+fn wall_as_thick_as_the_radius() {
+    rejects(
+        "thick-carotid",
+        "[geometry.carotid]\nwall_thickness_ratio = 0.5\n",
+        "geometry.carotid.wall_thickness_ratio",
+    );
+    rejects(
+        "thick-tube",
+        "[geometry.tube]\ndiameter = 0.02\nwall_thickness = 0.01\n",
+        "geometry.tube.wall_thickness",
+    );
+}
+
+#[test]
+fn angles_out_of_range() {
+    rejects(
+        "steep-ica",
+        "[geometry.carotid]\nica_angle = 80.0\n",
+        "geometry.carotid.ica_angle",
+    );
+    rejects(
+        "flat-eca",
+        "[geometry.carotid]\neca_angle = 2.0\n",
+        "geometry.carotid.eca_angle",
+    );
+}
+
+#[test]
+fn unknown_keys_and_wrong_types() {
+    rejects(
+        "typo",
+        "[geometry.carotid]\nica_diamter = 0.7\n",
+        "ica_diamter",
+    );
+    rejects(
+        "stray-table",
+        "[geometry.carotid]\n[solver]\ntol = 1\n",
+        "solver",
+    );
+    rejects(
+        "type",
+        "[geometry.tube]\nlength = \"long\"\n",
+        "geometry.tube.length",
+    );
+    rejects("no-geometry", "[mesh]\nprofile = \"coarse\"\n", "geometry");
+    rejects(
+        "profile",
+        "[geometry.tube]\n[mesh]\nprofile = \"fine\"\n",
+        "mesh.profile",
+    );
+}
+
+#[test]
+fn mesh_without_geometry_says_so() {
+    let dir = scratch("bad-no-geometry");
+    let case = repo().join("cases").join("tube.toml");
+    let r = run(
+        env!("CARGO_BIN_EXE_mesh"),
+        &[case.to_str().unwrap(), "--out", dir.to_str().unwrap()],
+    );
+    assert_ne!(r.status, 0);
+    let err = r.stderr.trim_end();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("geometry.brep") && err.contains("geometry stage"),
+        "{err}"
+    );
+    assert!(!dir.join("coarse").join("mesh.vtu").exists());
+}

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Install what the project needs on a fresh Debian machine, skipping what is already there:
+# gmsh (Debian's package, with OpenCASCADE) and bc for the pipeline, just to run it, meshio and
+# pyarrow for the interoperability tests. Safe to run again.
+set -euo pipefail
+export PATH="$HOME/.cargo/bin:$PATH"
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+
+missing=()
+command -v gmsh >/dev/null 2>&1 || missing+=(gmsh)
+command -v bc >/dev/null 2>&1 || missing+=(bc)
+if [ ${#missing[@]} -gt 0 ]; then
+    echo "setup: installing ${missing[*]} (Debian)"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+if ! command -v just >/dev/null 2>&1; then
+    echo "setup: installing just (cargo)"
+    cargo install just --locked --quiet
+fi
+
+if ! python3 -c "import meshio, pyarrow" >/dev/null 2>&1; then
+    echo "setup: installing meshio and pyarrow (pip)"
+    python3 -m pip install --quiet --disable-pip-version-check meshio pyarrow
+fi
+
+echo "setup: gmsh $(gmsh --version 2>&1 | head -n1), $(just --version), meshio $(python3 -c 'import meshio; print(meshio.__version__)')"

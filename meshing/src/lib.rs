@@ -79,7 +79,7 @@ pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
         "Mesh.ElementOrder = 2;\nMesh.HighOrderOptimize = {};\n",
         if sizes.smooth_high_order { 3 } else { 0 }
     ));
-    s.push_str("Mesh.SaveAll = 1;\nGeneral.NumThreads = 2;\n");
+    s.push_str("Mesh.SaveAll = 1;\nGeneral.NumThreads = 1;\n");
     let mut fields = Vec::new();
     let zones = [("apex", sizes.apex), ("sinus", sizes.sinus)];
     for (name, h) in zones {

@@ -36,7 +36,7 @@ pub fn executable() -> String {
     std::env::var("GMSH").unwrap_or_else(|_| "gmsh".to_string())
 }
 
-/// Run `gmsh <args> <script>` with `dir` as working directory; write its log to `log_path`.
+/// Run `gmsh <args> <script>` with `dir` as working directory, its output going to `log_path`.
 pub fn run(
     script: &Path,
     args: &[&str],
@@ -45,29 +45,34 @@ pub fn run(
 ) -> Result<GmshRun, GmshError> {
     let exe = executable();
     let start = Instant::now();
-    let out = Command::new(&exe)
+    // gmsh's output goes straight to the log, so that a long run can be followed (tail -f).
+    if let Some(parent) = log_path.parent() {
+        std::fs::create_dir_all(parent)?;
+    }
+    let log_file = std::fs::File::create(log_path)?;
+    let status = Command::new(&exe)
         .args(args)
         .arg(script)
         .current_dir(dir)
-        .output()
+        .stdout(log_file.try_clone()?)
+        .stderr(log_file)
+        .status()
         .map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => GmshError::NotFound(exe.clone()),
             _ => GmshError::Io(e),
         })?;
     let seconds = start.elapsed().as_secs_f64();
-    let mut log = String::from_utf8_lossy(&out.stdout).into_owned();
-    log.push_str(&String::from_utf8_lossy(&out.stderr));
-    crate::atomic::write(log_path, log.as_bytes())?;
+    let log = String::from_utf8_lossy(&std::fs::read(log_path)?).into_owned();
     let first_error = log.lines().find(|l| l.starts_with("Error")).map(|l| {
         l.trim_start_matches("Error")
             .trim_start_matches([' ', ':'])
             .trim()
             .to_string()
     });
-    if !out.status.success() || first_error.is_some() {
+    if !status.success() || first_error.is_some() {
         return Err(GmshError::Failed {
             script: script.display().to_string(),
-            first_error: first_error.unwrap_or_else(|| format!("exit status {}", out.status)),
+            first_error: first_error.unwrap_or_else(|| format!("exit status {status}")),
             log: log_path.display().to_string(),
         });
     }

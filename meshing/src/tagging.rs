@@ -3,8 +3,8 @@
 
 use crate::msh::MshTets;
 use pipeline::mesh::{
-    affine_det, curved_jacobian_ratio, Point, Region, SurfaceTag, TaggedMesh, TET10_EDGES,
-    TET_FACES,
+    affine_det, curved_jacobian_ratio, tet10_flipped, Point, Region, SurfaceTag, TaggedMesh,
+    TET10_EDGES, TET_FACES,
 };
 use pipeline::Sidecar;
 use rayon::prelude::*;
@@ -68,12 +68,6 @@ fn edge_nodes_in_place(t: &[u32; 10], points: &[Point]) -> bool {
             .map(|(j, _)| j);
         nearest == Some(k)
     })
-}
-
-/// Swap vertices 1 and 2 (and the edge nodes that follow them) to flip the orientation.
-fn flipped(t: [u32; 10]) -> [u32; 10] {
-    // Edges (0,1)(1,2)(0,2)(0,3)(1,3)(2,3) become (0,2)(2,1)(0,1)(0,3)(2,3)(1,3).
-    [t[0], t[2], t[1], t[3], t[6], t[5], t[4], t[7], t[9], t[8]]
 }
 
 /// Barycentric coordinates of `p` in the straight tetrahedron with vertices `v`.
@@ -146,7 +140,7 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
             ));
         }
         if det < 0.0 {
-            *t = flipped(*t);
+            *t = tet10_flipped(*t);
         }
     }
 
@@ -352,7 +346,7 @@ mod tests {
         for &(a, b) in &TET10_EDGES {
             points.push(mid(v[a], v[b]));
         }
-        let t = flipped([0, 1, 2, 3, 4, 5, 6, 7, 8, 9]);
+        let t = tet10_flipped([0, 1, 2, 3, 4, 5, 6, 7, 8, 9]);
         let x = t.map(|i| points[i as usize]);
         assert!(affine_det(&x) < 0.0);
         for (k, &(a, b)) in TET10_EDGES.iter().enumerate() {

@@ -192,6 +192,13 @@ impl TaggedMesh {
     }
 }
 
+/// The same 10-node tetrahedron with vertices 1 and 2 swapped (and the edge nodes that follow
+/// them): the orientation flips. Edges (0,1)(1,2)(0,2)(0,3)(1,3)(2,3) become
+/// (0,2)(2,1)(0,1)(0,3)(2,3)(1,3).
+pub fn tet10_flipped(t: [u32; 10]) -> [u32; 10] {
+    [t[0], t[2], t[1], t[3], t[6], t[5], t[4], t[7], t[9], t[8]]
+}
+
 /// Smallest det J / det J_affine of a 10-node tetrahedron over its sample points.
 pub fn curved_jacobian_ratio(x: &[Point; 10]) -> f64 {
     let affine = affine_det(x);
@@ -212,9 +219,21 @@ pub fn affine_det(x: &[Point; 10]) -> f64 {
     Matrix3::from_columns(&[v(1), v(2), v(3)]).determinant()
 }
 
-/// Shape-function gradients of the 10-node tetrahedron with respect to the barycentric
-/// coordinates (L0..L3): N_i = L_i(2L_i − 1) at vertices, N_ab = 4 L_a L_b on edges.
-fn tet10_dn_dl(l: [f64; 4]) -> [[f64; 4]; 10] {
+/// Shape functions of the 10-node tetrahedron at barycentric point (L0..L3):
+/// N_i = L_i(2L_i − 1) at vertices, N_ab = 4 L_a L_b on the edges of [`TET10_EDGES`].
+pub fn tet10_values(l: [f64; 4]) -> [f64; 10] {
+    let mut n = [0.0; 10];
+    for i in 0..4 {
+        n[i] = l[i] * (2.0 * l[i] - 1.0);
+    }
+    for (k, &(a, b)) in TET10_EDGES.iter().enumerate() {
+        n[4 + k] = 4.0 * l[a] * l[b];
+    }
+    n
+}
+
+/// Gradients of [`tet10_values`] with respect to the barycentric coordinates (L0..L3).
+pub fn tet10_dn_dl(l: [f64; 4]) -> [[f64; 4]; 10] {
     let mut d = [[0.0; 4]; 10];
     for i in 0..4 {
         d[i][i] = 4.0 * l[i] - 1.0;

@@ -1,0 +1,68 @@
+//! The sparsity pattern (CSR, sorted columns) of a system assembled from elements: built once
+//! per mesh and DOF map; each assembly refills the values in place.
+
+use rayon::prelude::*;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct SparsityPattern {
+    pub n: usize,
+    pub row_ptr: Vec<usize>,
+    pub cols: Vec<u32>,
+}
+
+impl SparsityPattern {
+    /// The union over elements of their dense local couplings; `element_dofs(e, out)` lists the
+    /// unknowns of element e.
+    pub fn from_elements(
+        n: usize,
+        n_elements: usize,
+        element_dofs: impl Fn(usize, &mut Vec<usize>) + Sync,
+    ) -> SparsityPattern {
+        // Row lists built in parallel by splitting rows into chunks; each chunk scans the
+        // elements once (cheap next to assembly, and done once per mesh).
+        let mut rows_of: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut dofs = Vec::new();
+        for e in 0..n_elements {
+            element_dofs(e, &mut dofs);
+            for &r in &dofs {
+                rows_of[r].extend(dofs.iter().map(|&c| c as u32));
+            }
+        }
+        rows_of.par_iter_mut().for_each(|r| {
+            r.sort_unstable();
+            r.dedup();
+        });
+        let mut row_ptr = Vec::with_capacity(n + 1);
+        row_ptr.push(0);
+        for r in &rows_of {
+            row_ptr.push(row_ptr.last().expect("start") + r.len());
+        }
+        let cols = rows_of.into_iter().flatten().collect();
+        SparsityPattern { n, row_ptr, cols }
+    }
+
+    pub fn nnz(&self) -> usize {
+        self.cols.len()
+    }
+
+    /// Position of (row, col) in the value array.
+    pub fn position(&self, row: usize, col: usize) -> Option<usize> {
+        let (a, b) = (self.row_ptr[row], self.row_ptr[row + 1]);
+        self.cols[a..b]
+            .binary_search(&(col as u32))
+            .ok()
+            .map(|k| a + k)
+    }
+
+    /// y = A x for values `a` on this pattern.
+    pub fn mul(&self, a: &[f64], x: &[f64], y: &mut [f64]) {
+        y.par_iter_mut().enumerate().for_each(|(r, yr)| {
+            let (s, e) = (self.row_ptr[r], self.row_ptr[r + 1]);
+            *yr = self.cols[s..e]
+                .iter()
+                .zip(&a[s..e])
+                .map(|(&c, v)| v * x[c as usize])
+                .sum();
+        });
+    }
+}

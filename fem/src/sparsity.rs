@@ -18,8 +18,8 @@ impl SparsityPattern {
         n_elements: usize,
         element_dofs: impl Fn(usize, &mut Vec<usize>) + Sync,
     ) -> SparsityPattern {
-        // Row lists built in parallel by splitting rows into chunks; each chunk scans the
-        // elements once (cheap next to assembly, and done once per mesh).
+        // One pass over the elements collects each row's columns, then rows are sorted and
+        // deduplicated in parallel (done once per mesh, cheap next to the assemblies it serves).
         let mut rows_of: Vec<Vec<u32>> = vec![Vec::new(); n];
         let mut dofs = Vec::new();
         for e in 0..n_elements {

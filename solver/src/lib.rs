@@ -1,0 +1,12 @@
+//! The monolithic FSI solver, built up from its parts: the fluid element kernel ([`fluid`]) —
+//! Oseen-linearised ALE Navier–Stokes on P2/P1 Taylor–Hood tetrahedra with the paper's
+//! streamline-upwind term — and the linear solvers behind one interface ([`linear`]).
+//!
+//! Still to come (see the solver-core issue): generalized-α time stepping, boundary conditions
+//! from the case file, the iterative block-preconditioned solver, the `solve` stage.
+
+// Index loops over nodes and components read like the weak form; iterator chains would not.
+#![allow(clippy::needless_range_loop)]
+
+pub mod fluid;
+pub mod linear;

@@ -1,0 +1,224 @@
+//! Manufactured solution for steady Navier–Stokes on the unit cube with P2/P1 Taylor–Hood
+//! elements, Picard iterations and the direct solver: a divergence-free velocity
+//!   u = (sin πx cos πy − sin πx cos πz, sin πy cos πz − sin πy cos πx, sin πz cos πx − sin πz cos πy),
+//! p = sin πx sin πy sin πz, forced by f = ρ (u·∇)u − μ Δu + ∇p with Δu = −2π² u.
+//! Velocity on the whole boundary, pressure pinned at one vertex. Over three refinements the
+//! velocity must converge at order ≥ 2.8 in L2 and ≥ 1.8 in H1, the pressure ≥ 1.8 in L2.
+
+use fem::assembler::Assembler;
+use fem::cube::unit_cube;
+use fem::dofmap::DofMap;
+use fem::element::{ElementValues, ReferenceValues};
+use fem::quadrature::QuadratureRule;
+use fem::sparsity::SparsityPattern;
+use nalgebra::{Matrix3, Vector3};
+use pipeline::mesh::Region;
+use solver::fluid::{fluid_element, Fluid, Weights};
+use solver::linear::{DirectLu, LinearSolver};
+use std::f64::consts::PI;
+
+const FLUID: Fluid = Fluid {
+    density: 1.0,
+    viscosity: 0.1,
+};
+
+fn u_exact(x: &Vector3<f64>) -> Vector3<f64> {
+    let (s, c) = (x.map(|v| (PI * v).sin()), x.map(|v| (PI * v).cos()));
+    Vector3::new(
+        s[0] * c[1] - s[0] * c[2],
+        s[1] * c[2] - s[1] * c[0],
+        s[2] * c[0] - s[2] * c[1],
+    )
+}
+
+/// ∇u with entries (a, b) = ∂u_a/∂x_b.
+fn grad_u(x: &Vector3<f64>) -> Matrix3<f64> {
+    let (s, c) = (x.map(|v| (PI * v).sin()), x.map(|v| (PI * v).cos()));
+    PI * Matrix3::new(
+        c[0] * c[1] - c[0] * c[2],
+        -s[0] * s[1],
+        s[0] * s[2],
+        s[1] * s[0],
+        c[1] * c[2] - c[1] * c[0],
+        -s[1] * s[2],
+        -s[2] * s[0],
+        s[2] * s[1],
+        c[2] * c[0] - c[2] * c[1],
+    )
+}
+
+fn p_exact(x: &Vector3<f64>) -> f64 {
+    (PI * x[0]).sin() * (PI * x[1]).sin() * (PI * x[2]).sin()
+}
+
+fn grad_p(x: &Vector3<f64>) -> Vector3<f64> {
+    let (s, c) = (x.map(|v| (PI * v).sin()), x.map(|v| (PI * v).cos()));
+    PI * Vector3::new(c[0] * s[1] * s[2], s[0] * c[1] * s[2], s[0] * s[1] * c[2])
+}
+
+fn force(x: &Vector3<f64>) -> Vector3<f64> {
+    let u = u_exact(x);
+    FLUID.density * grad_u(x) * u + 2.0 * PI * PI * FLUID.viscosity * u + grad_p(x)
+}
+
+struct Errors {
+    u_l2: f64,
+    u_h1: f64,
+    p_l2: f64,
+    picard: usize,
+}
+
+fn solve(n: usize, upwind: bool) -> Errors {
+    let mesh = unit_cube(n);
+    let np = mesh.points.len();
+    let regions = vec![Region::Fluid; mesh.tets.len()];
+    let dofs = DofMap::new(np, &mesh.tets, &regions, &[Region::Fluid]);
+    let element_dofs =
+        |e: usize, out: &mut Vec<usize>| dofs.element_dofs(&mesh.tets[e], Region::Fluid, out);
+    let pattern = SparsityPattern::from_elements(dofs.n_dofs(), mesh.tets.len(), element_dofs);
+    let assembler = Assembler::new(np, &mesh.tets);
+    let reference = ReferenceValues::new(QuadratureRule::tet(5));
+    let weights = Weights {
+        upwind,
+        ..Weights::STEADY
+    };
+    let boundary: Vec<u32> = (0..np as u32)
+        .filter(|&i| {
+            mesh.points[i as usize]
+                .iter()
+                .any(|&c| c.abs() < 1e-12 || (c - 1.0).abs() < 1e-12)
+        })
+        .collect();
+    let pinned = mesh.tets[0][0];
+    let mut x = vec![0.0; dofs.n_dofs()];
+    let mut values = vec![0.0; pattern.nnz()];
+    let mut rhs = vec![0.0; dofs.n_dofs()];
+    let mut picard = 0;
+    for it in 1..=30 {
+        picard = it;
+        let xk = x.clone();
+        assembler.assemble(&pattern, &mut values, &mut rhs, |e, local| {
+            element_dofs(e, &mut local.dofs);
+            let nodes = mesh.tet_nodes(e);
+            let mut ev = ElementValues::default();
+            ev.reinit(&reference, &nodes).expect("valid element");
+            let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| {
+                Vector3::from_fn(|c, _| xk[dofs.velocity_dof(mesh.tets[e][a], c).unwrap()])
+            });
+            fluid_element(&reference, &ev, &beta, &FLUID, &weights, force, local);
+        });
+        // Dirichlet rows: velocity on the boundary, the pressure at one vertex.
+        let mut fix = |dof: usize, value: f64| {
+            for k in pattern.row_ptr[dof]..pattern.row_ptr[dof + 1] {
+                values[k] = if pattern.cols[k] as usize == dof {
+                    1.0
+                } else {
+                    0.0
+                };
+            }
+            rhs[dof] = value;
+        };
+        for &node in &boundary {
+            let u = u_exact(&Vector3::from(mesh.points[node as usize]));
+            for c in 0..3 {
+                fix(dofs.velocity_dof(node, c).unwrap(), u[c]);
+            }
+        }
+        fix(
+            dofs.pressure_dof(pinned).unwrap(),
+            p_exact(&Vector3::from(mesh.points[pinned as usize])),
+        );
+        x = DirectLu.solve(&pattern, &values, &rhs).unwrap();
+        let change = x
+            .iter()
+            .zip(&xk)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let size = x.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if change < 1e-10 * size {
+            break;
+        }
+    }
+
+    let fine = ReferenceValues::new(QuadratureRule::tet(8));
+    let mut ev = ElementValues::default();
+    let (mut u_l2, mut u_h1, mut p_mean, mut vol) = (0.0, 0.0, 0.0, 0.0);
+    let mut p_samples = Vec::new();
+    for e in 0..mesh.tets.len() {
+        let t = &mesh.tets[e];
+        ev.reinit(&fine, &mesh.tet_nodes(e)).unwrap();
+        for q in 0..fine.len() {
+            let xq = ev.x[q];
+            let mut uh = Vector3::zeros();
+            let mut gh = Matrix3::zeros();
+            for a in 0..10 {
+                let va = Vector3::from_fn(|c, _| x[dofs.velocity_dof(t[a], c).unwrap()]);
+                uh += va * fine.p2[q][a];
+                gh += va * ev.grad_p2[q][a].transpose();
+            }
+            let l = fine.rule.points[q];
+            let ph: f64 = (0..4)
+                .map(|k| x[dofs.pressure_dof(t[k]).unwrap()] * l[k])
+                .sum();
+            u_l2 += (uh - u_exact(&xq)).norm_squared() * ev.dx[q];
+            u_h1 += (gh - grad_u(&xq)).norm_squared() * ev.dx[q];
+            let dp = ph - p_exact(&xq);
+            p_mean += dp * ev.dx[q];
+            vol += ev.dx[q];
+            p_samples.push((dp, ev.dx[q]));
+        }
+    }
+    // The pressure is compared up to a constant: the pin fixes it at one vertex only.
+    let shift = p_mean / vol;
+    let p_l2 = p_samples
+        .iter()
+        .map(|(dp, w)| (dp - shift).powi(2) * w)
+        .sum::<f64>()
+        .sqrt();
+    Errors {
+        u_l2: u_l2.sqrt(),
+        u_h1: u_h1.sqrt(),
+        p_l2,
+        picard,
+    }
+}
+
+fn orders(upwind: bool) -> (f64, f64, f64) {
+    let levels = [2usize, 4, 8];
+    let e: Vec<Errors> = levels.iter().map(|&n| solve(n, upwind)).collect();
+    let mut last = (0.0, 0.0, 0.0);
+    for w in 0..2 {
+        let o = |a: f64, b: f64| (a / b).log2();
+        last = (
+            o(e[w].u_l2, e[w + 1].u_l2),
+            o(e[w].u_h1, e[w + 1].u_h1),
+            o(e[w].p_l2, e[w + 1].p_l2),
+        );
+        println!(
+            "upwind {upwind}: n {} -> {}: u L2 {:.3e} (order {:.2}), u H1 {:.3e} ({:.2}), p L2 {:.3e} ({:.2}), {} Picard iterations",
+            levels[w], levels[w + 1], e[w + 1].u_l2, last.0, e[w + 1].u_h1, last.1, e[w + 1].p_l2, last.2, e[w + 1].picard
+        );
+    }
+    last
+}
+
+#[test]
+fn navier_stokes_converges_at_taylor_hood_orders() {
+    let (u_l2, u_h1, p_l2) = orders(false);
+    assert!(u_l2 >= 2.8, "velocity L2 order {u_l2}");
+    assert!(u_h1 >= 1.8, "velocity H1 order {u_h1}");
+    assert!(p_l2 >= 1.8, "pressure L2 order {p_l2}");
+}
+
+/// The paper's streamline upwind acts on the convection term only (not residual-based), so it
+/// is not consistent: with τ ∝ h² below cell Péclet 3 it perturbs the equations at O(h²), which
+/// caps the velocity's L2 order near 2 while leaving the H1 and pressure orders. This records
+/// what it costs; the L2 figure is printed, not asserted.
+#[test]
+fn streamline_upwind_keeps_the_h1_and_pressure_orders() {
+    let (u_l2, u_h1, p_l2) = orders(true);
+    println!("with streamline upwind: velocity L2 order {u_l2:.2}");
+    assert!(u_h1 >= 1.8, "velocity H1 order {u_h1}");
+    assert!(p_l2 >= 1.8, "pressure L2 order {p_l2}");
+}

@@ -54,6 +54,16 @@ impl SparsityPattern {
             .map(|k| a + k)
     }
 
+    /// Impose unknown `row` = `value` by replacing its equation with the identity row (the
+    /// Dirichlet condition of a non-symmetric system; the column is left as it is).
+    pub fn fix_row(&self, values: &mut [f64], rhs: &mut [f64], row: usize, value: f64) {
+        let (s, e) = (self.row_ptr[row], self.row_ptr[row + 1]);
+        for (v, &c) in values[s..e].iter_mut().zip(&self.cols[s..e]) {
+            *v = if c as usize == row { 1.0 } else { 0.0 };
+        }
+        rhs[row] = value;
+    }
+
     /// y = A x for values `a` on this pattern.
     pub fn mul(&self, a: &[f64], x: &[f64], y: &mut [f64]) {
         y.par_iter_mut().enumerate().for_each(|(r, yr)| {

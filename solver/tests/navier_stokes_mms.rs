@@ -108,16 +108,7 @@ fn solve(n: usize, upwind: bool) -> Errors {
             fluid_element(&reference, &ev, &beta, &FLUID, &weights, force, local);
         });
         // Dirichlet rows: velocity on the boundary, the pressure at one vertex.
-        let mut fix = |dof: usize, value: f64| {
-            for k in pattern.row_ptr[dof]..pattern.row_ptr[dof + 1] {
-                values[k] = if pattern.cols[k] as usize == dof {
-                    1.0
-                } else {
-                    0.0
-                };
-            }
-            rhs[dof] = value;
-        };
+        let mut fix = |dof: usize, value: f64| pattern.fix_row(&mut values, &mut rhs, dof, value);
         for &node in &boundary {
             let u = u_exact(&Vector3::from(mesh.points[node as usize]));
             for c in 0..3 {

@@ -10,3 +10,4 @@
 
 pub mod fluid;
 pub mod linear;
+pub mod time;

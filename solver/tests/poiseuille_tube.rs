@@ -23,7 +23,11 @@ fn poiseuille_in_the_coarse_tube() {
     let dir = repo.join("target").join("test-out").join("poiseuille");
     geometry::model(&case).build(&dir).unwrap();
     meshing::run(&case, &dir, Profile::Coarse).unwrap();
-    let mesh = TaggedMesh::read(&dir.join("coarse").join("mesh.vtu"), &dir.join("coarse").join("boundary.vtu")).unwrap();
+    let mesh = TaggedMesh::read(
+        &dir.join("coarse").join("mesh.vtu"),
+        &dir.join("coarse").join("boundary.vtu"),
+    )
+    .unwrap();
 
     let fluid = Fluid {
         density: 1000.0,
@@ -32,9 +36,18 @@ fn poiseuille_in_the_coarse_tube() {
     let (r, l, u_mean) = (0.01, 0.1, 0.1);
     let exact = |x: &[f64; 3]| 2.0 * u_mean * (1.0 - (x[1] * x[1] + x[2] * x[2]) / (r * r));
 
-    let dofs = DofMap::new(mesh.points.len(), &mesh.tets, &mesh.regions, &[Region::Fluid]);
-    let fluid_tets: Vec<usize> = (0..mesh.tets.len()).filter(|&t| mesh.regions[t] == Region::Fluid).collect();
-    let element_dofs = |e: usize, out: &mut Vec<usize>| dofs.element_dofs(&mesh.tets[fluid_tets[e]], Region::Fluid, out);
+    let dofs = DofMap::new(
+        mesh.points.len(),
+        &mesh.tets,
+        &mesh.regions,
+        &[Region::Fluid],
+    );
+    let fluid_tets: Vec<usize> = (0..mesh.tets.len())
+        .filter(|&t| mesh.regions[t] == Region::Fluid)
+        .collect();
+    let element_dofs = |e: usize, out: &mut Vec<usize>| {
+        dofs.element_dofs(&mesh.tets[fluid_tets[e]], Region::Fluid, out)
+    };
     let pattern = SparsityPattern::from_elements(dofs.n_dofs(), fluid_tets.len(), element_dofs);
     let tets: Vec<[u32; 10]> = fluid_tets.iter().map(|&t| mesh.tets[t]).collect();
     let assembler = Assembler::new(mesh.points.len(), &tets);
@@ -45,8 +58,17 @@ fn poiseuille_in_the_coarse_tube() {
     assembler.assemble(&pattern, &mut values, &mut rhs, |e, local| {
         element_dofs(e, &mut local.dofs);
         let mut ev = ElementValues::default();
-        ev.reinit(&reference, &mesh.tet_nodes(fluid_tets[e])).expect("valid element");
-        fluid_element(&reference, &ev, &zero, &fluid, &Weights::STEADY, |_| Vector3::zeros(), local);
+        ev.reinit(&reference, &mesh.tet_nodes(fluid_tets[e]))
+            .expect("valid element");
+        fluid_element(
+            &reference,
+            &ev,
+            &zero,
+            &fluid,
+            &Weights::STEADY,
+            |_| Vector3::zeros(),
+            local,
+        );
     });
 
     // Velocity conditions, lumen last so that the no-slip wins on the openings' rims.
@@ -55,7 +77,11 @@ fn poiseuille_in_the_coarse_tube() {
         for (f, &t) in mesh.faces.iter().zip(&mesh.face_tags) {
             if t == tag {
                 for &n in f {
-                    let u = if tag == SurfaceTag::Lumen { 0.0 } else { exact(&mesh.points[n as usize]) };
+                    let u = if tag == SurfaceTag::Lumen {
+                        0.0
+                    } else {
+                        exact(&mesh.points[n as usize])
+                    };
                     fixed[n as usize] = Some(u);
                 }
             }
@@ -65,15 +91,30 @@ fn poiseuille_in_the_coarse_tube() {
         if let Some(u) = u {
             for c in 0..3 {
                 let value = if c == 0 { *u } else { 0.0 };
-                pattern.fix_row(&mut values, &mut rhs, dofs.velocity_dof(n as u32, c).unwrap(), value);
+                pattern.fix_row(
+                    &mut values,
+                    &mut rhs,
+                    dofs.velocity_dof(n as u32, c).unwrap(),
+                    value,
+                );
             }
         }
     }
     let pinned = tets[0][0];
-    pattern.fix_row(&mut values, &mut rhs, dofs.pressure_dof(pinned).unwrap(), 0.0);
+    pattern.fix_row(
+        &mut values,
+        &mut rhs,
+        dofs.pressure_dof(pinned).unwrap(),
+        0.0,
+    );
     let start = std::time::Instant::now();
     let x = DirectLu.solve(&pattern, &values, &rhs).unwrap();
-    println!("{} unknowns ({} nonzeros), direct solve {:.1} s", dofs.n_dofs(), pattern.nnz(), start.elapsed().as_secs_f64());
+    println!(
+        "{} unknowns ({} nonzeros), direct solve {:.1} s",
+        dofs.n_dofs(),
+        pattern.nnz(),
+        start.elapsed().as_secs_f64()
+    );
 
     let u_max = 2.0 * u_mean;
     let mut worst: f64 = 0.0;
@@ -90,7 +131,10 @@ fn poiseuille_in_the_coarse_tube() {
         for f in 0..mesh.faces.len() {
             if mesh.face_tags[f] == tag {
                 let area = mesh.face_area(f);
-                let p: f64 = (0..3).map(|k| x[dofs.pressure_dof(mesh.faces[f][k]).unwrap()]).sum::<f64>() / 3.0;
+                let p: f64 = (0..3)
+                    .map(|k| x[dofs.pressure_dof(mesh.faces[f][k]).unwrap()])
+                    .sum::<f64>()
+                    / 3.0;
                 pa += p * area;
                 a += area;
             }
@@ -102,6 +146,10 @@ fn poiseuille_in_the_coarse_tube() {
     let dp_exact = 8.0 * fluid.viscosity * l * q / (std::f64::consts::PI * r.powi(4));
     let dp_err = (dp - dp_exact).abs() / dp_exact;
     println!("velocity: worst nodal error {:.3}% of the peak; pressure drop {dp:.5} Pa vs {dp_exact:.5} Pa ({:.3}%)", 100.0 * worst, 100.0 * dp_err);
-    assert!(worst < 0.01, "velocity off by {:.3}% of the peak", 100.0 * worst);
+    assert!(
+        worst < 0.01,
+        "velocity off by {:.3}% of the peak",
+        100.0 * worst
+    );
     assert!(dp_err < 0.01, "pressure drop off by {:.3}%", 100.0 * dp_err);
 }

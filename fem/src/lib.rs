@@ -1,5 +1,5 @@
 //! The finite-element core, one module a concept:
-//! [`quadrature`] (rules on the tetrahedron and triangle), [`element`] (the 10-node quadratic
+//! [`quadrature`] (rules on the tetrahedron and triangle, from `pipeline`), [`element`] (the 10-node quadratic
 //! and 4-node linear tetrahedra and their values at quadrature points), [`dofmap`] (one P2
 //! velocity field over fluid ∪ wall nodes, P1 pressure on fluid vertices), [`sparsity`] (the CSR
 //! pattern built once per mesh, with each element's scatter positions) and [`assembler`]
@@ -13,5 +13,6 @@ pub mod assembler;
 pub mod cube;
 pub mod dofmap;
 pub mod element;
-pub mod quadrature;
+/// Quadrature rules; they live with the mesh model, which measures curved elements with them.
+pub use pipeline::quadrature;
 pub mod sparsity;

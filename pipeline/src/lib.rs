@@ -9,6 +9,7 @@ pub mod atomic;
 pub mod case;
 pub mod gmsh;
 pub mod mesh;
+pub mod quadrature;
 pub mod sidecar;
 pub mod table;
 pub mod vtu;

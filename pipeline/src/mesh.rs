@@ -6,6 +6,7 @@
 //! the geometry's: placed on the curved surfaces by the mesher, so the element map is quadratic
 //! (isoparametric P2), and the solver's P2 velocity nodes are these nodes.
 
+use crate::quadrature::QuadratureRule;
 use nalgebra::{Matrix3, Vector3};
 
 pub type Point = [f64; 3];
@@ -143,7 +144,9 @@ impl TaggedMesh {
     pub fn tet_volume(&self, t: usize) -> f64 {
         let x = self.tet_nodes(t);
         TET_RULE.with(|rule| {
-            rule.iter()
+            rule.points
+                .iter()
+                .zip(&rule.weights)
                 .map(|(l, w)| w * tet10_jacobian(&x, *l).determinant())
                 .sum()
         })
@@ -153,9 +156,11 @@ impl TaggedMesh {
     pub fn face_area(&self, f: usize) -> f64 {
         let x = self.face_nodes(f);
         TRI_RULE.with(|rule| {
-            rule.iter()
+            rule.points
+                .iter()
+                .zip(&rule.weights)
                 .map(|(l, w)| {
-                    let (a, b) = tri6_tangents(&x, *l);
+                    let (a, b) = tri6_tangents(&x, [l[0], l[1], l[2]]);
                     w * a.cross(&b).norm()
                 })
                 .sum()
@@ -294,53 +299,13 @@ pub fn tri6_point(x: &[Point; 6], l: [f64; 3]) -> Vector3<f64> {
     p
 }
 
-const GAUSS3: [(f64, f64); 3] = [
-    (-0.774_596_669_241_483_4, 5.0 / 9.0),
-    (0.0, 8.0 / 9.0),
-    (0.774_596_669_241_483_4, 5.0 / 9.0),
-];
-
-const GAUSS4: [(f64, f64); 4] = [
-    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
-    (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
-    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
-    (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
-];
-
 thread_local! {
-    /// Collapsed (Duffy) 3×3×3 Gauss rule on the unit tetrahedron, exact for degree 3 — the
-    /// degree of det J of a quadratic map — so curved volumes are exact. Weights sum to 1/6.
-    static TET_RULE: Vec<([f64; 4], f64)> = {
-        let mut rule = Vec::with_capacity(27);
-        for &(gu, wu) in &GAUSS3 {
-            for &(gv, wv) in &GAUSS3 {
-                for &(gw, ww) in &GAUSS3 {
-                    let (u, v, w) = ((gu + 1.0) / 2.0, (gv + 1.0) / 2.0, (gw + 1.0) / 2.0);
-                    let x = u;
-                    let y = v * (1.0 - u);
-                    let z = w * (1.0 - u) * (1.0 - v);
-                    let jac = (1.0 - u).powi(2) * (1.0 - v) / 8.0;
-                    rule.push(([1.0 - x - y - z, x, y, z], wu * wv * ww * jac));
-                }
-            }
-        }
-        rule
-    };
+    /// Degree 3 is the degree of det J of a quadratic map: curved volumes are exact.
+    static TET_RULE: QuadratureRule = QuadratureRule::tet(3);
 
-    /// Collapsed 4×4 Gauss rule on the unit triangle (exact to degree 6); the area integrand
-    /// is not polynomial, and this is accurate far below mesh tolerances. Weights sum to 1/2.
-    static TRI_RULE: Vec<([f64; 3], f64)> = {
-        let mut rule = Vec::with_capacity(16);
-        for &(gu, wu) in &GAUSS4 {
-            for &(gv, wv) in &GAUSS4 {
-                let (u, v) = ((gu + 1.0) / 2.0, (gv + 1.0) / 2.0);
-                let x = u;
-                let y = v * (1.0 - u);
-                rule.push(([1.0 - x - y, x, y], wu * wv * (1.0 - u) / 4.0));
-            }
-        }
-        rule
-    };
+    /// The area integrand |∂x/∂ξ × ∂x/∂η| is not polynomial; degree 6 is accurate far below
+    /// mesh tolerances.
+    static TRI_RULE: QuadratureRule = QuadratureRule::tri(6);
 
     /// Where inversion of a curved tetrahedron is looked for.
     static TET_SAMPLES: Vec<[f64; 4]> = {
@@ -357,7 +322,7 @@ thread_local! {
             s.push(l);
         }
         s.push([0.25; 4]);
-        TET_RULE.with(|r| s.extend(r.iter().map(|(l, _)| *l)));
+        TET_RULE.with(|r| s.extend(r.points.iter().copied()));
         s
     };
 }

@@ -310,7 +310,6 @@ fn sidecar(k: &Construction, outer_scale: f64) -> Sidecar {
     let apex = k.apex().unwrap_or([f64::NAN; 2]);
     let di = k.d_ica();
     let de = k.d_eca();
-    let n_ica = [-di[1], di[0]];
     let opening = |name: &str, c: P2, n: P2, r: f64| Opening {
         name: name.into(),
         center: p3(c),
@@ -339,7 +338,6 @@ fn sidecar(k: &Construction, outer_scale: f64) -> Sidecar {
     let tb = k.bend_half();
     let ica_st = sample(-tb, k.l_ica);
     let (sinus_centre, _) = k.axis(k.s_sinus);
-    let _ = n_ica;
     Sidecar {
         kind: "carotid".into(),
         reference_diameter: k.d,

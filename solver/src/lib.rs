@@ -9,5 +9,6 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod fluid;
+pub mod krylov;
 pub mod linear;
 pub mod time;

@@ -68,58 +68,100 @@ struct Errors {
     picard: usize,
 }
 
+/// The cube problem at refinement n: mesh, unknowns, pattern, colouring, boundary.
+struct Problem {
+    mesh: pipeline::mesh::TaggedMesh,
+    dofs: DofMap,
+    pattern: SparsityPattern,
+    assembler: Assembler,
+    reference: ReferenceValues,
+    boundary: Vec<u32>,
+    pinned: u32,
+}
+
+impl Problem {
+    fn new(n: usize) -> Problem {
+        let mesh = unit_cube(n);
+        let np = mesh.points.len();
+        let regions = vec![Region::Fluid; mesh.tets.len()];
+        let dofs = DofMap::new(np, &mesh.tets, &regions, &[Region::Fluid]);
+        let pattern = SparsityPattern::from_elements(dofs.n_dofs(), mesh.tets.len(), |e, out| {
+            dofs.element_dofs(&mesh.tets[e], Region::Fluid, out)
+        });
+        let assembler = Assembler::new(np, &mesh.tets);
+        let boundary = (0..np as u32)
+            .filter(|&i| {
+                mesh.points[i as usize]
+                    .iter()
+                    .any(|&c| c.abs() < 1e-12 || (c - 1.0).abs() < 1e-12)
+            })
+            .collect();
+        let pinned = mesh.tets[0][0];
+        Problem {
+            mesh,
+            dofs,
+            pattern,
+            assembler,
+            reference: ReferenceValues::new(QuadratureRule::tet(5)),
+            boundary,
+            pinned,
+        }
+    }
+
+    /// The Oseen system linearised about the velocity in `xk`, with its Dirichlet rows.
+    fn system(&self, xk: &[f64], upwind: bool) -> (Vec<f64>, Vec<f64>) {
+        let (mesh, dofs, pattern) = (&self.mesh, &self.dofs, &self.pattern);
+        let weights = Weights {
+            upwind,
+            ..Weights::STEADY
+        };
+        let mut values = vec![0.0; pattern.nnz()];
+        let mut rhs = vec![0.0; dofs.n_dofs()];
+        self.assembler
+            .assemble(pattern, &mut values, &mut rhs, |e, local| {
+                dofs.element_dofs(&mesh.tets[e], Region::Fluid, &mut local.dofs);
+                let mut ev = ElementValues::default();
+                ev.reinit(&self.reference, &mesh.tet_nodes(e))
+                    .expect("valid element");
+                let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| {
+                    Vector3::from_fn(|c, _| xk[dofs.velocity_dof(mesh.tets[e][a], c).unwrap()])
+                });
+                fluid_element(&self.reference, &ev, &beta, &FLUID, &weights, force, local);
+            });
+        for &node in &self.boundary {
+            let u = u_exact(&Vector3::from(mesh.points[node as usize]));
+            for c in 0..3 {
+                pattern.fix_row(
+                    &mut values,
+                    &mut rhs,
+                    dofs.velocity_dof(node, c).unwrap(),
+                    u[c],
+                );
+            }
+        }
+        let p0 = p_exact(&Vector3::from(mesh.points[self.pinned as usize]));
+        pattern.fix_row(
+            &mut values,
+            &mut rhs,
+            dofs.pressure_dof(self.pinned).unwrap(),
+            p0,
+        );
+        (values, rhs)
+    }
+}
+
 fn solve(n: usize, upwind: bool) -> Errors {
-    let mesh = unit_cube(n);
-    let np = mesh.points.len();
-    let regions = vec![Region::Fluid; mesh.tets.len()];
-    let dofs = DofMap::new(np, &mesh.tets, &regions, &[Region::Fluid]);
-    let element_dofs =
-        |e: usize, out: &mut Vec<usize>| dofs.element_dofs(&mesh.tets[e], Region::Fluid, out);
-    let pattern = SparsityPattern::from_elements(dofs.n_dofs(), mesh.tets.len(), element_dofs);
-    let assembler = Assembler::new(np, &mesh.tets);
-    let reference = ReferenceValues::new(QuadratureRule::tet(5));
-    let weights = Weights {
-        upwind,
-        ..Weights::STEADY
-    };
-    let boundary: Vec<u32> = (0..np as u32)
-        .filter(|&i| {
-            mesh.points[i as usize]
-                .iter()
-                .any(|&c| c.abs() < 1e-12 || (c - 1.0).abs() < 1e-12)
-        })
-        .collect();
-    let pinned = mesh.tets[0][0];
+    let problem = Problem::new(n);
+    let (mesh, dofs) = (&problem.mesh, &problem.dofs);
     let mut x = vec![0.0; dofs.n_dofs()];
-    let mut values = vec![0.0; pattern.nnz()];
-    let mut rhs = vec![0.0; dofs.n_dofs()];
     let mut picard = 0;
     for it in 1..=30 {
         picard = it;
-        let xk = x.clone();
-        assembler.assemble(&pattern, &mut values, &mut rhs, |e, local| {
-            element_dofs(e, &mut local.dofs);
-            let nodes = mesh.tet_nodes(e);
-            let mut ev = ElementValues::default();
-            ev.reinit(&reference, &nodes).expect("valid element");
-            let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| {
-                Vector3::from_fn(|c, _| xk[dofs.velocity_dof(mesh.tets[e][a], c).unwrap()])
-            });
-            fluid_element(&reference, &ev, &beta, &FLUID, &weights, force, local);
-        });
-        // Dirichlet rows: velocity on the boundary, the pressure at one vertex.
-        let mut fix = |dof: usize, value: f64| pattern.fix_row(&mut values, &mut rhs, dof, value);
-        for &node in &boundary {
-            let u = u_exact(&Vector3::from(mesh.points[node as usize]));
-            for c in 0..3 {
-                fix(dofs.velocity_dof(node, c).unwrap(), u[c]);
-            }
-        }
-        fix(
-            dofs.pressure_dof(pinned).unwrap(),
-            p_exact(&Vector3::from(mesh.points[pinned as usize])),
+        let (values, rhs) = problem.system(&x, upwind);
+        let xk = std::mem::replace(
+            &mut x,
+            DirectLu.solve(&problem.pattern, &values, &rhs).unwrap(),
         );
-        x = DirectLu.solve(&pattern, &values, &rhs).unwrap();
         let change = x
             .iter()
             .zip(&xk)
@@ -212,4 +254,82 @@ fn streamline_upwind_keeps_the_h1_and_pressure_orders() {
     println!("with streamline upwind: velocity L2 order {u_l2:.2}");
     assert!(u_h1 >= 1.8, "velocity H1 order {u_h1}");
     assert!(p_l2 >= 1.8, "pressure L2 order {p_l2}");
+}
+
+/// The iterative path against the direct one on the same Oseen system (linearised about the
+/// exact velocity, with streamline upwind): FGMRES with the block-triangular preconditioner to
+/// a relative residual of 1e-12 must reproduce the LU solution to 1e-8.
+#[test]
+fn iterative_and_direct_solves_agree() {
+    use solver::krylov::{BlockTriangular, Fgmres, Ilu0};
+    let problem = Problem::new(4);
+    let (mesh, dofs) = (&problem.mesh, &problem.dofs);
+    let mut xk = vec![0.0; dofs.n_dofs()];
+    for n in 0..mesh.points.len() as u32 {
+        let u = u_exact(&Vector3::from(mesh.points[n as usize]));
+        for c in 0..3 {
+            xk[dofs.velocity_dof(n, c).unwrap()] = u[c];
+        }
+    }
+    let (values, rhs) = problem.system(&xk, true);
+    let direct = DirectLu.solve(&problem.pattern, &values, &rhs).unwrap();
+
+    // Lumped P1 pressure mass, ∫ L_i over the fluid.
+    let nv = dofs.n_velocity();
+    let mut mass = vec![0.0; dofs.n_pressure];
+    let mut ev = ElementValues::default();
+    for e in 0..mesh.tets.len() {
+        ev.reinit(&problem.reference, &mesh.tet_nodes(e)).unwrap();
+        for q in 0..problem.reference.len() {
+            let l = problem.reference.rule.points[q];
+            for k in 0..4 {
+                mass[dofs.pressure_dof(mesh.tets[e][k]).unwrap() - nv] += l[k] * ev.dx[q];
+            }
+        }
+    }
+    let pinned = dofs.pressure_dof(problem.pinned).unwrap() - nv;
+    let schur_inverse = (0..dofs.n_pressure)
+        .map(|i| {
+            if i == pinned {
+                1.0
+            } else {
+                -FLUID.viscosity / mass[i]
+            }
+        })
+        .collect();
+    let preconditioner = BlockTriangular {
+        pattern: &problem.pattern,
+        values: &values,
+        n_velocity: nv,
+        velocity: Ilu0::new(&problem.pattern, &values, nv).unwrap(),
+        schur_inverse,
+    };
+    let mut fgmres = Fgmres {
+        preconditioner,
+        restart: 200,
+        tol: 1e-12,
+        max_iterations: 2000,
+        iterations: 0,
+    };
+    let iterative = fgmres.solve(&problem.pattern, &values, &rhs).unwrap();
+    let diff = iterative
+        .iter()
+        .zip(&direct)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let size = direct.iter().map(|a| a * a).sum::<f64>().sqrt();
+    println!(
+        "{} unknowns: FGMRES {} iterations, relative difference to LU {:.2e}",
+        dofs.n_dofs(),
+        fgmres.iterations,
+        diff / size
+    );
+    // The error is bounded by the condition number times the residual: the saddle point with a
+    // pinned pressure has κ of a few thousand here, so 1e-12 on the residual gives ~1e-9.
+    assert!(
+        diff <= 1e-8 * size,
+        "relative difference {:.2e}",
+        diff / size
+    );
 }

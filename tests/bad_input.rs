@@ -121,3 +121,35 @@ fn mesh_without_geometry_says_so() {
     );
     assert!(!dir.join("coarse").join("mesh.vtu").exists());
 }
+
+#[test]
+fn a_gmsh_run_past_its_time_limit_stops_cleanly() {
+    let dir = scratch("bad-timeout");
+    let case = repo().join("cases").join("carotid.toml");
+    let (case, out) = (case.to_str().unwrap(), dir.to_str().unwrap());
+    assert_eq!(
+        run(env!("CARGO_BIN_EXE_geometry"), &[case, "--out", out]).status,
+        0
+    );
+    let r = run_with_env(
+        env!("CARGO_BIN_EXE_mesh"),
+        &[case, "--out", out],
+        &[("GMSH_TIMEOUT", "1")],
+    );
+    assert_ne!(r.status, 0);
+    let err = r.stderr.trim_end();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("did not finish") && err.contains("GMSH_TIMEOUT"),
+        "{err}"
+    );
+    let left: Vec<_> = std::fs::read_dir(dir.join("coarse"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        left,
+        vec![std::ffi::OsString::from("mesh.log")],
+        "left behind: {left:?}"
+    );
+}

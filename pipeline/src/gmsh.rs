@@ -18,8 +18,24 @@ pub enum GmshError {
         first_error: String,
         log: String,
     },
+    #[error("gmsh did not finish {script} within {seconds} s (set GMSH_TIMEOUT to allow more; log: {log})")]
+    Timeout {
+        script: String,
+        seconds: u64,
+        log: String,
+    },
     #[error("{0}")]
     Io(#[from] std::io::Error),
+}
+
+/// How long gmsh may run: `$GMSH_TIMEOUT` seconds, else 20 minutes — several times the paper
+/// carotid's ~70 s, short of a geometry that sends gmsh into an endless loop.
+pub fn timeout() -> std::time::Duration {
+    let secs = std::env::var("GMSH_TIMEOUT")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1200);
+    std::time::Duration::from_secs(secs)
 }
 
 /// What a gmsh run left behind.
@@ -50,17 +66,33 @@ pub fn run(
         std::fs::create_dir_all(parent)?;
     }
     let log_file = std::fs::File::create(log_path)?;
-    let status = Command::new(&exe)
+    let mut child = Command::new(&exe)
         .args(args)
         .arg(script)
         .current_dir(dir)
         .stdout(log_file.try_clone()?)
         .stderr(log_file)
-        .status()
+        .spawn()
         .map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => GmshError::NotFound(exe.clone()),
             _ => GmshError::Io(e),
         })?;
+    let limit = timeout();
+    let status = loop {
+        if let Some(status) = child.try_wait()? {
+            break status;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(GmshError::Timeout {
+                script: script.display().to_string(),
+                seconds: limit.as_secs(),
+                log: log_path.display().to_string(),
+            });
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
     let seconds = start.elapsed().as_secs_f64();
     let log = String::from_utf8_lossy(&std::fs::read(log_path)?).into_owned();
     let first_error = log.lines().find(|l| l.starts_with("Error")).map(|l| {

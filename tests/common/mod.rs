@@ -31,8 +31,13 @@ pub struct Stage {
 }
 
 pub fn run(exe: &str, args: &[&str]) -> Stage {
+    run_with_env(exe, args, &[])
+}
+
+pub fn run_with_env(exe: &str, args: &[&str], env: &[(&str, &str)]) -> Stage {
     let out = Command::new(exe)
         .args(args)
+        .envs(env.iter().copied())
         .current_dir(repo())
         .output()
         .unwrap();

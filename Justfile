@@ -51,6 +51,10 @@ lint:
 bench-mesh:
     cargo bench -p meshing --bench mesh
 
+# One Oseen iteration on the ~49k-unknown tube: assembly, preconditioner, FGMRES (prints).
+bench-solver:
+    cargo bench -p solver --bench oseen_tube
+
 # Remove the study's outputs.
 clean:
     rm -rf {{out}}

@@ -4,11 +4,10 @@
 //!   P = [Ã  Bᵀ; 0  S̃],   P⁻¹ r:  z_p = S̃⁻¹ r_p,  z_u = Ã⁻¹ (r_u − Bᵀ z_p),
 //!
 //! with Ã = ILU(0) of the velocity block and, for the Schur complement S = −B A⁻¹ Bᵀ of the
-//! Stokes-dominated operator, S̃⁻¹ = −μ M_p⁻¹ (M_p the lumped P1 pressure mass). This is the
-//! baseline the solver-core issue measures against; the Cahouet–Chabard term ρ c_m L_p⁻¹ for
-//! small time steps is still to come.
+//! Stokes-dominated operator, S̃⁻¹ = −μ M_p⁻¹ (M_p the lumped P1 pressure mass), or for small
+//! time steps the Cahouet–Chabard combination −(μ M_p⁻¹ + ρ c_m L_p⁻¹) ([`Schur`]).
 
-use crate::linear::{LinearError, LinearSolver};
+use crate::linear::{LinearError, LinearSolver, LuFactor};
 use fem::sparsity::SparsityPattern;
 
 /// z = P⁻¹ r.
@@ -104,32 +103,67 @@ impl Ilu0 {
     }
 }
 
+/// The approximate inverse of the Schur complement S = −B A⁻¹ Bᵀ.
+pub enum Schur {
+    /// S̃⁻¹ r = d ∘ r: with d = −μ/(M_p)_ii, the steady (Stokes) approximation.
+    Diagonal(Vec<f64>),
+    /// Cahouet–Chabard, for A dominated by ρ c_m M at small time steps as well as by μ K:
+    /// S̃⁻¹ r = −(μ M_p⁻¹ r + ρ c_m L_p⁻¹ r), M_p the lumped pressure mass (given here as
+    /// μ/(M_p)_ii), L_p the P1 pressure Laplacian with p = 0 on the traction openings, factored.
+    CahouetChabard {
+        mass: Vec<f64>,
+        laplacian: Box<LuFactor>,
+        rho_cm: f64,
+    },
+}
+
+impl Schur {
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        match self {
+            Schur::Diagonal(d) => {
+                for ((z, r), d) in z.iter_mut().zip(r).zip(d) {
+                    *z = d * r;
+                }
+            }
+            Schur::CahouetChabard {
+                mass,
+                laplacian,
+                rho_cm,
+            } => {
+                let l = laplacian.solve(r);
+                for i in 0..r.len() {
+                    z[i] = -(mass[i] * r[i] + rho_cm * l[i]);
+                }
+            }
+        }
+    }
+}
+
 /// The block upper-triangular preconditioner above.
 pub struct BlockTriangular<'a> {
     pub pattern: &'a SparsityPattern,
     pub values: &'a [f64],
     pub n_velocity: usize,
     pub velocity: Ilu0,
-    /// −μ / (M_p)_ii for each pressure unknown (or the row's own inverse where it is fixed).
-    pub schur_inverse: Vec<f64>,
+    pub schur: Schur,
 }
 
 impl Preconditioner for BlockTriangular<'_> {
     fn apply(&self, r: &[f64], z: &mut [f64]) {
         let nv = self.n_velocity;
-        for (i, s) in self.schur_inverse.iter().enumerate() {
-            z[nv + i] = s * r[nv + i];
-        }
+        let (zu, zp) = z.split_at_mut(nv);
+        self.schur.apply(&r[nv..], zp);
+        let z_p = &*zp;
         let mut ru = r[..nv].to_vec();
         for (row, x) in ru.iter_mut().enumerate() {
             for k in self.pattern.row_ptr[row]..self.pattern.row_ptr[row + 1] {
                 let c = self.pattern.cols[k] as usize;
                 if c >= nv {
-                    *x -= self.values[k] * z[c];
+                    *x -= self.values[k] * z_p[c - nv];
                 }
             }
         }
-        self.velocity.solve(&ru, &mut z[..nv]);
+        self.velocity.solve(&ru, zu);
     }
 }
 

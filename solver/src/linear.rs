@@ -1,6 +1,6 @@
 //! Linear solvers behind one interface. The direct LU (faer) is the reference on small
-//! problems; the scalable Krylov solver with a block preconditioner comes with the solver-core
-//! issue and is tested against it.
+//! problems; the Krylov solver with a block preconditioner ([`crate::krylov`]) is tested
+//! against it.
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseRowMatRef, SymbolicSparseRowMatRef};
@@ -34,6 +34,19 @@ impl LinearSolver for DirectLu {
         values: &[f64],
         rhs: &[f64],
     ) -> Result<Vec<f64>, LinearError> {
+        Ok(LuFactor::new(pattern, values)?.solve(rhs))
+    }
+}
+
+/// A sparse LU factorisation kept for repeated solves (small operators inside preconditioners,
+/// such as the pressure Laplacian).
+pub struct LuFactor {
+    n: usize,
+    lu: faer::sparse::linalg::solvers::Lu<u32, f64>,
+}
+
+impl LuFactor {
+    pub fn new(pattern: &SparsityPattern, values: &[f64]) -> Result<LuFactor, LinearError> {
         let n = pattern.n;
         let row_ptr: Vec<u32> = pattern.row_ptr.iter().map(|&r| r as u32).collect();
         let symbolic = SymbolicSparseRowMatRef::new_checked(n, n, &row_ptr, None, &pattern.cols);
@@ -41,8 +54,12 @@ impl LinearSolver for DirectLu {
         let lu = a
             .sp_lu()
             .map_err(|e| LinearError::Failed(format!("{e:?}")))?;
-        let mut x = faer::Mat::from_fn(n, 1, |i, _| rhs[i]);
-        lu.solve_in_place(x.as_mut());
-        Ok((0..n).map(|i| x[(i, 0)]).collect())
+        Ok(LuFactor { n, lu })
+    }
+
+    pub fn solve(&self, rhs: &[f64]) -> Vec<f64> {
+        let mut x = faer::Mat::from_fn(self.n, 1, |i, _| rhs[i]);
+        self.lu.solve_in_place(x.as_mut());
+        (0..self.n).map(|i| x[(i, 0)]).collect()
     }
 }

@@ -261,7 +261,7 @@ fn streamline_upwind_keeps_the_h1_and_pressure_orders() {
 /// a relative residual of 1e-12 must reproduce the LU solution to 1e-8.
 #[test]
 fn iterative_and_direct_solves_agree() {
-    use solver::krylov::{BlockTriangular, Fgmres, Ilu0};
+    use solver::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
     let problem = Problem::new(4);
     let (mesh, dofs) = (&problem.mesh, &problem.dofs);
     let mut xk = vec![0.0; dofs.n_dofs()];
@@ -302,7 +302,7 @@ fn iterative_and_direct_solves_agree() {
         values: &values,
         n_velocity: nv,
         velocity: Ilu0::new(&problem.pattern, &values, nv).unwrap(),
-        schur_inverse,
+        schur: Schur::Diagonal(schur_inverse),
     };
     let mut fgmres = Fgmres {
         preconditioner,

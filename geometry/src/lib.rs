@@ -69,8 +69,8 @@ impl Model {
             move |source| BuildError::Io { path, source }
         };
         std::fs::create_dir_all(dir).map_err(io(dir))?;
-        let tmp_script = gmsh::temp_output(&files.script);
-        let tmp_brep = gmsh::temp_output(&files.brep);
+        let tmp_script = pipeline::atomic::temp_path(&files.script);
+        let tmp_brep = pipeline::atomic::temp_path(&files.brep);
         let name =
             |p: &std::path::Path| p.file_name().expect("file").to_string_lossy().into_owned();
         let cleanup = || {

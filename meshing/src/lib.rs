@@ -181,8 +181,8 @@ pub fn run(
     let sizes = sizes(case, profile);
     let brep_rel = Path::new("..").join("geometry.brep");
     let script = mesh_script(&brep_rel.to_string_lossy(), &sidecar, &sizes);
-    let tmp_script = gmsh::temp_output(&files.script);
-    let tmp_msh = gmsh::temp_output(&files.msh);
+    let tmp_script = pipeline::atomic::temp_path(&files.script);
+    let tmp_msh = pipeline::atomic::temp_path(&files.msh);
     let cleanup = || {
         let _ = std::fs::remove_file(&tmp_script);
         let _ = std::fs::remove_file(&tmp_msh);

@@ -4,14 +4,23 @@ use std::fs;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
-/// The temporary sibling of `path` that [`write`] fills before renaming. Same folder, so the
-/// rename is atomic on one file system.
+/// The temporary sibling of `path` that is filled before renaming: `dir/.stem.partial-PID.ext`.
+/// Same folder, so the rename is atomic on one file system; same extension, because programs
+/// such as gmsh choose the format they write from it.
 pub fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
+    let stem = path
+        .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    path.with_file_name(format!(".{name}.partial-{}", std::process::id()))
+    let name = match path.extension() {
+        Some(ext) => format!(
+            ".{stem}.partial-{}.{}",
+            std::process::id(),
+            ext.to_string_lossy()
+        ),
+        None => format!(".{stem}.partial-{}", std::process::id()),
+    };
+    path.with_file_name(name)
 }
 
 /// Write `path` through `fill`, which receives a buffered writer on a temporary file. On any

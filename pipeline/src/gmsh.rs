@@ -2,7 +2,7 @@
 //! geometry stage (build the CAD model) and the mesh stage. gmsh reports most problems as
 //! `Error :` lines while still exiting 0, so the log is scanned as well as the exit status.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
@@ -118,18 +118,4 @@ pub fn run(
         log,
         warnings,
     })
-}
-
-/// A path gmsh will write to (it picks the format from the extension, so the temporary name
-/// keeps it): `dir/.name.partial-PID.ext`.
-pub fn temp_output(path: &Path) -> PathBuf {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let stem = path
-        .file_stem()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{stem}.partial-{}.{ext}", std::process::id()))
 }

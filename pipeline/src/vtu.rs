@@ -16,6 +16,31 @@ pub struct Field {
     pub name: String,
     pub components: usize,
     pub values: Vec<f64>,
+    /// Written as Int32 (ids and tags) rather than Float64. Said, not guessed from the values:
+    /// a real field that happens to be whole (a velocity at rest) must stay real.
+    pub integer: bool,
+}
+
+impl Field {
+    /// A real-valued field with `components` per entry.
+    pub fn real(name: &str, components: usize, values: Vec<f64>) -> Field {
+        Field {
+            name: name.into(),
+            components,
+            values,
+            integer: false,
+        }
+    }
+
+    /// One integer id per entry.
+    pub fn ids(name: &str, ids: impl IntoIterator<Item = i64>) -> Field {
+        Field {
+            name: name.into(),
+            components: 1,
+            values: ids.into_iter().map(|i| i as f64).collect(),
+            integer: true,
+        }
+    }
 }
 
 /// A single-piece unstructured grid with one cell type.
@@ -73,10 +98,8 @@ impl Grid {
         let n = self.num_cells();
         let offsets: Vec<u64> = (1..=n).map(|c| (c * self.nodes_per_cell) as u64).collect();
         let to_attr = |f: &Field| -> Attribute {
-            // Integer-valued tags stay integers so that readers see them as ids.
-            let ints = f.values.iter().all(|v| v.fract() == 0.0 && v.abs() < 2e9);
             let attr = Attribute::scalars(f.name.clone(), f.components as u32);
-            if ints && f.name != "quality" {
+            if f.integer {
                 attr.with_data(f.values.iter().map(|&v| v as i32).collect::<Vec<i32>>())
             } else {
                 attr.with_data(f.values.clone())
@@ -163,6 +186,7 @@ impl Grid {
                 let mut out = Vec::new();
                 for a in attrs {
                     if let Attribute::DataArray(d) = a {
+                        let integer = !matches!(d.data, IOBuffer::F32(_) | IOBuffer::F64(_));
                         let values: Vec<f64> = d.data.cast_into().ok_or_else(|| {
                             fail(format!("{what} array {} is not numeric", d.name))
                         })?;
@@ -178,6 +202,7 @@ impl Grid {
                             name: d.name,
                             components,
                             values,
+                            integer,
                         });
                     }
                 }
@@ -204,11 +229,10 @@ impl TaggedMesh {
             cell_type: VTK_QUADRATIC_TETRA,
             connectivity: self.tets.iter().flatten().copied().collect(),
             point_data: vec![],
-            cell_data: vec![Field {
-                name: "region".into(),
-                components: 1,
-                values: self.regions.iter().map(|r| r.id() as f64).collect(),
-            }],
+            cell_data: vec![Field::ids(
+                "region",
+                self.regions.iter().map(|r| r.id() as i64),
+            )],
         }
     }
 
@@ -221,16 +245,8 @@ impl TaggedMesh {
             connectivity: self.faces.iter().flatten().copied().collect(),
             point_data: vec![],
             cell_data: vec![
-                Field {
-                    name: "tag".into(),
-                    components: 1,
-                    values: self.face_tags.iter().map(|t| t.id() as f64).collect(),
-                },
-                Field {
-                    name: "cell".into(),
-                    components: 1,
-                    values: self.face_cells.iter().map(|&c| c as f64).collect(),
-                },
+                Field::ids("tag", self.face_tags.iter().map(|t| t.id() as i64)),
+                Field::ids("cell", self.face_cells.iter().map(|&c| c as i64)),
             ],
         }
     }
@@ -330,16 +346,9 @@ mod tests {
             nodes_per_cell: 10,
             cell_type: VTK_QUADRATIC_TETRA,
             connectivity: (0..10).collect(),
-            point_data: vec![Field {
-                name: "u".into(),
-                components: 3,
-                values: (0..30).map(|i| i as f64 * 0.25).collect(),
-            }],
-            cell_data: vec![Field {
-                name: "region".into(),
-                components: 1,
-                values: vec![2.0],
-            }],
+            // Whole-valued but real: must come back real.
+            point_data: vec![Field::real("u", 3, (0..30).map(|i| i as f64).collect())],
+            cell_data: vec![Field::ids("region", [2])],
         };
         g.write(&path).unwrap();
         let back = Grid::read(&path).unwrap();

@@ -17,7 +17,7 @@ use fem::sparsity::SparsityPattern;
 use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
-use solver::fluid::{fluid_element, Fluid, Weights};
+use solver::fluid::{fluid_element, Fluid, History, Weights};
 use solver::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
 use solver::linear::{LinearSolver, LuFactor};
 use solver::time::GeneralizedAlpha;
@@ -65,11 +65,7 @@ fn main() {
     };
     let (r, u_mean, dt) = (0.01, 0.1, 1e-3);
     let ga = GeneralizedAlpha::first_order(0.5);
-    let weights = Weights {
-        mass: ga.mass_weight(dt),
-        implicit: ga.implicit_weight(),
-        upwind: true,
-    };
+    let weights = Weights::generalized_alpha(&ga, dt, true);
     let poiseuille = |x: &[f64; 3]| 2.0 * u_mean * (1.0 - (x[1] * x[1] + x[2] * x[2]) / (r * r));
 
     let cells: Vec<usize> = (0..mesh.tets.len())
@@ -107,10 +103,16 @@ fn main() {
             ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
                 .expect("valid element");
             let b: [Vector3<f64>; 10] = std::array::from_fn(|a| beta[tets[e][a] as usize]);
+            // The last step's state: the same flow, at rest in time.
+            let old = History {
+                velocity: b,
+                acceleration: [Vector3::zeros(); 10],
+            };
             fluid_element(
                 &reference,
                 &ev,
                 &b,
+                &old,
                 &fluid,
                 &weights,
                 |_| Vector3::zeros(),

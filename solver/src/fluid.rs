@@ -6,8 +6,12 @@
 //!
 //!   c_m ρ (w, v) + c_f [ ρ (w̃, β·∇v) + μ (∇w, ∇v + ∇vᵀ) ] − (∇·w, p) − (q, ∇·v) = (w, f)
 //!
-//! where c_m = (1 − α_m)/(γ Δt) and c_f = 1 − α_f for generalized-α (method.md eq. 12; both
-//! 0 and 1 for a steady solve), and w̃ = w + τ β·∇w is the streamline-upwind weight of the
+//!     + ρ (w, c_m vⁿ + c_a aⁿ) − α_f [ ρ (w̃, β·∇vⁿ) + μ (∇w, ∇vⁿ + ∇vⁿᵀ) ]
+//!
+//! where c_m = (1 − α_m)/(γ Δt), c_a = (1 − α_m)(1 − γ)/γ − α_m and c_f = 1 − α_f for
+//! generalized-α (method.md eq. 12; c_m = c_a = α_f = 0 and c_f = 1 for a steady solve), the
+//! right-hand side carries the last step's velocity vⁿ and acceleration aⁿ, and
+//! w̃ = w + τ β·∇w is the streamline-upwind weight of the
 //! paper's eq. (5) applied to the convection term only: τ = α h_e / (2 |β|_e), α = γ_e/6 for a
 //! cell Péclet number γ_e = ρ |β|_e h_e / (2μ) below 3 and 1/2 above, with h_e the diameter of
 //! the sphere of the element's volume and |β|_e the element mean of |β|.
@@ -28,8 +32,12 @@ pub struct Fluid {
 pub struct Weights {
     /// c_m: weight of the mass term [1/s].
     pub mass: f64,
-    /// c_f: weight of convection and viscosity.
+    /// c_a: weight of the last step's acceleration in the mass term of the right-hand side.
+    pub history: f64,
+    /// c_f: weight of convection and viscosity on the new velocity.
     pub implicit: f64,
+    /// α_f: weight of convection and viscosity on the last step's velocity (right-hand side).
+    pub explicit: f64,
     /// Apply the streamline-upwind weight (eq. 5).
     pub upwind: bool,
 }
@@ -37,8 +45,35 @@ pub struct Weights {
 impl Weights {
     pub const STEADY: Weights = Weights {
         mass: 0.0,
+        history: 0.0,
         implicit: 1.0,
+        explicit: 0.0,
         upwind: true,
+    };
+
+    /// The fluid's weights for one generalized-α step of size `dt` (eq. 12).
+    pub fn generalized_alpha(ga: &crate::time::GeneralizedAlpha, dt: f64, upwind: bool) -> Self {
+        Weights {
+            mass: ga.mass_weight(dt),
+            history: ga.history_acceleration_weight(),
+            implicit: ga.implicit_weight(),
+            explicit: ga.alpha_f,
+            upwind,
+        }
+    }
+}
+
+/// The last step's velocity vⁿ and acceleration aⁿ at an element's 10 nodes.
+#[derive(Debug, Clone, Copy)]
+pub struct History {
+    pub velocity: [Vector3<f64>; 10],
+    pub acceleration: [Vector3<f64>; 10],
+}
+
+impl History {
+    pub const ZERO: History = History {
+        velocity: [Vector3::new(0.0, 0.0, 0.0); 10],
+        acceleration: [Vector3::new(0.0, 0.0, 0.0); 10],
     };
 }
 
@@ -65,12 +100,14 @@ fn p(vertex: usize) -> usize {
 }
 
 /// Fill `local.matrix` (34 × 34) and `local.rhs` for a fluid element whose values `ev` are
-/// current, with advecting velocity `beta` at its 10 nodes and body force `force(x)`. The
-/// caller sets `local.dofs`.
+/// current, with advecting velocity `beta` at its 10 nodes, the last step's state `old` and
+/// body force `force(x)`. The caller sets `local.dofs`.
+#[allow(clippy::too_many_arguments)]
 pub fn fluid_element(
     reference: &ReferenceValues,
     ev: &ElementValues,
     beta: &[Vector3<f64>; 10],
+    old: &History,
     fluid: &Fluid,
     w: &Weights,
     force: impl Fn(&Vector3<f64>) -> Vector3<f64>,
@@ -100,6 +137,18 @@ pub fn fluid_element(
         // β·∇N_j, once per point.
         let bg: [f64; 10] = std::array::from_fn(|j| b.dot(&g2[j]));
         let f = force(&ev.x[q]);
+        // The right-hand side's last-step terms at this point: inertia ρ(c_m vⁿ + c_a aⁿ), and
+        // convection β·∇vⁿ and the viscous stress μ(∇vⁿ + ∇vⁿᵀ) weighted by −α_f.
+        let (mut inertia, mut grad_old) = (Vector3::zeros(), nalgebra::Matrix3::zeros());
+        if w.mass != 0.0 || w.explicit != 0.0 {
+            for a in 0..10 {
+                inertia += (w.mass * old.velocity[a] + w.history * old.acceleration[a]) * n2[a];
+                grad_old += old.velocity[a] * g2[a].transpose(); // (∇v)_ij = ∂_j v_i
+            }
+        }
+        let conv_old = rho * grad_old * b;
+        let stress_old = mu * (grad_old + grad_old.transpose());
+        let f = f + rho * inertia;
         for i in 0..10 {
             let wt = n2[i] + tau * bg[i]; // w̃ for the convection term
             for j in 0..10 {
@@ -120,9 +169,138 @@ pub fn fluid_element(
                     m[p(k) * N + v(i, a)] += div;
                 }
             }
+            let old_i = f * n2[i] - w.explicit * (conv_old * wt + stress_old * g2[i]);
             for a in 0..3 {
-                local.rhs[v(i, a)] += f[a] * n2[i] * dx;
+                local.rhs[v(i, a)] += old_i[a] * dx;
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::time::GeneralizedAlpha;
+    use fem::quadrature::QuadratureRule;
+
+    /// A curved-free P2 tetrahedron: vertices, then edge midpoints in VTK order.
+    fn element() -> [[f64; 3]; 10] {
+        let v = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.1, 0.0],
+            [0.2, 0.9, 0.1],
+            [0.1, 0.2, 1.1],
+        ];
+        let mid = |a: usize, b: usize| std::array::from_fn(|c| 0.5 * (v[a][c] + v[b][c]));
+        [
+            v[0],
+            v[1],
+            v[2],
+            v[3],
+            mid(0, 1),
+            mid(1, 2),
+            mid(0, 2),
+            mid(0, 3),
+            mid(1, 3),
+            mid(2, 3),
+        ]
+    }
+
+    fn residual(local: &LocalSystem, x: &[f64]) -> Vec<f64> {
+        let n = local.rhs.len();
+        (0..n)
+            .map(|i| (0..n).map(|j| local.matrix[i * n + j] * x[j]).sum::<f64>() - local.rhs[i])
+            .collect()
+    }
+
+    /// With vⁿ⁺¹ = vⁿ and aⁿ = 0, the generalized-α step's residual is the steady residual:
+    /// c_m M v + c_f K v − (c_m M v − α_f K v) = K v, since c_f + α_f = 1. This ties the
+    /// right-hand side's history terms to the matrix, upwinding included.
+    #[test]
+    fn a_steady_state_is_a_fixed_point_of_the_step() {
+        let reference = ReferenceValues::new(QuadratureRule::tet(4));
+        let mut ev = ElementValues::default();
+        ev.reinit(&reference, &element()).unwrap();
+        let fluid = Fluid {
+            density: 1000.0,
+            viscosity: 4e-3,
+        };
+        let beta: [Vector3<f64>; 10] =
+            std::array::from_fn(|a| Vector3::new(0.3 + 0.1 * a as f64, -0.2, 0.05 * a as f64));
+        let vel: [Vector3<f64>; 10] =
+            std::array::from_fn(|a| Vector3::new(1.0, 0.2 * a as f64, -0.1 * (a % 3) as f64));
+        let x: Vec<f64> = (0..34)
+            .map(|k| {
+                if k < 30 {
+                    vel[k / 3][k % 3]
+                } else {
+                    0.5 - 0.1 * k as f64
+                }
+            })
+            .collect();
+        let ga = GeneralizedAlpha::first_order(0.5);
+        let old = History {
+            velocity: vel,
+            acceleration: [Vector3::zeros(); 10],
+        };
+        let force = |p: &Vector3<f64>| Vector3::new(p[1], 1.0, -p[0]);
+        let mut steady = LocalSystem::default();
+        fluid_element(
+            &reference,
+            &ev,
+            &beta,
+            &History::ZERO,
+            &fluid,
+            &Weights::STEADY,
+            force,
+            &mut steady,
+        );
+        let mut step = LocalSystem::default();
+        let w = Weights::generalized_alpha(&ga, 1e-3, true);
+        fluid_element(&reference, &ev, &beta, &old, &fluid, &w, force, &mut step);
+        let (rs, rt) = (residual(&steady, &x), residual(&step, &x));
+        let scale = rs.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+        for (a, b) in rs.iter().zip(&rt) {
+            assert!((a - b).abs() < 1e-9 * scale, "{a} vs {b}");
+        }
+        // The acceleration history enters as ρ c_a M aⁿ.
+        let accel = History {
+            velocity: [Vector3::zeros(); 10],
+            acceleration: vel,
+        };
+        let mut with_a = LocalSystem::default();
+        fluid_element(
+            &reference,
+            &ev,
+            &beta,
+            &accel,
+            &fluid,
+            &w,
+            |_| Vector3::zeros(),
+            &mut with_a,
+        );
+        let mut mass = LocalSystem::default();
+        let unit_mass = Weights {
+            mass: 1.0,
+            history: 0.0,
+            implicit: 0.0,
+            explicit: 0.0,
+            upwind: false,
+        };
+        fluid_element(
+            &reference,
+            &ev,
+            &beta,
+            &History::ZERO,
+            &fluid,
+            &unit_mass,
+            |_| Vector3::zeros(),
+            &mut mass,
+        );
+        for i in 0..30 {
+            let ma: f64 = (0..30).map(|j| mass.matrix[i * 34 + j] * x[j]).sum();
+            let expect = w.history * ma; // the mass matrix carries ρ
+            assert!((with_a.rhs[i] - expect).abs() < 1e-9 * expect.abs().max(1e-3));
         }
     }
 }

@@ -13,7 +13,7 @@ use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
 use nalgebra::{Matrix3, Vector3};
 use pipeline::mesh::Region;
-use solver::fluid::{fluid_element, Fluid, Weights};
+use solver::fluid::{fluid_element, Fluid, History, Weights};
 use solver::linear::{DirectLu, LinearSolver};
 use std::f64::consts::PI;
 
@@ -126,7 +126,16 @@ impl Problem {
                 let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| {
                     Vector3::from_fn(|c, _| xk[dofs.velocity_dof(mesh.tets[e][a], c).unwrap()])
                 });
-                fluid_element(&self.reference, &ev, &beta, &FLUID, &weights, force, local);
+                fluid_element(
+                    &self.reference,
+                    &ev,
+                    &beta,
+                    &History::ZERO,
+                    &FLUID,
+                    &weights,
+                    force,
+                    local,
+                );
             });
         for &node in &self.boundary {
             let u = u_exact(&Vector3::from(mesh.points[node as usize]));

@@ -12,7 +12,7 @@ use fem::sparsity::SparsityPattern;
 use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
-use solver::fluid::{fluid_element, Fluid, Weights};
+use solver::fluid::{fluid_element, Fluid, History, Weights};
 use solver::linear::{DirectLu, LinearSolver};
 use std::path::Path;
 
@@ -64,6 +64,7 @@ fn poiseuille_in_the_coarse_tube() {
             &reference,
             &ev,
             &zero,
+            &History::ZERO,
             &fluid,
             &Weights::STEADY,
             |_| Vector3::zeros(),

@@ -5,6 +5,7 @@
 //! error names the file and the field (`geometry.carotid.ica_diameter`) in one line.
 
 use serde::Deserialize;
+use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -18,6 +19,185 @@ pub struct Case {
     pub geometry: Geometry,
     #[serde(default)]
     pub mesh: MeshSettings,
+    /// Blood properties, shared by the case's simulations.
+    pub fluid: Option<FluidProperties>,
+    /// The flow simulations on this geometry, by name (`[simulation.steady]`): each is one run
+    /// of the solve stage, written to `<case>/<profile>/<name>/`.
+    #[serde(default)]
+    pub simulation: BTreeMap<String, Simulation>,
+}
+
+/// A Newtonian fluid [kg/m³, Pa·s].
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidProperties {
+    pub density: f64,
+    pub viscosity: f64,
+}
+
+/// One run of the solver: wall model, time stepping, boundary conditions, solver settings.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Simulation {
+    #[serde(default)]
+    pub wall: WallModel,
+    /// Time stepping; absent for a steady solve.
+    pub time: Option<TimeSettings>,
+    /// Conditions on the openings by name (`inlet`, `outlet`, `outlet_ica`, `outlet_eca`); an
+    /// opening not listed is traction-free.
+    #[serde(default)]
+    pub boundary: BTreeMap<String, BoundaryCondition>,
+    #[serde(default)]
+    pub solver: SolverSettings,
+    #[serde(default)]
+    pub output: OutputSettings,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum WallModel {
+    /// No wall region: the lumen is a no-slip surface.
+    #[default]
+    Rigid,
+}
+
+/// Generalized-α time stepping from rest at t = 0.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSettings {
+    /// Step [s].
+    pub dt: f64,
+    /// Final time [s]; the run takes ⌈end/dt⌉ steps.
+    pub end: f64,
+    /// Spectral radius at infinite step, ρ∞ ∈ [0, 1].
+    #[serde(default = "default_rho_inf")]
+    pub rho_inf: f64,
+}
+
+fn default_rho_inf() -> f64 {
+    0.5
+}
+
+/// What is imposed on one opening: a velocity profile carrying a flow rate, or a traction
+/// −p n (a pressure).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoundaryCondition {
+    pub velocity: Option<VelocityCondition>,
+    /// Pressure [Pa] applied as the traction −p n.
+    pub pressure: Option<Signal>,
+}
+
+/// A velocity profile normal to the opening, scaled to carry `flow`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityCondition {
+    #[serde(default)]
+    pub profile: VelocityProfile,
+    /// Flow rate [m³/s], positive downstream: into the domain at the inlet, out of it at an
+    /// outlet.
+    pub flow: Signal,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum VelocityProfile {
+    /// 2U(1 − r²/R²), fully developed steady flow.
+    #[default]
+    Parabolic,
+    /// Fully developed pulsatile flow of the flow-rate waveform's harmonics (Womersley).
+    Womersley,
+    /// Uniform.
+    Plug,
+}
+
+/// A value in time: a constant, or a periodic waveform file scaled and offset.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Signal {
+    Constant(f64),
+    Waveform(WaveformSignal),
+}
+
+/// `scale × w(t) + offset` for the periodic waveform w in `file` (two columns, time [s] and
+/// value; path relative to the case file).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WaveformSignal {
+    pub waveform: PathBuf,
+    #[serde(default = "one")]
+    pub scale: f64,
+    #[serde(default)]
+    pub offset: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearMethod {
+    /// FGMRES with the block preconditioner: the default, for any size.
+    #[default]
+    Iterative,
+    /// Sparse LU: the reference, for small problems.
+    Direct,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverSettings {
+    /// Stop a step's nonlinear iterations when the residual falls below this fraction of the
+    /// step's first residual.
+    pub nonlinear_tolerance: f64,
+    /// Nonlinear iterations allowed per step before the run stops as diverged.
+    pub max_nonlinear: usize,
+    pub linear: LinearMethod,
+    /// Relative residual of the linear solves.
+    pub linear_tolerance: f64,
+    /// Streamline upwinding (the paper's eq. 5).
+    pub upwind: bool,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            nonlinear_tolerance: 1e-6,
+            max_nonlinear: 30,
+            linear: LinearMethod::Iterative,
+            linear_tolerance: 1e-8,
+            upwind: true,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSettings {
+    /// Write the fields every this many steps (and at the last).
+    pub every: usize,
+    /// Write a restart checkpoint every this many steps (0: never).
+    pub checkpoint_every: usize,
+}
+
+impl Default for OutputSettings {
+    fn default() -> Self {
+        OutputSettings {
+            every: 1,
+            checkpoint_every: 50,
+        }
+    }
+}
+
+impl Signal {
+    /// The constant, if this is one.
+    pub fn constant(&self) -> Option<f64> {
+        match self {
+            Signal::Constant(v) => Some(*v),
+            Signal::Waveform(_) => None,
+        }
+    }
 }
 
 /// Exactly one of the geometry kinds.
@@ -290,6 +470,141 @@ impl Case {
                 "apex and sinus sizes apply to the carotid only".into(),
             ));
         }
+        if !self.simulation.is_empty() {
+            let Some(fluid) = &self.fluid else {
+                return Err(field(
+                    "fluid",
+                    "a case with simulations needs [fluid] density and viscosity".into(),
+                ));
+            };
+            in_range("fluid.density", fluid.density, 1.0, 1e5, "kg/m³")?;
+            in_range("fluid.viscosity", fluid.viscosity, 1e-6, 1e3, "Pa·s")?;
+        }
+        for (name, sim) in &self.simulation {
+            self.validate_simulation(name, sim)?;
+        }
+        Ok(())
+    }
+
+    /// The openings of this case's geometry, inlet first.
+    pub fn openings(&self) -> &'static [&'static str] {
+        match self.geometry_kind() {
+            GeometryKind::Tube(_) => &["inlet", "outlet"],
+            GeometryKind::Carotid(_) => &["inlet", "outlet_ica", "outlet_eca"],
+        }
+    }
+
+    fn validate_simulation(&self, name: &str, sim: &Simulation) -> Result<(), (String, String)> {
+        let p = format!("simulation.{name}");
+        if !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(field(
+                &p,
+                format!("'{name}' must use only letters, digits, '-' and '_'"),
+            ));
+        }
+        if let Some(t) = &sim.time {
+            in_range(&format!("{p}.time.dt"), t.dt, 1e-9, 10.0, "s")?;
+            in_range(
+                &format!("{p}.time.end"),
+                t.end,
+                t.dt,
+                1e6 * t.dt,
+                "s (1 to 10⁶ steps)",
+            )?;
+            in_range(&format!("{p}.time.rho_inf"), t.rho_inf, 0.0, 1.0, "")?;
+        }
+        let openings = self.openings();
+        let mut velocity_flows = Vec::new();
+        for (opening, bc) in &sim.boundary {
+            let f = format!("{p}.boundary.{opening}");
+            if !openings.contains(&opening.as_str()) {
+                return Err(field(
+                    &f,
+                    format!(
+                        "no opening '{opening}'; this geometry has {}",
+                        openings.join(", ")
+                    ),
+                ));
+            }
+            let signal = match (&bc.velocity, &bc.pressure) {
+                (Some(v), None) => {
+                    if v.profile == VelocityProfile::Womersley && sim.time.is_none() {
+                        return Err(field(
+                            &format!("{f}.velocity.profile"),
+                            "a Womersley profile needs [time]; a steady solve takes parabolic or plug".into(),
+                        ));
+                    }
+                    velocity_flows.push(v.flow.constant());
+                    (format!("{f}.velocity.flow"), &v.flow)
+                }
+                (None, Some(pr)) => (format!("{f}.pressure"), pr),
+                _ => {
+                    return Err(field(
+                        &f,
+                        "expected exactly one of velocity = { ... } or pressure = ...".into(),
+                    ))
+                }
+            };
+            match signal.1 {
+                Signal::Constant(v) if !v.is_finite() => {
+                    return Err(field(&signal.0, format!("{v} is not a finite number")))
+                }
+                Signal::Waveform(w) if !(w.scale.is_finite() && w.offset.is_finite()) => {
+                    return Err(field(&signal.0, "scale and offset must be finite".into()))
+                }
+                Signal::Waveform(_) if sim.time.is_none() => {
+                    return Err(field(
+                        &signal.0,
+                        "a waveform needs [time]; a steady solve takes a constant".into(),
+                    ))
+                }
+                _ => {}
+            }
+        }
+        // With velocity on every opening the flow rates must balance (incompressible, rigid),
+        // and nothing fixes the pressure level but the solver's own choice.
+        if velocity_flows.len() == openings.len() && sim.wall == WallModel::Rigid {
+            if let Some(q) = velocity_flows.iter().copied().collect::<Option<Vec<f64>>>() {
+                let net = q[0] - q[1..].iter().sum::<f64>();
+                let scale: f64 = q.iter().map(|v| v.abs()).sum();
+                if net.abs() > 1e-9 * scale {
+                    return Err(field(
+                        &format!("{p}.boundary"),
+                        format!("inflow {} m³/s and outflows {} m³/s do not balance (net {net:e}); a rigid vessel with velocity on every opening conserves volume", q[0], q[1..].iter().sum::<f64>()),
+                    ));
+                }
+            }
+        }
+        let s = &sim.solver;
+        in_range(
+            &format!("{p}.solver.nonlinear_tolerance"),
+            s.nonlinear_tolerance,
+            1e-14,
+            0.5,
+            "",
+        )?;
+        in_range(
+            &format!("{p}.solver.linear_tolerance"),
+            s.linear_tolerance,
+            1e-14,
+            0.1,
+            "",
+        )?;
+        if s.max_nonlinear == 0 {
+            return Err(field(
+                &format!("{p}.solver.max_nonlinear"),
+                "must be at least 1".into(),
+            ));
+        }
+        if sim.output.every == 0 {
+            return Err(field(
+                &format!("{p}.output.every"),
+                "must be at least 1".into(),
+            ));
+        }
         Ok(())
     }
 }
@@ -457,6 +772,69 @@ mod tests {
             let e = parse(text).unwrap_err();
             let line = e.to_string();
             assert!(line.starts_with("cases/x.toml: "), "{line}");
+            assert!(line.contains(expected), "{line} should name {expected}");
+            assert!(!line.contains('\n'), "{line:?} is not one line");
+        }
+    }
+
+    const TUBE_FLOW: &str = "[geometry.tube]\n[fluid]\ndensity = 1000.0\nviscosity = 4e-3\n";
+
+    #[test]
+    fn a_simulation_parses() {
+        let c = parse(&format!(
+            "{TUBE_FLOW}[simulation.pulse.time]\ndt = 1e-3\nend = 0.1\n\
+             [simulation.pulse.boundary.inlet]\nvelocity = {{ profile = \"womersley\", flow = {{ waveform = \"w.txt\", scale = 2e-6 }} }}\n\
+             [simulation.pulse.boundary.outlet]\npressure = 0.0\n"
+        ))
+        .unwrap();
+        let s = &c.simulation["pulse"];
+        assert_eq!(s.time.unwrap().rho_inf, 0.5);
+        let v = s.boundary["inlet"].velocity.as_ref().unwrap();
+        assert_eq!(v.profile, VelocityProfile::Womersley);
+        assert!(matches!(&v.flow, Signal::Waveform(w) if w.scale == 2e-6 && w.offset == 0.0));
+        assert_eq!(s.boundary["outlet"].pressure, Some(Signal::Constant(0.0)));
+    }
+
+    #[test]
+    fn simulation_errors_name_the_field() {
+        let v = |q: f64| format!("velocity = {{ flow = {q} }}");
+        let cases = [
+            (
+                format!("{TUBE_FLOW}[simulation.s.boundary.outlet_ica]\n{}\n", v(1.0)),
+                "simulation.s.boundary.outlet_ica",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\n{}\npressure = 1.0\n", v(1.0)),
+                "simulation.s.boundary.inlet",
+            ),
+            (
+                format!(
+                    "{TUBE_FLOW}[simulation.s.boundary.inlet]\n{}\n[simulation.s.boundary.outlet]\n{}\n",
+                    v(1.0),
+                    v(0.9)
+                ),
+                "simulation.s.boundary",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s.time]\ndt = 0.0\nend = 1.0\n"),
+                "simulation.s.time.dt",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\nvelocity = {{ profile = \"womersley\", flow = 1.0 }}\n"),
+                "simulation.s.boundary.inlet.velocity.profile",
+            ),
+            (
+                "[geometry.tube]\n[simulation.s]\n".to_string(),
+                "fluid",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s]\nwall = \"soft\"\n"),
+                "simulation.s.wall",
+            ),
+        ];
+        for (text, expected) in cases {
+            let e = parse(&text).unwrap_err();
+            let line = e.to_string();
             assert!(line.contains(expected), "{line} should name {expected}");
             assert!(!line.contains('\n'), "{line:?} is not one line");
         }

@@ -12,3 +12,4 @@ pub mod fluid;
 pub mod krylov;
 pub mod linear;
 pub mod time;
+pub mod waveform;

@@ -2,7 +2,7 @@
 //!
 //! # File format
 //!
-//! One sample a line: time [s] and value, separated by whitespace. Blank lines and lines whose
+//! One sample a line: time \[s\] and value, separated by whitespace. Blank lines and lines whose
 //! first non-blank character is `#` are ignored. Times must increase strictly and every number
 //! must be finite; at least two samples are needed.
 //!
@@ -106,7 +106,7 @@ impl Waveform {
         Self::read_impl(path.as_ref(), None)
     }
 
-    /// Reads a waveform file whose period is `period` [s]. The samples must span less than one
+    /// Reads a waveform file whose period is `period` \[s\]. The samples must span less than one
     /// period, or exactly one if the last sample repeats the first (it is then dropped).
     pub fn read_with_period(path: impl AsRef<Path>, period: f64) -> Result<Self, WaveformError> {
         Self::read_impl(path.as_ref(), Some(period))
@@ -232,7 +232,7 @@ impl Waveform {
         })
     }
 
-    /// The period T [s].
+    /// The period T \[s\].
     pub fn period(&self) -> f64 {
         self.period
     }
@@ -247,7 +247,7 @@ impl Waveform {
         &self.values
     }
 
-    /// The value at time `t` [s], any real `t`: periodic linear interpolation of the samples.
+    /// The value at time `t` \[s\], any real `t`: periodic linear interpolation of the samples.
     pub fn value(&self, t: f64) -> f64 {
         let t0 = self.times[0];
         let tau = t0 + (t - t0).rem_euclid(self.period);

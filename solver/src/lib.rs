@@ -1,6 +1,8 @@
 //! The monolithic FSI solver, built up from its parts: the fluid element kernel ([`fluid`]) —
 //! Oseen-linearised ALE Navier–Stokes on P2/P1 Taylor–Hood tetrahedra with the paper's
 //! streamline-upwind term — and the linear solvers behind one interface ([`linear`]).
+//! Inlet data: periodic waveforms read from files ([`waveform`]) and the analytic Womersley
+//! profile they drive in a rigid pipe ([`womersley`]), also an exact solution to test against.
 //!
 //! Still to come (see the solver-core issue): generalized-α time stepping, boundary conditions
 //! from the case file, the iterative block-preconditioned solver, the `solve` stage.
@@ -13,3 +15,4 @@ pub mod krylov;
 pub mod linear;
 pub mod time;
 pub mod waveform;
+pub mod womersley;

@@ -663,6 +663,9 @@ mod tests {
         assert!(core30 < 1e-4, "{core30:e}");
         assert!(layer30 > 0.1, "the wall layer is not flat: {layer30}");
         assert!(core3 > 0.1, "at α = 3 the core is not flat: {core3}");
+        // Unscaled, J0(Λ) would overflow beyond α ≈ 1000; the scaled ratios must not.
+        let (core, _) = deviation(5000.0);
+        assert!(core.is_finite() && core < 1e-12, "α = 5000: {core:e}");
     }
 
     /// (d) ρ ∂u/∂t = G + μ (u'' + u'/r), checked with fourth-order central differences.

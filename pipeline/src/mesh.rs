@@ -287,16 +287,23 @@ pub fn tri6_tangents(x: &[Point; 6], l: [f64; 3]) -> (Vector3<f64>, Vector3<f64>
     (a, b)
 }
 
-/// Position on the 6-node triangle at barycentric point `l`.
-pub fn tri6_point(x: &[Point; 6], l: [f64; 3]) -> Vector3<f64> {
-    let mut p = Vector3::zeros();
+/// The 6-node triangle's shape functions at barycentric point `l`: L_i(2L_i − 1) at the
+/// vertices, 4 L_a L_b at the edge nodes.
+pub fn tri6_values(l: [f64; 3]) -> [f64; 6] {
+    let mut n = [0.0; 6];
     for i in 0..3 {
-        p += Vector3::from(x[i]) * (l[i] * (2.0 * l[i] - 1.0));
+        n[i] = l[i] * (2.0 * l[i] - 1.0);
     }
     for (k, &(a, b)) in TRI6_EDGES.iter().enumerate() {
-        p += Vector3::from(x[3 + k]) * (4.0 * l[a] * l[b]);
+        n[3 + k] = 4.0 * l[a] * l[b];
     }
-    p
+    n
+}
+
+/// Position on the 6-node triangle at barycentric point `l`.
+pub fn tri6_point(x: &[Point; 6], l: [f64; 3]) -> Vector3<f64> {
+    let n = tri6_values(l);
+    (0..6).map(|i| Vector3::from(x[i]) * n[i]).sum()
 }
 
 thread_local! {

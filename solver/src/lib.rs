@@ -4,15 +4,21 @@
 //! Inlet data: periodic waveforms read from files ([`waveform`]) and the analytic Womersley
 //! profile they drive in a rigid pipe ([`womersley`]), also an exact solution to test against.
 //!
-//! Still to come (see the solver-core issue): generalized-α time stepping, boundary conditions
-//! from the case file, the iterative block-preconditioned solver, the `solve` stage.
+//! A simulation ([`run`]) resolves a case's conditions on the mesh ([`boundary`], [`signal`]),
+//! builds the discrete problem once ([`system`]), steps it with generalized-α ([`time`]) and
+//! Picard iterations, and writes fields, logs and checkpoints ([`output`]).
 
 // Index loops over nodes and components read like the weak form; iterator chains would not.
 #![allow(clippy::needless_range_loop)]
 
+pub mod boundary;
 pub mod fluid;
 pub mod krylov;
 pub mod linear;
+pub mod output;
+pub mod run;
+pub mod signal;
+pub mod system;
 pub mod time;
 pub mod waveform;
 pub mod womersley;

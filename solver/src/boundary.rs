@@ -1,0 +1,300 @@
+//! Boundary conditions on the openings, resolved against a mesh: velocity profiles carrying a
+//! flow rate, pressures applied as tractions, no-slip on a rigid lumen, and the pressure level
+//! when nothing else fixes it.
+//!
+//! Flow rates are imposed exactly in the discrete sense. The flux of a P2 velocity through a
+//! curved P2 face, ∫ v·n dA = ∫ v(ξ)·(∂x/∂ξ × ∂x/∂η) dξ dη, is a polynomial of degree 4 in the
+//! reference coordinates, so a degree-4 rule computes it exactly; and because the divergence
+//! theorem holds element by element for the isoparametric map, the sum of the P1 continuity
+//! equations is exactly the net boundary flux. Scaling each opening's nodal profile to carry
+//! its flow rate in this measure therefore makes an all-velocity rigid problem consistent, and
+//! makes "mass is conserved" a statement checkable to the linear solver's tolerance.
+
+use crate::signal::TimeSignal;
+use fem::dofmap::DofMap;
+use fem::quadrature::QuadratureRule;
+use nalgebra::Vector3;
+use pipeline::case::{Case, Simulation, VelocityProfile, WallModel};
+use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag, TaggedMesh};
+use pipeline::sidecar::Sidecar;
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// The profile of an opening's velocity at a given time.
+pub enum Shape {
+    /// 2(1 − r²/R²), and uniform.
+    Parabolic,
+    Plug,
+    /// The fully developed pulsatile profile of the flow-rate waveform.
+    Womersley(crate::womersley::Womersley),
+}
+
+/// One opening where the velocity is imposed.
+pub struct VelocityOpening {
+    pub name: String,
+    pub faces: Vec<usize>,
+    /// The opening's nodes off the lumen (the rim is no-slip) and their radial positions r/R.
+    pub nodes: Vec<u32>,
+    radii: Vec<f64>,
+    /// Unit vector of downstream flow: into the domain at the inlet, out of it at outlets.
+    pub direction: Vector3<f64>,
+    /// −1 at the inlet, +1 at outlets: downstream flux = sign × outward flux.
+    sign: f64,
+    pub shape: Shape,
+    pub flow: TimeSignal,
+    /// Discrete flux (downstream) of the parabolic nodal field 2(1 − r²/R²) `direction`.
+    parabolic_flux: f64,
+}
+
+/// One opening loaded by a pressure, as the traction −p n.
+pub struct PressureOpening {
+    pub name: String,
+    pub faces: Vec<usize>,
+    pub pressure: TimeSignal,
+}
+
+/// Every condition of a simulation on its mesh.
+pub struct Conditions {
+    pub velocity: Vec<VelocityOpening>,
+    pub pressure: Vec<PressureOpening>,
+    /// Lumen nodes held at rest (rigid wall).
+    pub no_slip: Vec<u32>,
+    /// The fluid vertex whose pressure is fixed at 0 when every opening is velocity-driven.
+    pub pressure_pin: Option<u32>,
+    /// Openings left traction-free (named for the log).
+    pub traction_free: Vec<String>,
+    rule: QuadratureRule,
+}
+
+/// Position of `x` relative to the opening's center, in the plane: r = |(x − c) − ((x − c)·n)n|.
+fn radial_distance(x: &[f64; 3], center: &[f64; 3], normal: &Vector3<f64>) -> f64 {
+    let d = Vector3::from(*x) - Vector3::from(*center);
+    (d - normal * d.dot(normal)).norm()
+}
+
+impl Conditions {
+    /// Resolve a simulation's conditions on `mesh`, with the openings' geometry from the
+    /// geometry sidecar and waveform files relative to `case_dir`. Errors are one line naming
+    /// the case field or the file.
+    pub fn new(
+        case: &Case,
+        sim_name: &str,
+        sim: &Simulation,
+        mesh: &TaggedMesh,
+        sidecar: &Sidecar,
+        case_dir: &Path,
+    ) -> Result<Conditions, String> {
+        let props = case.fluid.expect("validated: a case with simulations has [fluid]");
+        let fluid = crate::fluid::Fluid {
+            density: props.density,
+            viscosity: props.viscosity,
+        };
+        let rule = QuadratureRule::tri(4);
+        let lumen: BTreeSet<u32> = faces_of(mesh, SurfaceTag::Lumen)
+            .flat_map(|f| mesh.faces[f])
+            .collect();
+        let mut conditions = Conditions {
+            velocity: Vec::new(),
+            pressure: Vec::new(),
+            no_slip: match sim.wall {
+                WallModel::Rigid => lumen.iter().copied().collect(),
+            },
+            pressure_pin: None,
+            traction_free: Vec::new(),
+            rule,
+        };
+        for name in case.openings() {
+            let field = format!("simulation.{sim_name}.boundary.{name}");
+            let tag = SurfaceTag::from_name(name).expect("openings are surface tags");
+            let faces: Vec<usize> = faces_of(mesh, tag).collect();
+            if faces.is_empty() {
+                return Err(format!("the mesh has no '{name}' faces (boundary.vtu tag {})", tag.id()));
+            }
+            let Some(bc) = sim.boundary.get(*name) else {
+                conditions.traction_free.push(name.to_string());
+                continue;
+            };
+            if let Some(p) = &bc.pressure {
+                conditions.pressure.push(PressureOpening {
+                    name: name.to_string(),
+                    faces,
+                    pressure: TimeSignal::new(p, case_dir, &format!("{field}.pressure"))?,
+                });
+                continue;
+            }
+            let v = bc.velocity.as_ref().expect("validated: velocity or pressure");
+            let opening = sidecar.opening(name).ok_or_else(|| {
+                format!("geometry.json: no opening '{name}'; rerun the geometry stage")
+            })?;
+            let normal = Vector3::from(opening.normal);
+            let sign = if *name == "inlet" { -1.0 } else { 1.0 };
+            let direction = normal * sign;
+            let flow = TimeSignal::new(&v.flow, case_dir, &format!("{field}.velocity.flow"))?;
+            let nodes: Vec<u32> = faces
+                .iter()
+                .flat_map(|&f| mesh.faces[f])
+                .collect::<BTreeSet<u32>>()
+                .into_iter()
+                .filter(|n| !lumen.contains(n))
+                .collect();
+            let radii = nodes
+                .iter()
+                .map(|&n| {
+                    radial_distance(&mesh.points[n as usize], &opening.center, &normal)
+                        / opening.lumen_radius
+                })
+                .collect();
+            let shape = match v.profile {
+                VelocityProfile::Parabolic => Shape::Parabolic,
+                VelocityProfile::Plug => Shape::Plug,
+                VelocityProfile::Womersley => Shape::Womersley(
+                    flow.womersley(opening.lumen_radius, &fluid)
+                        .map_err(|e| format!("{field}.velocity: {e}"))?,
+                ),
+            };
+            let mut opening = VelocityOpening {
+                name: name.to_string(),
+                faces,
+                nodes,
+                radii,
+                direction,
+                sign,
+                shape,
+                flow,
+                parabolic_flux: 0.0,
+            };
+            let parabolic = opening.parabolic_values();
+            opening.parabolic_flux = opening.downstream_flux(&conditions, mesh, &parabolic);
+            if opening.parabolic_flux <= 0.0 {
+                return Err(format!(
+                    "{field}: the parabolic profile carries no flow through the mesh's '{name}' faces (flux {:e}); are the opening's normal and the mesh consistent?",
+                    opening.parabolic_flux
+                ));
+            }
+            conditions.velocity.push(opening);
+        }
+        if conditions.pressure.is_empty() && conditions.traction_free.is_empty() {
+            let first = conditions.velocity[0].faces[0];
+            conditions.pressure_pin = Some(mesh.faces[first][0]);
+        }
+        Ok(conditions)
+    }
+
+    /// ∫ v·n dA over `faces` (n out of the fluid) of the P2 field with nodal values `value(n)`.
+    pub fn flux(
+        &self,
+        mesh: &TaggedMesh,
+        faces: &[usize],
+        value: impl Fn(u32) -> Vector3<f64>,
+    ) -> f64 {
+        let mut total = 0.0;
+        for &f in faces {
+            let x = mesh.face_nodes(f);
+            let v: [Vector3<f64>; 6] = std::array::from_fn(|a| value(mesh.faces[f][a]));
+            for (l, w) in self.rule.points.iter().zip(&self.rule.weights) {
+                let l = [l[0], l[1], l[2]];
+                let (t1, t2) = tri6_tangents(&x, l);
+                let n = tri6_values(l);
+                let vq: Vector3<f64> = (0..6).map(|a| v[a] * n[a]).sum();
+                total += w * vq.dot(&t1.cross(&t2));
+            }
+        }
+        total
+    }
+
+    /// Every imposed nodal velocity at time `t`: the openings' profiles, then no-slip, which
+    /// wins on the rims.
+    pub fn velocity_values(&self, mesh: &TaggedMesh, t: f64) -> Vec<(u32, Vector3<f64>)> {
+        let mut out = Vec::new();
+        for o in &self.velocity {
+            out.extend(o.nodes.iter().copied().zip(o.values(self, mesh, t)));
+        }
+        out.extend(self.no_slip.iter().map(|&n| (n, Vector3::zeros())));
+        out
+    }
+
+    /// Add the openings' tractions −p(t) n to the momentum right-hand side:
+    /// rhs_(a,c) −= p ∫ N_a n_c dA.
+    pub fn add_tractions(&self, mesh: &TaggedMesh, dofs: &DofMap, t: f64, rhs: &mut [f64]) {
+        for o in &self.pressure {
+            let p = o.pressure.value(t);
+            if p == 0.0 {
+                continue;
+            }
+            for &f in &o.faces {
+                let x = mesh.face_nodes(f);
+                for (l, w) in self.rule.points.iter().zip(&self.rule.weights) {
+                    let l = [l[0], l[1], l[2]];
+                    let (t1, t2) = tri6_tangents(&x, l);
+                    let n_da = t1.cross(&t2) * *w;
+                    let n = tri6_values(l);
+                    for a in 0..6 {
+                        let node = mesh.faces[f][a];
+                        for c in 0..3 {
+                            if let Some(d) = dofs.velocity_dof(node, c) {
+                                rhs[d] -= p * n[a] * n_da[c];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl VelocityOpening {
+    /// 2(1 − r²/R²) at the nodes (zero outside R, where curved rims may reach).
+    fn parabolic_values(&self) -> Vec<f64> {
+        self.radii
+            .iter()
+            .map(|r| (2.0 * (1.0 - r * r)).max(0.0))
+            .collect()
+    }
+
+    /// Nodal velocities at time `t` carrying the flow rate Q(t) exactly (discrete flux).
+    /// Parabolic and plug profiles are scaled; a Womersley profile, whose flux passes through
+    /// zero with Q, is corrected additively by the parabolic profile:
+    /// v = v_W + (Q − Q_h(v_W)) / Q_h(v_P) v_P.
+    pub fn values(&self, conditions: &Conditions, mesh: &TaggedMesh, t: f64) -> Vec<Vector3<f64>> {
+        let q = self.flow.value(t);
+        let parabolic = self.parabolic_values();
+        let raw: Vec<f64> = match &self.shape {
+            Shape::Parabolic => return self.scaled(&parabolic, q / self.parabolic_flux),
+            Shape::Plug => {
+                let ones = vec![1.0; self.nodes.len()];
+                let flux = self.downstream_flux(conditions, mesh, &ones);
+                return self.scaled(&ones, q / flux);
+            }
+            Shape::Womersley(w) => self
+                .radii
+                .iter()
+                .map(|&r| w.velocity(r.min(1.0) * w.radius(), t))
+                .collect(),
+        };
+        let flux = self.downstream_flux(conditions, mesh, &raw);
+        let c = (q - flux) / self.parabolic_flux;
+        raw.iter()
+            .zip(&parabolic)
+            .map(|(u, s)| (u + c * s) * self.direction)
+            .collect()
+    }
+
+    fn scaled(&self, shape: &[f64], factor: f64) -> Vec<Vector3<f64>> {
+        shape.iter().map(|s| s * factor * self.direction).collect()
+    }
+
+    /// Downstream flux of the field `values` (at `nodes`, zero elsewhere) times `direction`.
+    fn downstream_flux(&self, conditions: &Conditions, mesh: &TaggedMesh, values: &[f64]) -> f64 {
+        self.sign
+            * conditions.flux(mesh, &self.faces, |n| {
+                self.nodes
+                    .binary_search(&n)
+                    .map_or(Vector3::zeros(), |k| values[k] * self.direction)
+            })
+    }
+}
+
+/// The faces of `mesh` tagged `tag`.
+pub fn faces_of(mesh: &TaggedMesh, tag: SurfaceTag) -> impl Iterator<Item = usize> + '_ {
+    (0..mesh.faces.len()).filter(move |&f| mesh.face_tags[f] == tag)
+}

@@ -1,0 +1,471 @@
+//! One simulation of a case, start to end: read the mesh and the geometry's sidecar, resolve
+//! the boundary conditions, step in time (or solve the steady problem) with Picard iterations
+//! in each step, and write fields, logs and checkpoints as it goes.
+//!
+//! Nonlinear iterations are Picard (Oseen): the convecting velocity is the last iterate. It
+//! converges from any start at the Reynolds numbers of these studies, needs no derivative of
+//! the streamline-upwind term, and keeps the matrix of the preconditioner the same kind at
+//! every iteration; Newton would converge in fewer iterations (about 4 against 10–15 to 1e-10
+//! at Re ≈ 10 in the tube) and is the natural next step for the steady solve.
+//!
+//! A step converges when the residual on the free rows (those not imposed by a condition),
+//! ‖b − A(x_k) x_k‖, falls below `nonlinear_tolerance` × max(first residual of the step,
+//! ‖b‖ on the free rows): relative to where the step started, or, for a step that starts
+//! nearly converged, to the size of the step's own terms.
+
+use crate::boundary::{faces_of, Conditions};
+use crate::fluid::{Fluid, Weights};
+use crate::output::{
+    checkpoint_path, iteration_table, latest_checkpoint, read_checkpoint, read_step_table,
+    step_table, write_checkpoint, write_pvd, FieldWriter, IterationRecord, State, StepRecord,
+};
+use crate::system::FlowSystem;
+use crate::time::GeneralizedAlpha;
+use nalgebra::Vector3;
+use pipeline::case::{Case, Simulation};
+use pipeline::mesh::{SurfaceTag, TaggedMesh};
+use pipeline::sidecar::Sidecar;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// A residual this many times the step's first one is divergence.
+const GROWTH_LIMIT: f64 = 1e8;
+
+/// Where a run reads and writes.
+pub struct RunPaths {
+    /// The case file's folder (waveform files are relative to it).
+    pub case_file_dir: PathBuf,
+    /// The geometry stage's folder (`geometry.json`).
+    pub geometry_dir: PathBuf,
+    /// The mesh stage's folder (`mesh.vtu`, `boundary.vtu`).
+    pub mesh_dir: PathBuf,
+    /// This simulation's output folder.
+    pub out_dir: PathBuf,
+}
+
+/// What a finished run reports.
+pub struct Summary {
+    pub state: State,
+    pub steps: Vec<StepRecord>,
+    pub n_dofs: usize,
+    pub seconds: f64,
+}
+
+pub struct Run<'m> {
+    sim: Simulation,
+    pub system: FlowSystem<'m>,
+    pub conditions: Conditions,
+    writer: FieldWriter,
+    /// Faces of every opening, inlet first.
+    openings: Vec<(String, Vec<usize>)>,
+    out: PathBuf,
+    pub quiet: bool,
+}
+
+impl<'m> Run<'m> {
+    /// Set up simulation `name` of `case` on `mesh`.
+    pub fn new(
+        case: &Case,
+        name: &str,
+        mesh: &'m TaggedMesh,
+        sidecar: &Sidecar,
+        paths: &RunPaths,
+    ) -> Result<Run<'m>, String> {
+        let sim = case
+            .simulation
+            .get(name)
+            .ok_or_else(|| {
+                format!(
+                    "the case has no [simulation.{name}]; it has {}",
+                    case.simulation.keys().cloned().collect::<Vec<_>>().join(", ")
+                )
+            })?
+            .clone();
+        let props = case.fluid.expect("validated");
+        let fluid = Fluid {
+            density: props.density,
+            viscosity: props.viscosity,
+        };
+        let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)?;
+        // The pressure level: set by the traction openings, else by the pinned vertex.
+        let mut fixed: Vec<u32> = Vec::new();
+        for o in &conditions.pressure {
+            fixed.extend(o.faces.iter().flat_map(|&f| mesh.faces[f][..3].to_vec()));
+        }
+        for n in &conditions.traction_free {
+            let tag = SurfaceTag::from_name(n).expect("an opening");
+            fixed.extend(faces_of(mesh, tag).flat_map(|f| mesh.faces[f][..3].to_vec()));
+        }
+        fixed.extend(conditions.pressure_pin);
+        fixed.sort_unstable();
+        fixed.dedup();
+        let system = FlowSystem::new(mesh, fluid, &fixed);
+        let writer = FieldWriter::new(&system);
+        let openings = case
+            .openings()
+            .iter()
+            .map(|n| {
+                let tag = SurfaceTag::from_name(n).expect("an opening");
+                (n.to_string(), faces_of(mesh, tag).collect())
+            })
+            .collect();
+        Ok(Run {
+            sim,
+            system,
+            conditions,
+            writer,
+            openings,
+            out: paths.out_dir.clone(),
+            quiet: false,
+        })
+    }
+
+    fn fields_dir(&self) -> PathBuf {
+        self.out.join("fields")
+    }
+
+    fn checkpoints_dir(&self) -> PathBuf {
+        self.out.join("checkpoints")
+    }
+
+    /// Flux of the state's velocity out through each opening.
+    pub fn opening_fluxes(&self, state: &State) -> Vec<(String, f64)> {
+        let x = &state.solution;
+        let dofs = &self.system.dofs;
+        self.openings
+            .iter()
+            .map(|(name, faces)| {
+                let q = self.conditions.flux(self.system.mesh, faces, |n| {
+                    let d = dofs.velocity_dof(n, 0).expect("fluid node");
+                    Vector3::new(x[d], x[d + 1], x[d + 2])
+                });
+                (name.clone(), q)
+            })
+            .collect()
+    }
+
+    fn write_fields(&self, state: &State, file: &str) -> Result<(), String> {
+        let grid = self.writer.grid(&self.system, state);
+        grid.write(&self.fields_dir().join(file))
+            .map_err(|e| e.to_string())
+    }
+
+    /// Run to the end (or resume from the latest checkpoint with `restart`).
+    pub fn run(&mut self, restart: bool) -> Result<Summary, String> {
+        let start = Instant::now();
+        std::fs::create_dir_all(&self.out)
+            .map_err(|e| format!("{}: cannot create: {e}", self.out.display()))?;
+        let n = self.system.n_dofs();
+        let nv = self.system.dofs.n_velocity();
+        let (dt, n_steps, ga) = match &self.sim.time {
+            Some(t) => (
+                t.dt,
+                (t.end / t.dt - 1e-9).ceil() as usize,
+                Some(GeneralizedAlpha::first_order(t.rho_inf)),
+            ),
+            None => (0.0, 1, None),
+        };
+        let mut state = State {
+            step: 0,
+            time: 0.0,
+            solution: vec![0.0; n],
+            acceleration: vec![0.0; nv],
+        };
+        let mut steps: Vec<StepRecord> = Vec::new();
+        let mut iterations: Vec<IterationRecord> = Vec::new();
+        let log_path = self.out.join("log.parquet");
+        let iter_path = self.out.join("iterations.parquet");
+        if restart {
+            let ck = latest_checkpoint(&self.checkpoints_dir()).ok_or_else(|| {
+                format!(
+                    "--restart: no checkpoint in {}",
+                    self.checkpoints_dir().display()
+                )
+            })?;
+            state = read_checkpoint(&ck, n, nv)?;
+            if (state.time - state.step as f64 * dt).abs() > 1e-9 * dt.max(1e-300) {
+                return Err(format!(
+                    "{}: step {} at t = {} s does not fall on this case's steps of {dt} s",
+                    ck.display(),
+                    state.step,
+                    state.time
+                ));
+            }
+            if log_path.exists() {
+                steps = read_step_table(&log_path)?;
+                steps.retain(|r| r.step <= state.step);
+            }
+            if !self.quiet {
+                println!(
+                    "restart from {} (step {}, t = {} s)",
+                    ck.display(),
+                    state.step,
+                    state.time
+                );
+            }
+        }
+        let mut pvd: Vec<(f64, String)> = Vec::new();
+        let every = self.sim.output.every;
+        let is_output = |s: usize| s % every == 0 || s == n_steps;
+        for s in 0..=state.step {
+            let file = format!("step_{s:06}.vtu");
+            if is_output(s) && self.fields_dir().join(&file).exists() {
+                pvd.push((s as f64 * dt, format!("fields/{file}")));
+            }
+        }
+        if state.step == 0 && ga.is_some() {
+            self.write_fields(&state, "step_000000.vtu")?;
+            pvd = vec![(0.0, "fields/step_000000.vtu".into())];
+        }
+
+        let mut values = vec![0.0; self.system.pattern.nnz()];
+        let mut rhs = vec![0.0; n];
+        while state.step < n_steps {
+            let step = state.step + 1;
+            let t_new = if ga.is_some() { step as f64 * dt } else { 0.0 };
+            let (weights, rho_cm) = match &ga {
+                Some(ga) => {
+                    let w = Weights::generalized_alpha(ga, dt, self.sim.solver.upwind);
+                    (w, self.system.fluid.density * w.mass)
+                }
+                None => (
+                    Weights {
+                        upwind: self.sim.solver.upwind,
+                        ..Weights::STEADY
+                    },
+                    0.0,
+                ),
+            };
+            let outcome = self.solve_step(
+                &state,
+                step,
+                t_new,
+                &weights,
+                rho_cm,
+                ga.is_some(),
+                &mut values,
+                &mut rhs,
+            );
+            let (x, mut record, history) = match outcome {
+                Ok(ok) => ok,
+                Err((message, history)) => {
+                    iterations.extend(history);
+                    let file = format!("last_good_step_{:06}.vtu", state.step);
+                    self.write_fields(&state, &file)?;
+                    write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), state.step), &state)
+                        .map_err(|e| e.to_string())?;
+                    self.write_logs(&log_path, &steps, &iter_path, &iterations)?;
+                    return Err(format!(
+                        "step {step} (t = {t_new} s) diverged: {message}; the last good state (step {}) is in {} and {}",
+                        state.step,
+                        self.fields_dir().join(&file).display(),
+                        self.checkpoints_dir().display()
+                    ));
+                }
+            };
+            iterations.extend(history);
+            let mut acceleration = state.acceleration.clone();
+            if let Some(ga) = &ga {
+                for i in 0..nv {
+                    acceleration[i] =
+                        ga.acceleration(x[i], state.solution[i], state.acceleration[i], dt);
+                }
+            }
+            state = State {
+                step,
+                time: t_new,
+                solution: x,
+                acceleration,
+            };
+            let fluxes = self.opening_fluxes(&state);
+            record.inflow = -fluxes[0].1;
+            record.net_outflow = fluxes.iter().map(|(_, q)| q).sum();
+            if !self.quiet {
+                println!(
+                    "step {step}/{n_steps} t = {t_new:.6} s: {} nonlinear ({} linear) iterations, residual {:.2e} → {:.2e}, inflow {:.4e} m³/s, net outflow {:.1e}, assembly {:.2} s, solve {:.2} s",
+                    record.nonlinear_iterations,
+                    record.linear_iterations,
+                    record.first_residual,
+                    record.residual,
+                    record.inflow,
+                    record.net_outflow,
+                    record.assembly_seconds,
+                    record.solve_seconds
+                );
+            }
+            steps.push(record);
+            if is_output(step) {
+                let file = format!("step_{step:06}.vtu");
+                self.write_fields(&state, &file)?;
+                pvd.push((t_new, format!("fields/{file}")));
+                write_pvd(&self.out.join("flow.pvd"), &pvd).map_err(|e| e.to_string())?;
+            }
+            let every_ck = self.sim.output.checkpoint_every;
+            if every_ck > 0 && step % every_ck == 0 {
+                write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), step), &state)
+                    .map_err(|e| e.to_string())?;
+            }
+            self.write_logs(&log_path, &steps, &iter_path, &iterations)?;
+        }
+        Ok(Summary {
+            state,
+            steps,
+            n_dofs: n,
+            seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    fn write_logs(
+        &self,
+        log: &Path,
+        steps: &[StepRecord],
+        iter_path: &Path,
+        iterations: &[IterationRecord],
+    ) -> Result<(), String> {
+        pipeline::table::write_parquet(log, &mut step_table(steps)).map_err(|e| e.to_string())?;
+        // The residual history of a restarted run starts at the restart.
+        pipeline::table::write_parquet(iter_path, &mut iteration_table(iterations))
+            .map_err(|e| e.to_string())
+    }
+
+    /// Picard iterations of one step. On failure, the message and the residual history.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_step(
+        &self,
+        state: &State,
+        step: usize,
+        t_new: f64,
+        weights: &Weights,
+        rho_cm: f64,
+        transient: bool,
+        values: &mut [f64],
+        rhs: &mut [f64],
+    ) -> Result<(Vec<f64>, StepRecord, Vec<IterationRecord>), (String, Vec<IterationRecord>)> {
+        let nv = self.system.dofs.n_velocity();
+        let settings = &self.sim.solver;
+        let mut x = state.solution.clone();
+        let old = transient.then(|| (&state.solution[..nv], &state.acceleration[..]));
+        let mut history = Vec::new();
+        let mut record = StepRecord {
+            step,
+            time: t_new,
+            nonlinear_iterations: 0,
+            linear_iterations: 0,
+            first_residual: 0.0,
+            residual: 0.0,
+            assembly_seconds: 0.0,
+            solve_seconds: 0.0,
+            inflow: 0.0,
+            net_outflow: 0.0,
+        };
+        let mut r = vec![0.0; x.len()];
+        for k in 0..=settings.max_nonlinear {
+            let t0 = Instant::now();
+            self.system.assemble(&x[..nv], old, weights, values, rhs);
+            let fixed = self
+                .system
+                .apply_conditions(&self.conditions, t_new, values, rhs);
+            for (d, f) in fixed.iter().enumerate() {
+                if *f {
+                    x[d] = rhs[d];
+                }
+            }
+            record.assembly_seconds += t0.elapsed().as_secs_f64();
+            self.system.pattern.mul(values, &x, &mut r);
+            let (mut res, mut b_norm) = (0.0, 0.0);
+            for d in 0..r.len() {
+                r[d] = if fixed[d] { 0.0 } else { rhs[d] - r[d] };
+                res += r[d] * r[d];
+                if !fixed[d] {
+                    b_norm += rhs[d] * rhs[d];
+                }
+            }
+            let (res, b_norm) = (f64::sqrt(res), f64::sqrt(b_norm));
+            if k == 0 {
+                record.first_residual = res;
+            }
+            record.residual = res;
+            let fail = |why: String, history: &Vec<IterationRecord>| {
+                let trail: Vec<String> = history
+                    .iter()
+                    .map(|h: &IterationRecord| format!("{:.2e}", h.residual))
+                    .collect();
+                Err((
+                    format!("{why} (residuals {})", trail.join(", ")),
+                    history.clone(),
+                ))
+            };
+            history.push(IterationRecord {
+                step,
+                iteration: k,
+                residual: res,
+                linear_iterations: 0,
+            });
+            if !res.is_finite() {
+                return fail("the residual is not a number".into(), &history);
+            }
+            if res <= settings.nonlinear_tolerance * record.first_residual.max(b_norm) {
+                return Ok((x, record, history));
+            }
+            if res > GROWTH_LIMIT * record.first_residual {
+                return fail(
+                    format!(
+                        "the residual grew by {:.1e}",
+                        res / record.first_residual
+                    ),
+                    &history,
+                );
+            }
+            if k == settings.max_nonlinear {
+                return fail(
+                    format!(
+                        "no convergence to {:e} in {} nonlinear iterations",
+                        settings.nonlinear_tolerance, settings.max_nonlinear
+                    ),
+                    &history,
+                );
+            }
+            let t0 = Instant::now();
+            let solve = match self.system.solve(values, &r, settings, rho_cm) {
+                Ok(s) => s,
+                Err(e) => return fail(e.to_string(), &history),
+            };
+            record.solve_seconds += t0.elapsed().as_secs_f64();
+            record.nonlinear_iterations += 1;
+            record.linear_iterations += solve.iterations;
+            history.last_mut().expect("pushed").linear_iterations = solve.iterations;
+            for (xi, dx) in x.iter_mut().zip(&solve.solution) {
+                *xi += dx;
+            }
+        }
+        unreachable!("the loop returns at its last iteration")
+    }
+}
+
+/// Read the stage inputs and run simulation `name`.
+pub fn run_simulation(
+    case: &Case,
+    name: &str,
+    paths: &RunPaths,
+    restart: bool,
+    quiet: bool,
+) -> Result<Summary, String> {
+    let mesh = TaggedMesh::read(
+        &paths.mesh_dir.join("mesh.vtu"),
+        &paths.mesh_dir.join("boundary.vtu"),
+    )
+    .map_err(|e| format!("{e} (run the mesh stage first)"))?;
+    let sidecar = Sidecar::read(&paths.geometry_dir.join("geometry.json"))?;
+    let mut run = Run::new(case, name, &mesh, &sidecar, paths)?;
+    run.quiet = quiet;
+    if !quiet {
+        println!(
+            "simulation {name}: {} unknowns ({} velocity, {} pressure), {} fluid tetrahedra",
+            run.system.n_dofs(),
+            run.system.dofs.n_velocity(),
+            run.system.dofs.n_pressure,
+            mesh.count_region(pipeline::mesh::Region::Fluid)
+        );
+    }
+    run.run(restart)
+}

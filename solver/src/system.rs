@@ -1,0 +1,234 @@
+//! The discrete flow problem on one mesh: DOF map, sparsity pattern and element colouring built
+//! once; each nonlinear iteration refills the matrix in place, applies the boundary
+//! conditions, and solves (directly, or by FGMRES with the block preconditioner).
+//!
+//! Rigid walls: the velocity lives on the fluid's nodes only. The flexible wall (next) adds
+//! the wall region to the same DOF map and its element kernel to the same assembly.
+
+use crate::boundary::Conditions;
+use crate::fluid::{fluid_element, Fluid, History, Weights};
+use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
+use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor};
+use fem::assembler::Assembler;
+use fem::dofmap::DofMap;
+use fem::element::{ElementValues, ReferenceValues};
+use fem::quadrature::QuadratureRule;
+use fem::sparsity::SparsityPattern;
+use nalgebra::Vector3;
+use pipeline::case::{LinearMethod, SolverSettings};
+use pipeline::mesh::{Region, TaggedMesh};
+
+/// FGMRES restart length and iteration cap.
+const RESTART: usize = 200;
+const MAX_LINEAR: usize = 2000;
+
+pub struct FlowSystem<'m> {
+    pub mesh: &'m TaggedMesh,
+    pub dofs: DofMap,
+    pub fluid: Fluid,
+    /// The fluid's tetrahedra: mesh indices and nodes.
+    cells: Vec<usize>,
+    tets: Vec<[u32; 10]>,
+    pub pattern: SparsityPattern,
+    assembler: Assembler,
+    reference: ReferenceValues,
+    /// μ / (M_p)_ii, the lumped P1 pressure mass's part of the Schur approximation.
+    viscosity_over_mass: Vec<f64>,
+    /// The P1 pressure Laplacian with p = 0 where the pressure level is set (traction openings
+    /// or the pinned vertex), for Cahouet–Chabard.
+    laplacian: (SparsityPattern, Vec<f64>),
+}
+
+/// The outcome of one linear solve.
+pub struct LinearSolve {
+    pub solution: Vec<f64>,
+    pub iterations: usize,
+}
+
+impl<'m> FlowSystem<'m> {
+    /// Build the DOF map, pattern, colouring and pressure operators for the fluid of `mesh`.
+    /// `pressure_fixed` are the fluid vertices where the pressure level is set.
+    pub fn new(mesh: &'m TaggedMesh, fluid: Fluid, pressure_fixed: &[u32]) -> FlowSystem<'m> {
+        let cells: Vec<usize> = (0..mesh.tets.len())
+            .filter(|&t| mesh.regions[t] == Region::Fluid)
+            .collect();
+        let tets: Vec<[u32; 10]> = cells.iter().map(|&t| mesh.tets[t]).collect();
+        let dofs = DofMap::new(
+            mesh.points.len(),
+            &mesh.tets,
+            &mesh.regions,
+            &[Region::Fluid],
+        );
+        let pattern = SparsityPattern::from_elements(dofs.n_dofs(), tets.len(), |e, out| {
+            dofs.element_dofs(&tets[e], Region::Fluid, out)
+        });
+        let assembler = Assembler::new(mesh.points.len(), &tets);
+        let reference = ReferenceValues::new(QuadratureRule::tet(4));
+
+        let np = dofs.n_pressure;
+        let pdofs = |e: usize, out: &mut Vec<usize>| {
+            out.clear();
+            out.extend(
+                tets[e][..4]
+                    .iter()
+                    .map(|&v| dofs.pressure_node[v as usize] as usize),
+            );
+        };
+        let ppattern = SparsityPattern::from_elements(np, tets.len(), pdofs);
+        let mut lap = vec![0.0; ppattern.nnz()];
+        let mut mass = vec![0.0; np];
+        assembler.assemble(&ppattern, &mut lap, &mut mass, |e, local| {
+            pdofs(e, &mut local.dofs);
+            local.reset(4);
+            let mut ev = ElementValues::default();
+            ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
+                .expect("a valid element");
+            for q in 0..reference.len() {
+                let l = reference.rule.points[q];
+                for i in 0..4 {
+                    local.rhs[i] += l[i] * ev.dx[q];
+                    for j in 0..4 {
+                        local.matrix[i * 4 + j] +=
+                            ev.grad_p1[q][i].dot(&ev.grad_p1[q][j]) * ev.dx[q];
+                    }
+                }
+            }
+        });
+        let mut scratch = vec![0.0; np];
+        for &v in pressure_fixed {
+            let k = dofs.pressure_node[v as usize] as usize;
+            ppattern.fix_row(&mut lap, &mut scratch, k, 0.0);
+        }
+        let viscosity_over_mass = mass.iter().map(|m| fluid.viscosity / m).collect();
+        FlowSystem {
+            mesh,
+            dofs,
+            fluid,
+            cells,
+            tets,
+            pattern,
+            assembler,
+            reference,
+            viscosity_over_mass,
+            laplacian: (ppattern, lap),
+        }
+    }
+
+    pub fn n_dofs(&self) -> usize {
+        self.dofs.n_dofs()
+    }
+
+    /// Nodal vectors of the velocity-block array `v` at an element's nodes.
+    fn nodal(&self, v: &[f64], tet: &[u32; 10]) -> [Vector3<f64>; 10] {
+        std::array::from_fn(|a| {
+            let d = self.dofs.velocity_dof(tet[a], 0).expect("fluid node");
+            Vector3::new(v[d], v[d + 1], v[d + 2])
+        })
+    }
+
+    /// Assemble the Oseen matrix and right-hand side, advecting with `advecting` (velocity
+    /// block), with the last step's velocity and acceleration `old` (both velocity blocks).
+    pub fn assemble(
+        &self,
+        advecting: &[f64],
+        old: Option<(&[f64], &[f64])>,
+        weights: &Weights,
+        values: &mut [f64],
+        rhs: &mut [f64],
+    ) {
+        self.assembler.assemble(&self.pattern, values, rhs, |e, local| {
+            let tet = &self.tets[e];
+            self.dofs.element_dofs(tet, Region::Fluid, &mut local.dofs);
+            let mut ev = ElementValues::default();
+            ev.reinit(&self.reference, &self.mesh.tet_nodes(self.cells[e]))
+                .expect("a valid element");
+            let beta = self.nodal(advecting, tet);
+            let history = match old {
+                Some((v, a)) => History {
+                    velocity: self.nodal(v, tet),
+                    acceleration: self.nodal(a, tet),
+                },
+                None => History::ZERO,
+            };
+            fluid_element(
+                &self.reference,
+                &ev,
+                &beta,
+                &history,
+                &self.fluid,
+                weights,
+                |_| Vector3::zeros(),
+                local,
+            );
+        });
+    }
+
+    /// Impose the conditions at time `t`: tractions on the right-hand side, then identity rows
+    /// for imposed velocities and the pinned pressure. Returns which rows are imposed.
+    pub fn apply_conditions(
+        &self,
+        conditions: &Conditions,
+        t: f64,
+        values: &mut [f64],
+        rhs: &mut [f64],
+    ) -> Vec<bool> {
+        conditions.add_tractions(self.mesh, &self.dofs, t, rhs);
+        let mut fixed = vec![false; self.n_dofs()];
+        for (node, v) in conditions.velocity_values(self.mesh, t) {
+            for c in 0..3 {
+                let d = self.dofs.velocity_dof(node, c).expect("fluid node");
+                self.pattern.fix_row(values, rhs, d, v[c]);
+                fixed[d] = true;
+            }
+        }
+        if let Some(v) = conditions.pressure_pin {
+            let d = self.dofs.pressure_dof(v).expect("fluid vertex");
+            self.pattern.fix_row(values, rhs, d, 0.0);
+            fixed[d] = true;
+        }
+        fixed
+    }
+
+    /// Solve A x = b. `rho_cm` = ρ c_m weighs the pressure Laplacian in the Schur
+    /// approximation (0 for a steady solve).
+    pub fn solve(
+        &self,
+        values: &[f64],
+        rhs: &[f64],
+        settings: &SolverSettings,
+        rho_cm: f64,
+    ) -> Result<LinearSolve, LinearError> {
+        match settings.linear {
+            LinearMethod::Direct => Ok(LinearSolve {
+                solution: DirectLu.solve(&self.pattern, values, rhs)?,
+                iterations: 1,
+            }),
+            LinearMethod::Iterative => {
+                let nv = self.dofs.n_velocity();
+                let (lp, lv) = &self.laplacian;
+                let mut solver = Fgmres {
+                    preconditioner: BlockTriangular {
+                        pattern: &self.pattern,
+                        values,
+                        n_velocity: nv,
+                        velocity: Ilu0::new(&self.pattern, values, nv)?,
+                        schur: Schur::CahouetChabard {
+                            mass: self.viscosity_over_mass.clone(),
+                            laplacian: Box::new(LuFactor::new(lp, lv)?),
+                            rho_cm,
+                        },
+                    },
+                    restart: RESTART,
+                    tol: settings.linear_tolerance,
+                    max_iterations: MAX_LINEAR,
+                    iterations: 0,
+                };
+                let solution = solver.solve(&self.pattern, values, rhs)?;
+                Ok(LinearSolve {
+                    solution,
+                    iterations: solver.iterations,
+                })
+            }
+        }
+    }
+}

@@ -1,0 +1,70 @@
+//! `solve CASE.toml [SIMULATION ...]`: run a case's flow simulations on its mesh.
+//!
+//! Reads the geometry sidecar and the mesh from the case folder and writes, per simulation,
+//! into `<case folder>/<profile>/<simulation>/`: `fields/step_NNNNNN.vtu` (velocity and pressure
+//! on the fluid's quadratic tetrahedra), `flow.pvd` (the time series for ParaView), `log.parquet`
+//! (a row per step), `iterations.parquet` (the residual history) and `checkpoints/`. With
+//! `--restart` a run resumes from its latest checkpoint.
+
+use clap::Parser;
+use solver::run::{run_simulation, RunPaths};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(about = "Solve a case's flow simulations (P2/P1 Navier–Stokes, generalized-α)")]
+struct Args {
+    /// The case file (TOML).
+    case: PathBuf,
+    /// Simulations to run (default: every [simulation.<name>] of the case, in name order).
+    simulations: Vec<String>,
+    /// Case output folder (default: out/<case name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Mesh profile: coarse or paper (default: the case file's).
+    #[arg(long)]
+    profile: Option<String>,
+    /// Resume each simulation from its latest checkpoint.
+    #[arg(long)]
+    restart: bool,
+}
+
+fn main() {
+    let args = Args::parse();
+    let case = tools::load_case(&args.case);
+    let dir = tools::case_dir(&case, args.out.as_deref());
+    let profile = tools::profile(&case, args.profile.as_deref());
+    let names: Vec<String> = if args.simulations.is_empty() {
+        case.simulation.keys().cloned().collect()
+    } else {
+        args.simulations.clone()
+    };
+    if names.is_empty() {
+        tools::fail(format!(
+            "{}: no [simulation.<name>] to run",
+            args.case.display()
+        ));
+    }
+    let mesh_dir = dir.join(profile.name());
+    for name in &names {
+        let paths = RunPaths {
+            case_file_dir: args
+                .case
+                .parent()
+                .map(PathBuf::from)
+                .unwrap_or_default(),
+            geometry_dir: dir.clone(),
+            mesh_dir: mesh_dir.clone(),
+            out_dir: mesh_dir.join(name),
+        };
+        let summary = run_simulation(&case, name, &paths, args.restart, false)
+            .unwrap_or_else(|e| tools::fail(format!("{}: {name}: {e}", args.case.display())));
+        println!(
+            "solve {} {name}: {} steps, {} unknowns, {:.1} s -> {}",
+            case.name,
+            summary.steps.len(),
+            summary.n_dofs,
+            summary.seconds,
+            paths.out_dir.display()
+        );
+    }
+}

@@ -15,13 +15,15 @@ all: build
     #!/usr/bin/env bash
     set -euo pipefail
     for c in {{cases}}; do
-        for stage in geometry mesh; do
+        for stage in geometry mesh solve; do
             start=$(date +%s.%N)
-            if [ "$stage" = geometry ]; then
-                {{bin}}/geometry cases/$c.toml --out {{out}}/$c
-            else
-                {{bin}}/mesh cases/$c.toml --out {{out}}/$c --profile {{profile}}
-            fi
+            case $stage in
+                geometry) {{bin}}/geometry cases/$c.toml --out {{out}}/$c ;;
+                mesh) {{bin}}/mesh cases/$c.toml --out {{out}}/$c --profile {{profile}} ;;
+                solve) if grep -q '^\[simulation\.' cases/$c.toml; then
+                           {{bin}}/solve cases/$c.toml --out {{out}}/$c --profile {{profile}}
+                       fi ;;
+            esac
             printf '== %s %s: %.1f s\n' "$stage" "$c" "$(echo "$(date +%s.%N) - $start" | bc)"
         done
     done
@@ -37,6 +39,11 @@ geometry CASE: build
 # The tagged mesh of CASE: out/CASE/<profile>/{mesh,boundary}.vtu and the mesh report.
 mesh CASE: build
     {{bin}}/mesh cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}}
+
+# The flow simulations of CASE (all, or those named): out/CASE/<profile>/<simulation>/.
+# `just solve carotid steady`; add `--restart` to resume from the latest checkpoint.
+solve CASE *SIMULATIONS: build
+    {{bin}}/solve cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} {{SIMULATIONS}}
 
 # Every test, optimised (numeric code is too slow to test unoptimised).
 test:

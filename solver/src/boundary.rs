@@ -84,7 +84,9 @@ impl Conditions {
         sidecar: &Sidecar,
         case_dir: &Path,
     ) -> Result<Conditions, String> {
-        let props = case.fluid.expect("validated: a case with simulations has [fluid]");
+        let props = case
+            .fluid
+            .expect("validated: a case with simulations has [fluid]");
         let fluid = crate::fluid::Fluid {
             density: props.density,
             viscosity: props.viscosity,
@@ -108,7 +110,10 @@ impl Conditions {
             let tag = SurfaceTag::from_name(name).expect("openings are surface tags");
             let faces: Vec<usize> = faces_of(mesh, tag).collect();
             if faces.is_empty() {
-                return Err(format!("the mesh has no '{name}' faces (boundary.vtu tag {})", tag.id()));
+                return Err(format!(
+                    "the mesh has no '{name}' faces (boundary.vtu tag {})",
+                    tag.id()
+                ));
             }
             let Some(bc) = sim.boundary.get(*name) else {
                 conditions.traction_free.push(name.to_string());
@@ -122,7 +127,10 @@ impl Conditions {
                 });
                 continue;
             }
-            let v = bc.velocity.as_ref().expect("validated: velocity or pressure");
+            let v = bc
+                .velocity
+                .as_ref()
+                .expect("validated: velocity or pressure");
             let opening = sidecar.opening(name).ok_or_else(|| {
                 format!("geometry.json: no opening '{name}'; rerun the geometry stage")
             })?;

@@ -22,3 +22,4 @@ pub mod system;
 pub mod time;
 pub mod waveform;
 pub mod womersley;
+pub mod wss;

@@ -28,6 +28,10 @@ use pipeline::sidecar::Sidecar;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// A converged step (solution, log row, residual history), or why it failed and the history.
+type StepOutcome =
+    Result<(Vec<f64>, StepRecord, Vec<IterationRecord>), (String, Vec<IterationRecord>)>;
+
 /// A residual this many times the step's first one is divergence.
 const GROWTH_LIMIT: f64 = 1e8;
 
@@ -60,6 +64,8 @@ pub struct Run<'m> {
     openings: Vec<(String, Vec<usize>)>,
     out: PathBuf,
     pub quiet: bool,
+    /// The state at t = 0 of a fresh run (default: at rest).
+    pub initial: Option<State>,
 }
 
 impl<'m> Run<'m> {
@@ -77,7 +83,11 @@ impl<'m> Run<'m> {
             .ok_or_else(|| {
                 format!(
                     "the case has no [simulation.{name}]; it has {}",
-                    case.simulation.keys().cloned().collect::<Vec<_>>().join(", ")
+                    case.simulation
+                        .keys()
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )
             })?
             .clone();
@@ -117,6 +127,7 @@ impl<'m> Run<'m> {
             openings,
             out: paths.out_dir.clone(),
             quiet: false,
+            initial: None,
         })
     }
 
@@ -152,6 +163,15 @@ impl<'m> Run<'m> {
 
     /// Run to the end (or resume from the latest checkpoint with `restart`).
     pub fn run(&mut self, restart: bool) -> Result<Summary, String> {
+        self.run_observed(restart, &mut |_| {})
+    }
+
+    /// [`Run::run`], calling `observe` with the state after every step.
+    pub fn run_observed(
+        &mut self,
+        restart: bool,
+        observe: &mut dyn FnMut(&State),
+    ) -> Result<Summary, String> {
         let start = Instant::now();
         std::fs::create_dir_all(&self.out)
             .map_err(|e| format!("{}: cannot create: {e}", self.out.display()))?;
@@ -165,12 +185,12 @@ impl<'m> Run<'m> {
             ),
             None => (0.0, 1, None),
         };
-        let mut state = State {
+        let mut state = self.initial.clone().unwrap_or(State {
             step: 0,
             time: 0.0,
             solution: vec![0.0; n],
             acceleration: vec![0.0; nv],
-        };
+        });
         let mut steps: Vec<StepRecord> = Vec::new();
         let mut iterations: Vec<IterationRecord> = Vec::new();
         let log_path = self.out.join("log.parquet");
@@ -206,7 +226,7 @@ impl<'m> Run<'m> {
         }
         let mut pvd: Vec<(f64, String)> = Vec::new();
         let every = self.sim.output.every;
-        let is_output = |s: usize| s % every == 0 || s == n_steps;
+        let is_output = |s: usize| s.is_multiple_of(every) || s == n_steps;
         for s in 0..=state.step {
             let file = format!("step_{s:06}.vtu");
             if is_output(s) && self.fields_dir().join(&file).exists() {
@@ -252,8 +272,11 @@ impl<'m> Run<'m> {
                     iterations.extend(history);
                     let file = format!("last_good_step_{:06}.vtu", state.step);
                     self.write_fields(&state, &file)?;
-                    write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), state.step), &state)
-                        .map_err(|e| e.to_string())?;
+                    write_checkpoint(
+                        &checkpoint_path(&self.checkpoints_dir(), state.step),
+                        &state,
+                    )
+                    .map_err(|e| e.to_string())?;
                     self.write_logs(&log_path, &steps, &iter_path, &iterations)?;
                     return Err(format!(
                         "step {step} (t = {t_new} s) diverged: {message}; the last good state (step {}) is in {} and {}",
@@ -277,6 +300,7 @@ impl<'m> Run<'m> {
                 solution: x,
                 acceleration,
             };
+            observe(&state);
             let fluxes = self.opening_fluxes(&state);
             record.inflow = -fluxes[0].1;
             record.net_outflow = fluxes.iter().map(|(_, q)| q).sum();
@@ -301,7 +325,7 @@ impl<'m> Run<'m> {
                 write_pvd(&self.out.join("flow.pvd"), &pvd).map_err(|e| e.to_string())?;
             }
             let every_ck = self.sim.output.checkpoint_every;
-            if every_ck > 0 && step % every_ck == 0 {
+            if every_ck > 0 && step.is_multiple_of(every_ck) {
                 write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), step), &state)
                     .map_err(|e| e.to_string())?;
             }
@@ -340,7 +364,7 @@ impl<'m> Run<'m> {
         transient: bool,
         values: &mut [f64],
         rhs: &mut [f64],
-    ) -> Result<(Vec<f64>, StepRecord, Vec<IterationRecord>), (String, Vec<IterationRecord>)> {
+    ) -> StepOutcome {
         let nv = self.system.dofs.n_velocity();
         let settings = &self.sim.solver;
         let mut x = state.solution.clone();
@@ -409,10 +433,7 @@ impl<'m> Run<'m> {
             }
             if res > GROWTH_LIMIT * record.first_residual {
                 return fail(
-                    format!(
-                        "the residual grew by {:.1e}",
-                        res / record.first_residual
-                    ),
+                    format!("the residual grew by {:.1e}", res / record.first_residual),
                     &history,
                 );
             }

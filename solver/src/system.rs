@@ -136,31 +136,32 @@ impl<'m> FlowSystem<'m> {
         values: &mut [f64],
         rhs: &mut [f64],
     ) {
-        self.assembler.assemble(&self.pattern, values, rhs, |e, local| {
-            let tet = &self.tets[e];
-            self.dofs.element_dofs(tet, Region::Fluid, &mut local.dofs);
-            let mut ev = ElementValues::default();
-            ev.reinit(&self.reference, &self.mesh.tet_nodes(self.cells[e]))
-                .expect("a valid element");
-            let beta = self.nodal(advecting, tet);
-            let history = match old {
-                Some((v, a)) => History {
-                    velocity: self.nodal(v, tet),
-                    acceleration: self.nodal(a, tet),
-                },
-                None => History::ZERO,
-            };
-            fluid_element(
-                &self.reference,
-                &ev,
-                &beta,
-                &history,
-                &self.fluid,
-                weights,
-                |_| Vector3::zeros(),
-                local,
-            );
-        });
+        self.assembler
+            .assemble(&self.pattern, values, rhs, |e, local| {
+                let tet = &self.tets[e];
+                self.dofs.element_dofs(tet, Region::Fluid, &mut local.dofs);
+                let mut ev = ElementValues::default();
+                ev.reinit(&self.reference, &self.mesh.tet_nodes(self.cells[e]))
+                    .expect("a valid element");
+                let beta = self.nodal(advecting, tet);
+                let history = match old {
+                    Some((v, a)) => History {
+                        velocity: self.nodal(v, tet),
+                        acceleration: self.nodal(a, tet),
+                    },
+                    None => History::ZERO,
+                };
+                fluid_element(
+                    &self.reference,
+                    &ev,
+                    &beta,
+                    &history,
+                    &self.fluid,
+                    weights,
+                    |_| Vector3::zeros(),
+                    local,
+                );
+            });
     }
 
     /// Impose the conditions at time `t`: tractions on the right-hand side, then identity rows

@@ -1,0 +1,52 @@
+//! What the solver's end-to-end tests share: a tube case built and meshed from case text, and
+//! point evaluation of a P2 velocity.
+
+#![allow(dead_code)]
+
+use fem::dofmap::DofMap;
+use nalgebra::Vector3;
+use pipeline::case::{Case, Profile};
+use pipeline::mesh::{tet10_values, Region, TaggedMesh};
+use pipeline::sidecar::Sidecar;
+use std::path::{Path, PathBuf};
+
+/// Geometry and coarse mesh of the tube case `text`, in `target/test-out/<name>`.
+pub fn build_tube(name: &str, text: &str) -> (Case, PathBuf, TaggedMesh, Sidecar) {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let dir = repo.join("target").join("test-out").join(name);
+    let case = Case::parse(text, &dir.join(format!("{name}.toml")), name).unwrap();
+    geometry::model(&case).build(&dir).unwrap();
+    meshing::run(&case, &dir, Profile::Coarse).unwrap();
+    let m = dir.join("coarse");
+    let mesh = TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap();
+    let sidecar = Sidecar::read(&dir.join("geometry.json")).unwrap();
+    (case, dir, mesh, sidecar)
+}
+
+/// The velocity of `x` (velocity block first) at point `p`, located in a fluid tetrahedron by
+/// the barycentric coordinates of its vertices (exact on the straight interior elements the
+/// tests sample).
+pub fn evaluate_at(mesh: &TaggedMesh, dofs: &DofMap, x: &[f64], p: [f64; 3]) -> Vector3<f64> {
+    let p = Vector3::from(p);
+    for (t, tet) in mesh.tets.iter().enumerate() {
+        if mesh.regions[t] != Region::Fluid {
+            continue;
+        }
+        let v: [Vector3<f64>; 4] =
+            std::array::from_fn(|i| Vector3::from(mesh.points[tet[i] as usize]));
+        let m = nalgebra::Matrix3::from_columns(&[v[1] - v[0], v[2] - v[0], v[3] - v[0]]);
+        let Some(inv) = m.try_inverse() else { continue };
+        let l = inv * (p - v[0]);
+        let bary = [1.0 - l.sum(), l[0], l[1], l[2]];
+        if bary.iter().all(|&b| b >= -1e-10) {
+            let n = tet10_values(bary);
+            return (0..10)
+                .map(|a| {
+                    let d = dofs.velocity_dof(tet[a], 0).unwrap();
+                    Vector3::new(x[d], x[d + 1], x[d + 2]) * n[a]
+                })
+                .sum();
+        }
+    }
+    panic!("{p:?} is in no fluid element")
+}

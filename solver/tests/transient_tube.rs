@@ -1,0 +1,148 @@
+//! A short transient run in the rigid tube with a pulsatile parabolic inflow and a
+//! traction-free outlet, through the `solve` stage's library entry point:
+//! - mass is conserved: the net flow out through the openings is below 1e-8 of the inflow at
+//!   every step (the outlet's flow is computed, not imposed);
+//! - the outputs open: a PVD listing every output VTU, VTU fields with velocity and pressure at
+//!   every P2 node, and a Parquet log with a row per step;
+//! - a run restarted from a checkpoint reproduces the uninterrupted run bit for bit;
+//! - a step that cannot converge stops the run with the step named and the last good state
+//!   written.
+
+mod common;
+
+use common::build_tube;
+use pipeline::case::Case;
+use solver::output::{read_checkpoint, read_step_table};
+use solver::run::{run_simulation, RunPaths};
+use std::path::Path;
+
+const STEPS: usize = 6;
+
+fn case_text(end_steps: usize, solver: &str) -> String {
+    let dt = 2e-3;
+    format!(
+        "[geometry.tube]\ndiameter = 0.02\nlength = 0.04\nwall_thickness = 0.002\n\
+         [fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\
+         [simulation.pulse]\ntime = {{ dt = {dt}, end = {} }}\n\
+         output = {{ every = 2, checkpoint_every = 3 }}\nsolver = {solver}\n\
+         boundary.inlet = {{ velocity = {{ profile = \"parabolic\", flow = {{ waveform = \"pulse.txt\", scale = 3e-5 }} }} }}\n\
+         boundary.outlet = {{ pressure = 0.0 }}\n",
+        end_steps as f64 * dt
+    )
+}
+
+fn paths(dir: &Path, name: &str) -> RunPaths {
+    RunPaths {
+        case_file_dir: dir.to_path_buf(),
+        geometry_dir: dir.to_path_buf(),
+        mesh_dir: dir.join("coarse"),
+        out_dir: dir.join("coarse").join(name),
+    }
+}
+
+#[test]
+fn transient_run_conserves_mass_writes_its_outputs_and_restarts_exactly() {
+    let iterative = "{ linear = \"iterative\", nonlinear_tolerance = 1e-8 }";
+    let (case, dir, _, _) = build_tube("transient", &case_text(STEPS, iterative));
+    // A flow rising from 0.2 to 1 of its scale over the steps.
+    std::fs::write(dir.join("pulse.txt"), "0 0.2\n0.01 1.0\n0.02 0.2\n").unwrap();
+    for sub in ["full", "part"] {
+        let _ = std::fs::remove_dir_all(dir.join("coarse").join(sub));
+    }
+
+    let full = run_simulation(&case, "pulse", &paths(&dir, "full"), false, true).unwrap();
+    assert_eq!(full.steps.len(), STEPS);
+    let mut worst: f64 = 0.0;
+    for r in &full.steps {
+        assert!(r.inflow > 0.0);
+        worst = worst.max(r.net_outflow.abs() / r.inflow);
+    }
+    println!(
+        "{} unknowns; worst |net outflow| / inflow over {STEPS} steps: {worst:.2e}; nonlinear iterations {:?}",
+        full.n_dofs,
+        full.steps.iter().map(|r| r.nonlinear_iterations).collect::<Vec<_>>()
+    );
+    assert!(worst < 1e-8, "net outflow {worst:e} of the inflow");
+
+    // Outputs: the log has a row per step, the PVD lists steps 0, 2, 4, 6.
+    let out = dir.join("coarse").join("full");
+    let log = read_step_table(&out.join("log.parquet")).unwrap();
+    assert_eq!(log.len(), STEPS);
+    assert_eq!(log, full.steps);
+    let pvd = std::fs::read_to_string(out.join("flow.pvd")).unwrap();
+    for s in [0, 2, 4, 6] {
+        let file = format!("fields/step_{s:06}.vtu");
+        assert!(pvd.contains(&file), "{pvd}");
+        let grid = pipeline::vtu::Grid::read(&out.join(&file)).unwrap();
+        let v = grid.point_field("velocity").unwrap();
+        assert_eq!((v.components, v.values.len()), (3, 3 * grid.points.len()));
+        assert_eq!(
+            grid.point_field("pressure").unwrap().values.len(),
+            grid.points.len()
+        );
+    }
+    assert_eq!(pvd.matches("<DataSet").count(), 4);
+
+    // Interrupted after 3 steps (its checkpoint), then resumed to the end.
+    // (The same mesh: gmsh's smoothing is not bit-reproducible, so it is not rebuilt.)
+    let short = Case::parse(
+        &case_text(3, iterative),
+        &dir.join("short.toml"),
+        "transient",
+    )
+    .unwrap();
+    run_simulation(&short, "pulse", &paths(&dir, "part"), false, true).unwrap();
+    let resumed = run_simulation(&case, "pulse", &paths(&dir, "part"), true, true).unwrap();
+    assert_eq!(resumed.state.step, STEPS);
+    let same = resumed
+        .state
+        .solution
+        .iter()
+        .zip(&full.state.solution)
+        .all(|(a, b)| a.to_bits() == b.to_bits())
+        && resumed
+            .state
+            .acceleration
+            .iter()
+            .zip(&full.state.acceleration)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+    assert!(same, "the restarted run differs from the uninterrupted one");
+    let log = read_step_table(&dir.join("coarse/part/log.parquet")).unwrap();
+    assert_eq!(
+        log.iter().map(|r| r.step).collect::<Vec<_>>(),
+        (1..=STEPS).collect::<Vec<_>>()
+    );
+    // The checkpoint holds the state exactly.
+    let ck = read_checkpoint(
+        &dir.join("coarse/full/checkpoints/checkpoint_000006.bin"),
+        full.n_dofs,
+        full.state.acceleration.len(),
+    )
+    .unwrap();
+    assert_eq!(ck, full.state);
+}
+
+#[test]
+fn a_step_that_cannot_converge_stops_the_run_and_keeps_the_last_good_state() {
+    // One nonlinear iteration allowed at a tolerance a Picard step cannot meet in one.
+    let strict = "{ linear = \"direct\", nonlinear_tolerance = 1e-14, max_nonlinear = 1 }";
+    let (case, dir, _, _) = build_tube("diverging", &case_text(STEPS, strict));
+    std::fs::write(dir.join("pulse.txt"), "0 0.2\n0.01 1.0\n0.02 0.2\n").unwrap();
+    let out = dir.join("coarse").join("pulse");
+    let _ = std::fs::remove_dir_all(&out);
+    let e = match run_simulation(&case, "pulse", &paths(&dir, "pulse"), false, true) {
+        Err(e) => e,
+        Ok(_) => panic!("a run that cannot converge finished"),
+    };
+    println!("{e}");
+    assert!(
+        e.starts_with("step 1 (t = 0.002 s) diverged: no convergence"),
+        "{e}"
+    );
+    assert!(e.contains("residuals"), "{e}");
+    assert!(!e.contains('\n'));
+    assert!(out.join("fields/last_good_step_000000.vtu").exists());
+    assert!(out.join("checkpoints/checkpoint_000000.bin").exists());
+    let history = pipeline::table::read_parquet(&out.join("iterations.parquet")).unwrap();
+    assert_eq!(history.height(), 2, "the failed step's residual history");
+}

@@ -153,4 +153,29 @@ fn poiseuille_in_the_coarse_tube() {
         100.0 * worst
     );
     assert!(dp_err < 0.01, "pressure drop off by {:.3}%", 100.0 * dp_err);
+
+    // Wall shear stress on the lumen away from the ends (a tube length's fifth), against
+    // 4μQ/(πR³), at every face quadrature point and on average.
+    let shear = solver::wss::WallShear::default();
+    let tau_exact = 4.0 * fluid.viscosity * q / (std::f64::consts::PI * r.powi(3));
+    let (mut worst_tau, mut sum, mut area): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    for f in 0..mesh.faces.len() {
+        let c = mesh.face_nodes(f)[0][0];
+        if mesh.face_tags[f] != SurfaceTag::Lumen || c < 0.2 * l || c > 0.8 * l {
+            continue;
+        }
+        let s = shear.face(&mesh, &dofs, &x, fluid.viscosity, f);
+        for (a, w) in s.areas.iter().zip(&s.shear) {
+            worst_tau = worst_tau.max((w - Vector3::new(tau_exact, 0.0, 0.0)).norm());
+            sum += a * w[0];
+            area += a;
+        }
+    }
+    let mean_err = (sum / area - tau_exact).abs() / tau_exact;
+    println!(
+        "wall shear stress {tau_exact:.5} Pa: mean off by {:.3}%, worst point off by {:.3}%",
+        100.0 * mean_err,
+        100.0 * worst_tau / tau_exact
+    );
+    assert!(mean_err < 0.02, "mean WSS off by {:.2}%", 100.0 * mean_err);
 }

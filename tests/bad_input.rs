@@ -153,3 +153,52 @@ fn a_gmsh_run_past_its_time_limit_stops_cleanly() {
         "left behind: {left:?}"
     );
 }
+
+/// The solve stage: a missing mesh, a missing waveform file, and an unknown simulation each
+/// give one line naming what is wrong, a non-zero exit, and no simulation output.
+#[test]
+fn solve_stage_errors_are_one_line() {
+    let dir = scratch("bad-solve");
+    let case = dir.join("pipe.toml");
+    std::fs::write(
+        &case,
+        "[geometry.tube]\nlength = 0.04\n[fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\
+         [simulation.s]\ntime = { dt = 1e-3, end = 2e-3 }\n\
+         boundary.inlet = { velocity = { flow = { waveform = \"missing.txt\" } } }\n",
+    )
+    .unwrap();
+    let (c, out) = (case.to_str().unwrap(), dir.join("out"));
+    let o = out.to_str().unwrap();
+    let one_line = |r: &Stage, needles: &[&str]| {
+        assert_ne!(r.status, 0);
+        let err = r.stderr.trim_end();
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+        for n in needles {
+            assert!(err.contains(n), "{err} should say {n}");
+        }
+        println!("{err}");
+    };
+    let solve = env!("CARGO_BIN_EXE_solve");
+    one_line(
+        &run(solve, &[c, "--out", o]),
+        &["mesh.vtu", "run the mesh stage first"],
+    );
+    assert_eq!(
+        run(env!("CARGO_BIN_EXE_geometry"), &[c, "--out", o]).status,
+        0
+    );
+    assert_eq!(run(env!("CARGO_BIN_EXE_mesh"), &[c, "--out", o]).status, 0);
+    one_line(
+        &run(solve, &[c, "--out", o]),
+        &[
+            "simulation.s.boundary.inlet.velocity.flow.waveform",
+            "missing.txt",
+        ],
+    );
+    one_line(
+        &run(solve, &[c, "steady", "--out", o]),
+        &["no [simulation.steady]", "it has s"],
+    );
+    assert!(!out.join("coarse").join("s").exists());
+}

@@ -471,11 +471,19 @@ pub fn run_simulation(
     restart: bool,
     quiet: bool,
 ) -> Result<Summary, String> {
-    let mesh = TaggedMesh::read(
-        &paths.mesh_dir.join("mesh.vtu"),
-        &paths.mesh_dir.join("boundary.vtu"),
-    )
-    .map_err(|e| format!("{e} (run the mesh stage first)"))?;
+    let (volume, boundary) = (
+        paths.mesh_dir.join("mesh.vtu"),
+        paths.mesh_dir.join("boundary.vtu"),
+    );
+    for f in [&volume, &boundary] {
+        if !f.exists() {
+            return Err(format!(
+                "{}: no such file; run the mesh stage first",
+                f.display()
+            ));
+        }
+    }
+    let mesh = TaggedMesh::read(&volume, &boundary).map_err(|e| e.to_string())?;
     let sidecar = Sidecar::read(&paths.geometry_dir.join("geometry.json"))?;
     let mut run = Run::new(case, name, &mesh, &sidecar, paths)?;
     run.quiet = quiet;

@@ -1,0 +1,109 @@
+//! Steady flow in the carotid bifurcation at Re 270 (the paper's Sec. 4.1), through the stage
+//! binaries as a user runs them: geometry → mesh (coarse) → solve `steady`. Checks that the
+//! Picard iterations converge, that the imposed flow division holds with the net outflow at
+//! round-off, and the shape of the axial velocity across section A (the paper's Fig. 5a after
+//! Gijsen et al.): skewed towards the divider wall, slow near the non-divider wall.
+
+mod common;
+
+use common::*;
+use nalgebra::{Matrix3, Vector3};
+use pipeline::mesh::tet10_values;
+use pipeline::vtu::Grid;
+
+/// The velocity of the VTU's quadratic-tetrahedron field at `p` (the cell is found by the
+/// barycentric coordinates of its vertices; None outside every cell).
+fn sample(grid: &Grid, p: Vector3<f64>) -> Option<Vector3<f64>> {
+    let v = &grid.point_field("velocity").unwrap().values;
+    for cell in grid.connectivity.chunks(10) {
+        let x: [Vector3<f64>; 4] =
+            std::array::from_fn(|i| Vector3::from(grid.points[cell[i] as usize]));
+        let m = Matrix3::from_columns(&[x[1] - x[0], x[2] - x[0], x[3] - x[0]]);
+        let Some(inv) = m.try_inverse() else { continue };
+        let l = inv * (p - x[0]);
+        let bary = [1.0 - l.sum(), l[0], l[1], l[2]];
+        if bary.iter().all(|&b| b >= -1e-9) {
+            let n = tet10_values(bary);
+            return Some(
+                (0..10)
+                    .map(|a| {
+                        let k = 3 * cell[a] as usize;
+                        Vector3::new(v[k], v[k + 1], v[k + 2]) * n[a]
+                    })
+                    .sum(),
+            );
+        }
+    }
+    None
+}
+
+#[test]
+fn steady_carotid_flow_at_re_270() {
+    let dir = scratch("steady-carotid");
+    let case = repo().join("cases").join("carotid.toml");
+    let (c, o) = (case.to_str().unwrap(), dir.to_str().unwrap());
+    for (exe, args) in [
+        (env!("CARGO_BIN_EXE_geometry"), vec![c, "--out", o]),
+        (env!("CARGO_BIN_EXE_mesh"), vec![c, "--out", o]),
+        (env!("CARGO_BIN_EXE_solve"), vec![c, "steady", "--out", o]),
+    ] {
+        let r = run(exe, &args);
+        assert_eq!(r.status, 0, "{exe}: {}", r.stderr);
+        print!("{}", r.stdout.lines().last().unwrap_or(""));
+        println!();
+    }
+    let out = dir.join("coarse").join("steady");
+    let log = pipeline::table::read_parquet(&out.join("log.parquet")).unwrap();
+    let col = |n: &str| log.column(n).unwrap().f64().unwrap().get(0).unwrap();
+    let (inflow, net) = (col("inflow"), col("net_outflow"));
+    println!(
+        "converged: residual {:.2e} from {:.2e}; inflow {inflow:.6e} m³/s, net outflow {net:.1e}",
+        col("residual"),
+        col("first_residual")
+    );
+    assert!((inflow - 3.489173117391217e-6).abs() < 1e-12 * inflow);
+    assert!(net.abs() < 1e-10 * inflow, "net outflow {net:e}");
+
+    // Axial velocity along section A's bifurcation-plane line, divider wall (−R) to
+    // non-divider wall (+R).
+    let sidecar = pipeline::sidecar::Sidecar::read(&dir.join("geometry.json")).unwrap();
+    let a = sidecar.section("A").unwrap();
+    let (origin, normal, e) = (
+        Vector3::from(a.origin),
+        Vector3::from(a.normal),
+        Vector3::from(a.in_plane),
+    );
+    let grid = Grid::read(&out.join("fields").join("step_000001.vtu")).unwrap();
+    let r = a.lumen_radius;
+    let profile: Vec<(f64, f64)> = (0..=40)
+        .map(|k| -0.95 + 1.9 * k as f64 / 40.0)
+        .filter_map(|s| sample(&grid, origin + e * (s * r)).map(|v| (s, v.dot(&normal))))
+        .collect();
+    assert!(profile.len() > 35, "only {} points inside", profile.len());
+    let (s_peak, peak) = profile
+        .iter()
+        .copied()
+        .fold((0.0, f64::MIN), |m, p| if p.1 > m.1 { p } else { m });
+    let near = |lo: f64, hi: f64| {
+        profile
+            .iter()
+            .filter(|(s, _)| *s >= lo && *s <= hi)
+            .map(|p| p.1)
+            .fold(f64::MIN, f64::max)
+    };
+    let (divider, outer) = (near(-0.85, -0.7), near(0.7, 0.85));
+    let slowest_outer = profile
+        .iter()
+        .filter(|(s, _)| *s > 0.5)
+        .map(|p| p.1)
+        .fold(f64::MAX, f64::min);
+    println!(
+        "section A: peak {peak:.4} m/s at {s_peak:+.2} R; near the divider wall {divider:.4}, near the non-divider wall {outer:.4}; slowest on the non-divider side {slowest_outer:+.5} m/s"
+    );
+    for (s, u) in &profile {
+        println!("  {s:+.3} {u:+.5}");
+    }
+    assert!(s_peak < -0.2, "the peak is not towards the divider wall");
+    assert!(divider > 0.5 * peak, "slow at the divider wall");
+    assert!(outer < 0.1 * peak, "fast at the non-divider wall");
+}

@@ -2,6 +2,11 @@
 //! a node, hence an unknown, hence a matrix row; the elements of a colour are assembled in
 //! parallel into disjoint rows, and the colours in order, so every entry is summed in the same
 //! order on every run (bit-for-bit reproducible results).
+//!
+//! [`Assembler::assemble`] finds each entry's place in the pattern by searching its row;
+//! [`Assembler::assemble_with`] takes the places from a [`Scatter`] computed once per mesh and
+//! pattern, and gives the kernel per-thread scratch (element values), so that the element loop
+//! neither searches nor allocates.
 
 use crate::sparsity::SparsityPattern;
 use rayon::prelude::*;
@@ -21,6 +26,92 @@ impl LocalSystem {
         self.matrix.resize(n * n, 0.0);
         self.rhs.clear();
         self.rhs.resize(n, 0.0);
+    }
+}
+
+/// Each element's unknowns and the value-array position of each entry of its dense local
+/// matrix (row-major) in one [`SparsityPattern`]: computed once per mesh and pattern
+/// (4 bytes an entry: 4.5 MB per thousand 34-unknown elements).
+#[derive(Debug, Clone)]
+pub struct Scatter {
+    n: usize,
+    nnz: usize,
+    dof_ptr: Vec<usize>,
+    dofs: Vec<u32>,
+    pos_ptr: Vec<usize>,
+    positions: Vec<u32>,
+}
+
+impl Scatter {
+    /// `element_dofs(e, out)` lists the unknowns of element e, as for
+    /// [`SparsityPattern::from_elements`] (an empty list: the element is skipped). Panics if an
+    /// entry is not in the pattern or the pattern has 2³² nonzeros or more.
+    pub fn new(
+        pattern: &SparsityPattern,
+        n_elements: usize,
+        element_dofs: impl Fn(usize, &mut Vec<usize>) + Sync,
+    ) -> Scatter {
+        assert!(pattern.nnz() < u32::MAX as usize, "pattern too large for u32 positions");
+        let (mut dof_ptr, mut pos_ptr) = (vec![0], vec![0]);
+        let mut dofs = Vec::new();
+        let mut out = Vec::new();
+        for e in 0..n_elements {
+            element_dofs(e, &mut out);
+            dofs.extend(out.iter().map(|&d| d as u32));
+            dof_ptr.push(dofs.len());
+            pos_ptr.push(pos_ptr[e] + out.len() * out.len());
+        }
+        // Positions of blocks of elements in parallel, each row by one merge of its sorted
+        // columns against the element's unknowns in sorted order.
+        const BLOCK: usize = 256;
+        let blocks: Vec<Vec<u32>> = (0..n_elements.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let range = b * BLOCK..((b + 1) * BLOCK).min(n_elements);
+                let mut out = Vec::with_capacity(pos_ptr[range.end] - pos_ptr[range.start]);
+                let mut order: Vec<usize> = Vec::new();
+                let mut row_pos: Vec<u32> = Vec::new();
+                for e in range {
+                    let d = &dofs[dof_ptr[e]..dof_ptr[e + 1]];
+                    order.clear();
+                    order.extend(0..d.len());
+                    order.sort_unstable_by_key(|&j| d[j]);
+                    for &r in d {
+                        let (s, end) = (pattern.row_ptr[r as usize], pattern.row_ptr[r as usize + 1]);
+                        let row = &pattern.cols[s..end];
+                        row_pos.clear();
+                        row_pos.resize(d.len(), 0);
+                        let mut k = 0;
+                        for &j in &order {
+                            while k < row.len() && row[k] < d[j] {
+                                k += 1;
+                            }
+                            assert!(k < row.len() && row[k] == d[j], "entry in the pattern");
+                            row_pos[j] = (s + k) as u32;
+                        }
+                        out.extend_from_slice(&row_pos);
+                    }
+                }
+                out
+            })
+            .collect();
+        let positions = blocks.concat();
+        Scatter {
+            n: pattern.n,
+            nnz: pattern.nnz(),
+            dof_ptr,
+            dofs,
+            pos_ptr,
+            positions,
+        }
+    }
+
+    /// Element e's unknowns and its entries' positions (row-major).
+    pub fn element(&self, e: usize) -> (&[u32], &[u32]) {
+        (
+            &self.dofs[self.dof_ptr[e]..self.dof_ptr[e + 1]],
+            &self.positions[self.pos_ptr[e]..self.pos_ptr[e + 1]],
+        )
     }
 }
 
@@ -119,6 +210,53 @@ impl Assembler {
                         unsafe { *pr.at(r) += local.rhs[i] };
                     }
                 });
+        }
+    }
+
+    /// As [`Assembler::assemble`], with the entries' positions from `scatter` (built for the
+    /// pattern of `values` and the elements of this colouring) and per-thread scratch made by
+    /// `init` (for instance `ElementValues::default`, refilled per element with `reinit`).
+    /// `kernel(e, scratch, local)` finds `local.dofs` already set to element e's unknowns and
+    /// fills `local.matrix` and `local.rhs` (it may call `local.reset`).
+    pub fn assemble_with<S, I, K>(
+        &self,
+        scatter: &Scatter,
+        values: &mut [f64],
+        rhs: &mut [f64],
+        init: I,
+        kernel: K,
+    ) where
+        I: Fn() -> S + Sync + Send,
+        K: Fn(usize, &mut S, &mut LocalSystem) + Sync,
+    {
+        assert_eq!(values.len(), scatter.nnz);
+        assert_eq!(rhs.len(), scatter.n);
+        values.par_iter_mut().for_each(|v| *v = 0.0);
+        rhs.par_iter_mut().for_each(|v| *v = 0.0);
+        let (pv, pr) = (Shared(values.as_mut_ptr()), Shared(rhs.as_mut_ptr()));
+        for colour in &self.colours {
+            colour.par_iter().for_each_init(
+                || (init(), LocalSystem::default()),
+                |(scratch, local), &e| {
+                    let (dofs, positions) = scatter.element(e as usize);
+                    if dofs.is_empty() {
+                        return;
+                    }
+                    local.dofs.clear();
+                    local.dofs.extend(dofs.iter().map(|&d| d as usize));
+                    kernel(e as usize, scratch, local);
+                    assert_eq!(local.matrix.len(), positions.len(), "local matrix size");
+                    for (&k, &a) in positions.iter().zip(&local.matrix) {
+                        // SAFETY: k is in row dofs[i] of the pattern (Scatter::new), a row
+                        // that belongs to this element alone within the colour.
+                        unsafe { *pv.at(k as usize) += a };
+                    }
+                    for (&r, &b) in dofs.iter().zip(&local.rhs) {
+                        // SAFETY: as above, entry r of the vector.
+                        unsafe { *pr.at(r as usize) += b };
+                    }
+                },
+            );
         }
     }
 }

@@ -1,8 +1,10 @@
 //! Quadrature rules on the reference tetrahedron {x, y, z ≥ 0, x + y + z ≤ 1} and triangle,
 //! built by collapsing a tensor Gauss–Legendre rule on the cube (Duffy): exact for polynomials
 //! of the requested degree, with positive weights, for any degree. They use more points than
-//! the optimal symmetric rules (27 for degree 5 against 14–15); what they buy is that every
-//! degree is available and correct by construction.
+//! the optimal symmetric rules (48 for degree 5 against 14); what they buy is that every
+//! degree is available and correct by construction. [`QuadratureRule::tet_symmetric`] gives
+//! the fully symmetric, positive-weight rules with the fewest points known to degree 5 (the
+//! element kernels' rule) and falls back to the collapsed ones above.
 
 /// Points in barycentric coordinates (L0..L3 for the tetrahedron, L0..L2 for the triangle; the
 /// unused fourth is 0) and weights summing to the reference measure (1/6 or 1/2).
@@ -75,6 +77,53 @@ impl QuadratureRule {
         QuadratureRule { points, weights }
     }
 
+    /// A fully symmetric rule on the tetrahedron with positive weights, exact to `degree`: the
+    /// centroid (degree ≤ 1), 4 points (degree 2), 14 points (degrees 3–5: the degree-5 rule
+    /// of Walkington (2000) and Witherden & Vincent (2015), two vertex orbits (a, a, a, 1 − 3a)
+    /// and one edge orbit (b, b, ½ − b, ½ − b); its parameters solved here to round-off from
+    /// the moment equations). Above degree 5, the collapsed rule [`QuadratureRule::tet`].
+    pub fn tet_symmetric(degree: usize) -> QuadratureRule {
+        let vertex_orbit = |a: f64| (0..4).map(move |i| {
+            let mut l = [a; 4];
+            l[i] = 1.0 - 3.0 * a;
+            l
+        });
+        match degree {
+            0 | 1 => QuadratureRule {
+                points: vec![[0.25; 4]],
+                weights: vec![1.0 / 6.0],
+            },
+            2 => QuadratureRule {
+                points: vertex_orbit((5.0 - 5f64.sqrt()) / 20.0).collect(),
+                weights: vec![1.0 / 24.0; 4],
+            },
+            3..=5 => {
+                const ORBITS: [(f64, f64); 2] = [
+                    (0.112_687_925_718_016_83, 0.310_885_919_263_300_6),
+                    (0.073_493_043_116_362_32, 0.092_735_250_310_891_44),
+                ];
+                const EDGE: (f64, f64) = (0.042_546_020_777_080_54, 0.045_503_704_125_648_4);
+                let mut points = Vec::with_capacity(14);
+                let mut weights = Vec::with_capacity(14);
+                for (w, a) in ORBITS {
+                    points.extend(vertex_orbit(a));
+                    weights.extend([w / 6.0; 4]);
+                }
+                for i in 0..4 {
+                    for j in i + 1..4 {
+                        let mut l = [0.5 - EDGE.1; 4];
+                        l[i] = EDGE.1;
+                        l[j] = EDGE.1;
+                        points.push(l);
+                        weights.push(EDGE.0 / 6.0);
+                    }
+                }
+                QuadratureRule { points, weights }
+            }
+            _ => QuadratureRule::tet(degree),
+        }
+    }
+
     /// A rule on the triangle exact for polynomials of total degree `degree`.
     pub fn tri(degree: usize) -> QuadratureRule {
         let gu = gauss_legendre(points_for(degree + 1));
@@ -125,11 +174,20 @@ mod tests {
         }
     }
 
-    /// ∫ x^a y^b z^c over the unit tetrahedron = a! b! c! / (a + b + c + 3)!.
+    /// ∫ x^a y^b z^c over the unit tetrahedron = a! b! c! / (a + b + c + 3)!, for the collapsed
+    /// and the symmetric rules (which must also keep their points inside, weights positive).
     #[test]
     fn tet_rules_are_exact_to_their_degree() {
-        for degree in 0..9 {
-            let q = QuadratureRule::tet(degree);
+        let rules = (0..9).flat_map(|d| {
+            [
+                (d, QuadratureRule::tet(d)),
+                (d, QuadratureRule::tet_symmetric(d)),
+            ]
+        });
+        for (degree, q) in rules {
+            assert!(q.weights.iter().all(|&w| w > 0.0));
+            assert!(q.points.iter().all(|l| l.iter().all(|&x| x >= 0.0)
+                && (l.iter().sum::<f64>() - 1.0).abs() < 1e-15));
             for a in 0..=degree {
                 for b in 0..=degree - a {
                     for c in 0..=degree - a - b {

@@ -1,15 +1,18 @@
 //! One implicit P2/P1 Oseen iteration in the rigid tube (prints, asserts nothing), the system
-//! of docs/linear-solvers.md: R = 0.01 m, L = 0.1 m, fluid only, gmsh size 2.5 mm, Δt = 1e-3 s
-//! (generalized-α, ρ∞ = 0.5), ρ = 1000, μ = 4e-3, Poiseuille inflow and advecting velocity,
-//! no-slip wall, traction-free outlet, streamline upwind on. Prints unknowns, nonzeros, pattern,
-//! assembly, preconditioner and solve times (medians of `OSEEN_BENCH_REPEAT`, default 3),
-//! FGMRES iterations to 1e-8 for two Schur approximations, and peak memory.
+//! of docs/linear-solvers.md: R = 0.01 m, L = 0.1 m, fluid only, Δt = 1e-3 s (generalized-α,
+//! ρ∞ = 0.5), ρ = 1000, μ = 4e-3, Poiseuille inflow and advecting velocity, no-slip wall,
+//! traction-free outlet, streamline upwind on. For each gmsh size it prints unknowns,
+//! nonzeros, assembly, preconditioner setup, FGMRES iterations to 1e-8 and solve time (medians
+//! of `OSEEN_BENCH_REPEAT`, default 3), the whole iteration, and peak memory (VmHWM, reset
+//! before each size); then the growth exponent of the iteration's cost between sizes.
 //!
-//! Run: `cargo bench -p solver --bench oseen_tube`.
+//! Run: `cargo bench -p solver --bench oseen_tube` (the 2.5 mm tube, ~49k unknowns);
+//! `OSEEN_BENCH_SIZES=3.5,2.5,1.7` (mm) for the three-size table up to ~150k unknowns;
+//! `OSEEN_BENCH_BLOCKS` sets the number of block-Jacobi ILU(0) blocks (default 2).
 
 #![allow(clippy::needless_range_loop)]
 
-use fem::assembler::Assembler;
+use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
 use fem::quadrature::QuadratureRule;
@@ -29,31 +32,60 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name)
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
+/// VmHWM of this process [MiB].
 fn peak_memory_mib() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
             s.lines()
                 .find(|l| l.starts_with("VmHWM"))
-                .map(|l| l.to_string())
-        })
-        .and_then(|l| {
-            l.split_whitespace()
-                .nth(1)
-                .and_then(|v| v.parse::<f64>().ok())
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
         })
         .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
-fn main() {
-    let repeat: usize = std::env::var("OSEEN_BENCH_REPEAT")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(3);
+/// Reset VmHWM to the current resident size (Linux: "5" to clear_refs), so that each size's
+/// peak is its own.
+fn reset_peak_memory() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
+/// One size's figures (times in seconds, medians).
+struct Row {
+    size_mm: f64,
+    unknowns: usize,
+    nonzeros: usize,
+    setup: f64,
+    assembly: f64,
+    preconditioner: f64,
+    iterations: usize,
+    solve: f64,
+    peak_mib: f64,
+}
+
+impl Row {
+    fn iteration(&self) -> f64 {
+        self.assembly + self.preconditioner + self.solve
+    }
+}
+
+fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
+    reset_peak_memory();
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-    let text = "[geometry.tube]\n[mesh]\nsize = 0.125\n"; // 0.125 × 20 mm = 2.5 mm
-    let case = Case::parse(text, Path::new("oseen-bench.toml"), "oseen-bench").unwrap();
-    let dir = repo.join("target").join("bench-out").join("oseen-tube");
+    // [mesh] size is a fraction of the diameter D = 20 mm.
+    let text = format!("[geometry.tube]\n[mesh]\nsize = {}\n", size_mm / 20.0);
+    let case = Case::parse(&text, Path::new("oseen-bench.toml"), "oseen-bench").unwrap();
+    let dir = repo
+        .join("target")
+        .join("bench-out")
+        .join(format!("oseen-tube-{size_mm}mm"));
     geometry::model(&case).build(&dir).unwrap();
     meshing::run(&case, &dir, Profile::Coarse).unwrap();
     let p = dir.join("coarse");
@@ -84,43 +116,15 @@ fn main() {
     let t = Instant::now();
     let pattern = SparsityPattern::from_elements(dofs.n_dofs(), tets.len(), element_dofs);
     let assembler = Assembler::new(mesh.points.len(), &tets);
+    let scatter = Scatter::new(&pattern, tets.len(), element_dofs);
     let setup = t.elapsed().as_secs_f64();
-    let reference = ReferenceValues::new(QuadratureRule::tet(4));
+    let reference = ReferenceValues::new(QuadratureRule::tet_symmetric(5));
     let beta: Vec<Vector3<f64>> = mesh
         .points
         .iter()
         .map(|x| Vector3::new(poiseuille(x), 0.0, 0.0))
         .collect();
 
-    let mut values = vec![0.0; pattern.nnz()];
-    let mut rhs = vec![0.0; dofs.n_dofs()];
-    let mut assembly = Vec::new();
-    for _ in 0..repeat {
-        let t = Instant::now();
-        assembler.assemble(&pattern, &mut values, &mut rhs, |e, local| {
-            element_dofs(e, &mut local.dofs);
-            let mut ev = ElementValues::default();
-            ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
-                .expect("valid element");
-            let b: [Vector3<f64>; 10] = std::array::from_fn(|a| beta[tets[e][a] as usize]);
-            // The last step's state: the same flow, at rest in time.
-            let old = History {
-                velocity: b,
-                acceleration: [Vector3::zeros(); 10],
-            };
-            fluid_element(
-                &reference,
-                &ev,
-                &b,
-                &old,
-                &fluid,
-                &weights,
-                |_| Vector3::zeros(),
-                local,
-            );
-        });
-        assembly.push(t.elapsed().as_secs_f64());
-    }
     // Velocity conditions (lumen last: no-slip on the inlet's rim); the outlet is traction-free.
     let mut fixed = vec![None; mesh.points.len()];
     for tag in [SurfaceTag::Inlet, SurfaceTag::Lumen] {
@@ -136,21 +140,62 @@ fn main() {
             }
         }
     }
-    for (n, u) in fixed.iter().enumerate() {
-        if let Some(u) = u {
-            for c in 0..3 {
-                pattern.fix_row(
-                    &mut values,
-                    &mut rhs,
-                    dofs.velocity_dof(n as u32, c).unwrap(),
-                    if c == 0 { *u } else { 0.0 },
+    let mut values = vec![0.0; pattern.nnz()];
+    let mut rhs = vec![0.0; dofs.n_dofs()];
+    let assemble = |values: &mut [f64], rhs: &mut [f64]| {
+        assembler.assemble_with(
+            &scatter,
+            values,
+            rhs,
+            ElementValues::default,
+            |e, ev, local| {
+                ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
+                    .expect("valid element");
+                let b: [Vector3<f64>; 10] = std::array::from_fn(|a| beta[tets[e][a] as usize]);
+                // The last step's state: the same flow, at rest in time.
+                let old = History {
+                    velocity: b,
+                    acceleration: [Vector3::zeros(); 10],
+                };
+                fluid_element(
+                    &reference,
+                    ev,
+                    &b,
+                    &old,
+                    &fluid,
+                    &weights,
+                    |_| Vector3::zeros(),
+                    local,
                 );
+            },
+        );
+        for (n, u) in fixed.iter().enumerate() {
+            if let Some(u) = u {
+                for c in 0..3 {
+                    pattern.fix_row(
+                        values,
+                        rhs,
+                        dofs.velocity_dof(n as u32, c).unwrap(),
+                        if c == 0 { *u } else { 0.0 },
+                    );
+                }
             }
         }
+    };
+    let mut assembly = Vec::new();
+    for _ in 0..repeat {
+        let t = Instant::now();
+        assemble(&mut values, &mut rhs);
+        assembly.push(t.elapsed().as_secs_f64());
     }
+    // Bit-for-bit reproducibility of the assembly.
+    let (mut v2, mut r2) = (vec![0.0; values.len()], vec![0.0; rhs.len()]);
+    assemble(&mut v2, &mut r2);
+    let reproducible = v2 == values && r2 == rhs;
+    drop((v2, r2));
 
-    // Pressure operators on the fluid's vertices: lumped mass, and the Laplacian with p = 0 on
-    // the outlet (where the traction condition fixes the pressure level).
+    // Pressure operators on the fluid's vertices (once per mesh): lumped mass, and the
+    // Laplacian with p = 0 on the outlet (where the traction condition fixes the pressure).
     let nv = dofs.n_velocity();
     let np = dofs.n_pressure;
     let pdofs = |e: usize, out: &mut Vec<usize>| {
@@ -163,24 +208,30 @@ fn main() {
     };
     let t = Instant::now();
     let ppattern = SparsityPattern::from_elements(np, tets.len(), pdofs);
+    let pscatter = Scatter::new(&ppattern, tets.len(), pdofs);
     let mut lap = vec![0.0; ppattern.nnz()];
     let mut mass = vec![0.0; np];
-    assembler.assemble(&ppattern, &mut lap, &mut mass, |e, local| {
-        pdofs(e, &mut local.dofs);
-        local.reset(4);
-        let mut ev = ElementValues::default();
-        ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
-            .expect("valid element");
-        for q in 0..reference.len() {
-            let l = reference.rule.points[q];
-            for i in 0..4 {
-                local.rhs[i] += l[i] * ev.dx[q];
-                for j in 0..4 {
-                    local.matrix[i * 4 + j] += ev.grad_p1[q][i].dot(&ev.grad_p1[q][j]) * ev.dx[q];
+    assembler.assemble_with(
+        &pscatter,
+        &mut lap,
+        &mut mass,
+        ElementValues::default,
+        |e, ev, local| {
+            local.reset(4);
+            ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
+                .expect("valid element");
+            for q in 0..reference.len() {
+                let l = reference.rule.points[q];
+                for i in 0..4 {
+                    local.rhs[i] += l[i] * ev.dx[q];
+                    for j in 0..4 {
+                        local.matrix[i * 4 + j] +=
+                            ev.grad_p1[q][i].dot(&ev.grad_p1[q][j]) * ev.dx[q];
+                    }
                 }
             }
-        }
-    });
+        },
+    );
     let mut zero = vec![0.0; np];
     for (f, &t) in mesh.faces.iter().zip(&mesh.face_tags) {
         if t == SurfaceTag::Outlet {
@@ -194,39 +245,29 @@ fn main() {
             }
         }
     }
-    let ilu_start = Instant::now();
-    let ilu = || Ilu0::new(&pattern, &values, nv).unwrap();
-    let _ = ilu();
-    let ilu_time = ilu_start.elapsed().as_secs_f64();
-    let pressure_setup = t.elapsed().as_secs_f64() - ilu_time;
+    let laplacian = LuFactor::new(&ppattern, &lap).unwrap();
+    let pressure_setup = t.elapsed().as_secs_f64();
     let mu_over_m: Vec<f64> = mass.iter().map(|m| fluid.viscosity / m).collect();
 
-    println!(
-        "unknowns {} (velocity {nv}, pressure {np}), fluid tets {}, nonzeros {} ({:.0} per row)",
-        dofs.n_dofs(),
-        tets.len(),
-        pattern.nnz(),
-        pattern.nnz() as f64 / dofs.n_dofs() as f64
-    );
-    println!("pattern + colouring {setup:.3} s ({} colours); assembly {:.3} s (median of {repeat}); ILU(0) {ilu_time:.3} s; pressure operators {pressure_setup:.3} s",
-        assembler.colours.len(), median(assembly.clone()));
-    for (name, cc) in [("Cahouet-Chabard", true), ("pressure mass only", false)] {
-        let schur = if cc {
-            Schur::CahouetChabard {
-                mass: mu_over_m.clone(),
-                laplacian: Box::new(LuFactor::new(&ppattern, &lap).unwrap()),
-                rho_cm: fluid.density * weights.mass,
-            }
-        } else {
-            Schur::Diagonal(mu_over_m.iter().map(|d| -d).collect())
-        };
+    // Per Picard iteration: the velocity preconditioner (block-Jacobi ILU(0)), then FGMRES.
+    let (mut precond, mut solve, mut iterations) = (Vec::new(), Vec::new(), 0);
+    let mut solution = Vec::new();
+    let mut laplacian = Some(Box::new(laplacian));
+    for _ in 0..repeat {
+        let t = Instant::now();
+        let ilu = Ilu0::block_jacobi(&pattern, &values, nv, blocks).unwrap();
+        precond.push(t.elapsed().as_secs_f64());
         let mut solver = Fgmres {
             preconditioner: BlockTriangular {
                 pattern: &pattern,
                 values: &values,
                 n_velocity: nv,
-                velocity: ilu(),
-                schur,
+                velocity: ilu,
+                schur: Schur::CahouetChabard {
+                    mass: mu_over_m.clone(),
+                    laplacian: laplacian.take().unwrap(),
+                    rho_cm: fluid.density * weights.mass,
+                },
             },
             restart: 200,
             tol: 1e-8,
@@ -234,13 +275,108 @@ fn main() {
             iterations: 0,
         };
         let t = Instant::now();
-        let result = solver.solve(&pattern, &values, &rhs);
-        let solve = t.elapsed().as_secs_f64();
-        println!("FGMRES + ILU(0) + {name}: {} iterations, {solve:.2} s ({}), {:.2} ms per iteration; iteration total (assembly + ILU + solve) {:.2} s",
-            solver.iterations,
-            if result.is_ok() { "converged" } else { "not converged" },
-            1e3 * solve / solver.iterations.max(1) as f64,
-            median(assembly.clone()) + ilu_time + solve);
+        let x = solver.solve(&pattern, &values, &rhs).expect("FGMRES converges");
+        solve.push(t.elapsed().as_secs_f64());
+        iterations = solver.iterations;
+        if !solution.is_empty() {
+            assert!(x == solution, "FGMRES is not reproducible");
+        }
+        solution = x;
+        if let Schur::CahouetChabard { laplacian: l, .. } = solver.preconditioner.schur {
+            laplacian = Some(l);
+        }
     }
-    println!("peak memory {:.0} MiB", peak_memory_mib());
+    if std::env::var("OSEEN_BENCH_PROFILE").is_ok() {
+        use solver::krylov::Preconditioner;
+        let ilu = Ilu0::block_jacobi(&pattern, &values, nv, blocks).unwrap();
+        let x: Vec<f64> = (0..dofs.n_dofs()).map(|i| (i as f64).sin()).collect();
+        let mut y = vec![0.0; x.len()];
+        let t = Instant::now();
+        for _ in 0..20 { pattern.mul(&values, &x, &mut y); }
+        let spmv = t.elapsed().as_secs_f64() / 20.0;
+        let t = Instant::now();
+        for _ in 0..20 { ilu.solve(&x, &mut y); }
+        let ilu_solve = t.elapsed().as_secs_f64() / 20.0;
+        let pre = BlockTriangular { pattern: &pattern, values: &values, n_velocity: nv, velocity: ilu,
+            schur: Schur::CahouetChabard { mass: mu_over_m.clone(), laplacian: laplacian.take().unwrap(), rho_cm: fluid.density * weights.mass } };
+        let t = Instant::now();
+        for _ in 0..20 { pre.apply(&x, &mut y); }
+        let apply = t.elapsed().as_secs_f64() / 20.0;
+        let bw: usize = (0..pattern.n).map(|r| { let (s, e) = (pattern.row_ptr[r], pattern.row_ptr[r + 1]); (pattern.cols[e - 1] as usize).saturating_sub(pattern.cols[s] as usize) }).sum::<usize>() / pattern.n;
+        println!("profile: SpMV {:.2} ms, ILU solve {:.2} ms, preconditioner apply {:.2} ms, mean row span {bw}", 1e3 * spmv, 1e3 * ilu_solve, 1e3 * apply);
+        if let Schur::CahouetChabard { laplacian: l, .. } = pre.schur { laplacian = Some(l); }
+    }
+    let row = Row {
+        size_mm,
+        unknowns: dofs.n_dofs(),
+        nonzeros: pattern.nnz(),
+        setup: setup + pressure_setup,
+        assembly: median(assembly),
+        preconditioner: median(precond),
+        iterations,
+        solve: median(solve),
+        peak_mib: peak_memory_mib(),
+    };
+    println!(
+        "{size_mm} mm: {} unknowns (velocity {nv}, pressure {np}), {} fluid tets, {} nonzeros \
+         ({:.0} per row); once per mesh {:.3} s (pattern, {} colours, scatter, pressure LU \
+         {pressure_setup:.3} s); assembly reproducible: {reproducible}",
+        row.unknowns,
+        tets.len(),
+        row.nonzeros,
+        row.nonzeros as f64 / row.unknowns as f64,
+        row.setup,
+        assembler.colours.len(),
+    );
+    println!(
+        "  assembly {:.3} s, block-Jacobi ILU(0) ({blocks} blocks) {:.3} s, FGMRES + \
+         Cahouet-Chabard {} iterations {:.3} s ({:.2} ms per iteration); whole iteration \
+         {:.3} s (medians of {repeat}); peak memory {:.0} MiB",
+        row.assembly,
+        row.preconditioner,
+        row.iterations,
+        row.solve,
+        1e3 * row.solve / row.iterations.max(1) as f64,
+        row.iteration(),
+        row.peak_mib
+    );
+    row
+}
+
+fn main() {
+    let repeat: usize = env("OSEEN_BENCH_REPEAT", 3);
+    let blocks: usize = env("OSEEN_BENCH_BLOCKS", 2);
+    let sizes: Vec<f64> = std::env::var("OSEEN_BENCH_SIZES")
+        .unwrap_or_else(|_| "2.5".into())
+        .split(',')
+        .map(|s| s.trim().parse().expect("OSEEN_BENCH_SIZES: sizes in mm"))
+        .collect();
+    let rows: Vec<Row> = sizes.iter().map(|&s| run(s, repeat, blocks)).collect();
+    println!();
+    println!("| size | unknowns | nonzeros | assembly s | precond. s | its | solve s | iteration s | peak MiB | growth |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for (k, row) in rows.iter().enumerate() {
+        let growth = if k == 0 {
+            "–".to_string()
+        } else {
+            let prev = &rows[k - 1];
+            format!(
+                "N^{:.2}",
+                (row.iteration() / prev.iteration()).ln()
+                    / (row.unknowns as f64 / prev.unknowns as f64).ln()
+            )
+        };
+        println!(
+            "| {} mm | {} | {} | {:.3} | {:.3} | {} | {:.3} | {:.3} | {:.0} | {growth} |",
+            row.size_mm,
+            row.unknowns,
+            row.nonzeros,
+            row.assembly,
+            row.preconditioner,
+            row.iterations,
+            row.solve,
+            row.iteration(),
+            row.peak_mib
+        );
+    }
 }

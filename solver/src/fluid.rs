@@ -102,6 +102,12 @@ fn p(vertex: usize) -> usize {
 /// Fill `local.matrix` (34 × 34) and `local.rhs` for a fluid element whose values `ev` are
 /// current, with advecting velocity `beta` at its 10 nodes, the last step's state `old` and
 /// body force `force(x)`. The caller sets `local.dofs`.
+///
+/// The velocity block is (scalar 10 × 10) ⊗ I₃ plus the transpose part of the symmetric
+/// gradient, μ c_f (∂_c w_a, ∂_a v_c); both come from per-point sums: the scalar part
+/// S_ij = Σ_q dx [c_m ρ N_i N_j + c_f ρ w̃_i β·∇N_j] and the 30 × 30 Gram matrix
+/// H_(i,c)(j,a) = Σ_q μ c_f dx ∂_c N_i ∂_a N_j, whose diagonal blocks' traces give the viscous
+/// Laplacian: A_(i,a)(j,c) = δ_ac (S_ij + Σ_b H_(i,b)(j,b)) + H_(i,c)(j,a).
 #[allow(clippy::too_many_arguments)]
 pub fn fluid_element(
     reference: &ReferenceValues,
@@ -117,64 +123,106 @@ pub fn fluid_element(
     local.reset(N);
     let (rho, mu) = (fluid.density, fluid.viscosity);
     let nq = reference.len();
-    let b_q: Vec<Vector3<f64>> = (0..nq)
-        .map(|q| (0..10).map(|a| beta[a] * reference.p2[q][a]).sum())
-        .collect();
+    let beta_at = |q: usize| -> Vector3<f64> {
+        let n2 = &reference.p2[q];
+        let mut b = Vector3::zeros();
+        for a in 0..10 {
+            b += beta[a] * n2[a];
+        }
+        b
+    };
     let tau = if w.upwind {
         let volume: f64 = ev.dx.iter().sum();
-        let mean = (0..nq).map(|q| b_q[q].norm() * ev.dx[q]).sum::<f64>() / volume;
+        let mean = (0..nq).map(|q| beta_at(q).norm() * ev.dx[q]).sum::<f64>() / volume;
         upwind_tau(fluid, volume, mean)
     } else {
         0.0
     };
-    let m = &mut local.matrix;
+    let history = w.mass != 0.0 || w.explicit != 0.0;
+    let mut scalar = [[0.0; 10]; 10];
+    let mut gram = [[0.0; 30]; 30];
+    let mut div = [[0.0; 4]; 30]; // −(∂_a N_i, L_k)
+    let mut rhs = [0.0; 30];
     for q in 0..nq {
         let dx = ev.dx[q];
         let n2 = &reference.p2[q];
         let g2 = &ev.grad_p2[q];
         let n1 = fem::element::tet4_values(reference.rule.points[q]);
-        let b = b_q[q];
-        // β·∇N_j, once per point.
+        let b = beta_at(q);
+        let g: [f64; 30] = std::array::from_fn(|k| g2[k / 3][k % 3]);
+        // β·∇N_j and the convection test function w̃ = N + τ β·∇N, once per point.
         let bg: [f64; 10] = std::array::from_fn(|j| b.dot(&g2[j]));
-        let f = force(&ev.x[q]);
-        // The right-hand side's last-step terms at this point: inertia ρ(c_m vⁿ + c_a aⁿ), and
-        // convection β·∇vⁿ and the viscous stress μ(∇vⁿ + ∇vⁿᵀ) weighted by −α_f.
-        let (mut inertia, mut grad_old) = (Vector3::zeros(), nalgebra::Matrix3::zeros());
-        if w.mass != 0.0 || w.explicit != 0.0 {
+        let wt: [f64; 10] = std::array::from_fn(|i| n2[i] + tau * bg[i]);
+        // c_m ρ (w, v) + c_f ρ (w̃, β·∇v): the scalar block.
+        let (cm, cc) = (w.mass * rho * dx, w.implicit * rho * dx);
+        for i in 0..10 {
+            let (mi, ci) = (cm * n2[i], cc * wt[i]);
+            for j in 0..10 {
+                scalar[i][j] += mi * n2[j] + ci * bg[j];
+            }
+        }
+        // μ c_f (∇w, ∇v + ∇vᵀ), through the Gram matrix of the gradients.
+        let cv = w.implicit * mu * dx;
+        for r in 0..30 {
+            let gr = cv * g[r];
+            for (h, &gc) in gram[r].iter_mut().zip(&g) {
+                *h += gr * gc;
+            }
+        }
+        for (d, &gi) in div.iter_mut().zip(&g) {
+            for k in 0..4 {
+                d[k] -= gi * n1[k] * dx;
+            }
+        }
+        // Right-hand side: body force and inertia ρ(c_m vⁿ + c_a aⁿ), and convection β·∇vⁿ and
+        // the viscous stress μ(∇vⁿ + ∇vⁿᵀ) weighted by −α_f.
+        let mut f = force(&ev.x[q]);
+        if history {
+            let (mut inertia, mut grad_old) = (Vector3::zeros(), nalgebra::Matrix3::zeros());
             for a in 0..10 {
                 inertia += (w.mass * old.velocity[a] + w.history * old.acceleration[a]) * n2[a];
                 grad_old += old.velocity[a] * g2[a].transpose(); // (∇v)_ij = ∂_j v_i
             }
-        }
-        let conv_old = rho * grad_old * b;
-        let stress_old = mu * (grad_old + grad_old.transpose());
-        let f = f + rho * inertia;
-        for i in 0..10 {
-            let wt = n2[i] + tau * bg[i]; // w̃ for the convection term
-            for j in 0..10 {
-                let diag = w.mass * rho * n2[i] * n2[j]
-                    + w.implicit * (rho * wt * bg[j] + mu * g2[i].dot(&g2[j]));
+            f += rho * inertia;
+            let conv_old = rho * grad_old * b;
+            let stress_old = mu * (grad_old + grad_old.transpose());
+            for i in 0..10 {
+                let r = (f * n2[i] - w.explicit * (conv_old * wt[i] + stress_old * g2[i])) * dx;
                 for a in 0..3 {
-                    m[v(i, a) * N + v(j, a)] += diag * dx;
-                    for c in 0..3 {
-                        // μ ∂_c w_a ∂_a v_c: the transpose part of the symmetric gradient.
-                        m[v(i, a) * N + v(j, c)] += w.implicit * mu * g2[i][c] * g2[j][a] * dx;
-                    }
+                    rhs[v(i, a)] += r[a];
                 }
             }
-            for k in 0..4 {
+        } else {
+            for i in 0..10 {
+                let r = f * (n2[i] * dx);
                 for a in 0..3 {
-                    let div = -g2[i][a] * n1[k] * dx;
-                    m[v(i, a) * N + p(k)] += div;
-                    m[p(k) * N + v(i, a)] += div;
+                    rhs[v(i, a)] += r[a];
                 }
-            }
-            let old_i = f * n2[i] - w.explicit * (conv_old * wt + stress_old * g2[i]);
-            for a in 0..3 {
-                local.rhs[v(i, a)] += old_i[a] * dx;
             }
         }
     }
+    let m = &mut local.matrix;
+    for i in 0..10 {
+        for j in 0..10 {
+            let laplace: f64 = (0..3).map(|b| gram[v(i, b)][v(j, b)]).sum();
+            let diag = scalar[i][j] + laplace;
+            for a in 0..3 {
+                let row = &mut m[v(i, a) * N..v(i, a) * N + 30];
+                for c in 0..3 {
+                    // μ c_f ∂_c w_a ∂_a v_c: the transpose part of the symmetric gradient.
+                    row[v(j, c)] = gram[v(i, c)][v(j, a)];
+                }
+                row[v(j, a)] += diag;
+            }
+        }
+    }
+    for r in 0..30 {
+        for k in 0..4 {
+            m[r * N + p(k)] = div[r][k];
+            m[p(k) * N + r] = div[r][k];
+        }
+    }
+    local.rhs[..30].copy_from_slice(&rhs);
 }
 
 #[cfg(test)]
@@ -301,6 +349,126 @@ mod tests {
             let ma: f64 = (0..30).map(|j| mass.matrix[i * 34 + j] * x[j]).sum();
             let expect = w.history * ma; // the mass matrix carries ρ
             assert!((with_a.rhs[i] - expect).abs() < 1e-9 * expect.abs().max(1e-3));
+        }
+    }
+
+    /// The kernel as first written, term by term per pair of basis functions: the oracle
+    /// for the factored kernel.
+    #[allow(clippy::too_many_arguments)]
+    fn naive_fluid_element(
+        reference: &ReferenceValues,
+        ev: &ElementValues,
+        beta: &[Vector3<f64>; 10],
+        old: &History,
+        fluid: &Fluid,
+        w: &Weights,
+        force: impl Fn(&Vector3<f64>) -> Vector3<f64>,
+        local: &mut LocalSystem,
+    ) {
+        const N: usize = 34;
+        local.reset(N);
+        let (rho, mu) = (fluid.density, fluid.viscosity);
+        let nq = reference.len();
+        let b_q: Vec<Vector3<f64>> = (0..nq)
+            .map(|q| (0..10).map(|a| beta[a] * reference.p2[q][a]).sum())
+            .collect();
+        let tau = if w.upwind {
+            let volume: f64 = ev.dx.iter().sum();
+            let mean = (0..nq).map(|q| b_q[q].norm() * ev.dx[q]).sum::<f64>() / volume;
+            upwind_tau(fluid, volume, mean)
+        } else {
+            0.0
+        };
+        let m = &mut local.matrix;
+        for q in 0..nq {
+            let dx = ev.dx[q];
+            let n2 = &reference.p2[q];
+            let g2 = &ev.grad_p2[q];
+            let n1 = fem::element::tet4_values(reference.rule.points[q]);
+            let b = b_q[q];
+            // β·∇N_j, once per point.
+            let bg: [f64; 10] = std::array::from_fn(|j| b.dot(&g2[j]));
+            let f = force(&ev.x[q]);
+            // The right-hand side's last-step terms at this point: inertia ρ(c_m vⁿ + c_a aⁿ), and
+            // convection β·∇vⁿ and the viscous stress μ(∇vⁿ + ∇vⁿᵀ) weighted by −α_f.
+            let (mut inertia, mut grad_old) = (Vector3::zeros(), nalgebra::Matrix3::zeros());
+            if w.mass != 0.0 || w.explicit != 0.0 {
+                for a in 0..10 {
+                    inertia += (w.mass * old.velocity[a] + w.history * old.acceleration[a]) * n2[a];
+                    grad_old += old.velocity[a] * g2[a].transpose(); // (∇v)_ij = ∂_j v_i
+                }
+            }
+            let conv_old = rho * grad_old * b;
+            let stress_old = mu * (grad_old + grad_old.transpose());
+            let f = f + rho * inertia;
+            for i in 0..10 {
+                let wt = n2[i] + tau * bg[i]; // w̃ for the convection term
+                for j in 0..10 {
+                    let diag = w.mass * rho * n2[i] * n2[j]
+                        + w.implicit * (rho * wt * bg[j] + mu * g2[i].dot(&g2[j]));
+                    for a in 0..3 {
+                        m[v(i, a) * N + v(j, a)] += diag * dx;
+                        for c in 0..3 {
+                            // μ ∂_c w_a ∂_a v_c: the transpose part of the symmetric gradient.
+                            m[v(i, a) * N + v(j, c)] += w.implicit * mu * g2[i][c] * g2[j][a] * dx;
+                        }
+                    }
+                }
+                for k in 0..4 {
+                    for a in 0..3 {
+                        let div = -g2[i][a] * n1[k] * dx;
+                        m[v(i, a) * N + p(k)] += div;
+                        m[p(k) * N + v(i, a)] += div;
+                    }
+                }
+                let old_i = f * n2[i] - w.explicit * (conv_old * wt + stress_old * g2[i]);
+                for a in 0..3 {
+                    local.rhs[v(i, a)] += old_i[a] * dx;
+                }
+            }
+        }
+    }
+
+    /// The factored kernel (scalar block ⊗ I₃ plus the Gram matrix of the gradients) agrees
+    /// with the term-by-term one on a curved element, with and without history and upwinding.
+    #[test]
+    fn factored_kernel_matches_the_term_by_term_one() {
+        let mut nodes = element();
+        nodes[5][0] += 0.05; // curve an edge
+        nodes[9][1] -= 0.04;
+        for rule in [QuadratureRule::tet(4), QuadratureRule::tet_symmetric(5)] {
+            let reference = ReferenceValues::new(rule);
+            let mut ev = ElementValues::default();
+            ev.reinit(&reference, &nodes).unwrap();
+            let fluid = Fluid {
+                density: 1000.0,
+                viscosity: 4e-3,
+            };
+            let beta: [Vector3<f64>; 10] =
+                std::array::from_fn(|a| Vector3::new(0.3 + 0.1 * a as f64, -0.2, 0.05 * a as f64));
+            let old = History {
+                velocity: std::array::from_fn(|a| Vector3::new(1.0, 0.2 * a as f64, -0.1)),
+                acceleration: std::array::from_fn(|a| Vector3::new(0.0, 0.5, 0.1 * a as f64)),
+            };
+            let ga = GeneralizedAlpha::first_order(0.5);
+            let force = |p: &Vector3<f64>| Vector3::new(p[1], 1.0, -p[0]);
+            for w in [
+                Weights::STEADY,
+                Weights::generalized_alpha(&ga, 1e-3, true),
+                Weights::generalized_alpha(&ga, 1e-2, false),
+            ] {
+                let (mut fast, mut naive) = (LocalSystem::default(), LocalSystem::default());
+                fluid_element(&reference, &ev, &beta, &old, &fluid, &w, force, &mut fast);
+                naive_fluid_element(&reference, &ev, &beta, &old, &fluid, &w, force, &mut naive);
+                let scale = naive.matrix.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+                for (a, b) in fast.matrix.iter().zip(&naive.matrix) {
+                    assert!((a - b).abs() <= 1e-13 * scale, "{a} vs {b}");
+                }
+                let scale = naive.rhs.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+                for (a, b) in fast.rhs.iter().zip(&naive.rhs) {
+                    assert!((a - b).abs() <= 1e-13 * scale, "{a} vs {b}");
+                }
+            }
         }
     }
 }

@@ -51,7 +51,10 @@ impl Scatter {
         n_elements: usize,
         element_dofs: impl Fn(usize, &mut Vec<usize>) + Sync,
     ) -> Scatter {
-        assert!(pattern.nnz() < u32::MAX as usize, "pattern too large for u32 positions");
+        assert!(
+            pattern.nnz() < u32::MAX as usize,
+            "pattern too large for u32 positions"
+        );
         let (mut dof_ptr, mut pos_ptr) = (vec![0], vec![0]);
         let mut dofs = Vec::new();
         let mut out = Vec::new();
@@ -77,7 +80,8 @@ impl Scatter {
                     order.extend(0..d.len());
                     order.sort_unstable_by_key(|&j| d[j]);
                     for &r in d {
-                        let (s, end) = (pattern.row_ptr[r as usize], pattern.row_ptr[r as usize + 1]);
+                        let (s, end) =
+                            (pattern.row_ptr[r as usize], pattern.row_ptr[r as usize + 1]);
                         let row = &pattern.cols[s..end];
                         row_pos.clear();
                         row_pos.resize(d.len(), 0);
@@ -258,5 +262,55 @@ impl Assembler {
                 },
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cube::unit_cube;
+    use crate::dofmap::DofMap;
+    use pipeline::mesh::Region;
+
+    /// Searching the rows and taking the positions from a [`Scatter`] add the same numbers in
+    /// the same order: the same bits, on every run.
+    #[test]
+    fn scatter_assembly_matches_searching_assembly_bit_for_bit() {
+        let mesh = unit_cube(3);
+        let regions = vec![Region::Fluid; mesh.tets.len()];
+        let dofs = DofMap::new(mesh.points.len(), &mesh.tets, &regions, &[Region::Fluid]);
+        let element_dofs =
+            |e: usize, out: &mut Vec<usize>| dofs.element_dofs(&mesh.tets[e], Region::Fluid, out);
+        let pattern = SparsityPattern::from_elements(dofs.n_dofs(), mesh.tets.len(), element_dofs);
+        let assembler = Assembler::new(mesh.points.len(), &mesh.tets);
+        let scatter = Scatter::new(&pattern, mesh.tets.len(), element_dofs);
+        // Entries that depend on the element and the position, so that order matters.
+        let fill = |e: usize, local: &mut LocalSystem| {
+            let n = local.dofs.len();
+            local.reset(n);
+            for (k, a) in local.matrix.iter_mut().enumerate() {
+                *a = ((e * 31 + k * 7) % 97) as f64 / 13.0 + 1e-3 * e as f64;
+            }
+            for (k, b) in local.rhs.iter_mut().enumerate() {
+                *b = ((e + k) % 11) as f64 / 3.0;
+            }
+        };
+        let mut a = (vec![0.0; pattern.nnz()], vec![0.0; pattern.n]);
+        assembler.assemble(&pattern, &mut a.0, &mut a.1, |e, local| {
+            element_dofs(e, &mut local.dofs);
+            fill(e, local);
+        });
+        for _ in 0..3 {
+            let mut b = (vec![1.0; pattern.nnz()], vec![1.0; pattern.n]);
+            assembler.assemble_with(
+                &scatter,
+                &mut b.0,
+                &mut b.1,
+                || (),
+                |e, _, local| fill(e, local),
+            );
+            assert!(a.0 == b.0 && a.1 == b.1);
+        }
+        assert!(a.0.iter().all(|v| v.is_finite()) && a.0.iter().any(|&v| v != 0.0));
     }
 }

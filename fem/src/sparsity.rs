@@ -64,15 +64,33 @@ impl SparsityPattern {
         rhs[row] = value;
     }
 
-    /// y = A x for values `a` on this pattern.
+    /// y = A x for values `a` on this pattern (rows in parallel, each summed in a fixed order:
+    /// the same bits on every run).
     pub fn mul(&self, a: &[f64], x: &[f64], y: &mut [f64]) {
-        y.par_iter_mut().enumerate().for_each(|(r, yr)| {
-            let (s, e) = (self.row_ptr[r], self.row_ptr[r + 1]);
-            *yr = self.cols[s..e]
-                .iter()
-                .zip(&a[s..e])
-                .map(|(&c, v)| v * x[c as usize])
-                .sum();
-        });
+        y.par_iter_mut()
+            .with_min_len(1024)
+            .enumerate()
+            .for_each(|(r, yr)| {
+                let (s, e) = (self.row_ptr[r], self.row_ptr[r + 1]);
+                *yr = row_dot(&a[s..e], &self.cols[s..e], x);
+            });
     }
+}
+
+/// Σ a_k x[c_k] with four partial sums: a single running sum is bound by the latency of its
+/// chain of additions, not by memory.
+#[inline]
+pub fn row_dot(a: &[f64], c: &[u32], x: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let (a4, c4) = (a.chunks_exact(4), c.chunks_exact(4));
+    let (ra, rc) = (a4.remainder(), c4.remainder());
+    for (a, c) in a4.zip(c4) {
+        for l in 0..4 {
+            s[l] += a[l] * x[c[l] as usize];
+        }
+    }
+    for (a, c) in ra.iter().zip(rc) {
+        s[0] += a * x[*c as usize];
+    }
+    (s[0] + s[1]) + (s[2] + s[3])
 }

@@ -83,11 +83,13 @@ impl QuadratureRule {
     /// and one edge orbit (b, b, ½ − b, ½ − b); its parameters solved here to round-off from
     /// the moment equations). Above degree 5, the collapsed rule [`QuadratureRule::tet`].
     pub fn tet_symmetric(degree: usize) -> QuadratureRule {
-        let vertex_orbit = |a: f64| (0..4).map(move |i| {
-            let mut l = [a; 4];
-            l[i] = 1.0 - 3.0 * a;
-            l
-        });
+        let vertex_orbit = |a: f64| {
+            (0..4).map(move |i| {
+                let mut l = [a; 4];
+                l[i] = 1.0 - 3.0 * a;
+                l
+            })
+        };
         match degree {
             0 | 1 => QuadratureRule {
                 points: vec![[0.25; 4]],
@@ -186,8 +188,9 @@ mod tests {
         });
         for (degree, q) in rules {
             assert!(q.weights.iter().all(|&w| w > 0.0));
-            assert!(q.points.iter().all(|l| l.iter().all(|&x| x >= 0.0)
-                && (l.iter().sum::<f64>() - 1.0).abs() < 1e-15));
+            assert!(q.points.iter().all(
+                |l| l.iter().all(|&x| x >= 0.0) && (l.iter().sum::<f64>() - 1.0).abs() < 1e-15
+            ));
             for a in 0..=degree {
                 for b in 0..=degree - a {
                     for c in 0..=degree - a - b {

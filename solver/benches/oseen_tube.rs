@@ -8,7 +8,7 @@
 //!
 //! Run: `cargo bench -p solver --bench oseen_tube` (the 2.5 mm tube, ~49k unknowns);
 //! `OSEEN_BENCH_SIZES=3.5,2.5,1.7` (mm) for the three-size table up to ~150k unknowns;
-//! `OSEEN_BENCH_BLOCKS` sets the number of block-Jacobi ILU(0) blocks (default 2).
+//! `OSEEN_BENCH_BLOCKS` sets the number of block-Jacobi ILU(0) blocks (default 1: the whole velocity block).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -249,63 +249,63 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
     let pressure_setup = t.elapsed().as_secs_f64();
     let mu_over_m: Vec<f64> = mass.iter().map(|m| fluid.viscosity / m).collect();
 
-    // Per Picard iteration: the velocity preconditioner (block-Jacobi ILU(0)), then FGMRES.
+    // The preconditioner's structure is built once per mesh (with a first factorisation);
+    // each Picard iteration refactors the velocity block for the new values (`refresh`: a
+    // fresh ILU(0), no reuse of old values), then FGMRES solves.
+    let t = Instant::now();
+    let ilu = Ilu0::block_jacobi(&pattern, &values, nv, blocks).unwrap();
+    let schur = Schur::CahouetChabard {
+        mass: mu_over_m.clone(),
+        laplacian: Box::new(laplacian),
+        rho_cm: fluid.density * weights.mass,
+    };
+    let preconditioner = BlockTriangular::new(&pattern, &values, nv, ilu, schur);
+    let first_factor = t.elapsed().as_secs_f64();
+    let mut solver = Fgmres {
+        preconditioner,
+        restart: 200,
+        tol: 1e-8,
+        max_iterations: 2000,
+        iterations: 0,
+    };
     let (mut precond, mut solve, mut iterations) = (Vec::new(), Vec::new(), 0);
-    let mut solution = Vec::new();
-    let mut laplacian = Some(Box::new(laplacian));
+    let mut solution: Vec<f64> = Vec::new();
     for _ in 0..repeat {
         let t = Instant::now();
-        let ilu = Ilu0::block_jacobi(&pattern, &values, nv, blocks).unwrap();
+        solver.preconditioner.refresh(&values).unwrap();
         precond.push(t.elapsed().as_secs_f64());
-        let mut solver = Fgmres {
-            preconditioner: BlockTriangular {
-                pattern: &pattern,
-                values: &values,
-                n_velocity: nv,
-                velocity: ilu,
-                schur: Schur::CahouetChabard {
-                    mass: mu_over_m.clone(),
-                    laplacian: laplacian.take().unwrap(),
-                    rho_cm: fluid.density * weights.mass,
-                },
-            },
-            restart: 200,
-            tol: 1e-8,
-            max_iterations: 2000,
-            iterations: 0,
-        };
         let t = Instant::now();
-        let x = solver.solve(&pattern, &values, &rhs).expect("FGMRES converges");
+        let x = solver
+            .solve(&pattern, &values, &rhs)
+            .expect("FGMRES converges");
         solve.push(t.elapsed().as_secs_f64());
         iterations = solver.iterations;
-        if !solution.is_empty() {
-            assert!(x == solution, "FGMRES is not reproducible");
-        }
+        assert!(
+            solution.is_empty() || x == solution,
+            "FGMRES is not reproducible"
+        );
         solution = x;
-        if let Schur::CahouetChabard { laplacian: l, .. } = solver.preconditioner.schur {
-            laplacian = Some(l);
-        }
     }
     if std::env::var("OSEEN_BENCH_PROFILE").is_ok() {
         use solver::krylov::Preconditioner;
-        let ilu = Ilu0::block_jacobi(&pattern, &values, nv, blocks).unwrap();
         let x: Vec<f64> = (0..dofs.n_dofs()).map(|i| (i as f64).sin()).collect();
         let mut y = vec![0.0; x.len()];
-        let t = Instant::now();
-        for _ in 0..20 { pattern.mul(&values, &x, &mut y); }
-        let spmv = t.elapsed().as_secs_f64() / 20.0;
-        let t = Instant::now();
-        for _ in 0..20 { ilu.solve(&x, &mut y); }
-        let ilu_solve = t.elapsed().as_secs_f64() / 20.0;
-        let pre = BlockTriangular { pattern: &pattern, values: &values, n_velocity: nv, velocity: ilu,
-            schur: Schur::CahouetChabard { mass: mu_over_m.clone(), laplacian: laplacian.take().unwrap(), rho_cm: fluid.density * weights.mass } };
-        let t = Instant::now();
-        for _ in 0..20 { pre.apply(&x, &mut y); }
-        let apply = t.elapsed().as_secs_f64() / 20.0;
-        let bw: usize = (0..pattern.n).map(|r| { let (s, e) = (pattern.row_ptr[r], pattern.row_ptr[r + 1]); (pattern.cols[e - 1] as usize).saturating_sub(pattern.cols[s] as usize) }).sum::<usize>() / pattern.n;
-        println!("profile: SpMV {:.2} ms, ILU solve {:.2} ms, preconditioner apply {:.2} ms, mean row span {bw}", 1e3 * spmv, 1e3 * ilu_solve, 1e3 * apply);
-        if let Schur::CahouetChabard { laplacian: l, .. } = pre.schur { laplacian = Some(l); }
+        let time = |f: &mut dyn FnMut()| {
+            let t = Instant::now();
+            for _ in 0..20 {
+                f();
+            }
+            1e3 * t.elapsed().as_secs_f64() / 20.0
+        };
+        let spmv = time(&mut || pattern.mul(&values, &x, &mut y));
+        let ilu = time(&mut || solver.preconditioner.velocity.solve(&x, &mut y));
+        let apply = time(&mut || solver.preconditioner.apply(&x, &mut y));
+        println!(
+            "  profile: SpMV {spmv:.2} ms, ILU(0) solve {ilu:.2} ms, preconditioner apply \
+             {apply:.2} ms"
+        );
     }
+
     let row = Row {
         size_mm,
         unknowns: dofs.n_dofs(),
@@ -329,9 +329,10 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
         assembler.colours.len(),
     );
     println!(
-        "  assembly {:.3} s, block-Jacobi ILU(0) ({blocks} blocks) {:.3} s, FGMRES + \
-         Cahouet-Chabard {} iterations {:.3} s ({:.2} ms per iteration); whole iteration \
-         {:.3} s (medians of {repeat}); peak memory {:.0} MiB",
+        "  assembly {:.3} s, ILU(0) ({blocks} block(s); first with structure \
+         {first_factor:.3} s) {:.3} s, FGMRES + Cahouet-Chabard {} iterations {:.3} s \
+         ({:.2} ms per iteration); whole iteration {:.3} s (medians of {repeat}); peak memory \
+         {:.0} MiB",
         row.assembly,
         row.preconditioner,
         row.iterations,
@@ -345,7 +346,7 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
 
 fn main() {
     let repeat: usize = env("OSEEN_BENCH_REPEAT", 3);
-    let blocks: usize = env("OSEEN_BENCH_BLOCKS", 2);
+    let blocks: usize = env("OSEEN_BENCH_BLOCKS", 1);
     let sizes: Vec<f64> = std::env::var("OSEEN_BENCH_SIZES")
         .unwrap_or_else(|_| "2.5".into())
         .split(',')

@@ -4,9 +4,11 @@
 //! With advecting velocity β = v_k − v_m (the last iterate minus the mesh velocity), the
 //! element contributes, for velocity test functions w and pressure test functions q,
 //!
-//!   c_m ρ (w, v) + c_f [ ρ (w̃, β·∇v) + μ (∇w, ∇v + ∇vᵀ) ] − (∇·w, p) − (q, ∇·v) = (w, f)
+//! ```text
+//! c_m ρ (w, v) + c_f [ ρ (w̃, β·∇v) + μ (∇w, ∇v + ∇vᵀ) ] − (∇·w, p) − (q, ∇·v) = (w, f)
 //!
-//!     + ρ (w, c_m vⁿ + c_a aⁿ) − α_f [ ρ (w̃, β·∇vⁿ) + μ (∇w, ∇vⁿ + ∇vⁿᵀ) ]
+//!   + ρ (w, c_m vⁿ + c_a aⁿ) − α_f [ ρ (w̃, β·∇vⁿ) + μ (∇w, ∇vⁿ + ∇vⁿᵀ) ]
+//! ```
 //!
 //! where c_m = (1 − α_m)/(γ Δt), c_a = (1 − α_m)(1 − γ)/γ − α_m and c_f = 1 − α_f for
 //! generalized-α (method.md eq. 12; c_m = c_a = α_f = 0 and c_f = 1 for a steady solve), the

@@ -5,7 +5,7 @@
 //! Velocity on the whole boundary, pressure pinned at one vertex. Over three refinements the
 //! velocity must converge at order ≥ 2.8 in L2 and ≥ 1.8 in H1, the pressure ≥ 1.8 in L2.
 
-use fem::assembler::Assembler;
+use fem::assembler::{Assembler, Scatter};
 use fem::cube::unit_cube;
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
@@ -74,6 +74,7 @@ struct Problem {
     dofs: DofMap,
     pattern: SparsityPattern,
     assembler: Assembler,
+    scatter: Scatter,
     reference: ReferenceValues,
     boundary: Vec<u32>,
     pinned: u32,
@@ -89,6 +90,9 @@ impl Problem {
             dofs.element_dofs(&mesh.tets[e], Region::Fluid, out)
         });
         let assembler = Assembler::new(np, &mesh.tets);
+        let scatter = Scatter::new(&pattern, mesh.tets.len(), |e, out| {
+            dofs.element_dofs(&mesh.tets[e], Region::Fluid, out)
+        });
         let boundary = (0..np as u32)
             .filter(|&i| {
                 mesh.points[i as usize]
@@ -102,7 +106,8 @@ impl Problem {
             dofs,
             pattern,
             assembler,
-            reference: ReferenceValues::new(QuadratureRule::tet(5)),
+            scatter,
+            reference: ReferenceValues::new(QuadratureRule::tet_symmetric(5)),
             boundary,
             pinned,
         }
@@ -117,10 +122,12 @@ impl Problem {
         };
         let mut values = vec![0.0; pattern.nnz()];
         let mut rhs = vec![0.0; dofs.n_dofs()];
-        self.assembler
-            .assemble(pattern, &mut values, &mut rhs, |e, local| {
-                dofs.element_dofs(&mesh.tets[e], Region::Fluid, &mut local.dofs);
-                let mut ev = ElementValues::default();
+        self.assembler.assemble_with(
+            &self.scatter,
+            &mut values,
+            &mut rhs,
+            ElementValues::default,
+            |e, ev, local| {
                 ev.reinit(&self.reference, &mesh.tet_nodes(e))
                     .expect("valid element");
                 let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| {
@@ -128,7 +135,7 @@ impl Problem {
                 });
                 fluid_element(
                     &self.reference,
-                    &ev,
+                    ev,
                     &beta,
                     &History::ZERO,
                     &FLUID,
@@ -136,7 +143,8 @@ impl Problem {
                     force,
                     local,
                 );
-            });
+            },
+        );
         for &node in &self.boundary {
             let u = u_exact(&Vector3::from(mesh.points[node as usize]));
             for c in 0..3 {
@@ -306,13 +314,13 @@ fn iterative_and_direct_solves_agree() {
             }
         })
         .collect();
-    let preconditioner = BlockTriangular {
-        pattern: &problem.pattern,
-        values: &values,
-        n_velocity: nv,
-        velocity: Ilu0::new(&problem.pattern, &values, nv).unwrap(),
-        schur: Schur::Diagonal(schur_inverse),
-    };
+    let preconditioner = BlockTriangular::new(
+        &problem.pattern,
+        &values,
+        nv,
+        Ilu0::new(&problem.pattern, &values, nv).unwrap(),
+        Schur::Diagonal(schur_inverse),
+    );
     let mut fgmres = Fgmres {
         preconditioner,
         restart: 200,

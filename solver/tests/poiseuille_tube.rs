@@ -51,7 +51,7 @@ fn poiseuille_in_the_coarse_tube() {
     let pattern = SparsityPattern::from_elements(dofs.n_dofs(), fluid_tets.len(), element_dofs);
     let tets: Vec<[u32; 10]> = fluid_tets.iter().map(|&t| mesh.tets[t]).collect();
     let assembler = Assembler::new(mesh.points.len(), &tets);
-    let reference = ReferenceValues::new(QuadratureRule::tet(4));
+    let reference = ReferenceValues::new(QuadratureRule::tet_symmetric(5));
     let mut values = vec![0.0; pattern.nnz()];
     let mut rhs = vec![0.0; dofs.n_dofs()];
     let zero = [Vector3::zeros(); 10];

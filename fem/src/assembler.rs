@@ -3,10 +3,16 @@
 //! parallel into disjoint rows, and the colours in order, so every entry is summed in the same
 //! order on every run (bit-for-bit reproducible results).
 //!
-//! [`Assembler::assemble`] finds each entry's place in the pattern by searching its row;
+//! [`Assembler::assemble`] finds each entry's place in the pattern by searching its row.
 //! [`Assembler::assemble_with`] takes the places from a [`Scatter`] computed once per mesh and
-//! pattern, and gives the kernel per-thread scratch (element values), so that the element loop
-//! neither searches nor allocates.
+//! pattern, gives the kernel per-thread scratch (element values), and replaces the colours by
+//! row ownership, for memory locality: the elements are sorted by their lowest unknown (with
+//! banded numbering, a sweep through the domain), each row belongs to the part of that order
+//! where it is first touched, and each part, in parallel, computes every element that touches
+//! its rows, in the sorted order, adding only its own rows. Every entry still receives its
+//! contributions in one fixed order — the sorted element order, whatever the number of parts
+//! or threads — so the results are the same bits on every run; the price is that the elements
+//! on the parts' borders are computed by both parts (a few per cent).
 
 use crate::sparsity::SparsityPattern;
 use rayon::prelude::*;
@@ -40,6 +46,10 @@ pub struct Scatter {
     dofs: Vec<u32>,
     pos_ptr: Vec<usize>,
     positions: Vec<u32>,
+    /// The elements each part computes, in the sorted order.
+    parts: Vec<Vec<u32>>,
+    /// The part each row belongs to.
+    owner: Vec<u32>,
 }
 
 impl Scatter {
@@ -100,6 +110,39 @@ impl Scatter {
             })
             .collect();
         let positions = blocks.concat();
+        // Row ownership: elements sorted by their lowest unknown, cut into parts of equal
+        // element count (a few per thread, for balance); a row belongs to the part of the
+        // first element that touches it; a part computes every element touching its rows.
+        let mut order: Vec<u32> = (0..n_elements as u32)
+            .filter(|&e| dof_ptr[e as usize + 1] > dof_ptr[e as usize])
+            .collect();
+        let lowest = |e: u32| {
+            dofs[dof_ptr[e as usize]..dof_ptr[e as usize + 1]]
+                .iter()
+                .min()
+                .copied()
+        };
+        order.sort_by_key(|&e| (lowest(e), e));
+        let n_parts = (4 * rayon::current_num_threads()).clamp(1, order.len().max(1));
+        let mut owner = vec![u32::MAX; pattern.n];
+        let mut parts: Vec<Vec<u32>> = vec![Vec::new(); n_parts];
+        let mut touched = Vec::new();
+        for (k, &e) in order.iter().enumerate() {
+            let part = (k * n_parts / order.len()) as u32;
+            touched.clear();
+            for &r in &dofs[dof_ptr[e as usize]..dof_ptr[e as usize + 1]] {
+                let o = &mut owner[r as usize];
+                if *o == u32::MAX {
+                    *o = part;
+                }
+                touched.push(*o);
+            }
+            touched.sort_unstable();
+            touched.dedup();
+            for &p in &touched {
+                parts[p as usize].push(e);
+            }
+        }
         Scatter {
             n: pattern.n,
             nnz: pattern.nnz(),
@@ -107,7 +150,17 @@ impl Scatter {
             dofs,
             pos_ptr,
             positions,
+            parts,
+            owner,
         }
+    }
+
+    /// Element computations per assembly over elements: above 1 by the elements that border
+    /// two parts.
+    pub fn duplication(&self) -> f64 {
+        let computed: usize = self.parts.iter().map(Vec::len).sum();
+        let elements = self.dof_ptr.windows(2).filter(|w| w[1] > w[0]).count();
+        computed as f64 / elements.max(1) as f64
     }
 
     /// Element e's unknowns and its entries' positions (row-major).
@@ -221,7 +274,9 @@ impl Assembler {
     /// pattern of `values` and the elements of this colouring) and per-thread scratch made by
     /// `init` (for instance `ElementValues::default`, refilled per element with `reinit`).
     /// `kernel(e, scratch, local)` finds `local.dofs` already set to element e's unknowns and
-    /// fills `local.matrix` and `local.rhs` (it may call `local.reset`).
+    /// fills `local.matrix` and `local.rhs` (it may call `local.reset`); it may be called more
+    /// than once for an element (see the module's note on row ownership), so it must be a
+    /// function of e alone.
     pub fn assemble_with<S, I, K>(
         &self,
         scatter: &Scatter,
@@ -238,30 +293,32 @@ impl Assembler {
         values.par_iter_mut().for_each(|v| *v = 0.0);
         rhs.par_iter_mut().for_each(|v| *v = 0.0);
         let (pv, pr) = (Shared(values.as_mut_ptr()), Shared(rhs.as_mut_ptr()));
-        for colour in &self.colours {
-            colour.par_iter().for_each_init(
-                || (init(), LocalSystem::default()),
-                |(scratch, local), &e| {
+        scatter.parts.par_iter().enumerate().for_each_init(
+            || (init(), LocalSystem::default()),
+            |(scratch, local), (part, elements)| {
+                for &e in elements {
                     let (dofs, positions) = scatter.element(e as usize);
-                    if dofs.is_empty() {
-                        return;
-                    }
                     local.dofs.clear();
                     local.dofs.extend(dofs.iter().map(|&d| d as usize));
                     kernel(e as usize, scratch, local);
-                    assert_eq!(local.matrix.len(), positions.len(), "local matrix size");
-                    for (&k, &a) in positions.iter().zip(&local.matrix) {
-                        // SAFETY: k is in row dofs[i] of the pattern (Scatter::new), a row
-                        // that belongs to this element alone within the colour.
-                        unsafe { *pv.at(k as usize) += a };
-                    }
-                    for (&r, &b) in dofs.iter().zip(&local.rhs) {
+                    let n = dofs.len();
+                    assert_eq!(local.matrix.len(), n * n, "local matrix size");
+                    for (i, &r) in dofs.iter().enumerate() {
+                        if scatter.owner[r as usize] != part as u32 {
+                            continue;
+                        }
+                        let row = &local.matrix[i * n..(i + 1) * n];
+                        for (&k, &a) in positions[i * n..(i + 1) * n].iter().zip(row) {
+                            // SAFETY: k is in row r of the pattern (Scatter::new), and row r
+                            // is written by its owning part alone.
+                            unsafe { *pv.at(k as usize) += a };
+                        }
                         // SAFETY: as above, entry r of the vector.
-                        unsafe { *pr.at(r as usize) += b };
+                        unsafe { *pr.at(r as usize) += local.rhs[i] };
                     }
-                },
-            );
-        }
+                }
+            },
+        );
     }
 }
 
@@ -272,10 +329,12 @@ mod tests {
     use crate::dofmap::DofMap;
     use pipeline::mesh::Region;
 
-    /// Searching the rows and taking the positions from a [`Scatter`] add the same numbers in
-    /// the same order: the same bits, on every run.
+    /// Searching the rows (colour order) and taking the positions from a [`Scatter`] (sorted
+    /// element order, row ownership) add the same numbers in different fixed orders: equal to
+    /// round-off; and the scatter assembly gives the same bits whatever the number of threads
+    /// it is built and run with (the parts change, the order of the sums does not).
     #[test]
-    fn scatter_assembly_matches_searching_assembly_bit_for_bit() {
+    fn scatter_assembly_is_reproducible_across_thread_counts() {
         let mesh = unit_cube(3);
         let regions = vec![Region::Fluid; mesh.tets.len()];
         let dofs = DofMap::new(mesh.points.len(), &mesh.tets, &regions, &[Region::Fluid]);
@@ -283,7 +342,6 @@ mod tests {
             |e: usize, out: &mut Vec<usize>| dofs.element_dofs(&mesh.tets[e], Region::Fluid, out);
         let pattern = SparsityPattern::from_elements(dofs.n_dofs(), mesh.tets.len(), element_dofs);
         let assembler = Assembler::new(mesh.points.len(), &mesh.tets);
-        let scatter = Scatter::new(&pattern, mesh.tets.len(), element_dofs);
         // Entries that depend on the element and the position, so that order matters.
         let fill = |e: usize, local: &mut LocalSystem| {
             let n = local.dofs.len();
@@ -300,16 +358,36 @@ mod tests {
             element_dofs(e, &mut local.dofs);
             fill(e, local);
         });
-        for _ in 0..3 {
-            let mut b = (vec![1.0; pattern.nnz()], vec![1.0; pattern.n]);
-            assembler.assemble_with(
-                &scatter,
-                &mut b.0,
-                &mut b.1,
-                || (),
-                |e, _, local| fill(e, local),
-            );
-            assert!(a.0 == b.0 && a.1 == b.1);
+        let mut first: Option<(Vec<f64>, Vec<f64>)> = None;
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let scatter = pool.install(|| Scatter::new(&pattern, mesh.tets.len(), element_dofs));
+            for run_threads in [1, 2] {
+                let run = rayon::ThreadPoolBuilder::new()
+                    .num_threads(run_threads)
+                    .build()
+                    .unwrap();
+                let mut b = (vec![1.0; pattern.nnz()], vec![1.0; pattern.n]);
+                run.install(|| {
+                    assembler.assemble_with(
+                        &scatter,
+                        &mut b.0,
+                        &mut b.1,
+                        || (),
+                        |e, _, local| fill(e, local),
+                    )
+                });
+                for (x, y) in a.0.iter().zip(&b.0).chain(a.1.iter().zip(&b.1)) {
+                    assert!((x - y).abs() <= 1e-13 * x.abs().max(1.0), "{x} vs {y}");
+                }
+                match &first {
+                    None => first = Some(b),
+                    Some(f) => assert!(f.0 == b.0 && f.1 == b.1, "{threads}/{run_threads} threads"),
+                }
+            }
         }
         assert!(a.0.iter().all(|v| v.is_finite()) && a.0.iter().any(|&v| v != 0.0));
     }

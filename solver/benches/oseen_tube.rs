@@ -297,6 +297,64 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
             }
             1e3 * t.elapsed().as_secs_f64() / 20.0
         };
+        let kernels = time(&mut || {
+            use rayon::prelude::*;
+            let s: f64 = (0..tets.len())
+                .into_par_iter()
+                .map_init(
+                    || {
+                        (
+                            ElementValues::default(),
+                            fem::assembler::LocalSystem::default(),
+                        )
+                    },
+                    |(ev, local), e| {
+                        ev.reinit(&reference, &mesh.tet_nodes(cells[e])).unwrap();
+                        let b: [Vector3<f64>; 10] =
+                            std::array::from_fn(|a| beta[tets[e][a] as usize]);
+                        let old = History {
+                            velocity: b,
+                            acceleration: [Vector3::zeros(); 10],
+                        };
+                        fluid_element(
+                            &reference,
+                            ev,
+                            &b,
+                            &old,
+                            &fluid,
+                            &weights,
+                            |_| Vector3::zeros(),
+                            local,
+                        );
+                        local.matrix[0]
+                    },
+                )
+                .sum();
+            assert!(s.is_finite());
+        });
+        let reinit = time(&mut || {
+            use rayon::prelude::*;
+            (0..tets.len())
+                .into_par_iter()
+                .for_each_init(ElementValues::default, |ev, e| {
+                    ev.reinit(&reference, &mesh.tet_nodes(cells[e])).unwrap();
+                });
+        });
+        let (mut v3, mut r3) = (vec![0.0; values.len()], vec![0.0; rhs.len()]);
+        let scatter_only = time(&mut || {
+            assembler.assemble_with(
+                &scatter,
+                &mut v3,
+                &mut r3,
+                || (),
+                |_, _, local| local.reset(34),
+            )
+        });
+        let zero = time(&mut || {
+            use rayon::prelude::*;
+            v3.par_iter_mut().for_each(|v| *v = 0.0)
+        });
+        println!("  profile: element kernels alone {kernels:.1} ms (reinit {reinit:.1} ms), scatter alone {scatter_only:.1} ms (zeroing {zero:.1} ms), duplication {:.3}", scatter.duplication());
         let spmv = time(&mut || pattern.mul(&values, &x, &mut y));
         let ilu = time(&mut || solver.preconditioner.velocity.solve(&x, &mut y));
         let apply = time(&mut || solver.preconditioner.apply(&x, &mut y));

@@ -6,9 +6,11 @@
 //! of `OSEEN_BENCH_REPEAT`, default 3), the whole iteration, and peak memory (VmHWM, reset
 //! before each size); then the growth exponent of the iteration's cost between sizes.
 //!
-//! Run: `cargo bench -p solver --bench oseen_tube` (the 2.5 mm tube, ~49k unknowns);
-//! `OSEEN_BENCH_SIZES=3.5,2.5,1.7` (mm) for the three-size table up to ~150k unknowns;
-//! `OSEEN_BENCH_BLOCKS` sets the number of block-Jacobi ILU(0) blocks (default 1: the whole velocity block).
+//! Run: `cargo bench -p solver --bench oseen_tube` (about 20 s: gmsh sizes 3.5, 2.5 and
+//! 1.7 mm, 20k, 49k and 144k unknowns); `OSEEN_BENCH_SIZES=2.5` (mm, comma-separated) selects
+//! sizes; `OSEEN_BENCH_BLOCKS` sets the number of block-Jacobi ILU(0) blocks (default 1: the
+//! whole velocity block); `OSEEN_BENCH_PROFILE=1` adds the cost of the parts (kernels alone,
+//! scatter alone, one SpMV, one ILU(0) solve, one preconditioner application).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -406,7 +408,7 @@ fn main() {
     let repeat: usize = env("OSEEN_BENCH_REPEAT", 3);
     let blocks: usize = env("OSEEN_BENCH_BLOCKS", 1);
     let sizes: Vec<f64> = std::env::var("OSEEN_BENCH_SIZES")
-        .unwrap_or_else(|_| "2.5".into())
+        .unwrap_or_else(|_| "3.5,2.5,1.7".into())
         .split(',')
         .map(|s| s.trim().parse().expect("OSEEN_BENCH_SIZES: sizes in mm"))
         .collect();

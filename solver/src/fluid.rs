@@ -143,6 +143,9 @@ pub fn fluid_element(
     let history = w.mass != 0.0 || w.explicit != 0.0;
     let mut scalar = [[0.0; 10]; 10];
     let mut gram = [[0.0; 30]; 30];
+    // Gram updates go two points at a time into the upper triangle (half the loads and stores
+    // of one full update per point): the previous point's weighted and plain gradients wait.
+    let mut pending: Option<([f64; 30], [f64; 30])> = None;
     let mut div = [[0.0; 4]; 30]; // −(∂_a N_i, L_k)
     let mut rhs = [0.0; 30];
     for q in 0..nq {
@@ -165,10 +168,16 @@ pub fn fluid_element(
         }
         // μ c_f (∇w, ∇v + ∇vᵀ), through the Gram matrix of the gradients.
         let cv = w.implicit * mu * dx;
-        for r in 0..30 {
-            let gr = cv * g[r];
-            for (h, &gc) in gram[r].iter_mut().zip(&g) {
-                *h += gr * gc;
+        let sg: [f64; 30] = std::array::from_fn(|k| cv * g[k]);
+        match pending.take() {
+            None => pending = Some((sg, g)),
+            Some((sp, gp)) => {
+                for r in 0..30 {
+                    let (a, b) = (sp[r], sg[r]);
+                    for c in r..30 {
+                        gram[r][c] += a * gp[c] + b * g[c];
+                    }
+                }
             }
         }
         for (d, &gi) in div.iter_mut().zip(&g) {
@@ -201,6 +210,18 @@ pub fn fluid_element(
                     rhs[v(i, a)] += r[a];
                 }
             }
+        }
+    }
+    if let Some((sp, gp)) = pending {
+        for r in 0..30 {
+            for c in r..30 {
+                gram[r][c] += sp[r] * gp[c];
+            }
+        }
+    }
+    for r in 0..30 {
+        for c in 0..r {
+            gram[r][c] = gram[c][r];
         }
     }
     let m = &mut local.matrix;

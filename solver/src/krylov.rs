@@ -154,6 +154,10 @@ struct NodeIlu {
     /// Node columns relative to the start of their row's block.
     local_cols: Vec<u32>,
     lu: Vec<Block>,
+    /// The factors rounded to single precision for the triangular solves, which are bound by
+    /// memory traffic: half the bytes; a relative change of 1e-7 in the preconditioner, which
+    /// FGMRES (flexible, and only preconditioned by it) does not see.
+    solve_lu: Vec<[[f32; 3]; 3]>,
     diag: Vec<usize>,
     /// Pattern positions of the first entry of each block's three rows.
     source: Vec<[usize; 3]>,
@@ -200,6 +204,7 @@ impl NodeIlu {
             row_ptr,
             local_cols,
             lu: vec![[[0.0; 3]; 3]; source.len()],
+            solve_lu: vec![[[0.0; 3]; 3]; source.len()],
             diag,
             source,
         };
@@ -228,6 +233,11 @@ impl NodeIlu {
             .zip(self.blocks.par_iter())
             .map(|(lu, range)| factor_node_block(range.clone(), row_ptr, cols, diag, lu))
             .collect::<Result<Vec<()>, LinearError>>()?;
+        self.solve_lu
+            .par_iter_mut()
+            .with_min_len(CHUNK / 9)
+            .zip(self.lu.par_iter().with_min_len(CHUNK / 9))
+            .for_each(|(s, b)| *s = b.map(|r| r.map(|v| v as f32)));
         Ok(())
     }
 
@@ -248,12 +258,12 @@ impl NodeIlu {
     /// Forward and back substitution on one block of nodes; `z` holds its rows only.
     fn solve_block(&self, range: std::ops::Range<usize>, r: &[f64], z: &mut [f64]) {
         let o = range.start;
-        let (lu, cols) = (&self.lu, &self.local_cols);
-        // Σ_k B_k z_(c_k), two partial sums per component.
+        let (lu, cols) = (&self.solve_lu, &self.local_cols);
+        // Σ_k B_k z_(c_k), two partial sums per component, in double precision.
         let sum = |ks: std::ops::Range<usize>, z: &[f64]| -> [f64; 3] {
             let mut s = [[0.0; 3]; 2];
             for (t, k) in ks.enumerate() {
-                let (b, c) = (&lu[k], 3 * cols[k] as usize);
+                let (b, c) = (lu[k].map(|r| r.map(f64::from)), 3 * cols[k] as usize);
                 let x = [z[c], z[c + 1], z[c + 2]];
                 for a in 0..3 {
                     s[t & 1][a] += b[a][0] * x[0] + b[a][1] * x[1] + b[a][2] * x[2];
@@ -269,7 +279,7 @@ impl NodeIlu {
         }
         for i in range.rev() {
             let u = sum(self.diag[i] + 1..self.row_ptr[i + 1], z);
-            let d = &lu[self.diag[i]];
+            let d = lu[self.diag[i]].map(|r| r.map(f64::from));
             let y: [f64; 3] = std::array::from_fn(|a| z[3 * (i - o) + a] - u[a]);
             for a in 0..3 {
                 z[3 * (i - o) + a] = d[a][0] * y[0] + d[a][1] * y[1] + d[a][2] * y[2];
@@ -855,7 +865,9 @@ mod tests {
                 let mut z = vec![0.0; n];
                 ilu.solve(&b, &mut z);
                 for (a, e) in z.iter().zip(&x) {
-                    assert!((a - e).abs() < 1e-12, "n {n} blocks {blocks}: {a} vs {e}");
+                    // Node blocks solve with single-precision factors.
+                    let tol = if 3 * (n / 3) == n { 1e-5 } else { 1e-12 };
+                    assert!((a - e).abs() < tol, "n {n} blocks {blocks}: {a} vs {e}");
                 }
                 ilu.refactor(&values).unwrap();
             }

@@ -329,6 +329,18 @@ fn iterative_and_direct_solves_agree() {
         iterations: 0,
     };
     let iterative = fgmres.solve(&problem.pattern, &values, &rhs).unwrap();
+    // Deterministic: the same bits again, and with 1 or 3 threads (fixed-chunk reductions).
+    for threads in [1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let again = pool.install(|| fgmres.solve(&problem.pattern, &values, &rhs).unwrap());
+        assert!(
+            again == iterative,
+            "FGMRES differs with {threads} thread(s)"
+        );
+    }
     let diff = iterative
         .iter()
         .zip(&direct)

@@ -111,7 +111,7 @@ impl Scatter {
             .collect();
         let positions = blocks.concat();
         // Row ownership: elements sorted by their lowest unknown, cut into parts of equal
-        // element count (a few per thread, for balance); a row belongs to the part of the
+        // element count (two per thread, for balance); a row belongs to the part of the
         // first element that touches it; a part computes every element touching its rows.
         let mut order: Vec<u32> = (0..n_elements as u32)
             .filter(|&e| dof_ptr[e as usize + 1] > dof_ptr[e as usize])
@@ -123,7 +123,7 @@ impl Scatter {
                 .copied()
         };
         order.sort_by_key(|&e| (lowest(e), e));
-        let n_parts = (4 * rayon::current_num_threads()).clamp(1, order.len().max(1));
+        let n_parts = (2 * rayon::current_num_threads()).clamp(1, order.len().max(1));
         let mut owner = vec![u32::MAX; pattern.n];
         let mut parts: Vec<Vec<u32>> = vec![Vec::new(); n_parts];
         let mut touched = Vec::new();

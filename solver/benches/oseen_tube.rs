@@ -8,9 +8,10 @@
 //!
 //! Run: `cargo bench -p solver --bench oseen_tube` (about 20 s: gmsh sizes 3.5, 2.5 and
 //! 1.7 mm, 20k, 49k and 144k unknowns); `OSEEN_BENCH_SIZES=2.5` (mm, comma-separated) selects
-//! sizes; `OSEEN_BENCH_BLOCKS` sets the number of block-Jacobi ILU(0) blocks (default 1: the
-//! whole velocity block); `OSEEN_BENCH_PROFILE=1` adds the cost of the parts (kernels alone,
-//! scatter alone, one SpMV, one ILU(0) solve, one preconditioner application).
+//! sizes; `OSEEN_BENCH_BLOCKS` sets the number of block-Jacobi ILU(0) blocks (default 2: the
+//! velocity block in two halves, factored and solved in parallel; a constant, so the results
+//! do not depend on the thread count); `OSEEN_BENCH_PROFILE=1` adds the cost of the parts
+//! (kernels alone, scatter alone, one SpMV, one ILU(0) solve, one preconditioner application).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -406,7 +407,7 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
 
 fn main() {
     let repeat: usize = env("OSEEN_BENCH_REPEAT", 3);
-    let blocks: usize = env("OSEEN_BENCH_BLOCKS", 1);
+    let blocks: usize = env("OSEEN_BENCH_BLOCKS", 2);
     let sizes: Vec<f64> = std::env::var("OSEEN_BENCH_SIZES")
         .unwrap_or_else(|_| "3.5,2.5,1.7".into())
         .split(',')

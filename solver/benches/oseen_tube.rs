@@ -145,7 +145,9 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
     }
     let mut values = vec![0.0; pattern.nnz()];
     let mut rhs = vec![0.0; dofs.n_dofs()];
-    let assemble = |values: &mut [f64], rhs: &mut [f64]| {
+    // Assemble the Oseen system advected by `advect` (at the mesh points), with the Poiseuille
+    // flow as the last step's state.
+    let assemble = |advect: &[Vector3<f64>], values: &mut [f64], rhs: &mut [f64]| {
         assembler.assemble_with(
             &scatter,
             values,
@@ -155,6 +157,7 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
                 ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
                     .expect("valid element");
                 let b: [Vector3<f64>; 10] = std::array::from_fn(|a| beta[tets[e][a] as usize]);
+                let adv: [Vector3<f64>; 10] = std::array::from_fn(|a| advect[tets[e][a] as usize]);
                 // The last step's state: the same flow, at rest in time.
                 let old = History {
                     velocity: b,
@@ -163,7 +166,7 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
                 fluid_element(
                     &reference,
                     ev,
-                    &b,
+                    &adv,
                     &old,
                     &fluid,
                     &weights,
@@ -188,14 +191,13 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
     let mut assembly = Vec::new();
     for _ in 0..repeat {
         let t = Instant::now();
-        assemble(&mut values, &mut rhs);
+        assemble(&beta, &mut values, &mut rhs);
         assembly.push(t.elapsed().as_secs_f64());
     }
     // Bit-for-bit reproducibility of the assembly.
     let (mut v2, mut r2) = (vec![0.0; values.len()], vec![0.0; rhs.len()]);
-    assemble(&mut v2, &mut r2);
+    assemble(&beta, &mut v2, &mut r2);
     let reproducible = v2 == values && r2 == rhs;
-    drop((v2, r2));
 
     // Pressure operators on the fluid's vertices (once per mesh): lumped mass, and the
     // Laplacian with p = 0 on the outlet (where the traction condition fixes the pressure).
@@ -289,6 +291,22 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
         );
         solution = x;
     }
+    // A second Picard iteration (advected by the first one's velocity): its system solved with
+    // the first iteration's preconditioner kept, then with it refreshed for the new values.
+    let advect: Vec<Vector3<f64>> = (0..mesh.points.len() as u32)
+        .map(|n| Vector3::from_fn(|c, _| dofs.velocity_dof(n, c).map_or(0.0, |d| solution[d])))
+        .collect();
+    assemble(&advect, &mut v2, &mut r2);
+    let t = Instant::now();
+    solver.solve(&pattern, &v2, &r2).expect("FGMRES converges");
+    let (kept_its, kept) = (solver.iterations, t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    solver.preconditioner.refresh(&v2).unwrap();
+    let refresh = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    solver.solve(&pattern, &v2, &r2).expect("FGMRES converges");
+    let (fresh_its, fresh) = (solver.iterations, t.elapsed().as_secs_f64());
+    drop((v2, r2));
     if std::env::var("OSEEN_BENCH_PROFILE").is_ok() {
         use solver::krylov::Preconditioner;
         let x: Vec<f64> = (0..dofs.n_dofs()).map(|i| (i as f64).sin()).collect();
@@ -401,6 +419,10 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
         1e3 * row.solve / row.iterations.max(1) as f64,
         row.iteration(),
         row.peak_mib
+    );
+    println!(
+        "  second Picard iteration: preconditioner kept {kept_its} iterations {kept:.3} s; \
+         refreshed ({refresh:.3} s) {fresh_its} iterations {fresh:.3} s"
     );
     row
 }

@@ -9,7 +9,7 @@ use crate::boundary::Conditions;
 use crate::fluid::{fluid_element, Fluid, History, Weights};
 use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
 use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor};
-use fem::assembler::Assembler;
+use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
 use fem::quadrature::QuadratureRule;
@@ -17,10 +17,17 @@ use fem::sparsity::SparsityPattern;
 use nalgebra::Vector3;
 use pipeline::case::{LinearMethod, SolverSettings};
 use pipeline::mesh::{Region, TaggedMesh};
+use std::sync::Mutex;
 
 /// FGMRES restart length and iteration cap.
 const RESTART: usize = 200;
 const MAX_LINEAR: usize = 2000;
+
+/// Block-Jacobi ILU(0) blocks of the velocity preconditioner: one per core of the machine this
+/// was tuned on (2 blocks: 16 FGMRES iterations against 12 for one, but both cores factor and
+/// solve; docs/solver.md). Fixed, not taken from the thread count, so that results do not
+/// depend on the machine.
+const ILU_BLOCKS: usize = 2;
 
 pub struct FlowSystem<'m> {
     pub mesh: &'m TaggedMesh,
@@ -31,12 +38,16 @@ pub struct FlowSystem<'m> {
     tets: Vec<[u32; 10]>,
     pub pattern: SparsityPattern,
     assembler: Assembler,
+    scatter: Scatter,
     reference: ReferenceValues,
     /// μ / (M_p)_ii, the lumped P1 pressure mass's part of the Schur approximation.
     viscosity_over_mass: Vec<f64>,
     /// The P1 pressure Laplacian with p = 0 where the pressure level is set (traction openings
     /// or the pinned vertex), for Cahouet–Chabard.
     laplacian: (SparsityPattern, Vec<f64>),
+    /// The iterative solver, kept between solves: the Laplacian's factor and the structures of
+    /// the block preconditioner are built once, the ILU is refactored for each matrix.
+    krylov: Mutex<Option<(f64, Fgmres<BlockTriangular>)>>,
 }
 
 /// The outcome of one linear solve.
@@ -63,7 +74,11 @@ impl<'m> FlowSystem<'m> {
             dofs.element_dofs(&tets[e], Region::Fluid, out)
         });
         let assembler = Assembler::new(mesh.points.len(), &tets);
-        let reference = ReferenceValues::new(QuadratureRule::tet(4));
+        let scatter = Scatter::new(&pattern, tets.len(), |e, out| {
+            dofs.element_dofs(&tets[e], Region::Fluid, out)
+        });
+        // Degree 5: exact for the convection term β·∇v·w on straight elements (14 points).
+        let reference = ReferenceValues::new(QuadratureRule::tet_symmetric(5));
 
         let np = dofs.n_pressure;
         let pdofs = |e: usize, out: &mut Vec<usize>| {
@@ -108,9 +123,11 @@ impl<'m> FlowSystem<'m> {
             tets,
             pattern,
             assembler,
+            scatter,
             reference,
             viscosity_over_mass,
             laplacian: (ppattern, lap),
+            krylov: Mutex::new(None),
         }
     }
 
@@ -136,11 +153,13 @@ impl<'m> FlowSystem<'m> {
         values: &mut [f64],
         rhs: &mut [f64],
     ) {
-        self.assembler
-            .assemble(&self.pattern, values, rhs, |e, local| {
+        self.assembler.assemble_with(
+            &self.scatter,
+            values,
+            rhs,
+            ElementValues::default,
+            |e, ev, local| {
                 let tet = &self.tets[e];
-                self.dofs.element_dofs(tet, Region::Fluid, &mut local.dofs);
-                let mut ev = ElementValues::default();
                 ev.reinit(&self.reference, &self.mesh.tet_nodes(self.cells[e]))
                     .expect("a valid element");
                 let beta = self.nodal(advecting, tet);
@@ -153,7 +172,7 @@ impl<'m> FlowSystem<'m> {
                 };
                 fluid_element(
                     &self.reference,
-                    &ev,
+                    ev,
                     &beta,
                     &history,
                     &self.fluid,
@@ -161,7 +180,8 @@ impl<'m> FlowSystem<'m> {
                     |_| Vector3::zeros(),
                     local,
                 );
-            });
+            },
+        );
     }
 
     /// Impose the conditions at time `t`: tractions on the right-hand side, then identity rows
@@ -205,25 +225,34 @@ impl<'m> FlowSystem<'m> {
                 iterations: 1,
             }),
             LinearMethod::Iterative => {
-                let nv = self.dofs.n_velocity();
-                let (lp, lv) = &self.laplacian;
-                let mut solver = Fgmres {
-                    preconditioner: BlockTriangular {
-                        pattern: &self.pattern,
-                        values,
-                        n_velocity: nv,
-                        velocity: Ilu0::new(&self.pattern, values, nv)?,
-                        schur: Schur::CahouetChabard {
+                let mut kept = self.krylov.lock().expect("not poisoned");
+                match kept.as_mut() {
+                    Some((r, solver)) if *r == rho_cm => solver.preconditioner.refresh(values)?,
+                    _ => {
+                        let nv = self.dofs.n_velocity();
+                        let (lp, lv) = &self.laplacian;
+                        let schur = Schur::CahouetChabard {
                             mass: self.viscosity_over_mass.clone(),
                             laplacian: Box::new(LuFactor::new(lp, lv)?),
                             rho_cm,
-                        },
-                    },
-                    restart: RESTART,
-                    tol: settings.linear_tolerance,
-                    max_iterations: MAX_LINEAR,
-                    iterations: 0,
-                };
+                        };
+                        let velocity = Ilu0::block_jacobi(&self.pattern, values, nv, ILU_BLOCKS)?;
+                        let preconditioner =
+                            BlockTriangular::new(&self.pattern, values, nv, velocity, schur);
+                        *kept = Some((
+                            rho_cm,
+                            Fgmres {
+                                preconditioner,
+                                restart: RESTART,
+                                tol: settings.linear_tolerance,
+                                max_iterations: MAX_LINEAR,
+                                iterations: 0,
+                            },
+                        ));
+                    }
+                }
+                let (_, solver) = kept.as_mut().expect("set above");
+                solver.tol = settings.linear_tolerance;
                 let solution = solver.solve(&self.pattern, values, rhs)?;
                 Ok(LinearSolve {
                     solution,

@@ -80,10 +80,11 @@ fn steady_carotid_flow_at_re_270() {
         .filter_map(|s| sample(&grid, origin + e * (s * r)).map(|v| (s, v.dot(&normal))))
         .collect();
     assert!(profile.len() > 35, "only {} points inside", profile.len());
-    let (s_peak, peak) = profile
-        .iter()
-        .copied()
-        .fold((0.0, f64::MIN), |m, p| if p.1 > m.1 { p } else { m });
+    let (s_peak, peak) =
+        profile
+            .iter()
+            .copied()
+            .fold((0.0, f64::MIN), |m, p| if p.1 > m.1 { p } else { m });
     let near = |lo: f64, hi: f64| {
         profile
             .iter()

@@ -153,6 +153,9 @@ pub struct SolverSettings {
     pub nonlinear_tolerance: f64,
     /// Nonlinear iterations allowed per step before the run stops as diverged.
     pub max_nonlinear: usize,
+    /// Newton iterations once the residual is below 1e-1 of the step's first (Picard before
+    /// and throughout when false).
+    pub newton: bool,
     pub linear: LinearMethod,
     /// Relative residual of the linear solves.
     pub linear_tolerance: f64,
@@ -165,6 +168,7 @@ impl Default for SolverSettings {
         SolverSettings {
             nonlinear_tolerance: 1e-6,
             max_nonlinear: 30,
+            newton: true,
             linear: LinearMethod::Iterative,
             linear_tolerance: 1e-8,
             upwind: true,

@@ -105,6 +105,12 @@ fn p(vertex: usize) -> usize {
 /// current, with advecting velocity `beta` at its 10 nodes, the last step's state `old` and
 /// body force `force(x)`. The caller sets `local.dofs`.
 ///
+/// With `newton = Some(v_k)` (the current iterate at the nodes) the matrix also carries the
+/// derivative of the convection term in its advected velocity, c_f ρ (w̃, δv·∇v_k), and the
+/// right-hand side the same term applied to v_k, so that b − A x_k is still the residual of
+/// the iterate while A δ = b − A x_k is a Newton step (the dependence of w̃ and τ on the
+/// velocity is not differentiated).
+///
 /// The velocity block is (scalar 10 × 10) ⊗ I₃ plus the transpose part of the symmetric
 /// gradient, μ c_f (∂_c w_a, ∂_a v_c); both come from per-point sums: the scalar part
 /// S_ij = Σ_q dx [c_m ρ N_i N_j + c_f ρ w̃_i β·∇N_j] and the 30 × 30 Gram matrix
@@ -116,6 +122,7 @@ pub fn fluid_element(
     ev: &ElementValues,
     beta: &[Vector3<f64>; 10],
     old: &History,
+    newton: Option<&[Vector3<f64>; 10]>,
     fluid: &Fluid,
     w: &Weights,
     force: impl Fn(&Vector3<f64>) -> Vector3<f64>,
@@ -148,6 +155,8 @@ pub fn fluid_element(
     let mut pending: Option<([f64; 30], [f64; 30])> = None;
     let mut div = [[0.0; 4]; 30]; // −(∂_a N_i, L_k)
     let mut rhs = [0.0; 30];
+    // Newton's block: K_(i,a)(j,c) = Σ_q c_f ρ dx w̃_i N_j ∂_c v_k,a.
+    let mut newton_block = [[0.0; 30]; 30];
     for q in 0..nq {
         let dx = ev.dx[q];
         let n2 = &reference.p2[q];
@@ -164,6 +173,28 @@ pub fn fluid_element(
             let (mi, ci) = (cm * n2[i], cc * wt[i]);
             for j in 0..10 {
                 scalar[i][j] += mi * n2[j] + ci * bg[j];
+            }
+        }
+        if let Some(vk) = newton {
+            let mut grad = nalgebra::Matrix3::zeros();
+            let mut value = Vector3::zeros();
+            for a in 0..10 {
+                grad += vk[a] * g2[a].transpose(); // (∇v_k)_ac = ∂_c v_k,a
+                value += vk[a] * n2[a];
+            }
+            let conv = grad * value; // (v_k·∇)v_k
+            for i in 0..10 {
+                let ci = cc * wt[i];
+                for a in 0..3 {
+                    rhs[v(i, a)] += ci * conv[a];
+                    let row = &mut newton_block[v(i, a)];
+                    for j in 0..10 {
+                        let cij = ci * n2[j];
+                        for c in 0..3 {
+                            row[v(j, c)] += cij * grad[(a, c)];
+                        }
+                    }
+                }
             }
         }
         // μ c_f (∇w, ∇v + ∇vᵀ), through the Gram matrix of the gradients.
@@ -236,6 +267,13 @@ pub fn fluid_element(
                     row[v(j, c)] = gram[v(i, c)][v(j, a)];
                 }
                 row[v(j, a)] += diag;
+            }
+        }
+    }
+    if newton.is_some() {
+        for r in 0..30 {
+            for c in 0..30 {
+                m[r * N + c] += newton_block[r][c];
             }
         }
     }
@@ -321,6 +359,7 @@ mod tests {
             &ev,
             &beta,
             &History::ZERO,
+            None,
             &fluid,
             &Weights::STEADY,
             force,
@@ -328,7 +367,9 @@ mod tests {
         );
         let mut step = LocalSystem::default();
         let w = Weights::generalized_alpha(&ga, 1e-3, true);
-        fluid_element(&reference, &ev, &beta, &old, &fluid, &w, force, &mut step);
+        fluid_element(
+            &reference, &ev, &beta, &old, None, &fluid, &w, force, &mut step,
+        );
         let (rs, rt) = (residual(&steady, &x), residual(&step, &x));
         let scale = rs.iter().fold(0.0f64, |m, r| m.max(r.abs()));
         for (a, b) in rs.iter().zip(&rt) {
@@ -345,6 +386,7 @@ mod tests {
             &ev,
             &beta,
             &accel,
+            None,
             &fluid,
             &w,
             |_| Vector3::zeros(),
@@ -363,6 +405,7 @@ mod tests {
             &ev,
             &beta,
             &History::ZERO,
+            None,
             &fluid,
             &unit_mass,
             |_| Vector3::zeros(),
@@ -481,7 +524,9 @@ mod tests {
                 Weights::generalized_alpha(&ga, 1e-2, false),
             ] {
                 let (mut fast, mut naive) = (LocalSystem::default(), LocalSystem::default());
-                fluid_element(&reference, &ev, &beta, &old, &fluid, &w, force, &mut fast);
+                fluid_element(
+                    &reference, &ev, &beta, &old, None, &fluid, &w, force, &mut fast,
+                );
                 naive_fluid_element(&reference, &ev, &beta, &old, &fluid, &w, force, &mut naive);
                 let scale = naive.matrix.iter().fold(0.0f64, |m, a| m.max(a.abs()));
                 for (a, b) in fast.matrix.iter().zip(&naive.matrix) {
@@ -493,5 +538,122 @@ mod tests {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod newton_tests {
+    use super::*;
+    use fem::quadrature::QuadratureRule;
+
+    /// The element residual R(x) = A(v) x − b(v) of the Picard form, advected by its own
+    /// velocity; Newton's matrix must be its derivative (upwinding off: τ and w̃ are not
+    /// differentiated). Checked against central differences in every direction.
+    #[test]
+    fn newton_matrix_is_the_derivative_of_the_residual() {
+        let reference = ReferenceValues::new(QuadratureRule::tet_symmetric(5));
+        let mut ev = ElementValues::default();
+        let x0 = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.1, 0.0],
+            [0.2, 0.9, 0.1],
+            [0.1, 0.2, 1.1],
+        ];
+        let mid = |a: usize, b: usize| -> [f64; 3] {
+            std::array::from_fn(|c| 0.5 * (x0[a][c] + x0[b][c]))
+        };
+        let nodes = [
+            x0[0],
+            x0[1],
+            x0[2],
+            x0[3],
+            mid(0, 1),
+            mid(1, 2),
+            mid(0, 2),
+            mid(0, 3),
+            mid(1, 3),
+            mid(2, 3),
+        ];
+        ev.reinit(&reference, &nodes).unwrap();
+        let fluid = Fluid {
+            density: 1000.0,
+            viscosity: 4e-3,
+        };
+        let w = Weights {
+            mass: 50.0,
+            history: 0.0,
+            implicit: 0.7,
+            explicit: 0.0,
+            upwind: false,
+        };
+        let velocity = |x: &[f64]| -> [Vector3<f64>; 10] {
+            std::array::from_fn(|a| Vector3::new(x[3 * a], x[3 * a + 1], x[3 * a + 2]))
+        };
+        let residual = |x: &[f64]| -> Vec<f64> {
+            let mut local = LocalSystem::default();
+            let v = velocity(x);
+            fluid_element(
+                &reference,
+                &ev,
+                &v,
+                &History::ZERO,
+                None,
+                &fluid,
+                &w,
+                |_| Vector3::new(1.0, 2.0, 3.0),
+                &mut local,
+            );
+            (0..34)
+                .map(|i| {
+                    (0..34)
+                        .map(|j| local.matrix[i * 34 + j] * x[j])
+                        .sum::<f64>()
+                        - local.rhs[i]
+                })
+                .collect()
+        };
+        let x: Vec<f64> = (0..34)
+            .map(|k| 0.3 * ((k * 7 % 11) as f64 / 11.0 - 0.4))
+            .collect();
+        let v = velocity(&x);
+        let mut jac = LocalSystem::default();
+        fluid_element(
+            &reference,
+            &ev,
+            &v,
+            &History::ZERO,
+            Some(&v),
+            &fluid,
+            &w,
+            |_| Vector3::new(1.0, 2.0, 3.0),
+            &mut jac,
+        );
+        // The Newton form keeps the residual: b' − J x = b − A x.
+        let r0 = residual(&x);
+        let rj: Vec<f64> = (0..34)
+            .map(|i| (0..34).map(|j| jac.matrix[i * 34 + j] * x[j]).sum::<f64>() - jac.rhs[i])
+            .collect();
+        let scale = r0.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+        for (a, b) in r0.iter().zip(&rj) {
+            assert!((a - b).abs() < 1e-10 * scale, "{a} vs {b}");
+        }
+        let eps = 1e-6;
+        let mut worst: f64 = 0.0;
+        let mut largest: f64 = 0.0;
+        for j in 0..34 {
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            xp[j] += eps;
+            xm[j] -= eps;
+            let (rp, rm) = (residual(&xp), residual(&xm));
+            for i in 0..34 {
+                let fd = (rp[i] - rm[i]) / (2.0 * eps);
+                worst = worst.max((fd - jac.matrix[i * 34 + j]).abs());
+                largest = largest.max(fd.abs());
+            }
+        }
+        assert!(
+            worst < 1e-6 * largest,
+            "Jacobian off by {worst:e} (entries up to {largest:e})"
+        );
     }
 }

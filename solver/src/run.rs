@@ -32,6 +32,10 @@ use std::time::Instant;
 type StepOutcome =
     Result<(Vec<f64>, StepRecord, Vec<IterationRecord>), (String, Vec<IterationRecord>)>;
 
+/// Newton takes over from Picard once the residual is below this fraction of the step's
+/// first: close enough for its quadratic convergence, far enough to save most iterations.
+const NEWTON_SWITCH: f64 = 1e-1;
+
 /// A residual this many times the step's first one is divergence.
 const GROWTH_LIMIT: f64 = 1e8;
 
@@ -383,9 +387,11 @@ impl<'m> Run<'m> {
             net_outflow: 0.0,
         };
         let mut r = vec![0.0; x.len()];
+        let mut newton = false;
         for k in 0..=settings.max_nonlinear {
             let t0 = Instant::now();
-            self.system.assemble(&x[..nv], old, weights, values, rhs);
+            self.system
+                .assemble(&x[..nv], old, newton, weights, values, rhs);
             let fixed = self
                 .system
                 .apply_conditions(&self.conditions, t_new, values, rhs);
@@ -445,6 +451,16 @@ impl<'m> Run<'m> {
                     ),
                     &history,
                 );
+            }
+            if settings.newton && !newton && res < NEWTON_SWITCH * record.first_residual {
+                // Reassemble Newton's matrix at this iterate (the residual is the same).
+                newton = true;
+                let t0 = Instant::now();
+                self.system
+                    .assemble(&x[..nv], old, true, weights, values, rhs);
+                self.system
+                    .apply_conditions(&self.conditions, t_new, values, rhs);
+                record.assembly_seconds += t0.elapsed().as_secs_f64();
             }
             let t0 = Instant::now();
             let solve = match self.system.solve(values, &r, settings, rho_cm) {

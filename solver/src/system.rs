@@ -144,11 +144,14 @@ impl<'m> FlowSystem<'m> {
     }
 
     /// Assemble the Oseen matrix and right-hand side, advecting with `advecting` (velocity
-    /// block), with the last step's velocity and acceleration `old` (both velocity blocks).
+    /// block), with the last step's velocity and acceleration `old` (both velocity blocks);
+    /// with `newton`, Newton's matrix instead (the mesh is at rest, so the advecting velocity
+    /// is the iterate).
     pub fn assemble(
         &self,
         advecting: &[f64],
         old: Option<(&[f64], &[f64])>,
+        newton: bool,
         weights: &Weights,
         values: &mut [f64],
         rhs: &mut [f64],
@@ -175,6 +178,7 @@ impl<'m> FlowSystem<'m> {
                     ev,
                     &beta,
                     &history,
+                    newton.then_some(&beta),
                     &self.fluid,
                     weights,
                     |_| Vector3::zeros(),

@@ -138,6 +138,7 @@ impl Problem {
                     ev,
                     &beta,
                     &History::ZERO,
+                    None,
                     &FLUID,
                     &weights,
                     force,

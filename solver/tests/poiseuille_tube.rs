@@ -65,6 +65,7 @@ fn poiseuille_in_the_coarse_tube() {
             &ev,
             &zero,
             &History::ZERO,
+            None,
             &fluid,
             &Weights::STEADY,
             |_| Vector3::zeros(),

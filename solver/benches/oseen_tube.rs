@@ -26,6 +26,7 @@ use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use solver::fluid::{fluid_element, Fluid, History, Weights};
 use solver::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
 use solver::linear::{LinearSolver, LuFactor};
+use solver::system::pressure_operators;
 use solver::time::GeneralizedAlpha;
 use std::path::Path;
 use std::time::Instant;
@@ -204,40 +205,9 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
     // Laplacian with p = 0 on the outlet (where the traction condition fixes the pressure).
     let nv = dofs.n_velocity();
     let np = dofs.n_pressure;
-    let pdofs = |e: usize, out: &mut Vec<usize>| {
-        out.clear();
-        out.extend(
-            tets[e][..4]
-                .iter()
-                .map(|&v| dofs.pressure_node[v as usize] as usize),
-        );
-    };
     let t = Instant::now();
-    let ppattern = SparsityPattern::from_elements(np, tets.len(), pdofs);
-    let pscatter = Scatter::new(&ppattern, tets.len(), pdofs);
-    let mut lap = vec![0.0; ppattern.nnz()];
-    let mut mass = vec![0.0; np];
-    assembler.assemble_with(
-        &pscatter,
-        &mut lap,
-        &mut mass,
-        ElementValues::default,
-        |e, ev, local| {
-            local.reset(4);
-            ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
-                .expect("valid element");
-            for q in 0..reference.len() {
-                let l = reference.rule.points[q];
-                for i in 0..4 {
-                    local.rhs[i] += l[i] * ev.dx[q];
-                    for j in 0..4 {
-                        local.matrix[i * 4 + j] +=
-                            ev.grad_p1[q][i].dot(&ev.grad_p1[q][j]) * ev.dx[q];
-                    }
-                }
-            }
-        },
-    );
+    let (ppattern, mut lap, mass) =
+        pressure_operators(&mesh, &cells, &tets, &dofs, &assembler, &reference);
     let mut zero = vec![0.0; np];
     for (f, &t) in mesh.faces.iter().zip(&mesh.face_tags) {
         if t == SurfaceTag::Outlet {

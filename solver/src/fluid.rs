@@ -292,8 +292,8 @@ mod tests {
     use crate::time::GeneralizedAlpha;
     use fem::quadrature::QuadratureRule;
 
-    /// A curved-free P2 tetrahedron: vertices, then edge midpoints in VTK order.
-    fn element() -> [[f64; 3]; 10] {
+    /// A straight-sided P2 tetrahedron: vertices, then edge midpoints in VTK order.
+    pub(super) fn element() -> [[f64; 3]; 10] {
         let v = [
             [0.0, 0.0, 0.0],
             [1.0, 0.1, 0.0],
@@ -553,27 +553,7 @@ mod newton_tests {
     fn newton_matrix_is_the_derivative_of_the_residual() {
         let reference = ReferenceValues::new(QuadratureRule::tet_symmetric(5));
         let mut ev = ElementValues::default();
-        let x0 = [
-            [0.0, 0.0, 0.0],
-            [1.0, 0.1, 0.0],
-            [0.2, 0.9, 0.1],
-            [0.1, 0.2, 1.1],
-        ];
-        let mid = |a: usize, b: usize| -> [f64; 3] {
-            std::array::from_fn(|c| 0.5 * (x0[a][c] + x0[b][c]))
-        };
-        let nodes = [
-            x0[0],
-            x0[1],
-            x0[2],
-            x0[3],
-            mid(0, 1),
-            mid(1, 2),
-            mid(0, 2),
-            mid(0, 3),
-            mid(1, 3),
-            mid(2, 3),
-        ];
+        let nodes = super::tests::element();
         ev.reinit(&reference, &nodes).unwrap();
         let fluid = Fluid {
             density: 1000.0,

@@ -11,6 +11,23 @@ use crate::linear::{LinearError, LinearSolver, LuFactor};
 use fem::sparsity::{row_dot, SparsityPattern};
 use rayon::prelude::*;
 
+/// The consecutive pieces of `z` that hold the rows of each block of `blocks` (ranges of
+/// nodes with `width` rows each), so that the blocks can be solved in parallel.
+fn split_by_blocks<'a>(
+    z: &'a mut [f64],
+    blocks: &[std::ops::Range<usize>],
+    width: usize,
+) -> Vec<&'a mut [f64]> {
+    let mut parts = Vec::with_capacity(blocks.len());
+    let mut rest = z;
+    for range in blocks {
+        let (head, tail) = rest.split_at_mut(width * range.len());
+        parts.push(head);
+        rest = tail;
+    }
+    parts
+}
+
 /// z = P⁻¹ r.
 pub trait Preconditioner {
     fn apply(&self, r: &[f64], z: &mut [f64]);
@@ -242,14 +259,7 @@ impl NodeIlu {
     }
 
     fn solve(&self, r: &[f64], z: &mut [f64]) {
-        let mut parts = Vec::with_capacity(self.blocks.len());
-        let mut rest = z;
-        for range in &self.blocks {
-            let (head, tail) = rest.split_at_mut(3 * range.len());
-            parts.push(head);
-            rest = tail;
-        }
-        parts
+        split_by_blocks(z, &self.blocks, 3)
             .into_par_iter()
             .zip(self.blocks.par_iter())
             .for_each(|(z, range)| self.solve_block(range.clone(), r, z));
@@ -430,14 +440,7 @@ impl ScalarIlu {
 
     /// z = (LU)⁻¹ r on the block.
     fn solve(&self, r: &[f64], z: &mut [f64]) {
-        let mut parts = Vec::with_capacity(self.blocks.len());
-        let mut rest = &mut z[..self.n];
-        for range in &self.blocks {
-            let (head, tail) = rest.split_at_mut(range.len());
-            parts.push(head);
-            rest = tail;
-        }
-        parts
+        split_by_blocks(&mut z[..self.n], &self.blocks, 1)
             .into_par_iter()
             .zip(self.blocks.par_iter())
             .for_each(|(z, range)| self.solve_block(range.clone(), r, z));

@@ -56,6 +56,54 @@ pub struct LinearSolve {
     pub iterations: usize,
 }
 
+/// The P1 pressure operators of the Cahouet–Chabard Schur approximation, once per mesh: the
+/// Laplacian (∇q_i, ∇q_j) on its pattern and the lumped mass ∫ q_i, over the fluid elements
+/// `tets` (mesh cells `cells`).
+pub fn pressure_operators(
+    mesh: &TaggedMesh,
+    cells: &[usize],
+    tets: &[[u32; 10]],
+    dofs: &DofMap,
+    assembler: &Assembler,
+    reference: &ReferenceValues,
+) -> (SparsityPattern, Vec<f64>, Vec<f64>) {
+    let np = dofs.n_pressure;
+    let pdofs = |e: usize, out: &mut Vec<usize>| {
+        out.clear();
+        out.extend(
+            tets[e][..4]
+                .iter()
+                .map(|&v| dofs.pressure_node[v as usize] as usize),
+        );
+    };
+    let pattern = SparsityPattern::from_elements(np, tets.len(), pdofs);
+    let scatter = Scatter::new(&pattern, tets.len(), pdofs);
+    let mut lap = vec![0.0; pattern.nnz()];
+    let mut mass = vec![0.0; np];
+    assembler.assemble_with(
+        &scatter,
+        &mut lap,
+        &mut mass,
+        ElementValues::default,
+        |e, ev, local| {
+            local.reset(4);
+            ev.reinit(reference, &mesh.tet_nodes(cells[e]))
+                .expect("a valid element");
+            for q in 0..reference.len() {
+                let l = reference.rule.points[q];
+                for i in 0..4 {
+                    local.rhs[i] += l[i] * ev.dx[q];
+                    for j in 0..4 {
+                        local.matrix[i * 4 + j] +=
+                            ev.grad_p1[q][i].dot(&ev.grad_p1[q][j]) * ev.dx[q];
+                    }
+                }
+            }
+        },
+    );
+    (pattern, lap, mass)
+}
+
 impl<'m> FlowSystem<'m> {
     /// Build the DOF map, pattern, colouring and pressure operators for the fluid of `mesh`.
     /// `pressure_fixed` are the fluid vertices where the pressure level is set.
@@ -81,34 +129,8 @@ impl<'m> FlowSystem<'m> {
         let reference = ReferenceValues::new(QuadratureRule::tet_symmetric(5));
 
         let np = dofs.n_pressure;
-        let pdofs = |e: usize, out: &mut Vec<usize>| {
-            out.clear();
-            out.extend(
-                tets[e][..4]
-                    .iter()
-                    .map(|&v| dofs.pressure_node[v as usize] as usize),
-            );
-        };
-        let ppattern = SparsityPattern::from_elements(np, tets.len(), pdofs);
-        let mut lap = vec![0.0; ppattern.nnz()];
-        let mut mass = vec![0.0; np];
-        assembler.assemble(&ppattern, &mut lap, &mut mass, |e, local| {
-            pdofs(e, &mut local.dofs);
-            local.reset(4);
-            let mut ev = ElementValues::default();
-            ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
-                .expect("a valid element");
-            for q in 0..reference.len() {
-                let l = reference.rule.points[q];
-                for i in 0..4 {
-                    local.rhs[i] += l[i] * ev.dx[q];
-                    for j in 0..4 {
-                        local.matrix[i * 4 + j] +=
-                            ev.grad_p1[q][i].dot(&ev.grad_p1[q][j]) * ev.dx[q];
-                    }
-                }
-            }
-        });
+        let (ppattern, mut lap, mass) =
+            pressure_operators(mesh, &cells, &tets, &dofs, &assembler, &reference);
         let mut scratch = vec![0.0; np];
         for &v in pressure_fixed {
             let k = dofs.pressure_node[v as usize] as usize;

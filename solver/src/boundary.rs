@@ -20,15 +20,6 @@ use pipeline::sidecar::Sidecar;
 use std::collections::BTreeSet;
 use std::path::Path;
 
-/// The profile of an opening's velocity at a given time.
-pub enum Shape {
-    /// 2(1 − r²/R²), and uniform.
-    Parabolic,
-    Plug,
-    /// The fully developed pulsatile profile of the flow-rate waveform.
-    Womersley(crate::womersley::Womersley),
-}
-
 /// One opening where the velocity is imposed.
 pub struct VelocityOpening {
     pub name: String,
@@ -36,14 +27,18 @@ pub struct VelocityOpening {
     /// The opening's nodes off the lumen (the rim is no-slip) and their radial positions r/R.
     pub nodes: Vec<u32>,
     radii: Vec<f64>,
+    /// The profile's shape at the nodes: 2(1 − r²/R²) (zero outside R, where curved rims may
+    /// reach) for parabolic and Womersley profiles, 1 for plug; and its discrete downstream
+    /// flux when it points along `direction`.
+    base: Vec<f64>,
+    base_flux: f64,
+    /// The fully developed pulsatile profile, for a Womersley condition.
+    womersley: Option<crate::womersley::Womersley>,
     /// Unit vector of downstream flow: into the domain at the inlet, out of it at outlets.
     pub direction: Vector3<f64>,
     /// −1 at the inlet, +1 at outlets: downstream flux = sign × outward flux.
     sign: f64,
-    pub shape: Shape,
     pub flow: TimeSignal,
-    /// Discrete flux (downstream) of the parabolic nodal field 2(1 − r²/R²) `direction`.
-    parabolic_flux: f64,
 }
 
 /// One opening loaded by a pressure, as the traction −p n.
@@ -61,8 +56,8 @@ pub struct Conditions {
     pub no_slip: Vec<u32>,
     /// The fluid vertex whose pressure is fixed at 0 when every opening is velocity-driven.
     pub pressure_pin: Option<u32>,
-    /// Openings left traction-free (named for the log).
-    pub traction_free: Vec<String>,
+    /// Faces of the openings left traction-free.
+    pub traction_free: Vec<usize>,
     rule: QuadratureRule,
 }
 
@@ -116,7 +111,7 @@ impl Conditions {
                 ));
             }
             let Some(bc) = sim.boundary.get(*name) else {
-                conditions.traction_free.push(name.to_string());
+                conditions.traction_free.extend(faces);
                 continue;
             };
             if let Some(p) = &bc.pressure {
@@ -145,38 +140,44 @@ impl Conditions {
                 .into_iter()
                 .filter(|n| !lumen.contains(n))
                 .collect();
-            let radii = nodes
+            let radii: Vec<f64> = nodes
                 .iter()
                 .map(|&n| {
                     radial_distance(&mesh.points[n as usize], &opening.center, &normal)
                         / opening.lumen_radius
                 })
                 .collect();
-            let shape = match v.profile {
-                VelocityProfile::Parabolic => Shape::Parabolic,
-                VelocityProfile::Plug => Shape::Plug,
-                VelocityProfile::Womersley => Shape::Womersley(
+            let base = match v.profile {
+                VelocityProfile::Plug => vec![1.0; nodes.len()],
+                _ => radii
+                    .iter()
+                    .map(|r| (2.0 * (1.0 - r * r)).max(0.0))
+                    .collect(),
+            };
+            let womersley = match v.profile {
+                VelocityProfile::Womersley => Some(
                     flow.womersley(opening.lumen_radius, &fluid)
                         .map_err(|e| format!("{field}.velocity: {e}"))?,
                 ),
+                _ => None,
             };
             let mut opening = VelocityOpening {
                 name: name.to_string(),
                 faces,
                 nodes,
                 radii,
+                base,
+                base_flux: 0.0,
+                womersley,
                 direction,
                 sign,
-                shape,
                 flow,
-                parabolic_flux: 0.0,
             };
-            let parabolic = opening.parabolic_values();
-            opening.parabolic_flux = opening.downstream_flux(&conditions, mesh, &parabolic);
-            if opening.parabolic_flux <= 0.0 {
+            opening.base_flux = opening.downstream_flux(&conditions, mesh, &opening.base);
+            if opening.base_flux <= 0.0 {
                 return Err(format!(
-                    "{field}: the parabolic profile carries no flow through the mesh's '{name}' faces (flux {:e}); are the opening's normal and the mesh consistent?",
-                    opening.parabolic_flux
+                    "{field}: the profile carries no flow through the mesh's '{name}' faces (flux {:e}); are the opening's normal and the mesh consistent?",
+                    opening.base_flux
                 ));
             }
             conditions.velocity.push(opening);
@@ -186,6 +187,22 @@ impl Conditions {
             conditions.pressure_pin = Some(mesh.faces[first][0]);
         }
         Ok(conditions)
+    }
+
+    /// The fluid vertices where the pressure level is set: those of the pressure-loaded and
+    /// traction-free openings, else the pinned one.
+    pub fn pressure_level_vertices(&self, mesh: &TaggedMesh) -> Vec<u32> {
+        let mut fixed: Vec<u32> = self
+            .pressure
+            .iter()
+            .flat_map(|o| o.faces.iter())
+            .chain(self.traction_free.iter())
+            .flat_map(|&f| mesh.faces[f][..3].to_vec())
+            .collect();
+        fixed.extend(self.pressure_pin);
+        fixed.sort_unstable();
+        fixed.dedup();
+        fixed
     }
 
     /// ∫ v·n dA over `faces` (n out of the fluid) of the P2 field with nodal values `value(n)`.
@@ -251,38 +268,23 @@ impl Conditions {
 }
 
 impl VelocityOpening {
-    /// 2(1 − r²/R²) at the nodes (zero outside R, where curved rims may reach).
-    fn parabolic_values(&self) -> Vec<f64> {
-        self.radii
-            .iter()
-            .map(|r| (2.0 * (1.0 - r * r)).max(0.0))
-            .collect()
-    }
-
     /// Nodal velocities at time `t` carrying the flow rate Q(t) exactly (discrete flux).
     /// Parabolic and plug profiles are scaled; a Womersley profile, whose flux passes through
     /// zero with Q, is corrected additively by the parabolic profile:
     /// v = v_W + (Q − Q_h(v_W)) / Q_h(v_P) v_P.
     pub fn values(&self, conditions: &Conditions, mesh: &TaggedMesh, t: f64) -> Vec<Vector3<f64>> {
         let q = self.flow.value(t);
-        let parabolic = self.parabolic_values();
-        let raw: Vec<f64> = match &self.shape {
-            Shape::Parabolic => return self.scaled(&parabolic, q / self.parabolic_flux),
-            Shape::Plug => {
-                let ones = vec![1.0; self.nodes.len()];
-                let flux = self.downstream_flux(conditions, mesh, &ones);
-                return self.scaled(&ones, q / flux);
-            }
-            Shape::Womersley(w) => self
-                .radii
-                .iter()
-                .map(|&r| w.velocity(r.min(1.0) * w.radius(), t))
-                .collect(),
+        let Some(w) = &self.womersley else {
+            return self.scaled(&self.base, q / self.base_flux);
         };
-        let flux = self.downstream_flux(conditions, mesh, &raw);
-        let c = (q - flux) / self.parabolic_flux;
+        let raw: Vec<f64> = self
+            .radii
+            .iter()
+            .map(|&r| w.velocity(r.min(1.0) * w.radius(), t))
+            .collect();
+        let c = (q - self.downstream_flux(conditions, mesh, &raw)) / self.base_flux;
         raw.iter()
-            .zip(&parabolic)
+            .zip(&self.base)
             .map(|(u, s)| (u + c * s) * self.direction)
             .collect()
     }

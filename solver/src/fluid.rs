@@ -29,6 +29,15 @@ pub struct Fluid {
     pub viscosity: f64,
 }
 
+impl From<pipeline::case::FluidProperties> for Fluid {
+    fn from(p: pipeline::case::FluidProperties) -> Fluid {
+        Fluid {
+            density: p.density,
+            viscosity: p.viscosity,
+        }
+    }
+}
+
 /// The time integrator's weights on the element's terms.
 #[derive(Debug, Clone, Copy)]
 pub struct Weights {

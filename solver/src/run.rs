@@ -95,25 +95,12 @@ impl<'m> Run<'m> {
                 )
             })?
             .clone();
-        let props = case.fluid.expect("validated");
-        let fluid = Fluid {
-            density: props.density,
-            viscosity: props.viscosity,
-        };
+        let fluid = Fluid::from(
+            case.fluid
+                .expect("validated: a case with simulations has [fluid]"),
+        );
         let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)?;
-        // The pressure level: set by the traction openings, else by the pinned vertex.
-        let mut fixed: Vec<u32> = Vec::new();
-        for o in &conditions.pressure {
-            fixed.extend(o.faces.iter().flat_map(|&f| mesh.faces[f][..3].to_vec()));
-        }
-        for n in &conditions.traction_free {
-            let tag = SurfaceTag::from_name(n).expect("an opening");
-            fixed.extend(faces_of(mesh, tag).flat_map(|f| mesh.faces[f][..3].to_vec()));
-        }
-        fixed.extend(conditions.pressure_pin);
-        fixed.sort_unstable();
-        fixed.dedup();
-        let system = FlowSystem::new(mesh, fluid, &fixed);
+        let system = FlowSystem::new(mesh, fluid, &conditions.pressure_level_vertices(mesh));
         let writer = FieldWriter::new(&system);
         let openings = case
             .openings()
@@ -291,13 +278,12 @@ impl<'m> Run<'m> {
                 }
             };
             iterations.extend(history);
-            let mut acceleration = state.acceleration.clone();
-            if let Some(ga) = &ga {
-                for i in 0..nv {
-                    acceleration[i] =
-                        ga.acceleration(x[i], state.solution[i], state.acceleration[i], dt);
-                }
-            }
+            let acceleration = match &ga {
+                Some(ga) => (0..nv)
+                    .map(|i| ga.acceleration(x[i], state.solution[i], state.acceleration[i], dt))
+                    .collect(),
+                None => state.acceleration,
+            };
             state = State {
                 step,
                 time: t_new,
@@ -386,20 +372,30 @@ impl<'m> Run<'m> {
             inflow: 0.0,
             net_outflow: 0.0,
         };
+        // The conditions of the step's time, the same at every iteration; the iterate starts
+        // on them.
+        let imposed = self.system.imposed(&self.conditions, t_new);
+        for &(d, v) in &imposed.values {
+            x[d] = v;
+        }
+        let fixed = &imposed.fixed;
         let mut r = vec![0.0; x.len()];
+        let fail = |why: String, history: &Vec<IterationRecord>| {
+            let trail: Vec<String> = history
+                .iter()
+                .map(|h| format!("{:.2e}", h.residual))
+                .collect();
+            Err((
+                format!("{why} (residuals {})", trail.join(", ")),
+                history.clone(),
+            ))
+        };
         let mut newton = false;
         for k in 0..=settings.max_nonlinear {
             let t0 = Instant::now();
             self.system
                 .assemble(&x[..nv], old, newton, weights, values, rhs);
-            let fixed = self
-                .system
-                .apply_conditions(&self.conditions, t_new, values, rhs);
-            for (d, f) in fixed.iter().enumerate() {
-                if *f {
-                    x[d] = rhs[d];
-                }
-            }
+            self.system.impose(&imposed, values, rhs);
             record.assembly_seconds += t0.elapsed().as_secs_f64();
             self.system.pattern.mul(values, &x, &mut r);
             let (mut res, mut b_norm) = (0.0, 0.0);
@@ -415,16 +411,6 @@ impl<'m> Run<'m> {
                 record.first_residual = res;
             }
             record.residual = res;
-            let fail = |why: String, history: &Vec<IterationRecord>| {
-                let trail: Vec<String> = history
-                    .iter()
-                    .map(|h: &IterationRecord| format!("{:.2e}", h.residual))
-                    .collect();
-                Err((
-                    format!("{why} (residuals {})", trail.join(", ")),
-                    history.clone(),
-                ))
-            };
             history.push(IterationRecord {
                 step,
                 iteration: k,
@@ -458,8 +444,7 @@ impl<'m> Run<'m> {
                 let t0 = Instant::now();
                 self.system
                     .assemble(&x[..nv], old, true, weights, values, rhs);
-                self.system
-                    .apply_conditions(&self.conditions, t_new, values, rhs);
+                self.system.impose(&imposed, values, rhs);
                 record.assembly_seconds += t0.elapsed().as_secs_f64();
             }
             let t0 = Instant::now();

@@ -50,6 +50,16 @@ pub struct FlowSystem<'m> {
     krylov: Mutex<Option<(f64, Fgmres<BlockTriangular>)>>,
 }
 
+/// The boundary conditions of one time, resolved to unknowns ([`FlowSystem::imposed`]).
+pub struct Imposed {
+    /// Traction loads on the momentum right-hand side.
+    traction: Vec<(usize, f64)>,
+    /// Imposed unknowns and their values, applied in order.
+    pub values: Vec<(usize, f64)>,
+    /// Which rows are imposed.
+    pub fixed: Vec<bool>,
+}
+
 /// The outcome of one linear solve.
 pub struct LinearSolve {
     pub solution: Vec<f64>,
@@ -210,30 +220,46 @@ impl<'m> FlowSystem<'m> {
         );
     }
 
-    /// Impose the conditions at time `t`: tractions on the right-hand side, then identity rows
-    /// for imposed velocities and the pinned pressure. Returns which rows are imposed.
-    pub fn apply_conditions(
-        &self,
-        conditions: &Conditions,
-        t: f64,
-        values: &mut [f64],
-        rhs: &mut [f64],
-    ) -> Vec<bool> {
-        conditions.add_tractions(self.mesh, &self.dofs, t, rhs);
-        let mut fixed = vec![false; self.n_dofs()];
+    /// The conditions at time `t` resolved to unknowns: the openings' tractions as loads, the
+    /// imposed velocities and the pinned pressure as values (in order: no-slip, last, wins on
+    /// the rims). Computed once per step; [`FlowSystem::impose`] applies it after each assembly.
+    pub fn imposed(&self, conditions: &Conditions, t: f64) -> Imposed {
+        let mut load = vec![0.0; self.n_dofs()];
+        conditions.add_tractions(self.mesh, &self.dofs, t, &mut load);
+        let traction = load
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| **l != 0.0)
+            .map(|(d, l)| (d, *l))
+            .collect();
+        let mut values = Vec::new();
         for (node, v) in conditions.velocity_values(self.mesh, t) {
             for c in 0..3 {
-                let d = self.dofs.velocity_dof(node, c).expect("fluid node");
-                self.pattern.fix_row(values, rhs, d, v[c]);
-                fixed[d] = true;
+                values.push((self.dofs.velocity_dof(node, c).expect("fluid node"), v[c]));
             }
         }
         if let Some(v) = conditions.pressure_pin {
-            let d = self.dofs.pressure_dof(v).expect("fluid vertex");
-            self.pattern.fix_row(values, rhs, d, 0.0);
+            values.push((self.dofs.pressure_dof(v).expect("fluid vertex"), 0.0));
+        }
+        let mut fixed = vec![false; self.n_dofs()];
+        for &(d, _) in &values {
             fixed[d] = true;
         }
-        fixed
+        Imposed {
+            traction,
+            values,
+            fixed,
+        }
+    }
+
+    /// Add the tractions to the right-hand side and replace the imposed rows by identity rows.
+    pub fn impose(&self, imposed: &Imposed, values: &mut [f64], rhs: &mut [f64]) {
+        for &(d, l) in &imposed.traction {
+            rhs[d] += l;
+        }
+        for &(d, v) in &imposed.values {
+            self.pattern.fix_row(values, rhs, d, v);
+        }
     }
 
     /// Solve A x = b. `rho_cm` = ρ c_m weighs the pressure Laplacian in the Schur

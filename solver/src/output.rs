@@ -1,5 +1,6 @@
 //! What a run writes: the fields at output steps (VTU, quadratic tetrahedra of the fluid, with
-//! velocity and pressure at every P2 node), the PVD collection ParaView opens as a time series,
+//! velocity and pressure at every P2 node, the mesh node each point is (`node`, so that a
+//! reader can match the mesh stage's `boundary.vtu`) and each cell's `region`), the PVD collection ParaView opens as a time series,
 //! the per-step log and the per-iteration residual history (Parquet), and restart checkpoints.
 //! Every file is written to a temporary name and renamed.
 
@@ -83,13 +84,17 @@ impl FieldWriter {
                 connectivity.push(point_of[n as usize]);
             }
         }
+        let n_cells = connectivity.len() / 10;
         let grid = Grid {
             points: nodes.iter().map(|&n| mesh.points[n as usize]).collect(),
             nodes_per_cell: 10,
             cell_type: VTK_QUADRATIC_TETRA,
             connectivity,
             point_data: Vec::new(),
-            cell_data: Vec::new(),
+            cell_data: vec![Field::ids(
+                "region",
+                std::iter::repeat_n(Region::Fluid.id() as i64, n_cells),
+            )],
         };
         FieldWriter {
             grid,
@@ -115,6 +120,7 @@ impl FieldWriter {
         grid.point_data = vec![
             Field::real("velocity", 3, velocity),
             Field::real("pressure", 1, pressure),
+            Field::ids("node", self.nodes.iter().map(|&n| n as i64)),
         ];
         grid
     }

@@ -53,12 +53,78 @@ pub struct Simulation {
     pub output: OutputSettings,
 }
 
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "lowercase")]
+/// The artery wall: `wall = "rigid"` (the default) or an elastic wall,
+/// `wall = { youngs_modulus = 3e5, poisson_ratio = 0.49, density = 1000.0, ends = "clamped" }`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum WallModel {
     /// No wall region: the lumen is a no-slip surface.
     #[default]
     Rigid,
+    /// The wall region is a linear elastic solid sharing the fluid's velocity on the lumen.
+    Elastic(ElasticWall),
+}
+
+/// A linear elastic wall (small strain), integrated in time with the fluid.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticWall {
+    /// E [Pa].
+    pub youngs_modulus: f64,
+    /// ν, below ½.
+    pub poisson_ratio: f64,
+    /// ρ_s [kg/m³].
+    pub density: f64,
+    #[serde(default)]
+    pub ends: WallEnds,
+    /// Pressure on the wall's `outer` surface [Pa], relative to the state of the mesh.
+    #[serde(default)]
+    pub external_pressure: f64,
+}
+
+/// What holds the wall's end rings (the wall's faces at the openings).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum WallEnds {
+    /// At rest: v = 0 on the rings.
+    #[default]
+    Clamped,
+    /// Free in the ring's plane, held along the opening's normal (which must lie along a
+    /// coordinate axis).
+    Sliding,
+}
+
+impl<'de> Deserialize<'de> for WallModel {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = WallModel;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("\"rigid\" or { youngs_modulus, poisson_ratio, density, ends }")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<WallModel, E> {
+                match v {
+                    "rigid" => Ok(WallModel::Rigid),
+                    _ => Err(E::custom(format!(
+                        "unknown wall '{v}'; expected \"rigid\" or an elastic wall table {{ youngs_modulus, poisson_ratio, density }}"
+                    ))),
+                }
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<WallModel, A::Error> {
+                ElasticWall::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(WallModel::Elastic)
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+impl WallModel {
+    pub fn elastic(&self) -> Option<&ElasticWall> {
+        match self {
+            WallModel::Rigid => None,
+            WallModel::Elastic(w) => Some(w),
+        }
+    }
 }
 
 /// Generalized-α time stepping from rest at t = 0.
@@ -520,6 +586,23 @@ impl Case {
             )?;
             in_range(&format!("{p}.time.rho_inf"), t.rho_inf, 0.0, 1.0, "")?;
         }
+        if let Some(w) = sim.wall.elastic() {
+            in_range(&format!("{p}.wall.youngs_modulus"), w.youngs_modulus, 1.0, 1e13, "Pa")?;
+            in_range(&format!("{p}.wall.poisson_ratio"), w.poisson_ratio, -0.99, 0.4999, "")?;
+            in_range(&format!("{p}.wall.density"), w.density, 1.0, 1e5, "kg/m³")?;
+            if !w.external_pressure.is_finite() {
+                return Err(field(
+                    &format!("{p}.wall.external_pressure"),
+                    "must be a finite number".into(),
+                ));
+            }
+            if sim.time.is_none() {
+                return Err(field(
+                    &format!("{p}.wall"),
+                    "an elastic wall needs [time]: the wall moves with the flow; march to a steady state under constant conditions".into(),
+                ));
+            }
+        }
         let openings = self.openings();
         let mut velocity_flows = Vec::new();
         for (opening, bc) in &sim.boundary {
@@ -835,6 +918,18 @@ mod tests {
                 format!("{TUBE_FLOW}[simulation.s]\nwall = \"soft\"\n"),
                 "simulation.s.wall",
             ),
+            (
+                format!("{TUBE_FLOW}[simulation.s]\nwall = {{ youngs_modulus = 1e6, poisson_ratio = 0.3 }}\n"),
+                "simulation.s.wall",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s]\ntime = {{ dt = 1e-3, end = 1e-2 }}\nwall = {{ youngs_modulus = 1e6, poisson_ratio = 0.5, density = 1e3 }}\n"),
+                "simulation.s.wall.poisson_ratio",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s]\nwall = {{ youngs_modulus = 1e6, poisson_ratio = 0.3, density = 1e3 }}\n"),
+                "simulation.s.wall",
+            ),
         ];
         for (text, expected) in cases {
             let e = parse(&text).unwrap_err();
@@ -842,6 +937,20 @@ mod tests {
             assert!(line.contains(expected), "{line} should name {expected}");
             assert!(!line.contains('\n'), "{line:?} is not one line");
         }
+    }
+
+    #[test]
+    fn elastic_wall_parses() {
+        let c = parse(&format!(
+            "{TUBE_FLOW}[simulation.s]\ntime = {{ dt = 1e-4, end = 1e-2 }}\nwall = {{ youngs_modulus = 1e6, poisson_ratio = 0.3, density = 1e3, ends = \"sliding\" }}\n"
+        ))
+        .unwrap();
+        let w = c.simulation["s"].wall.elastic().copied().unwrap();
+        assert_eq!((w.youngs_modulus, w.poisson_ratio, w.density), (1e6, 0.3, 1e3));
+        assert_eq!(w.ends, WallEnds::Sliding);
+        assert_eq!(w.external_pressure, 0.0);
+        let rigid = parse(&format!("{TUBE_FLOW}[simulation.s]\nwall = \"rigid\"\n")).unwrap();
+        assert_eq!(rigid.simulation["s"].wall, WallModel::Rigid);
     }
 
     #[test]

@@ -14,7 +14,7 @@ use crate::signal::TimeSignal;
 use fem::dofmap::DofMap;
 use fem::quadrature::QuadratureRule;
 use nalgebra::Vector3;
-use pipeline::case::{Case, Simulation, VelocityProfile, WallModel};
+use pipeline::case::{Case, ElasticWall, Simulation, VelocityProfile, WallEnds, WallModel};
 use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag, TaggedMesh};
 use pipeline::sidecar::Sidecar;
 use std::collections::BTreeSet;
@@ -58,6 +58,12 @@ pub struct Conditions {
     pub pressure_pin: Option<u32>,
     /// Faces of the openings left traction-free.
     pub traction_free: Vec<usize>,
+    /// Flexible wall: the end rings' held velocity components (node, component), at rest,
+    /// and which components of each opening's nodes the mesh motion holds.
+    pub end_rings: Vec<(u32, usize)>,
+    pub opening_held: Vec<(SurfaceTag, [bool; 3])>,
+    /// Flexible wall: the pressure on the wall's `outer` faces.
+    pub outer_pressure: Option<(Vec<usize>, f64)>,
     rule: QuadratureRule,
 }
 
@@ -95,11 +101,18 @@ impl Conditions {
             pressure: Vec::new(),
             no_slip: match sim.wall {
                 WallModel::Rigid => lumen.iter().copied().collect(),
+                WallModel::Elastic(_) => Vec::new(),
             },
             pressure_pin: None,
             traction_free: Vec::new(),
+            end_rings: Vec::new(),
+            opening_held: Vec::new(),
+            outer_pressure: None,
             rule,
         };
+        if let Some(wall) = sim.wall.elastic() {
+            conditions.wall_ends(case, sim_name, wall, mesh, sidecar)?;
+        }
         for name in case.openings() {
             let field = format!("simulation.{sim_name}.boundary.{name}");
             let tag = SurfaceTag::from_name(name).expect("openings are surface tags");
@@ -189,6 +202,64 @@ impl Conditions {
         Ok(conditions)
     }
 
+    /// The wall's end rings and outer load, and what the mesh motion holds at the openings.
+    fn wall_ends(
+        &mut self,
+        case: &Case,
+        sim_name: &str,
+        wall: &ElasticWall,
+        mesh: &TaggedMesh,
+        sidecar: &Sidecar,
+    ) -> Result<(), String> {
+        for name in case.openings() {
+            let (disk, ring) = SurfaceTag::opening(name).expect("openings have rings");
+            let held = match wall.ends {
+                WallEnds::Clamped => [true; 3],
+                WallEnds::Sliding => {
+                    let opening = sidecar.opening(name).ok_or_else(|| {
+                        format!("geometry.json: no opening '{name}'; rerun the geometry stage")
+                    })?;
+                    let axis = (0..3).find(|&c| (opening.normal[c].abs() - 1.0).abs() < 1e-9);
+                    let Some(axis) = axis else {
+                        return Err(format!(
+                            "simulation.{sim_name}.wall.ends: sliding ends need openings normal to a coordinate axis; '{name}' has normal {:?} (use \"clamped\")",
+                            opening.normal
+                        ));
+                    };
+                    std::array::from_fn(|c| c == axis)
+                }
+            };
+            self.opening_held.push((disk, held));
+            let nodes: BTreeSet<u32> = faces_of(mesh, ring).flat_map(|f| mesh.faces[f]).collect();
+            if nodes.is_empty() {
+                return Err(format!(
+                    "the mesh has no '{}' faces (boundary.vtu tag {}): the wall's end ring at '{name}'",
+                    ring.name(),
+                    ring.id()
+                ));
+            }
+            for n in nodes {
+                self.end_rings
+                    .extend((0..3).filter(|&c| held[c]).map(|c| (n, c)));
+            }
+        }
+        if wall.external_pressure != 0.0 {
+            self.outer_pressure = Some((
+                faces_of(mesh, SurfaceTag::Outer).collect(),
+                wall.external_pressure,
+            ));
+        }
+        Ok(())
+    }
+
+    /// Which components of the mesh's nodes on opening `tag` the mesh motion holds.
+    pub fn mesh_held(&self, tag: SurfaceTag) -> [bool; 3] {
+        self.opening_held
+            .iter()
+            .find(|(t, _)| *t == tag)
+            .map_or([true; 3], |(_, h)| *h)
+    }
+
     /// The fluid vertices where the pressure level is set: those of the pressure-loaded and
     /// traction-free openings, else the pinned one.
     pub fn pressure_level_vertices(&self, mesh: &TaggedMesh) -> Vec<u32> {
@@ -240,13 +311,19 @@ impl Conditions {
 
     /// Add the openings' tractions −p(t) n to the momentum right-hand side:
     /// rhs_(a,c) −= p ∫ N_a n_c dA.
+    /// The wall's outer pressure, if any, is applied the same way on `outer` (its normal
+    /// points out of the wall).
     pub fn add_tractions(&self, mesh: &TaggedMesh, dofs: &DofMap, t: f64, rhs: &mut [f64]) {
-        for o in &self.pressure {
-            let p = o.pressure.value(t);
+        let loads = self
+            .pressure
+            .iter()
+            .map(|o| (&o.faces, o.pressure.value(t)))
+            .chain(self.outer_pressure.iter().map(|(f, p)| (f, *p)));
+        for (faces, p) in loads {
             if p == 0.0 {
                 continue;
             }
-            for &f in &o.faces {
+            for &f in faces {
                 let x = mesh.face_nodes(f);
                 for (l, w) in self.rule.points.iter().zip(&self.rule.weights) {
                     let l = [l[0], l[1], l[2]];

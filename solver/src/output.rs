@@ -1,25 +1,49 @@
-//! What a run writes: the fields at output steps (VTU, quadratic tetrahedra of the fluid, with
-//! velocity and pressure at every P2 node, the mesh node each point is (`node`, so that a
-//! reader can match the mesh stage's `boundary.vtu`) and each cell's `region`), the PVD collection ParaView opens as a time series,
+//! What a run writes: the fields at output steps (VTU, quadratic tetrahedra of the fluid and a
+//! flexible wall, with velocity, pressure and displacement at every P2 node on the deformed
+//! mesh, the mesh node each point is (`node`, so that a reader can match the mesh stage's
+//! `boundary.vtu`) and each cell's `region`), the PVD collection ParaView opens as a time series,
 //! the per-step log and the per-iteration residual history (Parquet), and restart checkpoints.
 //! Every file is written to a temporary name and renamed.
 
 use crate::system::FlowSystem;
-use pipeline::mesh::{Region, TET10_EDGES};
+use pipeline::mesh::TET10_EDGES;
 use pipeline::vtu::{Field, Grid, VTK_QUADRATIC_TETRA};
 use polars::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// The solver state after a step: velocity and pressure unknowns (the system's order), the
-/// fluid acceleration per velocity unknown, and where in time it is.
+/// accelerations per velocity unknown — one history per side, since the fluid's and the
+/// wall's generalized-α parameters differ — the displacement, and where in time it is.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {
     pub step: usize,
     pub time: f64,
     /// [velocity block; pressure block], as the system numbers them.
     pub solution: Vec<f64>,
-    /// Fluid acceleration (eq. 10), per velocity unknown.
+    /// Fluid acceleration (eq. 10 with the fluid's γ), per velocity unknown.
     pub acceleration: Vec<f64>,
+    /// Wall acceleration (eq. 10 with the wall's γ), per velocity unknown; empty for a rigid
+    /// wall.
+    pub wall_acceleration: Vec<f64>,
+    /// Displacement per velocity unknown: the wall's (eq. 11) on wall nodes, the mesh's
+    /// (the extension of the lumen's) on fluid nodes; empty for a rigid wall.
+    pub displacement: Vec<f64>,
+}
+
+impl State {
+    /// At rest at t = 0 with `n_dofs` unknowns, `n_velocity` of them velocities, and the
+    /// wall's arrays when `flexible`.
+    pub fn rest(n_dofs: usize, n_velocity: usize, flexible: bool) -> State {
+        let wall = if flexible { n_velocity } else { 0 };
+        State {
+            step: 0,
+            time: 0.0,
+            solution: vec![0.0; n_dofs],
+            acceleration: vec![0.0; n_velocity],
+            wall_acceleration: vec![0.0; wall],
+            displacement: vec![0.0; wall],
+        }
+    }
 }
 
 /// One row of the run's log: a step.
@@ -37,6 +61,13 @@ pub struct StepRecord {
     /// Flow rate in through the inlet, and the net flow out through every opening [m³/s].
     pub inflow: f64,
     pub net_outflow: f64,
+    /// Flexible wall: the smallest det J/det J_ref of the fluid mesh (1 at rest), the lumen's
+    /// volume [m³] (the fluid's, for a rigid wall), and the geometry updates of the step (0 for
+    /// a rigid wall) with the mesh extension's linear iterations.
+    pub min_jacobian: f64,
+    pub lumen_volume: f64,
+    pub interface_iterations: usize,
+    pub mesh_linear_iterations: usize,
 }
 
 /// One nonlinear iteration, for the residual history.
@@ -48,14 +79,16 @@ pub struct IterationRecord {
     pub linear_iterations: usize,
 }
 
-/// The fluid part of the mesh as a VTU grid, with the map from mesh nodes to its points.
+/// The solved part of the mesh (the fluid, and the wall when it is flexible) as a VTU grid,
+/// with the map from mesh nodes to its points.
 pub struct FieldWriter {
     grid: Grid,
     /// Mesh node of each grid point.
     nodes: Vec<u32>,
-    /// For each grid point, the two pressure vertices whose mean is its pressure (the P1
-    /// pressure at an edge node of the reference element); a vertex names itself twice.
-    pressure_from: Vec<[u32; 2]>,
+    /// For each grid point, the two pressure unknowns whose mean is its pressure (the P1
+    /// pressure at an edge node of the reference element; a vertex names itself twice), or
+    /// none for a node of the wall alone (written as 0).
+    pressure_from: Vec<Option<[u32; 2]>>,
 }
 
 impl FieldWriter {
@@ -63,28 +96,26 @@ impl FieldWriter {
         let mesh = system.mesh;
         let mut point_of = vec![u32::MAX; mesh.points.len()];
         let mut nodes = Vec::new();
-        let mut pressure_from = Vec::new();
+        let mut pressure_from = vec![None; 0];
         let mut connectivity = Vec::new();
-        for (t, tet) in mesh.tets.iter().enumerate() {
-            if mesh.regions[t] != Region::Fluid {
-                continue;
-            }
+        let pressure = |n: u32| system.dofs.pressure_dof(n).map(|d| d as u32);
+        // Fluid elements first, so that a lumen node takes its pressure from the fluid.
+        for (tet, _) in system.tets.iter().zip(&system.regions) {
             for (a, &n) in tet.iter().enumerate() {
                 if point_of[n as usize] == u32::MAX {
                     point_of[n as usize] = nodes.len() as u32;
                     nodes.push(n);
                     let pair = if a < 4 {
-                        [n, n]
+                        pressure(n).map(|p| [p, p])
                     } else {
                         let (i, j) = TET10_EDGES[a - 4];
-                        [tet[i], tet[j]]
+                        pressure(tet[i]).zip(pressure(tet[j])).map(|(p, q)| [p, q])
                     };
-                    pressure_from.push(pair.map(|v| system.dofs.pressure_dof(v).unwrap() as u32));
+                    pressure_from.push(pair);
                 }
                 connectivity.push(point_of[n as usize]);
             }
         }
-        let n_cells = connectivity.len() / 10;
         let grid = Grid {
             points: nodes.iter().map(|&n| mesh.points[n as usize]).collect(),
             nodes_per_cell: 10,
@@ -93,7 +124,7 @@ impl FieldWriter {
             point_data: Vec::new(),
             cell_data: vec![Field::ids(
                 "region",
-                std::iter::repeat_n(Region::Fluid.id() as i64, n_cells),
+                system.regions.iter().map(|r| r.id() as i64),
             )],
         };
         FieldWriter {
@@ -103,18 +134,20 @@ impl FieldWriter {
         }
     }
 
-    /// The grid with the state's fields: `velocity` (3 components) and `pressure`.
+    /// The grid with the state's fields: `velocity` (3 components), `pressure`, `node` (the
+    /// mesh node), and for a flexible wall `displacement`, with the points where the mesh is
+    /// (reference plus displacement: the deformed artery, no warp needed).
     pub fn grid(&self, system: &FlowSystem, state: &State) -> Grid {
         let x = &state.solution;
-        let mut velocity = Vec::with_capacity(3 * self.nodes.len());
-        for &n in &self.nodes {
-            let d = system.dofs.velocity_dof(n, 0).expect("fluid node");
-            velocity.extend_from_slice(&x[d..d + 3]);
-        }
+        let at = |v: &[f64], n: u32| {
+            let d = system.dofs.velocity_dof(n, 0).expect("velocity node");
+            [v[d], v[d + 1], v[d + 2]]
+        };
+        let velocity = self.nodes.iter().flat_map(|&n| at(x, n)).collect();
         let pressure = self
             .pressure_from
             .iter()
-            .map(|[a, b]| 0.5 * (x[*a as usize] + x[*b as usize]))
+            .map(|p| p.map_or(0.0, |[a, b]| 0.5 * (x[a as usize] + x[b as usize])))
             .collect();
         let mut grid = self.grid.clone();
         grid.point_data = vec![
@@ -122,6 +155,18 @@ impl FieldWriter {
             Field::real("pressure", 1, pressure),
             Field::ids("node", self.nodes.iter().map(|&n| n as i64)),
         ];
+        if !state.displacement.is_empty() {
+            let u = &state.displacement;
+            for (p, &n) in grid.points.iter_mut().zip(&self.nodes) {
+                let d = at(u, n);
+                for c in 0..3 {
+                    p[c] += d[c];
+                }
+            }
+            let displacement = self.nodes.iter().flat_map(|&n| at(u, n)).collect();
+            grid.point_data
+                .push(Field::real("displacement", 3, displacement));
+        }
         grid
     }
 }
@@ -170,6 +215,10 @@ pub fn step_table(rows: &[StepRecord]) -> DataFrame {
         column("solve_seconds", rows, |r| r.solve_seconds),
         column("inflow", rows, |r| r.inflow),
         column("net_outflow", rows, |r| r.net_outflow),
+        column("min_jacobian", rows, |r| r.min_jacobian),
+        column("lumen_volume", rows, |r| r.lumen_volume),
+        count("interface_iterations", rows, |r| r.interface_iterations),
+        count("mesh_linear_iterations", rows, |r| r.mesh_linear_iterations),
     ])
     .expect("columns of equal length")
 }
@@ -207,11 +256,14 @@ pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
             .into_no_null_iter()
             .collect())
     };
-    let (step, nl, lin) = (
+    let (step, nl, lin, ii, ml) = (
         u("step")?,
         u("nonlinear_iterations")?,
         u("linear_iterations")?,
+        u("interface_iterations")?,
+        u("mesh_linear_iterations")?,
     );
+    let (jmin, vol) = (f("min_jacobian")?, f("lumen_volume")?);
     let (time, r0, r, ta, ts, qin, qnet) = (
         f("time")?,
         f("first_residual")?,
@@ -233,11 +285,15 @@ pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
             solve_seconds: ts[i],
             inflow: qin[i],
             net_outflow: qnet[i],
+            min_jacobian: jmin[i],
+            lumen_volume: vol[i],
+            interface_iterations: ii[i],
+            mesh_linear_iterations: ml[i],
         })
         .collect())
 }
 
-const CHECKPOINT_MAGIC: &[u8; 8] = b"HEMOCK01";
+const CHECKPOINT_MAGIC: &[u8; 8] = b"HEMOCK02";
 
 /// `dir/checkpoint_<step>.bin`.
 pub fn checkpoint_path(dir: &Path, step: usize) -> PathBuf {
@@ -250,7 +306,12 @@ pub fn write_checkpoint(path: &Path, state: &State) -> std::io::Result<()> {
         w.write_all(CHECKPOINT_MAGIC)?;
         w.write_all(&(state.step as u64).to_le_bytes())?;
         w.write_all(&state.time.to_le_bytes())?;
-        for v in [&state.solution, &state.acceleration] {
+        for v in [
+            &state.solution,
+            &state.acceleration,
+            &state.wall_acceleration,
+            &state.displacement,
+        ] {
             w.write_all(&(v.len() as u64).to_le_bytes())?;
             for x in v.iter() {
                 w.write_all(&x.to_le_bytes())?;
@@ -260,8 +321,14 @@ pub fn write_checkpoint(path: &Path, state: &State) -> std::io::Result<()> {
     })
 }
 
-/// Read a checkpoint, checking it belongs to a system of `n_dofs` unknowns.
-pub fn read_checkpoint(path: &Path, n_dofs: usize, n_velocity: usize) -> Result<State, String> {
+/// Read a checkpoint, checking it belongs to a system of `n_dofs` unknowns (`n_velocity` of
+/// them velocities, with the wall's arrays when `flexible`).
+pub fn read_checkpoint(
+    path: &Path,
+    n_dofs: usize,
+    n_velocity: usize,
+    flexible: bool,
+) -> Result<State, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let bad = |what: &str| format!("{}: not a checkpoint of this run: {what}", path.display());
     if bytes.len() < 24 || &bytes[..8] != CHECKPOINT_MAGIC {
@@ -277,7 +344,8 @@ pub fn read_checkpoint(path: &Path, n_dofs: usize, n_velocity: usize) -> Result<
     let time = f64::from_le_bytes(word(16)?);
     let mut at = 24;
     let mut arrays = Vec::new();
-    for expected in [n_dofs, n_velocity] {
+    let wall = if flexible { n_velocity } else { 0 };
+    for expected in [n_dofs, n_velocity, wall, wall] {
         let n = u64::from_le_bytes(word(at)?) as usize;
         if n != expected {
             return Err(bad(&format!("{n} values where the mesh has {expected}")));
@@ -290,13 +358,15 @@ pub fn read_checkpoint(path: &Path, n_dofs: usize, n_velocity: usize) -> Result<
         }
         arrays.push(v);
     }
-    let acceleration = arrays.pop().expect("two arrays");
-    let solution = arrays.pop().expect("two arrays");
+    let [solution, acceleration, wall_acceleration, displacement]: [Vec<f64>; 4] =
+        arrays.try_into().expect("four arrays");
     Ok(State {
         step,
         time,
         solution,
         acceleration,
+        wall_acceleration,
+        displacement,
     })
 }
 

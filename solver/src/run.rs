@@ -19,18 +19,24 @@ use crate::output::{
     checkpoint_path, iteration_table, latest_checkpoint, read_checkpoint, read_step_table,
     step_table, write_checkpoint, write_pvd, FieldWriter, IterationRecord, State, StepRecord,
 };
-use crate::system::FlowSystem;
+use crate::motion::MeshMotion;
+use crate::system::{FlowSystem, StepData};
 use crate::time::GeneralizedAlpha;
+use crate::wall::{Solid, WallWeights};
 use nalgebra::Vector3;
 use pipeline::case::{Case, Simulation};
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
 use pipeline::sidecar::Sidecar;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Instant;
 
-/// A converged step (solution, log row, residual history), or why it failed and the history.
-type StepOutcome =
-    Result<(Vec<f64>, StepRecord, Vec<IterationRecord>), (String, Vec<IterationRecord>)>;
+/// A converged step (solution, displacement, log row, residual history), or why it failed and
+/// the history.
+type StepOutcome = Result<
+    (Vec<f64>, Vec<f64>, StepRecord, Vec<IterationRecord>),
+    (String, Vec<IterationRecord>),
+>;
 
 /// Newton takes over from Picard once the residual is below this fraction of the step's
 /// first: close enough for its quadratic convergence, far enough to save most iterations.
@@ -64,6 +70,8 @@ pub struct Run<'m> {
     pub system: FlowSystem<'m>,
     pub conditions: Conditions,
     writer: FieldWriter,
+    /// The fluid mesh's motion, for a flexible wall.
+    motion: Option<Mutex<MeshMotion>>,
     /// Faces of every opening, inlet first.
     openings: Vec<(String, Vec<usize>)>,
     out: PathBuf,
@@ -100,8 +108,21 @@ impl<'m> Run<'m> {
                 .expect("validated: a case with simulations has [fluid]"),
         );
         let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)?;
-        let system = FlowSystem::new(mesh, fluid, &conditions.pressure_level_vertices(mesh));
+        let solid = sim.wall.elastic().map(|w| Solid::from(*w));
+        let system = FlowSystem::new(
+            mesh,
+            fluid,
+            solid,
+            &conditions.pressure_level_vertices(mesh),
+        );
         let writer = FieldWriter::new(&system);
+        let motion = match solid {
+            Some(_) => Some(Mutex::new(
+                MeshMotion::new(mesh, &system.dofs, &|tag| conditions.mesh_held(tag))
+                    .map_err(|e| format!("mesh motion: {e}"))?,
+            )),
+            None => None,
+        };
         let openings = case
             .openings()
             .iter()
@@ -115,6 +136,7 @@ impl<'m> Run<'m> {
             system,
             conditions,
             writer,
+            motion,
             openings,
             out: paths.out_dir.clone(),
             quiet: false,
@@ -128,6 +150,10 @@ impl<'m> Run<'m> {
 
     fn checkpoints_dir(&self) -> PathBuf {
         self.out.join("checkpoints")
+    }
+
+    fn flexible(&self) -> bool {
+        self.system.solid.is_some()
     }
 
     /// Flux of the state's velocity out through each opening.
@@ -176,12 +202,11 @@ impl<'m> Run<'m> {
             ),
             None => (0.0, 1, None),
         };
-        let mut state = self.initial.clone().unwrap_or(State {
-            step: 0,
-            time: 0.0,
-            solution: vec![0.0; n],
-            acceleration: vec![0.0; nv],
-        });
+        let flexible = self.flexible();
+        let mut state = self
+            .initial
+            .clone()
+            .unwrap_or_else(|| State::rest(n, nv, flexible));
         let mut steps: Vec<StepRecord> = Vec::new();
         let mut iterations: Vec<IterationRecord> = Vec::new();
         let log_path = self.out.join("log.parquet");
@@ -193,7 +218,7 @@ impl<'m> Run<'m> {
                     self.checkpoints_dir().display()
                 )
             })?;
-            state = read_checkpoint(&ck, n, nv)?;
+            state = read_checkpoint(&ck, n, nv, flexible)?;
             if (state.time - state.step as f64 * dt).abs() > 1e-9 * dt.max(1e-300) {
                 return Err(format!(
                     "{}: step {} at t = {} s does not fall on this case's steps of {dt} s",
@@ -253,11 +278,12 @@ impl<'m> Run<'m> {
                 t_new,
                 &weights,
                 rho_cm,
+                dt,
                 ga.is_some(),
                 &mut values,
                 &mut rhs,
             );
-            let (x, mut record, history) = match outcome {
+            let (x, displacement, mut record, history) = match outcome {
                 Ok(ok) => ok,
                 Err((message, history)) => {
                     iterations.extend(history);
@@ -278,22 +304,37 @@ impl<'m> Run<'m> {
                 }
             };
             iterations.extend(history);
+            // One acceleration history per side (eq. 10 with each side's γ), from the same v.
             let acceleration = match &ga {
                 Some(ga) => (0..nv)
                     .map(|i| ga.acceleration(x[i], state.solution[i], state.acceleration[i], dt))
                     .collect(),
                 None => state.acceleration,
             };
+            let wall_acceleration = match (&ga, flexible) {
+                (Some(_), true) => {
+                    let gs = GeneralizedAlpha::second_order(self.rho_inf());
+                    (0..nv)
+                        .map(|i| {
+                            gs.acceleration(x[i], state.solution[i], state.wall_acceleration[i], dt)
+                        })
+                        .collect()
+                }
+                _ => state.wall_acceleration,
+            };
             state = State {
                 step,
                 time: t_new,
                 solution: x,
                 acceleration,
+                wall_acceleration,
+                displacement,
             };
             observe(&state);
             let fluxes = self.opening_fluxes(&state);
             record.inflow = -fluxes[0].1;
             record.net_outflow = fluxes.iter().map(|(_, q)| q).sum();
+            record.lumen_volume = self.system.fluid_volume(&state.displacement);
             if !self.quiet {
                 println!(
                     "step {step}/{n_steps} t = {t_new:.6} s: {} nonlinear ({} linear) iterations, residual {:.2e} → {:.2e}, inflow {:.4e} m³/s, net outflow {:.1e}, assembly {:.2} s, solve {:.2} s",
@@ -342,7 +383,15 @@ impl<'m> Run<'m> {
             .map_err(|e| e.to_string())
     }
 
-    /// Picard iterations of one step. On failure, the message and the residual history.
+    /// ρ∞ of the time stepping (unused by a steady solve).
+    fn rho_inf(&self) -> f64 {
+        self.sim.time.map_or(0.5, |t| t.rho_inf)
+    }
+
+    /// The nonlinear iterations of one step: Picard, then Newton; with a flexible wall each
+    /// iteration first moves the mesh to where the iterate puts the wall (eq. 11 on the wall,
+    /// the extension into the fluid), so the step converges in flow and geometry together.
+    /// On failure, the message and the residual history.
     #[allow(clippy::too_many_arguments)]
     fn solve_step(
         &self,
@@ -351,6 +400,7 @@ impl<'m> Run<'m> {
         t_new: f64,
         weights: &Weights,
         rho_cm: f64,
+        dt: f64,
         transient: bool,
         values: &mut [f64],
         rhs: &mut [f64],
@@ -358,7 +408,6 @@ impl<'m> Run<'m> {
         let nv = self.system.dofs.n_velocity();
         let settings = &self.sim.solver;
         let mut x = state.solution.clone();
-        let old = transient.then(|| (&state.solution[..nv], &state.acceleration[..]));
         let mut history = Vec::new();
         let mut record = StepRecord {
             step,
@@ -371,7 +420,32 @@ impl<'m> Run<'m> {
             solve_seconds: 0.0,
             inflow: 0.0,
             net_outflow: 0.0,
+            min_jacobian: 1.0,
+            lumen_volume: 0.0,
+            interface_iterations: 0,
+            mesh_linear_iterations: 0,
         };
+        // The wall's generalized-α (second-order family) and the displacement its stiffness
+        // acts on from the last step, ũⁿ (eq. 13).
+        let wall_ga = GeneralizedAlpha::second_order(self.rho_inf());
+        let flexible = self.flexible();
+        let (wall_weights, wall_history) = if flexible && transient {
+            let h = (0..nv)
+                .map(|i| {
+                    wall_ga.stiffness_history(
+                        state.displacement[i],
+                        state.solution[i],
+                        state.wall_acceleration[i],
+                        dt,
+                    )
+                })
+                .collect();
+            (WallWeights::generalized_alpha(&wall_ga, dt), h)
+        } else {
+            (WallWeights::STATIC, Vec::new())
+        };
+        let mut displacement = state.displacement.clone();
+        let mut mesh_velocity = vec![0.0; displacement.len()];
         // The conditions of the step's time, the same at every iteration; the iterate starts
         // on them.
         let imposed = self.system.imposed(&self.conditions, t_new);
@@ -393,8 +467,51 @@ impl<'m> Run<'m> {
         let mut newton = false;
         for k in 0..=settings.max_nonlinear {
             let t0 = Instant::now();
-            self.system
-                .assemble(&x[..nv], old, newton, weights, values, rhs);
+            if flexible && transient {
+                // The wall where the iterate puts it (eq. 11), and the fluid mesh after it.
+                for i in 0..nv {
+                    if self.system.wall_node[i / 3] {
+                        displacement[i] = wall_ga.displacement(
+                            state.displacement[i],
+                            x[i],
+                            state.solution[i],
+                            state.wall_acceleration[i],
+                            dt,
+                        );
+                    }
+                }
+                let motion = self.motion.as_ref().expect("a flexible run moves its mesh");
+                let mut motion = motion.lock().expect("not poisoned");
+                match motion.extend(&displacement.clone(), &mut displacement) {
+                    Ok(its) => record.mesh_linear_iterations += its,
+                    Err(e) => return fail(format!("mesh motion: {e}"), &history),
+                }
+                for i in 0..nv {
+                    mesh_velocity[i] = if self.system.fluid_node[i / 3] {
+                        (displacement[i] - state.displacement[i]) / dt
+                    } else {
+                        0.0
+                    };
+                }
+                let (jmin, cell) = self.system.min_jacobian(&displacement);
+                record.min_jacobian = jmin;
+                record.interface_iterations += 1;
+                if jmin <= 0.0 {
+                    return fail(
+                        format!("fluid element {cell} of mesh.vtu is inverted by the wall's motion (det J/det J_ref = {jmin:.3})"),
+                        &history,
+                    );
+                }
+            }
+            let data = StepData {
+                old: transient.then_some(state),
+                weights: *weights,
+                wall_weights,
+                wall_history: &wall_history,
+                mesh_displacement: &displacement,
+                mesh_velocity: &mesh_velocity,
+            };
+            self.system.assemble(&x[..nv], &data, newton, values, rhs);
             self.system.impose(&imposed, values, rhs);
             record.assembly_seconds += t0.elapsed().as_secs_f64();
             self.system.pattern.mul(values, &x, &mut r);
@@ -421,7 +538,7 @@ impl<'m> Run<'m> {
                 return fail("the residual is not a number".into(), &history);
             }
             if res <= settings.nonlinear_tolerance * record.first_residual.max(b_norm) {
-                return Ok((x, record, history));
+                return Ok((x, displacement, record, history));
             }
             if res > GROWTH_LIMIT * record.first_residual {
                 return fail(
@@ -442,8 +559,7 @@ impl<'m> Run<'m> {
                 // Reassemble Newton's matrix at this iterate (the residual is the same).
                 newton = true;
                 let t0 = Instant::now();
-                self.system
-                    .assemble(&x[..nv], old, true, weights, values, rhs);
+                self.system.assemble(&x[..nv], &data, true, values, rhs);
                 self.system.impose(&imposed, values, rhs);
                 record.assembly_seconds += t0.elapsed().as_secs_f64();
             }

@@ -1,12 +1,18 @@
-//! The discrete flow problem on one mesh: DOF map, sparsity pattern and element colouring built
+//! The discrete problem on one mesh: DOF map, sparsity pattern and element colouring built
 //! once; each nonlinear iteration refills the matrix in place, applies the boundary
 //! conditions, and solves (directly, or by FGMRES with the block preconditioner).
 //!
-//! Rigid walls: the velocity lives on the fluid's nodes only. The flexible wall (next) adds
-//! the wall region to the same DOF map and its element kernel to the same assembly.
+//! Rigid walls: the velocity lives on the fluid's nodes only. A flexible wall adds the wall
+//! region to the same DOF map — the lumen's nodes carry one velocity for both sides — and its
+//! element kernel ([`crate::wall`]) to the same assembly: the monolithic system is the sum of
+//! the fluid's and the wall's element matrices over the shared velocity unknowns. The fluid's
+//! elements are integrated on the moving mesh (reference positions plus the mesh
+//! displacement), the wall's on the reference configuration (small strain).
 
 use crate::boundary::Conditions;
 use crate::fluid::{fluid_element, Fluid, History, Weights};
+use crate::output::State;
+use crate::wall::{wall_element, Solid, WallHistory, WallWeights};
 use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
 use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor};
 use fem::assembler::{Assembler, Scatter};
@@ -33,9 +39,17 @@ pub struct FlowSystem<'m> {
     pub mesh: &'m TaggedMesh,
     pub dofs: DofMap,
     pub fluid: Fluid,
-    /// The fluid's tetrahedra: mesh indices and nodes.
-    cells: Vec<usize>,
-    tets: Vec<[u32; 10]>,
+    /// The wall's material when the wall is flexible.
+    pub solid: Option<Solid>,
+    /// The tetrahedra that carry velocity (the fluid's, then the wall's): mesh indices, nodes,
+    /// regions.
+    pub cells: Vec<usize>,
+    pub tets: Vec<[u32; 10]>,
+    pub regions: Vec<Region>,
+    /// Which velocity nodes belong to a fluid element, and which to a wall element (the
+    /// lumen's belong to both).
+    pub fluid_node: Vec<bool>,
+    pub wall_node: Vec<bool>,
     pub pattern: SparsityPattern,
     assembler: Assembler,
     scatter: Scatter,
@@ -58,6 +72,20 @@ pub struct Imposed {
     pub values: Vec<(usize, f64)>,
     /// Which rows are imposed.
     pub fixed: Vec<bool>,
+}
+
+/// What one step's assembly needs besides the iterate: the last step's state and the time
+/// integrator's weights on both regions, and where the mesh is.
+pub struct StepData<'a> {
+    /// The last step (None for a steady solve).
+    pub old: Option<&'a State>,
+    pub weights: Weights,
+    pub wall_weights: WallWeights,
+    /// ũⁿ of the wall's equation (13) per velocity unknown (empty without a wall or steady).
+    pub wall_history: &'a [f64],
+    /// The mesh displacement and mesh velocity per velocity unknown (empty: at rest).
+    pub mesh_displacement: &'a [f64],
+    pub mesh_velocity: &'a [f64],
 }
 
 /// The outcome of one linear solve.
@@ -115,32 +143,56 @@ pub fn pressure_operators(
 }
 
 impl<'m> FlowSystem<'m> {
-    /// Build the DOF map, pattern, colouring and pressure operators for the fluid of `mesh`.
-    /// `pressure_fixed` are the fluid vertices where the pressure level is set.
-    pub fn new(mesh: &'m TaggedMesh, fluid: Fluid, pressure_fixed: &[u32]) -> FlowSystem<'m> {
-        let cells: Vec<usize> = (0..mesh.tets.len())
-            .filter(|&t| mesh.regions[t] == Region::Fluid)
-            .collect();
+    /// Build the DOF map, pattern, colouring and pressure operators for the fluid of `mesh`,
+    /// and its wall when `solid` is given. `pressure_fixed` are the fluid vertices where the
+    /// pressure level is set.
+    pub fn new(
+        mesh: &'m TaggedMesh,
+        fluid: Fluid,
+        solid: Option<Solid>,
+        pressure_fixed: &[u32],
+    ) -> FlowSystem<'m> {
+        let solved: &[Region] = match solid {
+            Some(_) => &[Region::Fluid, Region::Wall],
+            None => &[Region::Fluid],
+        };
+        let mut cells: Vec<usize> = Vec::new();
+        for region in solved {
+            cells.extend((0..mesh.tets.len()).filter(|&t| mesh.regions[t] == *region));
+        }
         let tets: Vec<[u32; 10]> = cells.iter().map(|&t| mesh.tets[t]).collect();
-        let dofs = DofMap::new(
-            mesh.points.len(),
-            &mesh.tets,
-            &mesh.regions,
-            &[Region::Fluid],
-        );
-        let pattern = SparsityPattern::from_elements(dofs.n_dofs(), tets.len(), |e, out| {
-            dofs.element_dofs(&tets[e], Region::Fluid, out)
-        });
+        let regions: Vec<Region> = cells.iter().map(|&t| mesh.regions[t]).collect();
+        let dofs = DofMap::new(mesh.points.len(), &mesh.tets, &mesh.regions, solved);
+        let element_dofs =
+            |e: usize, out: &mut Vec<usize>| dofs.element_dofs(&tets[e], regions[e], out);
+        let pattern = SparsityPattern::from_elements(dofs.n_dofs(), tets.len(), element_dofs);
         let assembler = Assembler::new(mesh.points.len(), &tets);
-        let scatter = Scatter::new(&pattern, tets.len(), |e, out| {
-            dofs.element_dofs(&tets[e], Region::Fluid, out)
-        });
+        let scatter = Scatter::new(&pattern, tets.len(), element_dofs);
         // Degree 5: exact for the convection term β·∇v·w on straight elements (14 points).
         let reference = ReferenceValues::new(QuadratureRule::tet_symmetric(5));
+        let mut fluid_node = vec![false; dofs.n_velocity_nodes];
+        let mut wall_node = vec![false; dofs.n_velocity_nodes];
+        for (tet, region) in tets.iter().zip(&regions) {
+            let flags = match region {
+                Region::Fluid => &mut fluid_node,
+                Region::Wall => &mut wall_node,
+            };
+            for &n in tet {
+                flags[dofs.velocity_node[n as usize] as usize] = true;
+            }
+        }
 
         let np = dofs.n_pressure;
-        let (ppattern, mut lap, mass) =
-            pressure_operators(mesh, &cells, &tets, &dofs, &assembler, &reference);
+        let n_fluid = regions.iter().filter(|r| **r == Region::Fluid).count();
+        let fluid_assembler = Assembler::new(mesh.points.len(), &tets[..n_fluid]);
+        let (ppattern, mut lap, mass) = pressure_operators(
+            mesh,
+            &cells[..n_fluid],
+            &tets[..n_fluid],
+            &dofs,
+            &fluid_assembler,
+            &reference,
+        );
         let mut scratch = vec![0.0; np];
         for &v in pressure_fixed {
             let k = dofs.pressure_node[v as usize] as usize;
@@ -151,8 +203,12 @@ impl<'m> FlowSystem<'m> {
             mesh,
             dofs,
             fluid,
+            solid,
             cells,
             tets,
+            regions,
+            fluid_node,
+            wall_node,
             pattern,
             assembler,
             scatter,
@@ -167,27 +223,47 @@ impl<'m> FlowSystem<'m> {
         self.dofs.n_dofs()
     }
 
-    /// Nodal vectors of the velocity-block array `v` at an element's nodes.
+    /// Nodal vectors of the velocity-block array `v` at an element's nodes (zero for an
+    /// empty `v`).
     fn nodal(&self, v: &[f64], tet: &[u32; 10]) -> [Vector3<f64>; 10] {
+        if v.is_empty() {
+            return [Vector3::zeros(); 10];
+        }
         std::array::from_fn(|a| {
-            let d = self.dofs.velocity_dof(tet[a], 0).expect("fluid node");
+            let d = self.dofs.velocity_dof(tet[a], 0).expect("velocity node");
             Vector3::new(v[d], v[d + 1], v[d + 2])
         })
     }
 
-    /// Assemble the Oseen matrix and right-hand side, advecting with `advecting` (velocity
-    /// block), with the last step's velocity and acceleration `old` (both velocity blocks);
-    /// with `newton`, Newton's matrix instead (the mesh is at rest, so the advecting velocity
-    /// is the iterate).
+    /// The nodes of element `e` where the mesh is: reference positions plus `displacement`
+    /// (per velocity unknown; empty: the reference).
+    pub fn element_nodes(&self, e: usize, displacement: &[f64]) -> [[f64; 3]; 10] {
+        let mut x = self.mesh.tet_nodes(self.cells[e]);
+        if !displacement.is_empty() {
+            let d = self.nodal(displacement, &self.tets[e]);
+            for a in 0..10 {
+                for c in 0..3 {
+                    x[a][c] += d[a][c];
+                }
+            }
+        }
+        x
+    }
+
+    /// Assemble the matrix and right-hand side of one nonlinear iteration at the velocity
+    /// iterate `iterate` (velocity block). Fluid elements: the Oseen matrix advecting with
+    /// β = v_k − v_m on the moving mesh, or with `newton` Newton's matrix (the mesh motion's
+    /// dependence on v is not differentiated). Wall elements: eq. (13) on the reference
+    /// configuration.
     pub fn assemble(
         &self,
-        advecting: &[f64],
-        old: Option<(&[f64], &[f64])>,
+        iterate: &[f64],
+        step: &StepData,
         newton: bool,
-        weights: &Weights,
         values: &mut [f64],
         rhs: &mut [f64],
     ) {
+        let nv = self.dofs.n_velocity();
         self.assembler.assemble_with(
             &self.scatter,
             values,
@@ -195,34 +271,107 @@ impl<'m> FlowSystem<'m> {
             ElementValues::default,
             |e, ev, local| {
                 let tet = &self.tets[e];
-                ev.reinit(&self.reference, &self.mesh.tet_nodes(self.cells[e]))
-                    .expect("a valid element");
-                let beta = self.nodal(advecting, tet);
-                let history = match old {
-                    Some((v, a)) => History {
-                        velocity: self.nodal(v, tet),
-                        acceleration: self.nodal(a, tet),
-                    },
-                    None => History::ZERO,
-                };
-                fluid_element(
-                    &self.reference,
-                    ev,
-                    &beta,
-                    &history,
-                    newton.then_some(&beta),
-                    &self.fluid,
-                    weights,
-                    |_| Vector3::zeros(),
-                    local,
-                );
+                match self.regions[e] {
+                    Region::Fluid => {
+                        ev.reinit(&self.reference, &self.element_nodes(e, step.mesh_displacement))
+                            .expect("elements checked before assembly");
+                        let v = self.nodal(iterate, tet);
+                        let vm = self.nodal(step.mesh_velocity, tet);
+                        let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| v[a] - vm[a]);
+                        let history = match step.old {
+                            Some(old) => History {
+                                velocity: self.nodal(&old.solution[..nv], tet),
+                                acceleration: self.nodal(&old.acceleration, tet),
+                            },
+                            None => History::ZERO,
+                        };
+                        fluid_element(
+                            &self.reference,
+                            ev,
+                            &beta,
+                            &history,
+                            newton.then_some(&v),
+                            &self.fluid,
+                            &step.weights,
+                            |_| Vector3::zeros(),
+                            local,
+                        );
+                    }
+                    Region::Wall => {
+                        ev.reinit(&self.reference, &self.mesh.tet_nodes(self.cells[e]))
+                            .expect("a valid element");
+                        let history = match step.old {
+                            Some(old) => WallHistory {
+                                velocity: self.nodal(&old.solution[..nv], tet),
+                                acceleration: self.nodal(&old.wall_acceleration, tet),
+                                displacement: self.nodal(step.wall_history, tet),
+                            },
+                            None => WallHistory::ZERO,
+                        };
+                        wall_element(
+                            &self.reference,
+                            ev,
+                            &history,
+                            self.solid.as_ref().expect("wall elements have a solid"),
+                            &step.wall_weights,
+                            local,
+                        );
+                    }
+                }
             },
         );
     }
 
-    /// The conditions at time `t` resolved to unknowns: the openings' tractions as loads, the
-    /// imposed velocities and the pinned pressure as values (in order: no-slip, last, wins on
-    /// the rims). Computed once per step; [`FlowSystem::impose`] applies it after each assembly.
+    /// The smallest ratio det J(x_ref + d)/det J(x_ref) over the fluid elements' quadrature
+    /// points for the mesh displacement `d` (per velocity unknown), and the mesh cell where it
+    /// is: ≤ 0 is an inverted element.
+    pub fn min_jacobian(&self, displacement: &[f64]) -> (f64, usize) {
+        use rayon::prelude::*;
+        (0..self.cells.len())
+            .into_par_iter()
+            .filter(|&e| self.regions[e] == Region::Fluid)
+            .map(|e| {
+                let x0 = self.mesh.tet_nodes(self.cells[e]);
+                let x = self.element_nodes(e, displacement);
+                let mut worst = f64::INFINITY;
+                for l in &self.reference.rule.points {
+                    let l = [l[0], l[1], l[2], l[3]];
+                    let j0 = pipeline::mesh::tet10_jacobian(&x0, l).determinant();
+                    let j = pipeline::mesh::tet10_jacobian(&x, l).determinant();
+                    worst = worst.min(j / j0);
+                }
+                (worst, self.cells[e])
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+            .unwrap_or((1.0, 0))
+    }
+
+    /// The volume of the fluid where the mesh is (curved elements, exact for P2 maps).
+    pub fn fluid_volume(&self, displacement: &[f64]) -> f64 {
+        use rayon::prelude::*;
+        let parts: Vec<f64> = (0..self.cells.len())
+            .into_par_iter()
+            .filter(|&e| self.regions[e] == Region::Fluid)
+            .map(|e| {
+                let x = self.element_nodes(e, displacement);
+                self.reference
+                    .rule
+                    .points
+                    .iter()
+                    .zip(&self.reference.rule.weights)
+                    .map(|(l, w)| {
+                        w * pipeline::mesh::tet10_jacobian(&x, [l[0], l[1], l[2], l[3]])
+                            .determinant()
+                    })
+                    .sum::<f64>()
+            })
+            .collect();
+        parts.iter().sum()
+    }
+
+    /// The conditions at time `t` resolved to unknowns: the openings' (and the wall's outer)
+    /// tractions as loads, the imposed velocities, the wall's held end rings and the pinned
+    /// pressure as values (in order: no-slip wins on the rims). Computed once per step; [`FlowSystem::impose`] applies it after each assembly.
     pub fn imposed(&self, conditions: &Conditions, t: f64) -> Imposed {
         let mut load = vec![0.0; self.n_dofs()];
         conditions.add_tractions(self.mesh, &self.dofs, t, &mut load);
@@ -237,6 +386,9 @@ impl<'m> FlowSystem<'m> {
             for c in 0..3 {
                 values.push((self.dofs.velocity_dof(node, c).expect("fluid node"), v[c]));
             }
+        }
+        for &(node, c) in &conditions.end_rings {
+            values.push((self.dofs.velocity_dof(node, c).expect("wall node"), 0.0));
         }
         if let Some(v) = conditions.pressure_pin {
             values.push((self.dofs.pressure_dof(v).expect("fluid vertex"), 0.0));

@@ -110,12 +110,7 @@ fn simulate() -> Errors {
 
     // The analytic state at t = 0: velocity, and acceleration by a centred difference.
     let dofs = &run.system.dofs;
-    let mut initial = State {
-        step: 0,
-        time: 0.0,
-        solution: vec![0.0; dofs.n_dofs()],
-        acceleration: vec![0.0; dofs.n_velocity()],
-    };
+    let mut initial = State::rest(dofs.n_dofs(), dofs.n_velocity(), false);
     let radius_of = |p: &[f64; 3]| (p[1] * p[1] + p[2] * p[2]).sqrt().min(r);
     let h = 1e-4 * period;
     for (n, p) in mesh.points.iter().enumerate() {

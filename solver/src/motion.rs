@@ -1,0 +1,227 @@
+//! ALE mesh motion: the wall's displacement on the lumen, extended into the fluid mesh.
+//!
+//! The extension is harmonic with Jacobian stiffening: each component d of the fluid mesh's
+//! displacement solves
+//!
+//! ```text
+//! ∇·(k_e ∇d) = 0 in Ω_f,   d = u_s on Γ (the lumen),   d = 0 (or d·n = 0) on the openings,
+//! k_e = V̄ / V_e,
+//! ```
+//!
+//! on the reference mesh, with V_e the element's volume and V̄ the mean. Why this one: it is
+//! linear with a matrix fixed for the whole run (assembled and preconditioned once), and the
+//! stiffening makes the small elements of the lumen's boundary layer move nearly rigidly with
+//! the wall, where a plain harmonic extension would squeeze them first. The displacements of
+//! these studies are a few percent of the radius, well within what it handles; an elastic
+//! extension would buy nothing here for three coupled components.
+//!
+//! The openings are held: all components with clamped wall ends, the normal component only
+//! with sliding ends (the openings' normals then lie along coordinate axes, so that is one
+//! component). Lumen nodes take the wall's displacement, which wins on the rims.
+
+use crate::krylov::{Fgmres, Ilu0, Preconditioner};
+use crate::linear::{LinearError, LinearSolver};
+use fem::assembler::{Assembler, Scatter};
+use fem::dofmap::DofMap;
+use fem::element::{ElementValues, ReferenceValues};
+use fem::quadrature::QuadratureRule;
+use fem::sparsity::SparsityPattern;
+use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
+
+/// Relative tolerance of the extension's solves: its error is a displacement of the mesh's
+/// interior, which moves where the flow is computed but not the interface, so 1e-10 of the
+/// wall's displacement is far below the discretisation error.
+const TOLERANCE: f64 = 1e-10;
+
+pub struct MeshMotion {
+    /// The fluid's nodes, numbered for the extension (velocity block only).
+    dofs: DofMap,
+    pattern: SparsityPattern,
+    values: Vec<f64>,
+    /// Rows held, and for each whether it takes the wall's displacement (the lumen) or 0.
+    held: Vec<(usize, Held)>,
+    /// The system's velocity unknown of each extension unknown.
+    to_system: Vec<usize>,
+    solver: Fgmres<Ilu0>,
+    /// The last extension, the start of the next solve.
+    last: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Held {
+    Wall,
+    Zero,
+}
+
+impl Preconditioner for Ilu0 {
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        self.solve(r, z);
+    }
+}
+
+impl MeshMotion {
+    /// The extension on the fluid of `mesh`; `system` numbers the monolithic velocity unknowns
+    /// the wall displacement comes in and the mesh displacement goes out in. `held_component`
+    /// says which components of an opening node are held (all three for clamped ends).
+    pub fn new(
+        mesh: &TaggedMesh,
+        system: &DofMap,
+        opening_held: &dyn Fn(SurfaceTag) -> [bool; 3],
+    ) -> Result<MeshMotion, LinearError> {
+        let cells: Vec<usize> = (0..mesh.tets.len())
+            .filter(|&t| mesh.regions[t] == Region::Fluid)
+            .collect();
+        let tets: Vec<[u32; 10]> = cells.iter().map(|&t| mesh.tets[t]).collect();
+        let dofs = DofMap::new(
+            mesh.points.len(),
+            &mesh.tets,
+            &mesh.regions,
+            &[Region::Fluid],
+        );
+        let n = dofs.n_velocity();
+        let element_dofs = |e: usize, out: &mut Vec<usize>| {
+            out.clear();
+            for &node in &tets[e] {
+                for c in 0..3 {
+                    out.push(dofs.velocity_dof(node, c).expect("fluid node"));
+                }
+            }
+        };
+        let pattern = SparsityPattern::from_elements(n, tets.len(), element_dofs);
+        let scatter = Scatter::new(&pattern, tets.len(), element_dofs);
+        let assembler = Assembler::new(mesh.points.len(), &tets);
+        let mean_volume = cells.iter().map(|&t| mesh.tet_volume(t)).sum::<f64>() / cells.len() as f64;
+        // Degree 2 integrates ∇N_i·∇N_j exactly on straight elements.
+        let reference = ReferenceValues::new(QuadratureRule::tet(2));
+        let mut values = vec![0.0; pattern.nnz()];
+        let mut rhs = vec![0.0; n];
+        assembler.assemble_with(
+            &scatter,
+            &mut values,
+            &mut rhs,
+            ElementValues::default,
+            |e, ev, local| {
+                local.reset(30);
+                ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
+                    .expect("a valid element");
+                let k = mean_volume / ev.dx.iter().sum::<f64>();
+                for q in 0..reference.len() {
+                    let g = &ev.grad_p2[q];
+                    for i in 0..10 {
+                        for j in 0..10 {
+                            let a = k * g[i].dot(&g[j]) * ev.dx[q];
+                            for c in 0..3 {
+                                local.matrix[(3 * i + c) * 30 + 3 * j + c] += a;
+                            }
+                        }
+                    }
+                }
+            },
+        );
+        let mut held_rows: Vec<Option<Held>> = vec![None; n];
+        for f in 0..mesh.faces.len() {
+            let tag = mesh.face_tags[f];
+            if !matches!(
+                tag,
+                SurfaceTag::Inlet | SurfaceTag::Outlet | SurfaceTag::OutletIca | SurfaceTag::OutletEca
+            ) {
+                continue;
+            }
+            let held = opening_held(tag);
+            for &node in &mesh.faces[f] {
+                for c in (0..3).filter(|&c| held[c]) {
+                    held_rows[dofs.velocity_dof(node, c).expect("fluid node")] = Some(Held::Zero);
+                }
+            }
+        }
+        for f in 0..mesh.faces.len() {
+            if mesh.face_tags[f] == SurfaceTag::Lumen {
+                for &node in &mesh.faces[f] {
+                    for c in 0..3 {
+                        held_rows[dofs.velocity_dof(node, c).expect("fluid node")] =
+                            Some(Held::Wall);
+                    }
+                }
+            }
+        }
+        let held: Vec<(usize, Held)> = held_rows
+            .iter()
+            .enumerate()
+            .filter_map(|(d, h)| h.map(|h| (d, h)))
+            .collect();
+        for &(d, _) in &held {
+            pattern.fix_row(&mut values, &mut rhs, d, 0.0);
+        }
+        let mut to_system = vec![0; n];
+        for node in 0..mesh.points.len() as u32 {
+            if let Some(d) = dofs.velocity_dof(node, 0) {
+                let s = system.velocity_dof(node, 0).expect("a fluid node carries velocity");
+                for c in 0..3 {
+                    to_system[d + c] = s + c;
+                }
+            }
+        }
+        let preconditioner = Ilu0::block_jacobi(&pattern, &values, n, 2)?;
+        Ok(MeshMotion {
+            dofs,
+            pattern,
+            values,
+            held,
+            to_system,
+            solver: Fgmres {
+                preconditioner,
+                restart: 100,
+                tol: TOLERANCE,
+                max_iterations: 2000,
+                iterations: 0,
+            },
+            last: vec![0.0; n],
+        })
+    }
+
+    /// Unknowns of the extension.
+    pub fn len(&self) -> usize {
+        self.dofs.n_velocity()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Extend the wall displacement `wall` (per monolithic velocity unknown; read on the
+    /// lumen) into the fluid: writes the fluid nodes' entries of `out` (same numbering).
+    /// Returns the extension's linear iterations.
+    pub fn extend(&mut self, wall: &[f64], out: &mut [f64]) -> Result<usize, LinearError> {
+        let n = self.len();
+        let mut b = vec![0.0; n];
+        for &(d, h) in &self.held {
+            b[d] = match h {
+                Held::Wall => wall[self.to_system[d]],
+                Held::Zero => 0.0,
+            };
+        }
+        // Solve for the change from the last extension: A δ = b − A d_last.
+        let mut r = vec![0.0; n];
+        self.pattern.mul(&self.values, &self.last, &mut r);
+        for (ri, bi) in r.iter_mut().zip(&b) {
+            *ri = bi - *ri;
+        }
+        let scale = crate::krylov::dot(&b, &b).sqrt();
+        let residual = crate::krylov::dot(&r, &r).sqrt();
+        let mut iterations = 0;
+        if residual > TOLERANCE * scale && residual > 0.0 {
+            // Relative to the change's own residual, tightened so that the result is within
+            // TOLERANCE of the full displacement.
+            self.solver.tol = (TOLERANCE * scale / residual).min(0.1);
+            let delta = self.solver.solve(&self.pattern, &self.values, &r)?;
+            iterations = self.solver.iterations;
+            for (l, d) in self.last.iter_mut().zip(&delta) {
+                *l += d;
+            }
+        }
+        for (d, &s) in self.to_system.iter().enumerate() {
+            out[s] = self.last[d];
+        }
+        Ok(iterations)
+    }
+}

@@ -108,7 +108,13 @@ impl<'m> Run<'m> {
                 .expect("validated: a case with simulations has [fluid]"),
         );
         let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)?;
-        let solid = sim.wall.elastic().map(|w| Solid::from(*w));
+        let solid = sim.wall.elastic().map(|w| Solid {
+            thickness: sidecar
+                .openings
+                .first()
+                .map_or(0.0, |o| o.outer_radius - o.lumen_radius),
+            ..Solid::from(*w)
+        });
         let system = FlowSystem::new(
             mesh,
             fluid,
@@ -336,8 +342,16 @@ impl<'m> Run<'m> {
             record.net_outflow = fluxes.iter().map(|(_, q)| q).sum();
             record.lumen_volume = self.system.fluid_volume(&state.displacement);
             if !self.quiet {
+                let wall = if flexible {
+                    format!(
+                        ", lumen volume {:.6e} m³, min det J/J₀ {:.4}, mesh {} linear",
+                        record.lumen_volume, record.min_jacobian, record.mesh_linear_iterations
+                    )
+                } else {
+                    String::new()
+                };
                 println!(
-                    "step {step}/{n_steps} t = {t_new:.6} s: {} nonlinear ({} linear) iterations, residual {:.2e} → {:.2e}, inflow {:.4e} m³/s, net outflow {:.1e}, assembly {:.2} s, solve {:.2} s",
+                    "step {step}/{n_steps} t = {t_new:.6} s: {} nonlinear ({} linear) iterations, residual {:.2e} → {:.2e}, inflow {:.4e} m³/s, net outflow {:.1e}{wall}, assembly {:.2} s, solve {:.2} s",
                     record.nonlinear_iterations,
                     record.linear_iterations,
                     record.first_residual,

@@ -22,7 +22,7 @@ use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
 use nalgebra::Vector3;
 use pipeline::case::{LinearMethod, SolverSettings};
-use pipeline::mesh::{Region, TaggedMesh};
+use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use std::sync::Mutex;
 
 /// FGMRES restart length and iteration cap.
@@ -193,6 +193,27 @@ impl<'m> FlowSystem<'m> {
             &fluid_assembler,
             &reference,
         );
+        // A flexible wall lets the lumen move under the pressure: S = B A⁻¹ Bᵀ then sees the
+        // wall's inertia, to first order the Robin condition ∂p/∂n = −(ρ_f/(ρ_s h)) p of a
+        // membrane of mass ρ_s h per area, where a rigid lumen gives the Neumann condition of
+        // the plain Laplacian. Added as κ ∫_Γ q_i q_j ds (P1 on the lumen's flat triangles).
+        let robin = solid.filter(|s| s.thickness > 0.0);
+        if let Some(kappa) = robin.map(|s| fluid.density / (s.density * s.thickness)) {
+            for f in (0..mesh.faces.len()).filter(|&f| mesh.face_tags[f] == SurfaceTag::Lumen) {
+                let area = mesh.face_area(f);
+                let v = &mesh.faces[f][..3];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let pi = dofs.pressure_node[v[i] as usize] as usize;
+                        let pj = dofs.pressure_node[v[j] as usize] as usize;
+                        let m = if i == j { area / 6.0 } else { area / 12.0 };
+                        if let Some(k) = ppattern.position(pi, pj) {
+                            lap[k] += kappa * m;
+                        }
+                    }
+                }
+            }
+        }
         let mut scratch = vec![0.0; np];
         for &v in pressure_fixed {
             let k = dofs.pressure_node[v as usize] as usize;
@@ -440,7 +461,9 @@ impl<'m> FlowSystem<'m> {
                             laplacian: Box::new(LuFactor::new(lp, lv)?),
                             rho_cm,
                         };
-                        let velocity = Ilu0::block_jacobi(&self.pattern, values, nv, ILU_BLOCKS)?;
+                        let blocks = std::env::var("HEMO_ILU_BLOCKS").ok().and_then(|v| v.parse().ok()).unwrap_or(ILU_BLOCKS);
+                        let schur = if std::env::var("HEMO_SCHUR").is_ok_and(|v| v == "diag") { Schur::Diagonal(self.viscosity_over_mass.iter().map(|m| -m).collect()) } else { schur };
+                        let velocity = Ilu0::block_jacobi(&self.pattern, values, nv, blocks)?;
                         let preconditioner =
                             BlockTriangular::new(&self.pattern, values, nv, velocity, schur);
                         *kept = Some((

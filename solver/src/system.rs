@@ -461,9 +461,7 @@ impl<'m> FlowSystem<'m> {
                             laplacian: Box::new(LuFactor::new(lp, lv)?),
                             rho_cm,
                         };
-                        let blocks = std::env::var("HEMO_ILU_BLOCKS").ok().and_then(|v| v.parse().ok()).unwrap_or(ILU_BLOCKS);
-                        let schur = if std::env::var("HEMO_SCHUR").is_ok_and(|v| v == "diag") { Schur::Diagonal(self.viscosity_over_mass.iter().map(|m| -m).collect()) } else { schur };
-                        let velocity = Ilu0::block_jacobi(&self.pattern, values, nv, blocks)?;
+                        let velocity = Ilu0::block_jacobi(&self.pattern, values, nv, ILU_BLOCKS)?;
                         let preconditioner =
                             BlockTriangular::new(&self.pattern, values, nv, velocity, schur);
                         *kept = Some((

@@ -62,6 +62,29 @@ pub struct FlowSystem<'m> {
     /// The iterative solver, kept between solves: the Laplacian's factor and the structures of
     /// the block preconditioner are built once, the ILU is refactored for each matrix.
     krylov: Mutex<Option<(f64, Fgmres<BlockTriangular>)>>,
+    /// With a flexible wall: FGMRES preconditioned by the LU factors of an earlier matrix of
+    /// the run, refactored only when they stop being a good preconditioner.
+    frozen: Mutex<Option<Fgmres<FrozenLu>>>,
+}
+
+/// FGMRES iterations beyond which the frozen factors are refreshed at the next solve.
+const REFACTOR_AFTER: usize = 12;
+
+/// The LU factors of an earlier matrix as a preconditioner.
+///
+/// Why, for the flexible wall: the block preconditioner's Schur approximation (Cahouet–Chabard
+/// with the wall's inertia as a Robin term) leaves FGMRES at 100–250 iterations on the tube
+/// wave, where the velocity block alone takes 27 with ILU(0): the pressure waves the wall
+/// carries are what the approximation misses. The monolithic matrix changes little from step
+/// to step (the wall is linear, the mesh moves by a fraction of a percent), so the factors of
+/// one matrix precondition the next ones to a few iterations each, and the factorisation is
+/// paid once every many steps.
+pub struct FrozenLu(LuFactor);
+
+impl crate::krylov::Preconditioner for FrozenLu {
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        z.copy_from_slice(&self.0.solve(r));
+    }
 }
 
 /// The boundary conditions of one time, resolved to unknowns ([`FlowSystem::imposed`]).
@@ -237,6 +260,7 @@ impl<'m> FlowSystem<'m> {
             viscosity_over_mass,
             laplacian: (ppattern, lap),
             krylov: Mutex::new(None),
+            frozen: Mutex::new(None),
         }
     }
 
@@ -449,6 +473,36 @@ impl<'m> FlowSystem<'m> {
                 solution: DirectLu.solve(&self.pattern, values, rhs)?,
                 iterations: 1,
             }),
+            LinearMethod::Iterative if self.solid.is_some() => {
+                let mut kept = self.frozen.lock().expect("not poisoned");
+                let stale = kept
+                    .as_ref()
+                    .is_none_or(|s| s.iterations > REFACTOR_AFTER);
+                if stale {
+                    *kept = Some(Fgmres {
+                        preconditioner: FrozenLu(LuFactor::new(&self.pattern, values)?),
+                        restart: RESTART,
+                        tol: settings.linear_tolerance,
+                        max_iterations: MAX_LINEAR,
+                        iterations: 0,
+                    });
+                }
+                let solver = kept.as_mut().expect("set above");
+                solver.tol = settings.linear_tolerance;
+                let solution = match solver.solve(&self.pattern, values, rhs) {
+                    Ok(x) => x,
+                    // Too stale to converge: refactor and solve again.
+                    Err(_) if !stale => {
+                        solver.preconditioner = FrozenLu(LuFactor::new(&self.pattern, values)?);
+                        solver.solve(&self.pattern, values, rhs)?
+                    }
+                    Err(e) => return Err(e),
+                };
+                Ok(LinearSolve {
+                    solution,
+                    iterations: solver.iterations,
+                })
+            }
             LinearMethod::Iterative => {
                 let mut kept = self.krylov.lock().expect("not poisoned");
                 match kept.as_mut() {

@@ -1,0 +1,186 @@
+//! The monolithic fluid–structure solve on the paper's flexible tube (Sec. 3): D = 0.02 m,
+//! h = 0.002 m, E = 1e6 Pa, ν = 0.3, ρ_f = ρ_s = 1000 kg/m³, μ = 4e-3 Pa·s, ends clamped.
+//!
+//! - The pressure wave: a step of 1333.2 Pa at the inlet at t = 0 travels down the tube; its
+//!   speed, from the times at which the outer wall's radial displacement reaches half its
+//!   first peak at stations along the tube, must be within 3% of the thick-wall speed
+//!   c = √(a / (2ρ_f ∂u_a/∂p)), ∂u_a/∂p the Lamé compliance of the lumen radius a with the
+//!   wall axially unloaded (σ_z = 0; docs/fsi.md says why).
+//! - The rigid limit: with E × 1e4 the flow driven by a pressure difference is the rigid
+//!   solver's within 0.5%.
+
+mod common;
+
+use common::build_tube;
+use pipeline::mesh::SurfaceTag;
+use solver::output::State;
+use solver::run::{Run, RunPaths};
+use std::path::Path;
+
+fn paths(dir: &Path, name: &str) -> RunPaths {
+    RunPaths {
+        case_file_dir: dir.to_path_buf(),
+        geometry_dir: dir.to_path_buf(),
+        mesh_dir: dir.join("coarse"),
+        out_dir: dir.join("coarse").join(name),
+    }
+}
+
+const P_STEP: f64 = 1333.2;
+
+/// The thick-wall wave speed of the tube, with σ_z = 0 (`free`) or ε_z = 0.
+fn thick_wall_speed(free: bool) -> f64 {
+    let (a, b, e, nu, rho) = (0.01, 0.012, 1e6, 0.3, 1000.0);
+    let compliance = if free {
+        a / (e * (b * b - a * a)) * ((1.0 - nu) * a * a + (1.0 + nu) * b * b)
+    } else {
+        a * (1.0 + nu) / (e * (b * b - a * a)) * ((1.0 - 2.0 * nu) * a * a + b * b)
+    };
+    (a / (2.0 * rho * compliance)).sqrt()
+}
+
+#[test]
+fn pressure_wave_travels_at_the_thick_wall_speed() {
+    let length = 0.05;
+    let dt = 1e-4;
+    let steps = 40;
+    let text = format!(
+        "[geometry.tube]\ndiameter = 0.02\nlength = {length}\nwall_thickness = 0.002\n\
+         [fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\
+         [simulation.wave]\n\
+         wall = {{ youngs_modulus = 1e6, poisson_ratio = 0.3, density = 1000.0 }}\n\
+         time = {{ dt = {dt}, end = {} , rho_inf = 0.5 }}\n\
+         output = {{ every = 1000, checkpoint_every = 0 }}\n\
+         boundary.inlet = {{ pressure = {P_STEP} }}\n",
+        steps as f64 * dt
+    );
+    let (case, dir, mesh, sidecar) = build_tube("fsi_wave", &text);
+    let mut run = Run::new(&case, "wave", &mesh, &sidecar, &paths(&dir, "wave")).unwrap();
+    run.quiet = true;
+    // Outer-wall nodes within 1 mm of each station, and their radial unit vectors.
+    let stations = [0.01, 0.02, 0.03];
+    let outer: std::collections::BTreeSet<u32> = (0..mesh.faces.len())
+        .filter(|&f| mesh.face_tags[f] == SurfaceTag::Outer)
+        .flat_map(|f| mesh.faces[f])
+        .collect();
+    let groups: Vec<Vec<(usize, [f64; 2])>> = stations
+        .iter()
+        .map(|&z| {
+            outer
+                .iter()
+                .filter(|&&n| (mesh.points[n as usize][0] - z).abs() < 1e-3)
+                .map(|&n| {
+                    let p = mesh.points[n as usize];
+                    let r = (p[1] * p[1] + p[2] * p[2]).sqrt();
+                    let d = run.system.dofs.velocity_dof(n, 0).unwrap();
+                    (d, [p[1] / r, p[2] / r])
+                })
+                .collect()
+        })
+        .collect();
+    let mut series: Vec<Vec<(f64, f64)>> = vec![vec![(0.0, 0.0)]; stations.len()];
+    let mut min_jacobian: f64 = 1.0;
+    let summary = run
+        .run_observed(false, &mut |s: &State| {
+            for (k, g) in groups.iter().enumerate() {
+                let u: f64 = g
+                    .iter()
+                    .map(|(d, e)| s.displacement[d + 1] * e[0] + s.displacement[d + 2] * e[1])
+                    .sum::<f64>()
+                    / g.len() as f64;
+                series[k].push((s.time, u));
+            }
+        })
+        .unwrap();
+    for r in &summary.steps {
+        min_jacobian = min_jacobian.min(r.min_jacobian);
+    }
+    // Arrival: the first crossing of half the station's first peak (linear in time between
+    // steps).
+    let mut arrivals = Vec::new();
+    for (k, s) in series.iter().enumerate() {
+        let peak_at = (1..s.len() - 1)
+            .find(|&i| s[i].1 > 0.0 && s[i].1 >= s[i - 1].1 && s[i].1 >= s[i + 1].1)
+            .expect("a first peak within the run");
+        let half = 0.5 * s[peak_at].1;
+        let i = (1..=peak_at).find(|&i| s[i].1 >= half).unwrap();
+        let (t0, u0, t1, u1) = (s[i - 1].0, s[i - 1].1, s[i].0, s[i].1);
+        let t = t0 + (half - u0) / (u1 - u0) * (t1 - t0);
+        println!(
+            "station x = {:.3} m: first peak {:.4e} m at {:.2} ms, half at {:.3} ms ({} nodes)",
+            stations[k],
+            s[peak_at].1,
+            1e3 * s[peak_at].0,
+            1e3 * t,
+            groups[k].len()
+        );
+        arrivals.push(t);
+    }
+    // Least-squares speed through (arrival, station).
+    let n = stations.len() as f64;
+    let (mt, mz) = (
+        arrivals.iter().sum::<f64>() / n,
+        stations.iter().sum::<f64>() / n,
+    );
+    let speed = stations
+        .iter()
+        .zip(&arrivals)
+        .map(|(z, t)| (t - mt) * (z - mz))
+        .sum::<f64>()
+        / arrivals.iter().map(|t| (t - mt).powi(2)).sum::<f64>();
+    let (free, tethered) = (thick_wall_speed(true), thick_wall_speed(false));
+    println!(
+        "wave speed {speed:.3} m/s: thick wall (σ_z = 0) {free:.3} m/s ({:+.2}%), thick wall (ε_z = 0) {tethered:.3} m/s ({:+.2}%), Moens–Korteweg 10.000 m/s ({:+.2}%), with 1/(1 − ν²) {:.3} m/s ({:+.2}%); min det J/J₀ {min_jacobian:.5}",
+        100.0 * (speed / free - 1.0),
+        100.0 * (speed / tethered - 1.0),
+        100.0 * (speed / 10.0 - 1.0),
+        10.0 / (1.0f64 - 0.09).sqrt(),
+        100.0 * (speed / (10.0 / (1.0f64 - 0.09).sqrt()) - 1.0)
+    );
+    assert!(
+        (speed / free - 1.0).abs() < 0.03,
+        "wave speed {speed:.3} m/s against {free:.3} m/s"
+    );
+}
+
+/// A pressure difference drives the flow through a tube whose wall is 10⁴ times stiffer than
+/// the paper's: its outflow must be the rigid tube's within 0.5% of the peak at every step.
+#[test]
+fn a_very_stiff_wall_gives_the_rigid_flow() {
+    let dt = 2e-3;
+    let steps = 8;
+    let case_text = |wall: &str| {
+        format!(
+            "[geometry.tube]\ndiameter = 0.02\nlength = 0.04\nwall_thickness = 0.002\n\
+             [fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\
+             [simulation.s]\nwall = {wall}\n\
+             time = {{ dt = {dt}, end = {}, rho_inf = 0.5 }}\n\
+             output = {{ every = 1000, checkpoint_every = 0 }}\n\
+             boundary.inlet = {{ pressure = 20.0 }}\n",
+            steps as f64 * dt
+        )
+    };
+    let outflow = |name: &str, wall: &str| -> Vec<f64> {
+        let (case, dir, mesh, sidecar) = build_tube(name, &case_text(wall));
+        let mut run = Run::new(&case, "s", &mesh, &sidecar, &paths(&dir, "s")).unwrap();
+        run.quiet = true;
+        let summary = run.run(false).unwrap();
+        summary.steps.iter().map(|r| r.inflow).collect()
+    };
+    let rigid = outflow("fsi_rigid", "\"rigid\"");
+    let stiff = outflow(
+        "fsi_stiff",
+        "{ youngs_modulus = 1e10, poisson_ratio = 0.3, density = 1000.0 }",
+    );
+    let peak = rigid.iter().fold(0.0f64, |m, q| m.max(q.abs()));
+    let worst = rigid
+        .iter()
+        .zip(&stiff)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "inflow: rigid peak {peak:.4e} m³/s, stiff wall differs by at most {:.3}% of it",
+        100.0 * worst / peak
+    );
+    assert!(worst < 0.005 * peak, "{:.3}%", 100.0 * worst / peak);
+}

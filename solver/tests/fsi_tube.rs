@@ -3,7 +3,7 @@
 //!
 //! - The pressure wave: a step of 1333.2 Pa at the inlet at t = 0 travels down the tube; its
 //!   speed, from the times at which the outer wall's radial displacement reaches half its
-//!   first peak at stations along the tube, must be within 3% of the thick-wall speed
+//!   peak at stations along the tube, must be within 3% of the thick-wall speed
 //!   c = √(a / (2ρ_f ∂u_a/∂p)), ∂u_a/∂p the Lamé compliance of the lumen radius a with the
 //!   wall axially unloaded (σ_z = 0; docs/fsi.md says why).
 //! - The rigid limit: with E × 1e4 the flow driven by a pressure difference is the rigid
@@ -30,7 +30,7 @@ const P_STEP: f64 = 1333.2;
 
 /// The thick-wall wave speed of the tube, with σ_z = 0 (`free`) or ε_z = 0.
 fn thick_wall_speed(free: bool) -> f64 {
-    let (a, b, e, nu, rho) = (0.01, 0.012, 1e6, 0.3, 1000.0);
+    let (a, b, e, nu, rho): (f64, f64, f64, f64, f64) = (0.01, 0.012, 1e6, 0.3, 1000.0);
     let compliance = if free {
         a / (e * (b * b - a * a)) * ((1.0 - nu) * a * a + (1.0 + nu) * b * b)
     } else {
@@ -43,7 +43,7 @@ fn thick_wall_speed(free: bool) -> f64 {
 fn pressure_wave_travels_at_the_thick_wall_speed() {
     let length = 0.05;
     let dt = 1e-4;
-    let steps = 40;
+    let steps = 50;
     let text = format!(
         "[geometry.tube]\ndiameter = 0.02\nlength = {length}\nwall_thickness = 0.002\n\
          [fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\
@@ -95,19 +95,22 @@ fn pressure_wave_travels_at_the_thick_wall_speed() {
     for r in &summary.steps {
         min_jacobian = min_jacobian.min(r.min_jacobian);
     }
-    // Arrival: the first crossing of half the station's first peak (linear in time between
-    // steps).
+    // Arrival: the first crossing of half the station's peak (linear in time between steps).
+    // The peak is the largest displacement of the run: the front's overshoot, which every
+    // station has passed before the run ends and before the outlet's reflection returns;
+    // a small precursor runs ahead of the front, so the first local maximum will not do.
     let mut arrivals = Vec::new();
     for (k, s) in series.iter().enumerate() {
-        let peak_at = (1..s.len() - 1)
-            .find(|&i| s[i].1 > 0.0 && s[i].1 >= s[i - 1].1 && s[i].1 >= s[i + 1].1)
-            .expect("a first peak within the run");
+        let peak_at = (0..s.len())
+            .max_by(|&i, &j| s[i].1.total_cmp(&s[j].1))
+            .unwrap();
+        assert!(peak_at + 1 < s.len(), "station {} peaks at the end of the run", stations[k]);
         let half = 0.5 * s[peak_at].1;
         let i = (1..=peak_at).find(|&i| s[i].1 >= half).unwrap();
         let (t0, u0, t1, u1) = (s[i - 1].0, s[i - 1].1, s[i].0, s[i].1);
         let t = t0 + (half - u0) / (u1 - u0) * (t1 - t0);
         println!(
-            "station x = {:.3} m: first peak {:.4e} m at {:.2} ms, half at {:.3} ms ({} nodes)",
+            "station x = {:.3} m: peak {:.4e} m at {:.2} ms, half at {:.3} ms ({} nodes)",
             stations[k],
             s[peak_at].1,
             1e3 * s[peak_at].0,

@@ -23,18 +23,48 @@ pub struct FaceShear {
 /// Evaluates τ_w on lumen faces.
 pub struct WallShear {
     rule: QuadratureRule,
+    /// The rule's points as barycentric points of a tetrahedron, for each ordered triple of
+    /// its local vertices a face can be (index 16 a + 4 b + c): the basis gradients there do
+    /// not depend on the element, so they are computed once.
+    reference: Vec<Option<ReferenceValues>>,
 }
 
 impl Default for WallShear {
     fn default() -> Self {
         // Degree 4: the face-area integral of a P2 field on a P2 face is exact.
-        WallShear {
-            rule: QuadratureRule::tri(4),
-        }
+        WallShear::new(QuadratureRule::tri(4))
     }
 }
 
 impl WallShear {
+    /// τ_w at the points of `rule` (barycentric on the face; the weights give `areas`).
+    pub fn new(rule: QuadratureRule) -> WallShear {
+        let reference = (0..64)
+            .map(|k| {
+                let local = [k / 16, (k / 4) % 4, k % 4];
+                if local[0] == local[1] || local[1] == local[2] || local[0] == local[2] {
+                    return None;
+                }
+                let points = rule
+                    .points
+                    .iter()
+                    .map(|l| {
+                        let mut lt = [0.0; 4];
+                        for j in 0..3 {
+                            lt[local[j]] = l[j];
+                        }
+                        lt
+                    })
+                    .collect::<Vec<_>>();
+                Some(ReferenceValues::new(QuadratureRule {
+                    weights: vec![1.0; points.len()],
+                    points,
+                }))
+            })
+            .collect();
+        WallShear { rule, reference }
+    }
+
     /// τ_w on face `f` (a lumen face, whose `face_cells` entry is its fluid tetrahedron) for
     /// the velocity in the velocity block of `x`.
     pub fn face(
@@ -42,6 +72,25 @@ impl WallShear {
         mesh: &TaggedMesh,
         dofs: &DofMap,
         x: &[f64],
+        viscosity: f64,
+        f: usize,
+    ) -> FaceShear {
+        self.face_of(
+            mesh,
+            |n| {
+                let d = dofs.velocity_dof(n, 0).expect("fluid node");
+                Vector3::new(x[d], x[d + 1], x[d + 2])
+            },
+            viscosity,
+            f,
+        )
+    }
+
+    /// τ_w on face `f` for the nodal velocity `velocity(mesh node)`.
+    pub fn face_of(
+        &self,
+        mesh: &TaggedMesh,
+        velocity: impl Fn(u32) -> Vector3<f64>,
         viscosity: f64,
         f: usize,
     ) -> FaceShear {
@@ -62,26 +111,13 @@ impl WallShear {
             b.sort_unstable();
             a == b
         }));
-        // The face's quadrature points as barycentric points of the tetrahedron.
-        let points: Vec<[f64; 4]> = self
-            .rule
-            .points
-            .iter()
-            .map(|l| {
-                let mut lt = [0.0; 4];
-                for j in 0..3 {
-                    lt[local[j]] = l[j];
-                }
-                lt
-            })
-            .collect();
-        let reference = ReferenceValues::new(QuadratureRule {
-            weights: vec![1.0; points.len()],
-            points,
-        });
+        let reference = self.reference[16 * local[0] + 4 * local[1] + local[2]]
+            .as_ref()
+            .expect("distinct vertices");
         let mut ev = ElementValues::default();
-        ev.reinit(&reference, &mesh.tet_nodes(t))
+        ev.reinit(reference, &mesh.tet_nodes(t))
             .expect("a valid fluid element");
+        let v: [Vector3<f64>; 10] = std::array::from_fn(|a| velocity(tet[a]));
         let xf = mesh.face_nodes(f);
         let mut out = FaceShear {
             points: Vec::new(),
@@ -95,8 +131,7 @@ impl WallShear {
             let n = n_da.normalize();
             let mut grad = Matrix3::zeros();
             for a in 0..10 {
-                let d = dofs.velocity_dof(tet[a], 0).expect("fluid node");
-                grad += Vector3::new(x[d], x[d + 1], x[d + 2]) * ev.grad_p2[q][a].transpose();
+                grad += v[a] * ev.grad_p2[q][a].transpose();
             }
             let tn = viscosity * (grad + grad.transpose()) * n;
             out.points.push(tri6_point(&xf, l3));

@@ -209,11 +209,17 @@ fn a_linear_field_is_sampled_exactly() {
     let midplane = read(dir, "steady", "midplane_pressure.parquet");
     let (x, y, z) = (floats(&midplane, "x"), floats(&midplane, "y"), floats(&midplane, "z"));
     let (p, inside) = (floats(&midplane, "pressure"), bools(&midplane, "inside"));
-    let mut worst: f64 = 0.0;
+    // The pressure is P1 in the reference coordinates: a linear field is exact on the straight
+    // elements of the core, to interpolation accuracy on the curved ones at the wall.
+    let (mut worst_core, mut worst): (f64, f64) = (0.0, 0.0);
     for k in 0..p.len() {
         let r = y[k].hypot(z[k]);
         if inside[k] {
-            worst = worst.max((p[k] - linear_pressure([x[k], y[k], z[k]])).abs());
+            let e = (p[k] - linear_pressure([x[k], y[k], z[k]])).abs();
+            worst = worst.max(e);
+            if r < 0.5 * R {
+                worst_core = worst_core.max(e);
+            }
         } else {
             assert!(p[k].is_nan());
         }
@@ -224,8 +230,12 @@ fn a_linear_field_is_sampled_exactly() {
             assert!(!inside[k], "({}, {}) is outside the fluid", x[k], y[k]);
         }
     }
-    println!("mid-plane: {} points, worst pressure error {worst:.2e} Pa", p.len());
-    assert!(worst < 1e-10 * 10.0);
+    println!(
+        "mid-plane: {} points, worst pressure error {worst_core:.2e} Pa within R/2, {worst:.2e} Pa overall (range 8 Pa)",
+        p.len()
+    );
+    assert!(worst_core < 1e-10 * 10.0);
+    assert!(worst < 1e-3 * 8.0);
 
     let indices = read(dir, "steady", "indices.parquet");
     assert!(floats(&indices, "osi").iter().all(|&o| o == 0.0));

@@ -333,3 +333,146 @@ fn a_travelling_front_gives_its_speed() {
     let (worst, _) = worst_linear_error(&profiles, &[("axial_velocity", Vector3::x())]);
     assert!(worst < 1e-10 * 0.1, "{worst}");
 }
+
+fn validation_rows(sim_dir: &Path) -> Vec<(String, f64, f64, f64)> {
+    let df = pipeline::table::read_parquet(&sim_dir.join("extract").join("validation.parquet")).unwrap();
+    let q = strings(&df, "quantity");
+    let (m, a, e) = (floats(&df, "measured"), floats(&df, "analytic"), floats(&df, "relative_error"));
+    (0..q.len()).map(|k| (q[k].clone(), m[k], a[k], e[k])).collect()
+}
+
+/// Steady Poiseuille flow solved on the coarse tube (parabolic profile at both openings),
+/// extracted: the recovered WSS over the middle third within 2% of 4μQ/(πR³) on average and
+/// at every lumen node, for the default recovery (the L2 projection); the nodal average is
+/// measured beside it.
+#[test]
+fn poiseuille_wall_shear_stress_through_the_extraction() {
+    let q = 0.1 * std::f64::consts::PI * R * R;
+    let flow = format!("velocity = {{ profile = \"parabolic\", flow = {q:e} }}");
+    let text = case_text(&format!(
+        "[simulation.poiseuille]\nsolver = {{ linear = \"direct\", nonlinear_tolerance = 1e-10 }}\n\
+         boundary.inlet = {{ {flow} }}\nboundary.outlet = {{ {flow} }}\n"
+    ));
+    let (case, dir, _, _) = build("extract-poiseuille", &text);
+    let run_paths = solver::run::RunPaths {
+        case_file_dir: dir.clone(),
+        geometry_dir: dir.clone(),
+        mesh_dir: dir.join("coarse"),
+        out_dir: dir.join("coarse").join("poiseuille"),
+    };
+    solver::run::run_simulation(&case, "poiseuille", &run_paths, false, true).unwrap();
+    let mut results = Vec::new();
+    for recovery in [Recovery::NodalAverage, Recovery::Projection] {
+        let p = paths(&dir, "poiseuille");
+        extract_simulation(&case, "poiseuille", &p, &Options { quiet: true, recovery }).unwrap();
+        let rows = validation_rows(&p.sim_dir);
+        for (quantity, measured, analytic, error) in &rows {
+            println!("{recovery:?}: {quantity}: {measured:.6e} against {analytic:.6e} ({:.3}%)", 100.0 * error);
+        }
+        results.push(rows);
+    }
+    // The last extraction (the default recovery) is the one left on disk and checked.
+    let rows = results.pop().unwrap();
+    let get = |name: &str| rows.iter().find(|r| r.0 == name).unwrap().3;
+    assert!(get("wss_mean_middle_third") < 0.02);
+    assert!(get("wss_worst_node_middle_third") < 0.02);
+    assert!(get("pressure_drop") < 0.01);
+}
+
+/// Womersley flow at α = 4 (four harmonics, 50 steps per period, from the analytic state, as
+/// solver/tests/womersley_tube.rs), every step written and extracted: the mean axial WSS over
+/// the middle third against the analytic history over the second period, within 3% of its
+/// peak.
+#[test]
+fn womersley_wall_shear_stress_history_through_the_extraction() {
+    use solver::output::State;
+    use solver::run::{Run, RunPaths};
+    use solver::signal::TimeSignal;
+    use std::f64::consts::PI;
+    use std::fmt::Write;
+
+    let (r, l, rho, mu, alpha) = (R, 0.03, 1000.0, MU, 4.0);
+    let omega = alpha * alpha * mu / (rho * r * r);
+    let period = 2.0 * PI / omega;
+    let q_mean = 0.05 * PI * r * r;
+    let steps_per_period = 50;
+    let dt = period / steps_per_period as f64;
+    let shape = |t: f64| {
+        let w = omega * t;
+        1.0 + 0.6 * w.cos() + 0.3 * (2.0 * w).sin() + 0.15 * (3.0 * w - 0.5).cos()
+            - 0.05 * (4.0 * w).sin()
+    };
+    let mut waveform = String::from("# four harmonics around a mean of 1\n");
+    for k in 0..1000 {
+        let t = period * k as f64 / 1000.0;
+        writeln!(waveform, "{t:.15e} {:.15e}", shape(t)).unwrap();
+    }
+    let flow = format!(
+        "velocity = {{ profile = \"womersley\", flow = {{ waveform = \"pulse.txt\", scale = {q_mean:e} }} }}"
+    );
+    let text = format!(
+        "[geometry.tube]\ndiameter = {}\nlength = {l}\nwall_thickness = 0.002\n\
+         [fluid]\ndensity = {rho}\nviscosity = {mu}\n\
+         [simulation.womersley]\ntime = {{ dt = {dt:e}, end = {:e} }}\n\
+         output = {{ every = 1, checkpoint_every = 0 }}\n\
+         solver = {{ linear = \"iterative\", nonlinear_tolerance = 1e-5 }}\n\
+         boundary.inlet = {{ {flow} }}\nboundary.outlet = {{ {flow} }}\n",
+        2.0 * r,
+        2.0 * period
+    );
+    let (case, dir, mesh, sidecar) = build("extract-womersley", &text);
+    std::fs::write(dir.join("pulse.txt"), waveform).unwrap();
+    let run_paths = RunPaths {
+        case_file_dir: dir.clone(),
+        geometry_dir: dir.clone(),
+        mesh_dir: dir.join("coarse"),
+        out_dir: dir.join("coarse").join("womersley"),
+    };
+    let _ = std::fs::remove_dir_all(&run_paths.out_dir);
+    let mut run = Run::new(&case, "womersley", &mesh, &sidecar, &run_paths).unwrap();
+    run.quiet = true;
+    let exact = {
+        let inlet = &case.simulation["womersley"].boundary["inlet"];
+        TimeSignal::new(&inlet.velocity.as_ref().unwrap().flow, &dir, "flow")
+            .unwrap()
+            .womersley(r, &solver::fluid::Fluid { density: rho, viscosity: mu })
+            .unwrap()
+    };
+    // The analytic state at t = 0 (velocity, and acceleration by a centred difference).
+    let dofs = run.system.dofs.clone();
+    let mut initial = State {
+        step: 0,
+        time: 0.0,
+        solution: vec![0.0; dofs.n_dofs()],
+        acceleration: vec![0.0; dofs.n_velocity()],
+    };
+    let h = 1e-4 * period;
+    for (n, p) in mesh.points.iter().enumerate() {
+        if let Some(d) = dofs.velocity_dof(n as u32, 0) {
+            let rr = (p[1] * p[1] + p[2] * p[2]).sqrt().min(r);
+            initial.solution[d] = exact.velocity(rr, 0.0);
+            initial.acceleration[d] = (exact.velocity(rr, h) - exact.velocity(rr, -h)) / (2.0 * h);
+        }
+    }
+    for &n in &run.conditions.no_slip {
+        let d = dofs.velocity_dof(n, 0).unwrap();
+        initial.solution[d] = 0.0;
+        initial.acceleration[d] = 0.0;
+    }
+    run.initial = Some(initial);
+    run.run(false).unwrap();
+    for recovery in [Recovery::NodalAverage, Recovery::Projection] {
+        let p = paths(&dir, "womersley");
+        let summary = extract_simulation(&case, "womersley", &p, &Options { quiet: true, recovery }).unwrap();
+        for (quantity, measured, analytic, error) in validation_rows(&p.sim_dir) {
+            println!(
+                "{recovery:?} ({} steps in the last cycle): {quantity}: {measured:.5e} against {analytic:.5e} ({:.3}%)",
+                summary.cycle_steps,
+                100.0 * error
+            );
+            if quantity == "wss_history_worst_error" && recovery == Recovery::Projection {
+                assert!(error < 0.03, "WSS history off by {:.2}% of its peak", 100.0 * error);
+            }
+        }
+    }
+}

@@ -45,6 +45,10 @@ mesh CASE: build
 solve CASE *SIMULATIONS: build
     {{bin}}/solve cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} {{SIMULATIONS}}
 
+# Post-processing of CASE's solved simulations (all, or those named): out/CASE/<profile>/<simulation>/extract/.
+extract CASE *SIMULATIONS: build
+    {{bin}}/extract cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} {{SIMULATIONS}}
+
 # Every test, optimised (numeric code is too slow to test unoptimised).
 test:
     cargo test --release --workspace

@@ -45,7 +45,10 @@ fn write_fields(mesh: &TaggedMesh, sim_dir: &Path, steps: usize) {
                 Field::ids("node", 0..mesh.points.len() as i64),
                 Field::real("displacement", 3, displacement),
             ],
-            cell_data: vec![Field::ids("region", mesh.regions.iter().map(|r| r.id() as i64))],
+            cell_data: vec![Field::ids(
+                "region",
+                mesh.regions.iter().map(|r| r.id() as i64),
+            )],
         };
         let file = format!("fields/step_{step:06}.vtu");
         grid.write(&sim_dir.join(&file)).unwrap();
@@ -57,7 +60,14 @@ fn write_fields(mesh: &TaggedMesh, sim_dir: &Path, steps: usize) {
 fn extract(case: &Path, out: &Path) -> common::Stage {
     run(
         env!("CARGO_BIN_EXE_extract"),
-        &[case.to_str().unwrap(), "pulse", "--out", out.to_str().unwrap(), "--profile", "coarse"],
+        &[
+            case.to_str().unwrap(),
+            "pulse",
+            "--out",
+            out.to_str().unwrap(),
+            "--profile",
+            "coarse",
+        ],
     )
 }
 
@@ -65,12 +75,21 @@ fn extract(case: &Path, out: &Path) -> common::Stage {
 /// `extract/` nor a partial folder left in the simulation folder.
 fn refused(stage: &common::Stage, sim_dir: &Path, expected: &[&str]) {
     assert_eq!(stage.status, 1, "{}{}", stage.stdout, stage.stderr);
-    assert_eq!(stage.stderr.trim().lines().count(), 1, "one line: {}", stage.stderr);
+    assert_eq!(
+        stage.stderr.trim().lines().count(),
+        1,
+        "one line: {}",
+        stage.stderr
+    );
     for e in expected {
         assert!(stage.stderr.contains(e), "'{e}' in: {}", stage.stderr);
     }
     let left: Vec<String> = std::fs::read_dir(sim_dir)
-        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
         .unwrap_or_default();
     assert!(
         !left.iter().any(|n| n.contains("extract")),
@@ -95,7 +114,8 @@ fn extract_stage_outputs_read_back_and_bad_input_is_refused() {
     }
     let mesh_dir = dir.join("coarse");
     let sim_dir = mesh_dir.join("pulse");
-    let mesh = TaggedMesh::read(&mesh_dir.join("mesh.vtu"), &mesh_dir.join("boundary.vtu")).unwrap();
+    let mesh =
+        TaggedMesh::read(&mesh_dir.join("mesh.vtu"), &mesh_dir.join("boundary.vtu")).unwrap();
 
     // No fields yet.
     let s = extract(&case, &dir);

@@ -35,7 +35,8 @@ pub fn output_steps(sim_dir: &Path) -> Result<Vec<OutputStep>, ExtractError> {
     };
     let mut steps = Vec::new();
     for line in text.lines().filter(|l| l.contains("<DataSet")) {
-        let bad = |what: &str| ExtractError::input(&pvd, format!("DataSet {what}: {}", line.trim()));
+        let bad =
+            |what: &str| ExtractError::input(&pvd, format!("DataSet {what}: {}", line.trim()));
         let time: f64 = attribute(line, "timestep")
             .and_then(|t| t.parse().ok())
             .ok_or_else(|| bad("without a numeric timestep"))?;
@@ -80,7 +81,10 @@ impl Snapshot {
     pub fn read(mesh: &TaggedMesh, step: &OutputStep) -> Result<Snapshot, ExtractError> {
         let path = &step.file;
         if !path.exists() {
-            return Err(ExtractError::input(path, "no such file (listed in flow.pvd)"));
+            return Err(ExtractError::input(
+                path,
+                "no such file (listed in flow.pvd)",
+            ));
         }
         let grid = Grid::read(path).map_err(|e| ExtractError::Input {
             path: path.display().to_string(),
@@ -128,7 +132,8 @@ impl Snapshot {
             }
             seen[m] = true;
             snap.positions[m] = grid.points[i];
-            snap.velocity[m] = Vector3::new(velocity[3 * i], velocity[3 * i + 1], velocity[3 * i + 2]);
+            snap.velocity[m] =
+                Vector3::new(velocity[3 * i], velocity[3 * i + 1], velocity[3 * i + 2]);
             snap.pressure[m] = pressure[i];
             if let (Some(d), Some(out)) = (displacement, snap.displacement.as_mut()) {
                 out[m] = Vector3::new(d[3 * i], d[3 * i + 1], d[3 * i + 2]);

@@ -153,7 +153,8 @@ impl Plan {
                     });
                 }
                 let end = plan.profiles.len();
-                plan.profile_groups.push((start..end, sample::PROFILE_POINTS / 2));
+                plan.profile_groups
+                    .push((start..end, sample::PROFILE_POINTS / 2));
             }
             let start = plan.secondary.len();
             let c = sample::grid_coordinates(frame);
@@ -302,15 +303,13 @@ fn waveform_period(
 ) -> Result<Option<f64>, ExtractError> {
     let sim = &case.simulation[name];
     for (opening, bc) in &sim.boundary {
-        let signals = [
-            bc.velocity.as_ref().map(|v| &v.flow),
-            bc.pressure.as_ref(),
-        ];
+        let signals = [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()];
         for signal in signals.into_iter().flatten() {
             if let Signal::Waveform(_) = signal {
                 let field = format!("simulation.{name}.boundary.{opening}");
-                let resolved = TimeSignal::new(signal, case_file_dir, &field)
-                    .map_err(|e| ExtractError::Other(format!("{}: {e}", case_file_dir.display())))?;
+                let resolved = TimeSignal::new(signal, case_file_dir, &field).map_err(|e| {
+                    ExtractError::Other(format!("{}: {e}", case_file_dir.display()))
+                })?;
                 if let TimeSignal::Waveform { waveform, .. } = resolved {
                     return Ok(Some(waveform.period()));
                 }
@@ -331,7 +330,11 @@ pub fn extract_simulation(
     let sim = case.simulation.get(name).ok_or_else(|| {
         ExtractError::Other(format!(
             "the case has no [simulation.{name}]; it has {}",
-            case.simulation.keys().cloned().collect::<Vec<_>>().join(", ")
+            case.simulation
+                .keys()
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", ")
         ))
     })?;
     let viscosity = case
@@ -345,11 +348,16 @@ pub fn extract_simulation(
     );
     for f in [&volume, &boundary] {
         if !f.exists() {
-            return Err(ExtractError::input(f, "no such file; run the mesh stage first"));
+            return Err(ExtractError::input(
+                f,
+                "no such file; run the mesh stage first",
+            ));
         }
     }
-    let mesh = TaggedMesh::read(&volume, &boundary).map_err(|e| ExtractError::Other(e.to_string()))?;
-    let sidecar = Sidecar::read(&paths.geometry_dir.join("geometry.json")).map_err(ExtractError::Other)?;
+    let mesh =
+        TaggedMesh::read(&volume, &boundary).map_err(|e| ExtractError::Other(e.to_string()))?;
+    let sidecar =
+        Sidecar::read(&paths.geometry_dir.join("geometry.json")).map_err(ExtractError::Other)?;
     let sidecar_path = paths.geometry_dir.join("geometry.json");
     let is_tube = matches!(case.geometry_kind(), GeometryKind::Tube(_));
     let section_names: &[&str] = if is_tube { &["mid"] } else { &["A", "B"] };
@@ -359,7 +367,9 @@ pub fn extract_simulation(
             sidecar
                 .section(s)
                 .map(|sec| (s.to_string(), Frame::of(sec)))
-                .ok_or_else(|| ExtractError::input(&sidecar_path, format!("sections: no section '{s}'")))
+                .ok_or_else(|| {
+                    ExtractError::input(&sidecar_path, format!("sections: no section '{s}'"))
+                })
         })
         .collect::<Result<Vec<_>, _>>()?;
     let recovery = WallShearRecovery::new(&mesh, options.recovery);
@@ -431,17 +441,31 @@ pub fn extract_simulation(
                 viscosity,
                 &sites,
                 &opening_tags,
-                tube_axis.as_ref().map(|a| (a, &generator[..], &stations[..])),
+                tube_axis
+                    .as_ref()
+                    .map(|a| (a, &generator[..], &stations[..])),
             );
             let surface = recovery.lumen.grid(
                 &snap.positions,
                 vec![
-                    Field::real("wss", 3, out.wss.iter().flat_map(|w| [w.x, w.y, w.z]).collect()),
-                    Field::real("wss_magnitude", 1, out.wss.iter().map(|w| w.norm()).collect()),
+                    Field::real(
+                        "wss",
+                        3,
+                        out.wss.iter().flat_map(|w| [w.x, w.y, w.z]).collect(),
+                    ),
+                    Field::real(
+                        "wss_magnitude",
+                        1,
+                        out.wss.iter().map(|w| w.norm()).collect(),
+                    ),
                 ],
             );
-            let file = tmp.join("wall_shear").join(format!("step_{:06}.vtu", s.step));
-            surface.write(&file).map_err(|e| ExtractError::output(&file, e))?;
+            let file = tmp
+                .join("wall_shear")
+                .join(format!("step_{:06}.vtu", s.step));
+            surface
+                .write(&file)
+                .map_err(|e| ExtractError::output(&file, e))?;
             let k = done.fetch_add(1, Ordering::Relaxed) + 1;
             if !options.quiet && (k % 10 == 0 || k == n_steps) {
                 println!("extract {} {name}: {k}/{n_steps} steps", case.name);
@@ -468,8 +492,10 @@ pub fn extract_simulation(
             None
         };
         let cycle = indices::last_cycle(&times, period);
-        let wss_cycle: Vec<Vec<Vector3<f64>>> =
-            outputs[cycle.clone()].iter().map(|o| o.wss.clone()).collect();
+        let wss_cycle: Vec<Vec<Vector3<f64>>> = outputs[cycle.clone()]
+            .iter()
+            .map(|o| o.wss.clone())
+            .collect();
         let idx = indices::hemodynamic_indices(&times[cycle.clone()], &wss_cycle);
         let grid = lumen.grid(
             &mesh.points,
@@ -481,7 +507,8 @@ pub fn extract_simulation(
             ],
         );
         let path = tmp.join("indices.vtu");
-        grid.write(&path).map_err(|e| ExtractError::output(&path, e))?;
+        grid.write(&path)
+            .map_err(|e| ExtractError::output(&path, e))?;
         let mut t = Table::new(&["node", "x", "y", "z", "tawss", "osi", "rrt", "ecap"]);
         for (k, &n) in lumen.nodes.iter().enumerate() {
             let p = mesh.points[n as usize];
@@ -601,7 +628,8 @@ pub fn extract_simulation(
 
 fn write_table(dir: &Path, file: &str, t: &Table) -> Result<(), ExtractError> {
     let path = dir.join(file);
-    pipeline::table::write_parquet(&path, &mut t.frame()).map_err(|e| ExtractError::output(&path, e))
+    pipeline::table::write_parquet(&path, &mut t.frame())
+        .map_err(|e| ExtractError::output(&path, e))
 }
 
 /// The bifurcation-plane grid over the fluid's extent in that plane: (i, j, a, b, point).
@@ -843,13 +871,20 @@ fn validation(
             row("wss_worst_node_middle_third", at, tau, worst / tau);
             let dp = openings[last][0].1 - openings[last][1].1;
             let dp_exact = 8.0 * viscosity * axis.length * q / (pi * radius.powi(4));
-            row("pressure_drop", dp, dp_exact, (dp - dp_exact).abs() / dp_exact);
+            row(
+                "pressure_drop",
+                dp,
+                dp_exact,
+                (dp - dp_exact).abs() / dp_exact,
+            );
         }
         (VelocityProfile::Womersley, flow) => {
             let field = format!("simulation.{name}.boundary.inlet.velocity.flow");
             let exact = TimeSignal::new(flow, &paths.case_file_dir, &field)
                 .and_then(|s| s.womersley(radius, &fluid))
-                .map_err(|e| ExtractError::Other(format!("{}: {e}", paths.case_file_dir.display())))?;
+                .map_err(|e| {
+                    ExtractError::Other(format!("{}: {e}", paths.case_file_dir.display()))
+                })?;
             let cycle = indices::last_cycle(times, Some(exact.period()));
             let (mut worst, mut peak, mut peak_measured) = (0.0f64, 0.0f64, 0.0f64);
             for k in cycle {
@@ -859,7 +894,12 @@ fn validation(
                 peak = peak.max(analytic.abs());
                 peak_measured = peak_measured.max(measured.abs());
             }
-            row("wss_history_peak", peak_measured, peak, (peak_measured - peak).abs() / peak);
+            row(
+                "wss_history_peak",
+                peak_measured,
+                peak,
+                (peak_measured - peak).abs() / peak,
+            );
             row("wss_history_worst_error", worst, peak, worst / peak);
         }
         _ => return Ok(None),

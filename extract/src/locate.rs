@@ -173,7 +173,10 @@ pub fn invert(x: &[Point; 10], p: Vector3<f64>) -> Option<[f64; 4]> {
     for _ in 0..NEWTON_ITERATIONS {
         let l = bary(&xi);
         let n = tet10_values(l);
-        let r: Vector3<f64> = (0..10).map(|a| Vector3::from(x[a]) * n[a]).sum::<Vector3<f64>>() - p;
+        let r: Vector3<f64> = (0..10)
+            .map(|a| Vector3::from(x[a]) * n[a])
+            .sum::<Vector3<f64>>()
+            - p;
         let step = tet10_jacobian(x, l).try_inverse()? * r;
         xi -= step;
         if r.norm() < 1e-14 * size || step.norm() < 1e-15 {
@@ -181,7 +184,5 @@ pub fn invert(x: &[Point; 10], p: Vector3<f64>) -> Option<[f64; 4]> {
         }
     }
     let l = bary(&xi);
-    l.iter()
-        .all(|&c| c >= -BARYCENTRIC_TOLERANCE)
-        .then_some(l)
+    l.iter().all(|&c| c >= -BARYCENTRIC_TOLERANCE).then_some(l)
 }

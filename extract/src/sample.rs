@@ -123,7 +123,9 @@ pub fn connected_grid(located: &[bool], n_i: usize, n_j: usize, centre: usize) -
 
 /// The bifurcation plane: through the apex (the tube: its axis), spanned by the CCA axis (a)
 /// and the sections' in-plane direction made orthogonal to it (b); b points to the ICA side.
-pub fn bifurcation_plane(sidecar: &Sidecar) -> Result<(Vector3<f64>, Vector3<f64>, Vector3<f64>), String> {
+pub fn bifurcation_plane(
+    sidecar: &Sidecar,
+) -> Result<(Vector3<f64>, Vector3<f64>, Vector3<f64>), String> {
     let axis_line = sidecar
         .centerlines
         .iter()

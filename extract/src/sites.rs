@@ -24,7 +24,11 @@ pub struct Site {
 /// and divider side), `sinus_center` (non-divider wall at `sinus_max`), `apex`, `cca` (two
 /// CCA diameters downstream of the inlet, on the ICA side of the bifurcation plane).
 /// Tube: `mid` (the wall at mid-length).
-pub fn find_sites(sidecar: &Sidecar, mesh: &TaggedMesh, lumen: &Lumen) -> Result<Vec<Site>, String> {
+pub fn find_sites(
+    sidecar: &Sidecar,
+    mesh: &TaggedMesh,
+    lumen: &Lumen,
+) -> Result<Vec<Site>, String> {
     let section = |name: &str| {
         sidecar
             .section(name)

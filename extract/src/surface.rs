@@ -99,7 +99,9 @@ impl Lumen {
                 let (a, b) = tri6_tangents(&x, l3);
                 let da = wq * a.cross(&b).norm();
                 let n = tri6_values(l3);
-                let value: f64 = (0..6).map(|i| n[i] * w[self.connectivity[k][i] as usize]).sum();
+                let value: f64 = (0..6)
+                    .map(|i| n[i] * w[self.connectivity[k][i] as usize])
+                    .sum();
                 integral += value * da;
                 area += da;
             }

@@ -124,7 +124,10 @@ mod tests {
         let mut pairs = Vec::new();
         for k in 1..=9 {
             let z = 0.01 * k as f64;
-            let u: Vec<f64> = times.iter().map(|&t| amplitude * step((t - z / c) / tau)).collect();
+            let u: Vec<f64> = times
+                .iter()
+                .map(|&t| amplitude * step((t - z / c) / tau))
+                .collect();
             let t = arrival_time(&times, &u).unwrap();
             assert!((t - (z / c + tau / 2.0)).abs() < 2e-5, "station {z}: {t}");
             pairs.push((t, z));

@@ -19,7 +19,10 @@ const L: f64 = 0.1;
 const MU: f64 = 4e-3;
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 fn case_text(simulations: &str) -> String {
@@ -89,7 +92,11 @@ fn write_fields(
             .map(|(p, v)| (Vector3::from(*p) + v.2.unwrap_or_default()).into())
             .collect();
         let mut point_data = vec![
-            Field::real("velocity", 3, values.iter().flat_map(|v| [v.0.x, v.0.y, v.0.z]).collect()),
+            Field::real(
+                "velocity",
+                3,
+                values.iter().flat_map(|v| [v.0.x, v.0.y, v.0.z]).collect(),
+            ),
             Field::real("pressure", 1, values.iter().map(|v| v.1).collect()),
             Field::ids("node", 0..mesh.points.len() as i64),
         ];
@@ -123,22 +130,44 @@ fn read(dir: &Path, sim: &str, file: &str) -> DataFrame {
 }
 
 fn floats(df: &DataFrame, name: &str) -> Vec<f64> {
-    df.column(name).unwrap().f64().unwrap().into_iter().map(|v| v.unwrap()).collect()
+    df.column(name)
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_iter()
+        .map(|v| v.unwrap())
+        .collect()
 }
 
 fn bools(df: &DataFrame, name: &str) -> Vec<bool> {
-    df.column(name).unwrap().bool().unwrap().into_iter().map(|v| v.unwrap()).collect()
+    df.column(name)
+        .unwrap()
+        .bool()
+        .unwrap()
+        .into_iter()
+        .map(|v| v.unwrap())
+        .collect()
 }
 
 fn strings(df: &DataFrame, name: &str) -> Vec<String> {
-    df.column(name).unwrap().str().unwrap().into_iter().map(|v| v.unwrap().to_string()).collect()
+    df.column(name)
+        .unwrap()
+        .str()
+        .unwrap()
+        .into_iter()
+        .map(|v| v.unwrap().to_string())
+        .collect()
 }
 
 /// A linear velocity and pressure: what the P2 (and P1) interpolation reproduces exactly on
 /// curved isoparametric elements.
 fn linear_velocity(p: [f64; 3]) -> Vector3<f64> {
     let x = Vector3::from(p);
-    Vector3::new(0.1 + 0.5 * x.x - 2.0 * x.y, -0.05 + 3.0 * x.z, 0.02 + 1.5 * x.y - 0.7 * x.x)
+    Vector3::new(
+        0.1 + 0.5 * x.x - 2.0 * x.y,
+        -0.05 + 3.0 * x.z,
+        0.02 + 1.5 * x.y - 0.7 * x.x,
+    )
 }
 
 fn linear_pressure(p: [f64; 3]) -> f64 {
@@ -173,8 +202,16 @@ fn a_linear_field_is_sampled_exactly() {
     write_fields(mesh, &sim_dir, &[(1, 0.0)], false, |_, p| {
         (linear_velocity(p), linear_pressure(p), None)
     });
-    extract_simulation(case, "steady", &paths(dir, "steady"), &Options { quiet: true, ..Default::default() })
-        .unwrap();
+    extract_simulation(
+        case,
+        "steady",
+        &paths(dir, "steady"),
+        &Options {
+            quiet: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let scale = 0.1; // the velocity's size [m/s]
     let axis = Vector3::x();
     let (ea, eb) = (Vector3::y(), axis.cross(&Vector3::y()));
@@ -182,7 +219,10 @@ fn a_linear_field_is_sampled_exactly() {
     let profiles = read(dir, "steady", "profiles.parquet");
     assert_eq!(profiles.height(), 2 * 101);
     let (worst, inside) = worst_linear_error(&profiles, &[("axial_velocity", axis)]);
-    println!("profiles: {inside} of 202 points inside, worst error {:.2e} of the velocity", worst / scale);
+    println!(
+        "profiles: {inside} of 202 points inside, worst error {:.2e} of the velocity",
+        worst / scale
+    );
     assert!(worst < 1e-10 * scale, "profile error {worst:e}");
     let s_over_r = floats(&profiles, "s_over_r");
     let flags = bools(&profiles, "inside");
@@ -199,15 +239,26 @@ fn a_linear_field_is_sampled_exactly() {
     assert_eq!(secondary.height(), 41 * 41);
     let (worst, inside) = worst_linear_error(
         &secondary,
-        &[("axial_velocity", axis), ("secondary_a", ea), ("secondary_b", eb)],
+        &[
+            ("axial_velocity", axis),
+            ("secondary_a", ea),
+            ("secondary_b", eb),
+        ],
     );
-    println!("section grid: {inside} points inside, worst error {:.2e}", worst / scale);
+    println!(
+        "section grid: {inside} points inside, worst error {:.2e}",
+        worst / scale
+    );
     assert!(worst < 1e-10 * scale);
     // The disk covers π R² of the (2.6 R)² square: ~46% of the grid is lumen.
     assert!((700..860).contains(&inside), "{inside} grid points inside");
 
     let midplane = read(dir, "steady", "midplane_pressure.parquet");
-    let (x, y, z) = (floats(&midplane, "x"), floats(&midplane, "y"), floats(&midplane, "z"));
+    let (x, y, z) = (
+        floats(&midplane, "x"),
+        floats(&midplane, "y"),
+        floats(&midplane, "z"),
+    );
     let (p, inside) = (floats(&midplane, "pressure"), bools(&midplane, "inside"));
     // The pressure is P1 in the reference coordinates: a linear field is exact on the straight
     // elements of the core, to interpolation accuracy on the curved ones at the wall.
@@ -242,7 +293,11 @@ fn a_linear_field_is_sampled_exactly() {
     // A linear velocity has a constant gradient: τ_w is exact, so TAWSS = |τ_w| can be
     // checked at every node against the closed form.
     let tawss = floats(&indices, "tawss");
-    let (ix, iy, iz) = (floats(&indices, "x"), floats(&indices, "y"), floats(&indices, "z"));
+    let (ix, iy, iz) = (
+        floats(&indices, "x"),
+        floats(&indices, "y"),
+        floats(&indices, "z"),
+    );
     let grad = nalgebra::Matrix3::new(0.5, -2.0, 0.0, 0.0, 0.0, 3.0, -0.7, 1.5, 0.0);
     let strain = MU * (grad + grad.transpose());
     let mut worst: f64 = 0.0;
@@ -275,17 +330,32 @@ fn a_parabolic_field_to_interpolation_accuracy() {
         });
         let mut p = paths(dir, sim);
         p.sim_dir = sim_dir.clone();
-        extract_simulation(case, sim, &p, &Options { quiet: true, recovery }).unwrap();
-        let df = pipeline::table::read_parquet(&sim_dir.join("extract").join("profiles.parquet")).unwrap();
+        extract_simulation(
+            case,
+            sim,
+            &p,
+            &Options {
+                quiet: true,
+                recovery,
+            },
+        )
+        .unwrap();
+        let df = pipeline::table::read_parquet(&sim_dir.join("extract").join("profiles.parquet"))
+            .unwrap();
         let (y, z) = (floats(&df, "y"), floats(&df, "z"));
         let (v, inside) = (floats(&df, "axial_velocity"), bools(&df, "inside"));
         let worst = (0..v.len())
             .filter(|&k| inside[k])
             .map(|k| (v[k] - exact([0.0, y[k], z[k]])).abs())
             .fold(0.0, f64::max);
-        println!("parabolic profile: worst error {:.3e} of the peak", worst / u);
+        println!(
+            "parabolic profile: worst error {:.3e} of the peak",
+            worst / u
+        );
         assert!(worst < 2e-3 * u, "{}", worst / u);
-        let indices = pipeline::table::read_parquet(&sim_dir.join("extract").join("indices.parquet")).unwrap();
+        let indices =
+            pipeline::table::read_parquet(&sim_dir.join("extract").join("indices.parquet"))
+                .unwrap();
         let (x, tawss) = (floats(&indices, "x"), floats(&indices, "tawss"));
         let tau = 2.0 * MU * u / R;
         let errors: Vec<f64> = (0..x.len())
@@ -315,10 +385,22 @@ fn a_travelling_front_gives_its_speed() {
         let radial = if r.norm() > 0.0 { r.normalize() } else { r };
         let d = radial * (amplitude * smooth((t - p[0] / c) / tau) * r.norm() / R);
         let moved = Vector3::from(p) + d;
-        (linear_velocity(moved.into()), linear_pressure(moved.into()), Some(d))
+        (
+            linear_velocity(moved.into()),
+            linear_pressure(moved.into()),
+            Some(d),
+        )
     });
-    extract_simulation(case, "moving", &paths(dir, "moving"), &Options { quiet: true, ..Default::default() })
-        .unwrap();
+    extract_simulation(
+        case,
+        "moving",
+        &paths(dir, "moving"),
+        &Options {
+            quiet: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let speed = read(dir, "moving", "wave_speed.parquet");
     let station = strings(&speed, "station");
     let fitted = floats(&speed, "speed")[station.iter().position(|s| s == "fit").unwrap()];
@@ -335,10 +417,17 @@ fn a_travelling_front_gives_its_speed() {
 }
 
 fn validation_rows(sim_dir: &Path) -> Vec<(String, f64, f64, f64)> {
-    let df = pipeline::table::read_parquet(&sim_dir.join("extract").join("validation.parquet")).unwrap();
+    let df =
+        pipeline::table::read_parquet(&sim_dir.join("extract").join("validation.parquet")).unwrap();
     let q = strings(&df, "quantity");
-    let (m, a, e) = (floats(&df, "measured"), floats(&df, "analytic"), floats(&df, "relative_error"));
-    (0..q.len()).map(|k| (q[k].clone(), m[k], a[k], e[k])).collect()
+    let (m, a, e) = (
+        floats(&df, "measured"),
+        floats(&df, "analytic"),
+        floats(&df, "relative_error"),
+    );
+    (0..q.len())
+        .map(|k| (q[k].clone(), m[k], a[k], e[k]))
+        .collect()
 }
 
 /// Steady Poiseuille flow solved on the coarse tube (parabolic profile at both openings),
@@ -364,10 +453,22 @@ fn poiseuille_wall_shear_stress_through_the_extraction() {
     let mut results = Vec::new();
     for recovery in [Recovery::NodalAverage, Recovery::Projection] {
         let p = paths(&dir, "poiseuille");
-        extract_simulation(&case, "poiseuille", &p, &Options { quiet: true, recovery }).unwrap();
+        extract_simulation(
+            &case,
+            "poiseuille",
+            &p,
+            &Options {
+                quiet: true,
+                recovery,
+            },
+        )
+        .unwrap();
         let rows = validation_rows(&p.sim_dir);
         for (quantity, measured, analytic, error) in &rows {
-            println!("{recovery:?}: {quantity}: {measured:.6e} against {analytic:.6e} ({:.3}%)", 100.0 * error);
+            println!(
+                "{recovery:?}: {quantity}: {measured:.6e} against {analytic:.6e} ({:.3}%)",
+                100.0 * error
+            );
         }
         results.push(rows);
     }
@@ -442,7 +543,13 @@ fn womersley_wall_shear_stress_history_through_the_extraction() {
         let inlet = &case.simulation["womersley"].boundary["inlet"];
         TimeSignal::new(&inlet.velocity.as_ref().unwrap().flow, &dir, "flow")
             .unwrap()
-            .womersley(r, &solver::fluid::Fluid { density: rho, viscosity: mu })
+            .womersley(
+                r,
+                &solver::fluid::Fluid {
+                    density: rho,
+                    viscosity: mu,
+                },
+            )
             .unwrap()
     };
     // The analytic state at t = 0 (velocity, and acceleration by a centred difference).
@@ -470,7 +577,16 @@ fn womersley_wall_shear_stress_history_through_the_extraction() {
     run.run(false).unwrap();
     for recovery in [Recovery::NodalAverage, Recovery::Projection] {
         let p = paths(&dir, "womersley");
-        let summary = extract_simulation(&case, "womersley", &p, &Options { quiet: true, recovery }).unwrap();
+        let summary = extract_simulation(
+            &case,
+            "womersley",
+            &p,
+            &Options {
+                quiet: true,
+                recovery,
+            },
+        )
+        .unwrap();
         for (quantity, measured, analytic, error) in validation_rows(&p.sim_dir) {
             println!(
                 "{recovery:?} ({} steps in the last cycle): {quantity}: {measured:.5e} against {analytic:.5e} ({:.3}%)",
@@ -478,7 +594,11 @@ fn womersley_wall_shear_stress_history_through_the_extraction() {
                 100.0 * error
             );
             if quantity == "wss_history_worst_error" && recovery == Recovery::Projection {
-                assert!(error < 0.03, "WSS history off by {:.2}% of its peak", 100.0 * error);
+                assert!(
+                    error < 0.03,
+                    "WSS history off by {:.2}% of its peak",
+                    100.0 * error
+                );
             }
         }
     }

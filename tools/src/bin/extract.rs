@@ -12,7 +12,9 @@ use extract::{extract_simulation, ExtractPaths, Options};
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(about = "Extract wall shear stress, indices, profiles and tables from solved simulations")]
+#[command(
+    about = "Extract wall shear stress, indices, profiles and tables from solved simulations"
+)]
 struct Args {
     /// The case file (TOML).
     case: PathBuf,

@@ -124,11 +124,28 @@ struct Plan {
     profile_groups: Vec<(std::ops::Range<usize>, usize)>,
     secondary: Vec<SectionPoint>,
     secondary_groups: Vec<(std::ops::Range<usize>, usize)>,
-    midplane: Vec<(usize, usize, f64, f64, Point)>,
+    midplane: Vec<PlanePoint>,
+}
+
+/// A point of the bifurcation-plane grid: indices along a and b, coordinates, position.
+struct PlanePoint {
+    i: usize,
+    j: usize,
+    a: f64,
+    b: f64,
+    point: Point,
+}
+
+/// The tube's wall sampling: its axis, the generator line's (node, z), the wave-speed
+/// stations' (z, node).
+struct TubeSampling<'a> {
+    axis: &'a TubeAxis,
+    generator: &'a [(u32, f64)],
+    stations: &'a [(f64, u32)],
 }
 
 impl Plan {
-    fn new(frames: &[(String, Frame)], midplane: Vec<(usize, usize, f64, f64, Point)>) -> Plan {
+    fn new(frames: &[(String, Frame)], midplane: Vec<PlanePoint>) -> Plan {
         let mut plan = Plan {
             profiles: Vec::new(),
             profile_groups: Vec::new(),
@@ -186,7 +203,7 @@ impl Plan {
         };
         let profiles = locate(self.profiles.iter().map(|p| p.point).collect());
         let secondary = locate(self.secondary.iter().map(|p| p.point).collect());
-        let midplane = locate(self.midplane.iter().map(|p| p.4).collect());
+        let midplane = locate(self.midplane.iter().map(|p| p.point).collect());
         Placement {
             mesh,
             profiles,
@@ -441,9 +458,11 @@ pub fn extract_simulation(
                 viscosity,
                 &sites,
                 &opening_tags,
-                tube_axis
-                    .as_ref()
-                    .map(|a| (a, &generator[..], &stations[..])),
+                tube_axis.as_ref().map(|axis| TubeSampling {
+                    axis,
+                    generator: &generator,
+                    stations: &stations,
+                }),
             );
             let surface = recovery.lumen.grid(
                 &snap.positions,
@@ -467,7 +486,8 @@ pub fn extract_simulation(
                 .write(&file)
                 .map_err(|e| ExtractError::output(&file, e))?;
             let k = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if !options.quiet && (k % 10 == 0 || k == n_steps) {
+            // About ten progress lines whatever the number of steps.
+            if !options.quiet && (10 * k) / n_steps != (10 * (k - 1)) / n_steps {
                 println!("extract {} {name}: {k}/{n_steps} steps", case.name);
             }
             Ok(out)
@@ -637,9 +657,10 @@ fn midplane_points(
     sidecar: &Sidecar,
     mesh: &TaggedMesh,
     sidecar_path: &Path,
-) -> Result<Vec<(usize, usize, f64, f64, Point)>, ExtractError> {
-    let (origin, ea, eb) =
+) -> Result<Vec<PlanePoint>, ExtractError> {
+    let plane =
         sample::bifurcation_plane(sidecar).map_err(|e| ExtractError::input(sidecar_path, e))?;
+    let (origin, ea, eb) = (plane.origin, plane.a, plane.b);
     let h = sample::MIDPLANE_SPACING * sidecar.reference_diameter;
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for (t, tet) in mesh.tets.iter().enumerate() {
@@ -661,7 +682,13 @@ fn midplane_points(
     for (i, ka) in (first(0)..=last(0)).enumerate() {
         for (j, kb) in (first(1)..=last(1)).enumerate() {
             let (a, b) = (ka as f64 * h, kb as f64 * h);
-            out.push((i, j, a, b, (origin + ea * a + eb * b).into()));
+            out.push(PlanePoint {
+                i,
+                j,
+                a,
+                b,
+                point: (origin + ea * a + eb * b).into(),
+            });
         }
     }
     Ok(out)
@@ -677,7 +704,7 @@ fn step_output(
     viscosity: f64,
     sites: &[sites::Site],
     openings: &[(&str, SurfaceTag)],
-    tube: Option<(&TubeAxis, &[(u32, f64)], &[(f64, u32)])>,
+    tube: Option<TubeSampling>,
 ) -> StepOutput {
     let mesh = &placed.mesh;
     let (step, time) = (snap.step, snap.time);
@@ -728,7 +755,8 @@ fn step_output(
         ]);
     }
     let mut midplane = midplane_table();
-    for (k, &(i, j, a, b, p)) in plan.midplane.iter().enumerate() {
+    for (k, q) in plan.midplane.iter().enumerate() {
+        let (i, j, a, b, p) = (q.i, q.j, q.a, q.b, q.point);
         let pressure = placed.midplane[k].map_or(f64::NAN, |l| l.p1(mesh, &snap.pressure));
         midplane.push(&[
             U(step as u64),
@@ -764,16 +792,17 @@ fn step_output(
     }
     let mut radial = radial_table();
     let mut stations = Vec::new();
-    if let (Some((axis, generator, station_nodes)), Some(d)) = (tube, &snap.displacement) {
+    if let (Some(tube), Some(d)) = (tube, &snap.displacement) {
+        let axis = tube.axis;
         // Radial displacement u·r̂, with r̂ of the undeformed position (the mesh's).
         let radial_of = |n: u32| {
             let reference = Vector3::from(snap.positions[n as usize]) - d[n as usize];
             d[n as usize].dot(&axis.radial(reference.into()))
         };
-        for &(n, z) in generator {
+        for &(n, z) in tube.generator {
             radial.push(&[U(step as u64), F(time), F(z), F(radial_of(n))]);
         }
-        stations = station_nodes.iter().map(|&(_, n)| radial_of(n)).collect();
+        stations = tube.stations.iter().map(|&(_, n)| radial_of(n)).collect();
     }
     StepOutput {
         step,

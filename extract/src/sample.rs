@@ -121,11 +121,18 @@ pub fn connected_grid(located: &[bool], n_i: usize, n_j: usize, centre: usize) -
     out
 }
 
-/// The bifurcation plane: through the apex (the tube: its axis), spanned by the CCA axis (a)
-/// and the sections' in-plane direction made orthogonal to it (b); b points to the ICA side.
-pub fn bifurcation_plane(
-    sidecar: &Sidecar,
-) -> Result<(Vector3<f64>, Vector3<f64>, Vector3<f64>), String> {
+/// A plane through `origin` with orthonormal in-plane axes `a` and `b`.
+#[derive(Debug, Clone, Copy)]
+pub struct Plane {
+    pub origin: Vector3<f64>,
+    pub a: Vector3<f64>,
+    pub b: Vector3<f64>,
+}
+
+/// The bifurcation plane: through the apex (the tube: its inlet centre), spanned by the CCA
+/// axis (a) and the sections' in-plane direction made orthogonal to it (b); b points to the
+/// ICA side.
+pub fn bifurcation_plane(sidecar: &Sidecar) -> Result<Plane, String> {
     let axis_line = sidecar
         .centerlines
         .iter()
@@ -143,5 +150,5 @@ pub fn bifurcation_plane(
     let in_plane = Vector3::from(section.in_plane);
     let b = (in_plane - a * a.dot(&in_plane)).normalize();
     let origin = sidecar.apex.map(Vector3::from).unwrap_or(p0);
-    Ok((origin, a, b))
+    Ok(Plane { origin, a, b })
 }

@@ -46,7 +46,7 @@ pub fn find_sites(
         let inlet = sidecar
             .opening("inlet")
             .ok_or("geometry.json: openings: no 'inlet'")?;
-        let (_, _, side) = bifurcation_plane(sidecar)?;
+        let side = bifurcation_plane(sidecar)?.b;
         let downstream = -Vector3::from(inlet.normal);
         nominal.push(("ica_outer_A", a.origin + a.a * a.radius));
         nominal.push(("ica_inner_A", a.origin - a.a * a.radius));

@@ -39,26 +39,33 @@ fn thick_wall_speed(free: bool) -> f64 {
     (a / (2.0 * rho * compliance)).sqrt()
 }
 
-#[test]
-fn pressure_wave_travels_at_the_thick_wall_speed() {
-    let length = 0.05;
-    let dt = 1e-4;
-    let steps = 50;
+/// The measured wave: speed and the minimum det J/det J_ref of the run.
+struct Wave {
+    speed: f64,
+    min_jacobian: f64,
+}
+
+/// Run the wave in a 0.07 m tube with gmsh size `size` × D and step `dt` to 7 ms; stations at
+/// 0.01, 0.02, 0.03, 0.04 m (the outlet's reflection returns to 0.04 m after ~10 ms).
+fn wave(size: f64, dt: f64) -> Wave {
+    let length = 0.07;
+    let steps = (7e-3 / dt).round() as usize;
     let text = format!(
         "[geometry.tube]\ndiameter = 0.02\nlength = {length}\nwall_thickness = 0.002\n\
+         [mesh]\nsize = {size}\n\
          [fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\
          [simulation.wave]\n\
          wall = {{ youngs_modulus = 1e6, poisson_ratio = 0.3, density = 1000.0 }}\n\
          time = {{ dt = {dt}, end = {} , rho_inf = 0.5 }}\n\
-         output = {{ every = 1000, checkpoint_every = 0 }}\n\
+         output = {{ every = 100000, checkpoint_every = 0 }}\n\
          boundary.inlet = {{ pressure = {P_STEP} }}\n",
         steps as f64 * dt
     );
-    let (case, dir, mesh, sidecar) = build_tube("fsi_wave", &text);
+    let (case, dir, mesh, sidecar) = build_tube(&format!("fsi_wave_{size}_{dt}"), &text);
     let mut run = Run::new(&case, "wave", &mesh, &sidecar, &paths(&dir, "wave")).unwrap();
     run.quiet = true;
     // Outer-wall nodes within 1 mm of each station, and their radial unit vectors.
-    let stations = [0.01, 0.02, 0.03];
+    let stations = [0.01, 0.02, 0.03, 0.04];
     let outer: std::collections::BTreeSet<u32> = (0..mesh.faces.len())
         .filter(|&f| mesh.face_tags[f] == SurfaceTag::Outer)
         .flat_map(|f| mesh.faces[f])
@@ -79,7 +86,6 @@ fn pressure_wave_travels_at_the_thick_wall_speed() {
         })
         .collect();
     let mut series: Vec<Vec<(f64, f64)>> = vec![vec![(0.0, 0.0)]; stations.len()];
-    let mut min_jacobian: f64 = 1.0;
     let summary = run
         .run_observed(false, &mut |s: &State| {
             for (k, g) in groups.iter().enumerate() {
@@ -92,9 +98,11 @@ fn pressure_wave_travels_at_the_thick_wall_speed() {
             }
         })
         .unwrap();
-    for r in &summary.steps {
-        min_jacobian = min_jacobian.min(r.min_jacobian);
-    }
+    let min_jacobian = summary
+        .steps
+        .iter()
+        .map(|r| r.min_jacobian)
+        .fold(1.0, f64::min);
     // Arrival: the first crossing of half the station's peak (linear in time between steps).
     // The peak is the largest displacement of the run: the front's overshoot, which every
     // station has passed before the run ends and before the outlet's reflection returns;
@@ -104,13 +112,17 @@ fn pressure_wave_travels_at_the_thick_wall_speed() {
         let peak_at = (0..s.len())
             .max_by(|&i, &j| s[i].1.total_cmp(&s[j].1))
             .unwrap();
-        assert!(peak_at + 1 < s.len(), "station {} peaks at the end of the run", stations[k]);
+        assert!(
+            peak_at + 1 < s.len(),
+            "station {} peaks at the end of the run",
+            stations[k]
+        );
         let half = 0.5 * s[peak_at].1;
         let i = (1..=peak_at).find(|&i| s[i].1 >= half).unwrap();
         let (t0, u0, t1, u1) = (s[i - 1].0, s[i - 1].1, s[i].0, s[i].1);
         let t = t0 + (half - u0) / (u1 - u0) * (t1 - t0);
         println!(
-            "station x = {:.3} m: peak {:.4e} m at {:.2} ms, half at {:.3} ms ({} nodes)",
+            "  size {size} D, dt {dt:e} s: station x = {:.3} m: peak {:.4e} m at {:.2} ms, half at {:.3} ms ({} nodes)",
             stations[k],
             s[peak_at].1,
             1e3 * s[peak_at].0,
@@ -132,18 +144,43 @@ fn pressure_wave_travels_at_the_thick_wall_speed() {
         .sum::<f64>()
         / arrivals.iter().map(|t| (t - mt).powi(2)).sum::<f64>();
     let (free, tethered) = (thick_wall_speed(true), thick_wall_speed(false));
+    let mk = 10.0 / (1.0f64 - 0.09).sqrt();
     println!(
-        "wave speed {speed:.3} m/s: thick wall (σ_z = 0) {free:.3} m/s ({:+.2}%), thick wall (ε_z = 0) {tethered:.3} m/s ({:+.2}%), Moens–Korteweg 10.000 m/s ({:+.2}%), with 1/(1 − ν²) {:.3} m/s ({:+.2}%); min det J/J₀ {min_jacobian:.5}",
+        "size {size} D, dt {dt:e} s: {} unknowns, wave speed {speed:.3} m/s: thick wall (σ_z = 0) {free:.3} m/s ({:+.2}%), thick wall (ε_z = 0) {tethered:.3} m/s ({:+.2}%), Moens–Korteweg 10.000 m/s ({:+.2}%), with 1/(1 − ν²) {mk:.3} m/s ({:+.2}%); min det J/J₀ {min_jacobian:.5}, {:.0} s",
+        summary.n_dofs,
         100.0 * (speed / free - 1.0),
         100.0 * (speed / tethered - 1.0),
         100.0 * (speed / 10.0 - 1.0),
-        10.0 / (1.0f64 - 0.09).sqrt(),
-        100.0 * (speed / (10.0 / (1.0f64 - 0.09).sqrt()) - 1.0)
+        100.0 * (speed / mk - 1.0),
+        summary.seconds
     );
+    Wave {
+        speed,
+        min_jacobian,
+    }
+}
+
+/// The coarse tube: the wave must travel at the thick-wall speed within 3%.
+#[test]
+fn pressure_wave_travels_at_the_thick_wall_speed() {
+    let w = wave(0.15, 1e-4);
+    let free = thick_wall_speed(true);
+    assert!(w.min_jacobian > 0.9, "min det J/J₀ {}", w.min_jacobian);
     assert!(
-        (speed / free - 1.0).abs() < 0.03,
-        "wave speed {speed:.3} m/s against {free:.3} m/s"
+        (w.speed / free - 1.0).abs() < 0.03,
+        "wave speed {:.3} m/s against {free:.3} m/s",
+        w.speed
     );
+}
+
+/// Mesh and step convergence of the speed (prints; about 20 minutes): gmsh sizes 0.15, 0.1
+/// and 0.075 D at Δt = 1e-4 s, and Δt = 5e-5 s at 0.1 D. Run with `-- --ignored`.
+#[test]
+#[ignore]
+fn wave_speed_convergence() {
+    for (size, dt) in [(0.15, 1e-4), (0.1, 1e-4), (0.1, 5e-5), (0.075, 1e-4)] {
+        wave(size, dt);
+    }
 }
 
 /// A pressure difference drives the flow through a tube whose wall is 10⁴ times stiffer than

@@ -9,41 +9,56 @@ out := "out"
 bin := "target/release"
 # The cases of the default study (files in cases/).
 cases := "tube carotid"
+# `just force=--force all` reruns stages whose inputs are unchanged.
+force := ""
 
-# Every case of the default study through every stage that exists, with each stage's time.
+# A stage whose inputs (case tables, input files, its own binary) are unchanged since it last
+# ran says "up to date" and is skipped; `just force=--force all` reruns everything.
+# Every case of the default study through every stage, then the report, with each stage's time.
 all: build
     #!/usr/bin/env bash
     set -euo pipefail
+    timed() {  # timed STAGE CASE COMMAND...: run and print the stage's wall time
+        local stage=$1 c=$2; shift 2
+        local start=$(date +%s.%N)
+        "$@"
+        printf '== %s %s: %.1f s\n' "$stage" "$c" "$(echo "$(date +%s.%N) - $start" | bc)"
+    }
     for c in {{cases}}; do
-        for stage in geometry mesh solve; do
-            start=$(date +%s.%N)
-            case $stage in
-                geometry) {{bin}}/geometry cases/$c.toml --out {{out}}/$c ;;
-                mesh) {{bin}}/mesh cases/$c.toml --out {{out}}/$c --profile {{profile}} ;;
-                solve) if grep -q '^\[simulation\.' cases/$c.toml; then
-                           {{bin}}/solve cases/$c.toml --out {{out}}/$c --profile {{profile}}
-                       fi ;;
-            esac
-            printf '== %s %s: %.1f s\n' "$stage" "$c" "$(echo "$(date +%s.%N) - $start" | bc)"
-        done
+        timed geometry $c {{bin}}/geometry cases/$c.toml --out {{out}}/$c {{force}}
+        timed mesh $c {{bin}}/mesh cases/$c.toml --out {{out}}/$c --profile {{profile}} {{force}}
+        if grep -q '^\[simulation\.' cases/$c.toml; then
+            timed solve $c {{bin}}/solve cases/$c.toml --out {{out}}/$c --profile {{profile}} {{force}}
+            if [ -x {{bin}}/extract ]; then
+                timed extract $c {{bin}}/extract cases/$c.toml --out {{out}}/$c --profile {{profile}} {{force}}
+            else
+                echo "== extract $c: no extract binary in this build; the report leaves out what it needs"
+            fi
+        fi
     done
+    timed report "{{cases}}" {{bin}}/report --out {{out}} --profile {{profile}} --cases {{cases}} {{force}}
 
 # Build the stage binaries (optimised).
 build:
     cargo build --release -p tools --bins
 
+# One stage of one case, rerun even if up to date (`just all` skips it then).
 # The artery geometry of CASE: out/CASE/geometry.{geo,brep,json}.
 geometry CASE: build
-    {{bin}}/geometry cases/{{CASE}}.toml --out {{out}}/{{CASE}}
+    {{bin}}/geometry cases/{{CASE}}.toml --out {{out}}/{{CASE}} --force
 
 # The tagged mesh of CASE: out/CASE/<profile>/{mesh,boundary}.vtu and the mesh report.
 mesh CASE: build
-    {{bin}}/mesh cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}}
+    {{bin}}/mesh cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} --force
 
 # The flow simulations of CASE (all, or those named): out/CASE/<profile>/<simulation>/.
 # `just solve carotid steady`; add `--restart` to resume from the latest checkpoint.
 solve CASE *SIMULATIONS: build
-    {{bin}}/solve cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} {{SIMULATIONS}}
+    {{bin}}/solve cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} --force {{SIMULATIONS}}
+
+# The study's report from whatever the stages have written: out/report/<profile>/index.html.
+report *CASES: build
+    {{bin}}/report --out {{out}} --profile {{profile}} --cases {{ if CASES == "" { cases } else { CASES } }} --force
 
 # Every test, optimised (numeric code is too slow to test unoptimised).
 test:

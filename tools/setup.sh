@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install what the project needs on a fresh Debian machine, skipping what is already there:
 # gmsh (Debian's package, with OpenCASCADE) and bc for the pipeline, just to run it, meshio and
-# pyarrow for the interoperability tests. Safe to run again.
+# pyarrow for the interoperability tests, Chromium for the report's test (headless, it loads
+# the page and checks that every figure decoded). Safe to run again.
 set -euo pipefail
 export PATH="$HOME/.cargo/bin:$PATH"
 
@@ -11,6 +12,7 @@ if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
 missing=()
 command -v gmsh >/dev/null 2>&1 || missing+=(gmsh)
 command -v bc >/dev/null 2>&1 || missing+=(bc)
+command -v chromium >/dev/null 2>&1 || missing+=(chromium)
 if [ ${#missing[@]} -gt 0 ]; then
     echo "setup: installing ${missing[*]} (Debian)"
     $sudo apt-get update -qq
@@ -27,4 +29,4 @@ if ! python3 -c "import meshio, pyarrow" >/dev/null 2>&1; then
     python3 -m pip install --quiet --disable-pip-version-check meshio pyarrow
 fi
 
-echo "setup: gmsh $(gmsh --version 2>&1 | head -n1), $(just --version), meshio $(python3 -c 'import meshio; print(meshio.__version__)')"
+echo "setup: gmsh $(gmsh --version 2>&1 | head -n1), $(just --version), meshio $(python3 -c 'import meshio; print(meshio.__version__)'), $(chromium --version 2>/dev/null | head -n1)"

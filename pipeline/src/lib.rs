@@ -3,7 +3,8 @@
 //! stages talk through — VTU for meshes and fields ([`vtu`]), Parquet for tables ([`table`]).
 //!
 //! Every output is written to a temporary file in the destination folder and renamed into place
-//! ([`atomic`]), so a failed stage never leaves a half-written file behind.
+//! ([`atomic`]), so a failed stage never leaves a half-written file behind; each stage records a
+//! hash of its inputs beside its outputs ([`stamp`]) and is skipped while they are unchanged.
 
 pub mod atomic;
 pub mod case;
@@ -11,6 +12,7 @@ pub mod gmsh;
 pub mod mesh;
 pub mod quadrature;
 pub mod sidecar;
+pub mod stamp;
 pub mod table;
 pub mod vtu;
 

@@ -1,7 +1,8 @@
-//! What the stage binaries share: resolving a case's output folder, and turning any error into
-//! one line on stderr with a non-zero exit.
+//! What the stage binaries share: resolving a case's output folder, skipping a stage whose
+//! inputs are unchanged, and turning any error into one line on stderr with a non-zero exit.
 
 use pipeline::case::{Case, Profile};
+use pipeline::stamp::{self, Freshness, Inputs};
 use std::path::{Path, PathBuf};
 
 /// Print `error: <message>` and exit with status 1. Errors are already one line naming the
@@ -33,4 +34,32 @@ pub fn profile(case: &Case, cli: Option<&str>) -> Profile {
             ))
         }),
     }
+}
+
+/// Whether a stage can be skipped: its stamp in `dir` matches `inputs` and its outputs are as
+/// it left them. Says so in one line either way (`mesh tube: up to date`). With `force`, or
+/// when stale, the old stamp is removed before the stage runs.
+pub fn up_to_date(what: &str, dir: &Path, inputs: &Inputs, force: bool) -> bool {
+    match (force, stamp::check(dir, inputs)) {
+        (false, Freshness::UpToDate) => {
+            println!("{what}: up to date");
+            return true;
+        }
+        (true, _) => println!("{what}: running (--force)"),
+        (false, Freshness::Stale(why)) => println!("{what}: running ({why})"),
+    }
+    stamp::clear(dir, inputs.stage());
+    false
+}
+
+/// Record a finished stage's stamp, or exit with its one-line error.
+pub fn record_stamp(dir: &Path, inputs: &Inputs, outputs: &[PathBuf]) {
+    stamp::record(dir, inputs, outputs).unwrap_or_else(|e| fail(e))
+}
+
+/// Inputs of `stage` hashed with the running executable, or exit with the error.
+pub fn stage_inputs(stage: &str, add: impl FnOnce(Inputs) -> Result<Inputs, String>) -> Inputs {
+    add(Inputs::new(stage))
+        .and_then(Inputs::executable)
+        .unwrap_or_else(|e| fail(e))
 }

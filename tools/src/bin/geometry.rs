@@ -15,14 +15,30 @@ struct Args {
     /// Case output folder (default: out/<case name>).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Rebuild even if the case's geometry is unchanged since the last build.
+    #[arg(long)]
+    force: bool,
 }
 
 fn main() {
     let args = Args::parse();
     let case = tools::load_case(&args.case);
     let dir = tools::case_dir(&case, args.out.as_deref());
+    let inputs = tools::stage_inputs("geometry", |i| {
+        i.case_tables(&args.case, &["name", "geometry"])
+    });
+    if tools::up_to_date(
+        &format!("geometry {}", case.name),
+        &dir,
+        &inputs,
+        args.force,
+    ) {
+        return;
+    }
     let model = geometry::model(&case);
     let seconds = model.build(&dir).unwrap_or_else(|e| tools::fail(e));
+    let outputs = ["geometry.geo", "geometry.brep", "geometry.json"].map(|f| dir.join(f));
+    tools::record_stamp(&dir, &inputs, &outputs);
     println!(
         "geometry {}: {} in {:.1} s -> {}",
         case.name,

@@ -19,6 +19,9 @@ struct Args {
     /// Mesh profile: coarse or paper (default: the case file's).
     #[arg(long)]
     profile: Option<String>,
+    /// Remesh even if the geometry and the mesh settings are unchanged since the last mesh.
+    #[arg(long)]
+    force: bool,
 }
 
 fn main() {
@@ -26,6 +29,20 @@ fn main() {
     let case = tools::load_case(&args.case);
     let dir = tools::case_dir(&case, args.out.as_deref());
     let profile = tools::profile(&case, args.profile.as_deref());
+    let mesh_dir = dir.join(profile.name());
+    let inputs = tools::stage_inputs("mesh", |i| {
+        i.value("profile", profile.name())
+            .case_tables(&args.case, &["name", "geometry", "mesh"])?
+            .file(&dir.join("geometry.brep"))?
+            .file(&dir.join("geometry.json"))
+    });
+    let what = format!("mesh {} {}", case.name, profile.name());
+    if tools::up_to_date(&what, &mesh_dir, &inputs, args.force) {
+        return;
+    }
     let (_, report) = meshing::run(&case, &dir, profile).unwrap_or_else(|e| tools::fail(e));
     print!("mesh {}", report.summary());
+    let files = meshing::MeshFiles::in_dir(&mesh_dir);
+    let outputs = [files.volume, files.boundary, files.msh, files.report_json];
+    tools::record_stamp(&mesh_dir, &inputs, &outputs);
 }

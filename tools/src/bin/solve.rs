@@ -7,8 +7,10 @@
 //! `--restart` a run resumes from its latest checkpoint.
 
 use clap::Parser;
+use pipeline::case::{Case, Signal};
+use pipeline::stamp::Inputs;
 use solver::run::{run_simulation, RunPaths};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
 #[command(about = "Solve a case's flow simulations (P2/P1 Navier–Stokes, generalized-α)")]
@@ -26,6 +28,9 @@ struct Args {
     /// Resume each simulation from its latest checkpoint.
     #[arg(long)]
     restart: bool,
+    /// Rerun a simulation even if its inputs are unchanged since its last complete run.
+    #[arg(long)]
+    force: bool,
 }
 
 fn main() {
@@ -52,6 +57,12 @@ fn main() {
             mesh_dir: mesh_dir.clone(),
             out_dir: mesh_dir.join(name),
         };
+        let inputs = solve_inputs(&args.case, &case, name, &paths);
+        let what = format!("solve {} {name}", case.name);
+        // A restart is asked for explicitly: it resumes whatever the stamp says.
+        if tools::up_to_date(&what, &paths.out_dir, &inputs, args.force || args.restart) {
+            continue;
+        }
         let summary = run_simulation(&case, name, &paths, args.restart, false)
             .unwrap_or_else(|e| tools::fail(format!("{}: {name}: {e}", args.case.display())));
         println!(
@@ -62,5 +73,31 @@ fn main() {
             summary.seconds,
             paths.out_dir.display()
         );
+        let outputs =
+            ["log.parquet", "iterations.parquet", "flow.pvd"].map(|f| paths.out_dir.join(f));
+        tools::record_stamp(&paths.out_dir, &inputs, &outputs);
     }
+}
+
+/// What simulation `name` is made from: its table and the case's shared ones (fluid, wall),
+/// the mesh, the sidecar and the waveform files its conditions read.
+fn solve_inputs(case_file: &Path, case: &Case, name: &str, paths: &RunPaths) -> Inputs {
+    tools::stage_inputs("solve", |mut i| {
+        i = i
+            .case_simulation(case_file, name)?
+            .file(&paths.mesh_dir.join("mesh.vtu"))?
+            .file(&paths.mesh_dir.join("boundary.vtu"))?
+            .file(&paths.geometry_dir.join("geometry.json"))?;
+        if let Some(sim) = case.simulation.get(name) {
+            for bc in sim.boundary.values() {
+                let signals = [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()];
+                for signal in signals.into_iter().flatten() {
+                    if let Signal::Waveform(w) = signal {
+                        i = i.file(&paths.case_file_dir.join(&w.waveform))?;
+                    }
+                }
+            }
+        }
+        Ok(i)
+    })
 }

@@ -1,0 +1,974 @@
+//! The figures, in the paper's order: what each reads, which instant it shows, and how.
+
+use crate::plot::{self, Field, FieldPanel, LinePanel, Lines, Mark, Scale, Series};
+use crate::table::{ReportError, Table};
+use crate::{files, html, validation, Contents, FigureOut, Study, StudyCase, FLEXIBLE, RIGID};
+use pipeline::case::GeometryKind;
+use solver::signal::TimeSignal;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The instant of the tube's wall displacement (the paper's Fig. 3: t = 8.0 ms).
+pub const TUBE_INSTANT: f64 = 8.0e-3;
+/// The phase of the cycle of the section-A velocity field (the paper's Fig. 10: t/T = 0.03).
+pub const SECTION_A_PHASE: f64 = 0.03;
+/// WSS sites of the carotid, in the order the panels show them (the extract stage's names).
+pub const CAROTID_SITES: [&str; 5] = ["ica_outer_A", "ica_inner_A", "sinus_center", "apex", "cca"];
+
+const MM: f64 = 1e3;
+
+fn kind(c: &StudyCase) -> &'static str {
+    match c.case.geometry_kind() {
+        GeometryKind::Tube(_) => "tube",
+        GeometryKind::Carotid(_) => "carotid",
+    }
+}
+
+/// Draw every figure whose inputs exist into `dir`, noting the missing ones.
+pub fn all(study: &Study, dir: &Path, out: &mut Contents) -> Result<(), ReportError> {
+    for c in &study.cases {
+        match kind(c) {
+            "tube" => {
+                tube_wall(study, c, dir, out)?;
+                wave_speed(study, c, dir, out)?;
+            }
+            _ => {
+                steady_profiles(study, c, dir, out)?;
+                midplane_pressure(study, c, dir, out)?;
+            }
+        }
+        waveforms(c, dir, out)?;
+        if kind(c) == "carotid" {
+            wss_histories(study, c, dir, out)?;
+            section_a(study, c, dir, out)?;
+            indices(study, c, dir, out)?;
+        }
+        validation_table(study, c, out)?;
+    }
+    Ok(())
+}
+
+fn save(
+    figure: &impl plot::Figure,
+    dir: &Path,
+    name: String,
+    title: String,
+    caption: String,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    let [png, svg] = plot::render(figure, dir, &name).map_err(|e| ReportError::file(dir, e))?;
+    out.figures.push(FigureOut {
+        name,
+        title,
+        caption,
+        png,
+        svg,
+    });
+    Ok(())
+}
+
+/// The row indices of each distinct value of `key`, in first-seen order.
+fn group<K: Ord + Clone>(keys: &[K]) -> BTreeMap<K, Vec<usize>> {
+    let mut m: BTreeMap<K, Vec<usize>> = BTreeMap::new();
+    for (i, k) in keys.iter().enumerate() {
+        m.entry(k.clone()).or_default().push(i);
+    }
+    m
+}
+
+/// The step whose time is nearest `target` (the last step if `target` is None).
+fn step_near(steps: &[i64], times: &[f64], target: Option<f64>) -> Option<(i64, f64)> {
+    let pairs = steps.iter().copied().zip(times.iter().copied());
+    match target {
+        None => pairs.max_by_key(|p| p.0),
+        Some(t) => pairs.min_by(|a, b| (a.1 - t).abs().total_cmp(&(b.1 - t).abs())),
+    }
+}
+
+fn missing(out: &mut Contents, what: &str, path: &Path) {
+    out.missing
+        .push(format!("{what}: {} missing", path.display()));
+}
+
+/// The period of a simulation's waveforms: the longest, or None for constant conditions.
+fn period(c: &StudyCase, simulation: &str) -> Option<f64> {
+    let sim = c.case.simulation.get(simulation)?;
+    let dir = c.file.parent().unwrap_or(Path::new(""));
+    sim.boundary
+        .values()
+        .flat_map(|bc| [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()])
+        .flatten()
+        .filter_map(|s| match TimeSignal::new(s, dir, "") {
+            Ok(TimeSignal::Waveform { waveform, .. }) => Some(waveform.period()),
+            _ => None,
+        })
+        .reduce(f64::max)
+}
+
+/// The tube's radial wall displacement along its length at t = 8 ms (Fig. 3).
+fn tube_wall(
+    study: &Study,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    let mut series = Vec::new();
+    for name in c.case.simulation.keys() {
+        let path = study.simulation_dir(&c.case, name).join(files::WALL_RADIAL);
+        let cols = ["step", "time", "z", "radial_displacement"];
+        let Some(t) = Table::read(&path, &cols)? else {
+            missing(out, &format!("Fig. 3, {} {name}", c.case.name), &path);
+            continue;
+        };
+        let (steps, times) = (t.i64("step")?, t.f64("time")?);
+        let Some((step, time)) = step_near(&steps, &times, Some(TUBE_INSTANT)) else {
+            continue;
+        };
+        let (z, u) = (t.f64("z")?, t.f64("radial_displacement")?);
+        let mut points: Vec<(f64, f64)> = (0..t.len())
+            .filter(|&i| steps[i] == step)
+            .map(|i| (z[i] * MM, u[i] * 1e6))
+            .collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        series.push(Series {
+            label: format!("{name}, t = {:.2} ms", time * 1e3),
+            points,
+            colour: series.len(),
+            markers: false,
+        });
+    }
+    if series.is_empty() {
+        return Ok(());
+    }
+    let fig = Lines {
+        panels: vec![LinePanel {
+            title: "Radial displacement of the outer wall".into(),
+            x_label: "z [mm]".into(),
+            y_label: "radial displacement [µm]".into(),
+            series,
+        }],
+        columns: 1,
+        panel_size: (900, 500),
+    };
+    save(
+        &fig,
+        dir,
+        format!("fig3_{}_wall_displacement", c.case.name),
+        format!("Fig. 3 — {}: radial wall displacement", c.case.name),
+        format!(
+            "Radial displacement of the outer wall along the tube at the step nearest t = {} ms \
+             after the pressure step at the inlet (the paper's Fig. 3).",
+            TUBE_INSTANT * 1e3
+        ),
+        out,
+    )
+}
+
+/// Arrival time of the pressure wave against position, with the analytic speeds (validation).
+fn wave_speed(
+    study: &Study,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    let Some((d, h, _)) = crate::tube_dimensions(&c.case) else {
+        return Ok(());
+    };
+    let rho = c
+        .case
+        .fluid
+        .map(|f| f.density)
+        .unwrap_or(validation::PAPER_DENSITY);
+    let analytic = validation::wave_speeds(
+        d,
+        h,
+        validation::PAPER_YOUNG_MODULUS,
+        validation::PAPER_POISSON_RATIO,
+        rho,
+    );
+    for name in c.case.simulation.keys() {
+        let path = study.simulation_dir(&c.case, name).join(files::WAVE_SPEED);
+        let Some(t) = Table::read(&path, &["station", "z", "arrival_time", "speed"])? else {
+            missing(out, &format!("wave speed, {} {name}", c.case.name), &path);
+            continue;
+        };
+        let (z, ta, speed) = (t.f64("z")?, t.f64("arrival_time")?, t.f64("speed")?);
+        let stations = t
+            .i64("station")
+            .map(|s| s.iter().map(|v| v.to_string()).collect());
+        let stations: Vec<String> = stations.or_else(|_| t.str("station"))?;
+        let pts: Vec<(f64, f64)> = z.iter().zip(&ta).map(|(z, t)| (*z, *t)).collect();
+        let fitted = fit_speed(&pts);
+        for i in 0..t.len() {
+            out.wave_speeds.push(html::WaveSpeedRow {
+                simulation: format!("{} {name}", c.case.name),
+                station: stations[i].clone(),
+                z: z[i],
+                arrival_time: ta[i],
+                speed: speed[i],
+            });
+        }
+        if let Some(c_fit) = fitted {
+            out.wave_speeds.push(html::WaveSpeedRow {
+                simulation: format!("{} {name}", c.case.name),
+                station: "fit (all stations)".into(),
+                z: f64::NAN,
+                arrival_time: f64::NAN,
+                speed: c_fit,
+            });
+        }
+        out.validation
+            .extend(analytic.iter().map(|a| html::ValidationRow {
+                source: format!("{} {name}", c.case.name),
+                quantity: format!("wave speed vs {} {} [m/s]", a.name, a.formula),
+                measured: fitted.unwrap_or(f64::NAN),
+                analytic: a.speed,
+                relative_error: fitted.map_or(f64::NAN, |m| (m - a.speed) / a.speed),
+            }));
+        // Lines through the stations' centroid with each analytic slope.
+        let n = pts.len().max(1) as f64;
+        let (zc, tc) = (
+            pts.iter().map(|p| p.0).sum::<f64>() / n,
+            pts.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let (z0, z1) = plot::range(z.iter().copied()).unwrap_or((0.0, 0.1));
+        let mut series: Vec<Series> = analytic
+            .iter()
+            .enumerate()
+            .map(|(k, a)| Series {
+                label: format!("{} {:.2} m/s", a.name, a.speed),
+                points: [z0, z1]
+                    .iter()
+                    .map(|&zz| (zz * MM, (tc + (zz - zc) / a.speed) * 1e3))
+                    .collect(),
+                colour: k + 1,
+                markers: false,
+            })
+            .collect();
+        series.push(Series {
+            label: match fitted {
+                Some(f) => format!("measured (fit {f:.2} m/s)"),
+                None => "measured".into(),
+            },
+            points: pts.iter().map(|p| (p.0 * MM, p.1 * 1e3)).collect(),
+            colour: 0,
+            markers: true,
+        });
+        let fig = Lines {
+            panels: vec![LinePanel {
+                title: "Arrival of the pressure wave".into(),
+                x_label: "z [mm]".into(),
+                y_label: "arrival time [ms]".into(),
+                series,
+            }],
+            columns: 1,
+            panel_size: (900, 500),
+        };
+        save(
+            &fig,
+            dir,
+            format!("validation_{}_{name}_wave_speed", c.case.name),
+            format!("Validation — {} {name}: pulse wave speed", c.case.name),
+            format!(
+                "Arrival time of the pressure wave at each station against the analytic speeds \
+                 of a tube of D = {:.1} mm, h = {:.1} mm, E = {:.1} MPa, ν = {}, ρ = {rho} kg/m³ \
+                 (the wall's material is the paper's, Sec. 3).",
+                d * MM,
+                h * MM,
+                validation::PAPER_YOUNG_MODULUS / 1e6,
+                validation::PAPER_POISSON_RATIO
+            ),
+            out,
+        )?;
+    }
+    Ok(())
+}
+
+/// The speed of a least-squares line z = z₀ + c t through the stations.
+fn fit_speed(points: &[(f64, f64)]) -> Option<f64> {
+    let pts: Vec<_> = points
+        .iter()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect();
+    if pts.len() < 2 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let (mz, mt) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let stt: f64 = pts.iter().map(|p| (p.1 - mt).powi(2)).sum();
+    let szt: f64 = pts.iter().map(|p| (p.0 - mz) * (p.1 - mt)).sum();
+    (stt > 0.0).then(|| szt / stt)
+}
+
+/// The steady simulations of a case (no [time]), by name.
+fn steady(c: &StudyCase) -> Vec<&String> {
+    c.case
+        .simulation
+        .iter()
+        .filter(|(_, s)| s.time.is_none())
+        .map(|(n, _)| n)
+        .collect()
+}
+
+/// Axial velocity across sections A and B of the steady case, both lines (Fig. 5).
+fn steady_profiles(
+    study: &Study,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    for name in steady(c) {
+        let path = study.simulation_dir(&c.case, name).join(files::PROFILES);
+        let cols = [
+            "section",
+            "line",
+            "step",
+            "time",
+            "s",
+            "s_over_r",
+            "axial_velocity",
+            "inside",
+        ];
+        let Some(t) = Table::read(&path, &cols)? else {
+            missing(out, &format!("Fig. 5, {} {name}", c.case.name), &path);
+            continue;
+        };
+        let (section, line, steps) = (t.str("section")?, t.str("line")?, t.i64("step")?);
+        let (sr, u, inside) = (
+            t.f64("s_over_r")?,
+            t.f64("axial_velocity")?,
+            t.flag("inside")?,
+        );
+        let last = steps.iter().copied().max().unwrap_or(0);
+        let mut panels = Vec::new();
+        for sec in ["A", "B"] {
+            let mut series = Vec::new();
+            for (k, ln) in ["bifurcation", "perpendicular"].iter().enumerate() {
+                let mut points: Vec<(f64, f64)> = (0..t.len())
+                    .filter(|&i| {
+                        section[i] == sec && line[i] == *ln && steps[i] == last && inside[i]
+                    })
+                    .map(|i| (sr[i], u[i]))
+                    .collect();
+                points.sort_by(|a, b| a.0.total_cmp(&b.0));
+                if !points.is_empty() {
+                    series.push(Series {
+                        label: match *ln {
+                            "bifurcation" => "bifurcation plane (divider → non-divider)".into(),
+                            _ => "perpendicular".into(),
+                        },
+                        points,
+                        colour: k,
+                        markers: false,
+                    });
+                }
+            }
+            if !series.is_empty() {
+                panels.push(LinePanel {
+                    title: format!("Section {sec}"),
+                    x_label: "s / R".into(),
+                    y_label: "axial velocity [m/s]".into(),
+                    series,
+                });
+            }
+        }
+        if panels.is_empty() {
+            continue;
+        }
+        save(
+            &Lines {
+                panels,
+                columns: 2,
+                panel_size: (640, 460),
+            },
+            dir,
+            format!("fig5_{}_{name}_profiles", c.case.name),
+            format!(
+                "Fig. 5 — {} {name}: axial velocity at sections A and B",
+                c.case.name
+            ),
+            "Axial velocity along the line in the bifurcation plane, from the divider wall \
+             (s/R = −1) to the non-divider wall (s/R = 1), and along the perpendicular line, \
+             at sections A and B (2 and 5 CCA radii downstream of the apex); the last step."
+                .into(),
+            out,
+        )?;
+    }
+    Ok(())
+}
+
+/// The spacing of a regular grid's coordinate: the smallest gap between distinct values.
+fn spacing(values: &[f64]) -> f64 {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    let extent = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let gap = v
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| *d > 1e-9 * extent)
+        .fold(f64::INFINITY, f64::min);
+    if gap.is_finite() {
+        gap
+    } else {
+        // A single row or column of samples: a cell a tenth of the extent stays visible.
+        0.1 * extent.max(1e-3)
+    }
+}
+
+/// Pressure on the bifurcation's mid-plane, steady flow (Fig. 6).
+fn midplane_pressure(
+    study: &Study,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    for name in steady(c) {
+        let path = study
+            .simulation_dir(&c.case, name)
+            .join(files::MIDPLANE_PRESSURE);
+        let cols = ["step", "time", "i", "j", "a", "b", "pressure", "inside"];
+        let Some(t) = Table::read(&path, &cols)? else {
+            missing(out, &format!("Fig. 6, {} {name}", c.case.name), &path);
+            continue;
+        };
+        let steps = t.i64("step")?;
+        let (a, b, p, inside) = (
+            t.f64("a")?,
+            t.f64("b")?,
+            t.f64("pressure")?,
+            t.flag("inside")?,
+        );
+        let last = steps.iter().copied().max().unwrap_or(0);
+        let rows: Vec<usize> = (0..t.len())
+            .filter(|&i| steps[i] == last && inside[i] && p[i].is_finite())
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let (da, db) = (spacing(&a) * MM, spacing(&b) * MM);
+        let fig = Field {
+            panels: vec![FieldPanel {
+                title: format!("{name}: pressure on the mid-plane"),
+                points: rows.iter().map(|&i| (a[i] * MM, b[i] * MM, p[i])).collect(),
+                arrows: vec![],
+            }],
+            columns: 1,
+            panel_size: (900, 620),
+            x_label: "a [mm]".into(),
+            y_label: "b [mm]".into(),
+            value_label: "pressure [Pa]".into(),
+            mark: Mark::Cell(da, db),
+            scale: Scale::Sequential,
+        };
+        save(
+            &fig,
+            dir,
+            format!("fig6_{}_{name}_midplane_pressure", c.case.name),
+            format!("Fig. 6 — {} {name}: mid-plane pressure", c.case.name),
+            "Pressure on the plane of the bifurcation (z = 0), sampled on a grid; cells outside \
+             the lumen are blank. The adverse gradient into the widening sinus is what slows the \
+             flow near the non-divider wall."
+                .into(),
+            out,
+        )?;
+    }
+    Ok(())
+}
+
+/// The imposed waveforms over one period (Fig. 7), from the case files as the solver reads
+/// them: pressures in one panel, flow rates in the other.
+fn waveforms(c: &StudyCase, dir: &Path, out: &mut Contents) -> Result<(), ReportError> {
+    let case_dir = c.file.parent().unwrap_or(Path::new(""));
+    // One curve per distinct condition: the rigid and flexible runs share theirs.
+    let mut pressure: BTreeMap<String, (String, TimeSignal)> = BTreeMap::new();
+    let mut flow: BTreeMap<String, (String, TimeSignal)> = BTreeMap::new();
+    let mut t_end: f64 = 0.0;
+    for (name, sim) in &c.case.simulation {
+        if sim.time.is_none() {
+            continue;
+        }
+        let mut any_waveform = false;
+        let mut here = Vec::new();
+        for (opening, bc) in &sim.boundary {
+            let (signal, is_pressure) = match (&bc.velocity, &bc.pressure) {
+                (Some(v), _) => (&v.flow, false),
+                (None, Some(p)) => (p, true),
+                _ => continue,
+            };
+            let field = format!("simulation.{name}.boundary.{opening}");
+            let ts = TimeSignal::new(signal, case_dir, &field)
+                .map_err(|e| ReportError::file(&c.file, e))?;
+            if let TimeSignal::Waveform { waveform, .. } = &ts {
+                any_waveform = true;
+                t_end = t_end.max(waveform.period());
+            }
+            here.push((opening.clone(), is_pressure, format!("{signal:?}"), ts));
+        }
+        if !any_waveform {
+            continue;
+        }
+        for (opening, is_pressure, key, ts) in here {
+            let map = if is_pressure {
+                &mut pressure
+            } else {
+                &mut flow
+            };
+            map.entry(format!("{opening} {key}"))
+                .or_insert((opening, ts));
+        }
+    }
+    if t_end == 0.0 {
+        return Ok(());
+    }
+    let n = 400;
+    let curve = |ts: &TimeSignal, scale: f64| -> Vec<(f64, f64)> {
+        (0..=n)
+            .map(|k| {
+                let t = t_end * k as f64 / n as f64;
+                (t, scale * ts.value(t))
+            })
+            .collect()
+    };
+    let mut panels = Vec::new();
+    for (title, y_label, map, scale) in [
+        ("Pressure", "pressure [Pa]", &pressure, 1.0),
+        ("Flow rate", "flow rate [mL/s]", &flow, 1e6),
+    ] {
+        if map.is_empty() {
+            continue;
+        }
+        panels.push(LinePanel {
+            title: title.into(),
+            x_label: "t [s]".into(),
+            y_label: y_label.into(),
+            series: map
+                .values()
+                .enumerate()
+                .map(|(k, (opening, ts))| Series {
+                    label: opening.clone(),
+                    points: curve(ts, scale),
+                    colour: k,
+                    markers: false,
+                })
+                .collect(),
+        });
+    }
+    save(
+        &Lines {
+            panels,
+            columns: 2,
+            panel_size: (640, 460),
+        },
+        dir,
+        format!("fig7_{}_waveforms", c.case.name),
+        format!("Fig. 7 — {}: imposed waveforms", c.case.name),
+        "The pressure and flow rates imposed on the openings over one period, s·w(t) + o as the \
+         case file gives them (flow rates positive downstream)."
+            .into(),
+        out,
+    )
+}
+
+/// A simulation's time axis over its last cycle as t/T, or its times when it has no period.
+fn cycle_axis(times: &[f64], period: Option<f64>) -> (Vec<f64>, f64, String) {
+    let end = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    match period {
+        Some(p) if end >= p => {
+            let start = end - p;
+            (
+                times.iter().map(|t| (t - start) / p).collect(),
+                start,
+                "t / T (last cycle)".into(),
+            )
+        }
+        _ => (times.to_vec(), 0.0, "t [s]".into()),
+    }
+}
+
+/// The pulsatile runs the paper compares: rigid and flexible, whichever exist in the case.
+fn compared(c: &StudyCase) -> Vec<&'static str> {
+    [RIGID, FLEXIBLE]
+        .into_iter()
+        .filter(|n| c.case.simulation.contains_key(*n))
+        .collect()
+}
+
+/// WSS histories at the sinus sites, rigid beside flexible (Figs. 8 and 9).
+fn wss_histories(
+    study: &Study,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    let mut per_site: BTreeMap<&str, Vec<Series>> = BTreeMap::new();
+    let mut x_label = String::from("t [s]");
+    for (k, name) in compared(c).into_iter().enumerate() {
+        let path = study.simulation_dir(&c.case, name).join(files::WSS_HISTORY);
+        let cols = ["site", "step", "time", "wss_magnitude", "wss_axial"];
+        let Some(t) = Table::read(&path, &cols)? else {
+            missing(out, &format!("Figs. 8–9, {} {name}", c.case.name), &path);
+            continue;
+        };
+        let (site, time, wss) = (t.str("site")?, t.f64("time")?, t.f64("wss_axial")?);
+        let (x, start, label) = cycle_axis(&time, period(c, name));
+        x_label = label;
+        let groups = group(&site);
+        for s in CAROTID_SITES {
+            let Some(rows) = groups.get(s) else { continue };
+            let mut points: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|&&i| time[i] >= start - 1e-12)
+                .map(|&i| (x[i], wss[i]))
+                .collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            per_site.entry(s).or_default().push(Series {
+                label: name.into(),
+                points,
+                colour: k,
+                markers: false,
+            });
+        }
+    }
+    if per_site.is_empty() {
+        return Ok(());
+    }
+    let title = |s: &str| match s {
+        "ica_outer_A" => "ICA outer (non-divider) wall, section A",
+        "ica_inner_A" => "ICA inner (divider) wall, section A",
+        "sinus_center" => "Centre of the sinus",
+        "apex" => "Apex",
+        "cca" => "CCA",
+        _ => "",
+    };
+    let y_label = "axial WSS [Pa]";
+    let panels: Vec<LinePanel> = CAROTID_SITES
+        .iter()
+        .filter_map(|s| {
+            per_site.remove(s).map(|series| LinePanel {
+                title: title(s).into(),
+                x_label: x_label.clone(),
+                y_label: y_label.into(),
+                series,
+            })
+        })
+        .collect();
+    let sinus = panels.iter().position(|p| p.title == title("sinus_center"));
+    let caption = "Axial component of the wall shear stress (along the vessel, negative where the \
+                   near-wall flow reverses) at the named sites over the last cycle.";
+    if let Some(i) = sinus {
+        let p = &panels[i];
+        let single = LinePanel {
+            title: p.title.clone(),
+            x_label: p.x_label.clone(),
+            y_label: p.y_label.clone(),
+            series: p
+                .series
+                .iter()
+                .map(|s| Series {
+                    label: s.label.clone(),
+                    points: s.points.clone(),
+                    colour: s.colour,
+                    markers: false,
+                })
+                .collect(),
+        };
+        save(
+            &Lines {
+                panels: vec![single],
+                columns: 1,
+                panel_size: (900, 500),
+            },
+            dir,
+            format!("fig9_{}_wss_sinus", c.case.name),
+            format!("Fig. 9 — {}: WSS at the centre of the sinus", c.case.name),
+            format!("{caption} Rigid beside flexible: a distended wall lowers the shear."),
+            out,
+        )?;
+    }
+    save(
+        &Lines {
+            panels,
+            columns: 2,
+            panel_size: (640, 400),
+        },
+        dir,
+        format!("fig8_{}_wss_histories", c.case.name),
+        format!("Fig. 8 — {}: WSS histories at the sinus sites", c.case.name),
+        caption.into(),
+        out,
+    )
+}
+
+/// Axial velocity with secondary-velocity arrows at section A, at one instant, rigid beside
+/// flexible (Fig. 10).
+fn section_a(
+    study: &Study,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    let mut panels = Vec::new();
+    let mut cell = (0.0, 0.0);
+    let mut instant: Option<f64> = None;
+    let mut phase_text = String::new();
+    for name in compared(c) {
+        let path = study.simulation_dir(&c.case, name).join(files::SECONDARY);
+        let cols = [
+            "section",
+            "step",
+            "time",
+            "i",
+            "j",
+            "a",
+            "b",
+            "axial_velocity",
+            "secondary_a",
+            "secondary_b",
+            "inside",
+        ];
+        let Some(t) = Table::read(&path, &cols)? else {
+            missing(out, &format!("Fig. 10, {} {name}", c.case.name), &path);
+            continue;
+        };
+        let (section, steps, time) = (t.str("section")?, t.i64("step")?, t.f64("time")?);
+        let (i_idx, j_idx) = (t.i64("i")?, t.i64("j")?);
+        let (a, b) = (t.f64("a")?, t.f64("b")?);
+        let (u, va, vb, inside) = (
+            t.f64("axial_velocity")?,
+            t.f64("secondary_a")?,
+            t.f64("secondary_b")?,
+            t.flag("inside")?,
+        );
+        let rows: Vec<usize> = (0..t.len()).filter(|&i| section[i] == "A").collect();
+        if rows.is_empty() {
+            continue;
+        }
+        // The first run fixes the instant: t/T = 0.03 into its last cycle; the other run shows
+        // its step nearest the same time.
+        if instant.is_none() {
+            let ts: Vec<f64> = rows.iter().map(|&i| time[i]).collect();
+            let end = ts.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            instant = Some(match period(c, name) {
+                Some(p) if end >= p => {
+                    phase_text = format!("t/T = {SECTION_A_PHASE} of the last cycle");
+                    end - p + SECTION_A_PHASE * p
+                }
+                _ => {
+                    phase_text = "the last step".into();
+                    end
+                }
+            });
+        }
+        let rs: Vec<i64> = rows.iter().map(|&i| steps[i]).collect();
+        let rt: Vec<f64> = rows.iter().map(|&i| time[i]).collect();
+        let Some((step, at)) = step_near(&rs, &rt, instant) else {
+            continue;
+        };
+        let chosen: Vec<usize> = rows
+            .iter()
+            .copied()
+            .filter(|&i| steps[i] == step && inside[i])
+            .collect();
+        cell = (spacing(&a) * MM, spacing(&b) * MM);
+        // Every other grid point carries an arrow on a fine grid, so arrows stay readable.
+        let n_i = chosen.iter().map(|&i| i_idx[i]).max().unwrap_or(0) + 1;
+        let stride = if n_i > 24 { 2 } else { 1 };
+        let vmax = chosen
+            .iter()
+            .map(|&i| va[i].hypot(vb[i]))
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max);
+        let arrow_scale = if vmax > 0.0 {
+            1.8 * stride as f64 * cell.0.min(cell.1) / vmax
+        } else {
+            0.0
+        };
+        panels.push(FieldPanel {
+            title: format!("{name}, t = {at:.3} s"),
+            points: chosen
+                .iter()
+                .map(|&i| (a[i] * MM, b[i] * MM, u[i]))
+                .collect(),
+            arrows: chosen
+                .iter()
+                .filter(|&&i| i_idx[i] % stride == 0 && j_idx[i] % stride == 0)
+                .filter(|&&i| va[i].is_finite() && vb[i].is_finite())
+                .map(|&i| {
+                    (
+                        a[i] * MM,
+                        b[i] * MM,
+                        va[i] * arrow_scale,
+                        vb[i] * arrow_scale,
+                    )
+                })
+                .collect(),
+        });
+    }
+    if panels.is_empty() {
+        return Ok(());
+    }
+    let columns = panels.len();
+    save(
+        &Field {
+            panels,
+            columns,
+            panel_size: (560, 560),
+            x_label: "a [mm] (divider → non-divider)".into(),
+            y_label: "b [mm]".into(),
+            value_label: "axial velocity [m/s]".into(),
+            mark: Mark::Cell(cell.0, cell.1),
+            scale: Scale::Diverging,
+        },
+        dir,
+        format!("fig10_{}_section_A", c.case.name),
+        format!(
+            "Fig. 10 — {}: axial and secondary velocity at section A",
+            c.case.name
+        ),
+        format!(
+            "Axial velocity (colour; blue is reversed flow) and the in-plane secondary velocity \
+             (arrows, scaled to each panel's largest) at section A, at {phase_text}."
+        ),
+        out,
+    )
+}
+
+/// TAWSS and OSI on the wall, projected on the bifurcation plane from both sides.
+fn indices(
+    study: &Study,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    let names: Vec<&String> = c
+        .case
+        .simulation
+        .iter()
+        .filter(|(_, s)| s.time.is_some())
+        .map(|(n, _)| n)
+        .collect();
+    let mut tables = Vec::new();
+    for name in names {
+        let path = study.simulation_dir(&c.case, name).join(files::INDICES);
+        let cols = ["node", "x", "y", "z", "tawss", "osi", "rrt", "ecap"];
+        match Table::read(&path, &cols)? {
+            Some(t) => tables.push((name.clone(), t)),
+            None => missing(
+                out,
+                &format!("TAWSS/OSI map, {} {name}", c.case.name),
+                &path,
+            ),
+        }
+    }
+    if tables.is_empty() {
+        return Ok(());
+    }
+    for (column, label, scale) in [
+        ("tawss", "TAWSS [Pa]", Scale::Sequential),
+        ("osi", "OSI", Scale::Sequential),
+    ] {
+        let mut panels = Vec::new();
+        for (name, t) in &tables {
+            let (x, y, z, v) = (t.f64("x")?, t.f64("y")?, t.f64("z")?, t.f64(column)?);
+            // Front (seen from +z): nearest drawn last. Back (seen from −z): mirrored in x so
+            // that it reads as seen from behind.
+            let mut front: Vec<usize> = (0..t.len()).filter(|&i| z[i] >= 0.0).collect();
+            front.sort_by(|&p, &q| z[p].total_cmp(&z[q]));
+            let mut back: Vec<usize> = (0..t.len()).filter(|&i| z[i] < 0.0).collect();
+            back.sort_by(|&p, &q| z[q].total_cmp(&z[p]));
+            panels.push(FieldPanel {
+                title: format!("{name}, front (z ≥ 0)"),
+                points: front
+                    .iter()
+                    .map(|&i| (x[i] * MM, y[i] * MM, v[i]))
+                    .collect(),
+                arrows: vec![],
+            });
+            panels.push(FieldPanel {
+                title: format!("{name}, back (z < 0, mirrored)"),
+                points: back
+                    .iter()
+                    .map(|&i| (-x[i] * MM, y[i] * MM, v[i]))
+                    .collect(),
+                arrows: vec![],
+            });
+        }
+        save(
+            &Field {
+                panels,
+                columns: 2,
+                panel_size: (560, 480),
+                x_label: "x [mm]".into(),
+                y_label: "y [mm]".into(),
+                value_label: label.into(),
+                mark: Mark::Dot(2),
+                scale,
+            },
+            dir,
+            format!("indices_{}_{column}", c.case.name),
+            format!(
+                "{} — {}: {label} on the wall",
+                column.to_uppercase(),
+                c.case.name
+            ),
+            "The wall's nodes projected on the bifurcation plane (z = 0), front and back halves \
+             side by side, coloured by the index over the last cycle."
+                .into(),
+            out,
+        )?;
+    }
+    Ok(())
+}
+
+/// Poiseuille, Womersley and other checks the extract stage measured against analytic values.
+fn validation_table(study: &Study, c: &StudyCase, out: &mut Contents) -> Result<(), ReportError> {
+    for name in c.case.simulation.keys() {
+        let path = study.simulation_dir(&c.case, name).join(files::VALIDATION);
+        let cols = ["quantity", "measured", "analytic", "relative_error"];
+        let Some(t) = Table::read(&path, &cols)? else {
+            if kind(c) == "tube" {
+                missing(out, &format!("validation, {} {name}", c.case.name), &path);
+            }
+            continue;
+        };
+        let (q, m, a, e) = (
+            t.str("quantity")?,
+            t.f64("measured")?,
+            t.f64("analytic")?,
+            t.f64("relative_error")?,
+        );
+        for i in 0..t.len() {
+            out.validation.push(html::ValidationRow {
+                source: format!("{} {name}", c.case.name),
+                quantity: q[i].clone(),
+                measured: m[i],
+                analytic: a[i],
+                relative_error: e[i],
+            });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_line_through_stations_at_10_m_per_s_fits_10() {
+        let pts: Vec<(f64, f64)> = (0..5)
+            .map(|k| (0.02 * k as f64, 0.002 * k as f64))
+            .collect();
+        assert!((fit_speed(&pts).unwrap() - 10.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_last_cycle_is_read_as_a_phase() {
+        let (x, start, _) = cycle_axis(&[0.0, 0.5, 1.0, 1.5, 2.0], Some(1.0));
+        assert_eq!(start, 1.0);
+        assert_eq!(x, vec![-1.0, -0.5, 0.0, 0.5, 1.0]);
+    }
+}

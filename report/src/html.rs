@@ -1,0 +1,517 @@
+//! The report page: one HTML file with the figures embedded (PNG as data URIs, so the file alone
+//! can be sent; each links to its SVG beside it in `figures/`), the case parameters, the
+//! validation tables and the run statistics.
+
+use crate::table::{ReportError, Table};
+use crate::{files, Contents, Study, StudyCase};
+use pipeline::case::{Case, GeometryKind, Signal, VelocityProfile};
+use std::fmt::Write;
+
+pub struct WaveSpeedRow {
+    pub simulation: String,
+    pub station: String,
+    pub z: f64,
+    pub arrival_time: f64,
+    pub speed: f64,
+}
+
+pub struct ValidationRow {
+    pub source: String,
+    pub quantity: String,
+    pub measured: f64,
+    pub analytic: f64,
+    pub relative_error: f64,
+}
+
+pub struct RunRow {
+    pub simulation: String,
+    pub mesh: String,
+    pub steps: usize,
+    pub end_time: f64,
+    pub nonlinear_iterations: f64,
+    pub linear_iterations: f64,
+    pub assembly_seconds: f64,
+    pub solve_seconds: f64,
+    /// max |net outflow| / max |inflow| over the steps: how well mass is conserved.
+    pub mass_defect: f64,
+    /// Flexible runs: smallest element Jacobian, lumen volume range, interface iterations.
+    pub flexible: Option<String>,
+}
+
+/// Per simulation, from its `log.parquet` (and the mesh report for the mesh's size).
+pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
+    for c in &study.cases {
+        let mesh = mesh_summary(study, &c.case);
+        for name in c.case.simulation.keys() {
+            let path = study.simulation_dir(&c.case, name).join(files::LOG);
+            let cols = [
+                "step",
+                "time",
+                "nonlinear_iterations",
+                "linear_iterations",
+                "assembly_seconds",
+                "solve_seconds",
+                "inflow",
+                "net_outflow",
+            ];
+            let Some(t) = Table::read(&path, &cols)? else {
+                out.missing.push(format!(
+                    "run statistics, {} {name}: {} missing",
+                    c.case.name,
+                    path.display()
+                ));
+                continue;
+            };
+            let sum = |c: &str| -> Result<f64, ReportError> { Ok(t.f64(c)?.iter().sum()) };
+            let max_abs = |v: Vec<f64>| v.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
+            let inflow = max_abs(t.f64("inflow")?);
+            let defect = max_abs(t.f64("net_outflow")?);
+            let flexible = if t.has("min_jacobian") {
+                let j = t
+                    .f64("min_jacobian")?
+                    .into_iter()
+                    .fold(f64::INFINITY, f64::min);
+                let mut s = format!("min Jacobian {j:.3}");
+                if t.has("lumen_volume") {
+                    let v = crate::plot::range(t.f64("lumen_volume")?).unwrap_or((0.0, 0.0));
+                    let _ = write!(s, ", lumen volume {:.4e}–{:.4e} m³", v.0, v.1);
+                }
+                if t.has("interface_iterations") {
+                    let _ = write!(s, ", {} interface iterations", sum("interface_iterations")?);
+                }
+                Some(s)
+            } else {
+                None
+            };
+            out.runs.push(RunRow {
+                simulation: format!("{} {name}", c.case.name),
+                mesh: mesh.clone(),
+                steps: t.len(),
+                end_time: t.f64("time")?.into_iter().fold(0.0, f64::max),
+                nonlinear_iterations: sum("nonlinear_iterations")?,
+                linear_iterations: sum("linear_iterations")?,
+                assembly_seconds: sum("assembly_seconds")?,
+                solve_seconds: sum("solve_seconds")?,
+                mass_defect: if inflow > 0.0 {
+                    defect / inflow
+                } else {
+                    f64::NAN
+                },
+                flexible,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// "n nodes, fluid k tets, wall m tets" from `mesh_report.json`, or "—".
+fn mesh_summary(study: &Study, case: &Case) -> String {
+    let path = study.mesh_dir(case).join("mesh_report.json");
+    let Some(v) = std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+    else {
+        return "—".into();
+    };
+    let mut s = format!("{} nodes", v["nodes"].as_u64().unwrap_or(0));
+    if let Some(regions) = v["regions"].as_array() {
+        for r in regions {
+            let _ = write!(
+                s,
+                ", {} {} tets",
+                r["name"].as_str().unwrap_or("?"),
+                r["tets"].as_u64().unwrap_or(0)
+            );
+        }
+    }
+    s
+}
+
+pub fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// Standard base64 (RFC 4648) of `bytes`, for the figures' data URIs.
+pub fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+        for k in 0..4 {
+            if k <= chunk.len() {
+                s.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+fn num(v: f64) -> String {
+    if !v.is_finite() {
+        "—".into()
+    } else if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) {
+        format!("{v:.4e}")
+    } else {
+        format!("{:.4}", v)
+    }
+}
+
+fn signal(s: &Signal, unit: &str) -> String {
+    match s {
+        Signal::Constant(v) => format!("{} {unit}", num(*v)),
+        Signal::Waveform(w) => format!(
+            "{} × w(t) + {} {unit}, w = {}",
+            num(w.scale),
+            num(w.offset),
+            w.waveform.display()
+        ),
+    }
+}
+
+/// The parameters of a case, as the solver understands them (defaults filled in).
+fn parameters(c: &StudyCase) -> Vec<(String, String)> {
+    let case = &c.case;
+    let mut rows: Vec<(String, String)> = vec![("case file".into(), c.file.display().to_string())];
+    let mut push = |k: &str, v: String| rows.push((k.to_string(), v));
+    match case.geometry_kind() {
+        GeometryKind::Tube(t) => {
+            push("geometry", "straight tube".into());
+            push("diameter D [m]", num(t.diameter));
+            push("length [m]", num(t.length));
+            push("wall thickness [m]", num(t.wall_thickness));
+        }
+        GeometryKind::Carotid(g) => {
+            push("geometry", "carotid bifurcation (lengths × D)".into());
+            for (k, v) in [
+                ("CCA diameter D [m]", g.cca_diameter),
+                ("ICA diameter", g.ica_diameter),
+                ("ECA diameter", g.eca_diameter),
+                ("sinus diameter", g.sinus_diameter),
+                ("sinus position", g.sinus_position),
+                ("sinus taper", g.sinus_taper),
+                ("ICA angle [°]", g.ica_angle),
+                ("ECA angle [°]", g.eca_angle),
+                ("CCA length", g.cca_length),
+                ("ICA length", g.ica_length),
+                ("ECA length", g.eca_length),
+                ("apex radius", g.apex_radius),
+                ("bend radius", g.bend_radius),
+                ("wall thickness / diameter", g.wall_thickness_ratio),
+            ] {
+                push(k, num(v));
+            }
+        }
+    }
+    let m = &case.mesh;
+    push(
+        "mesh",
+        format!(
+            "profile {} (case default){}{}{}",
+            m.profile.name(),
+            m.size.map(|v| format!(", size {v} D")).unwrap_or_default(),
+            m.apex_size
+                .map(|v| format!(", apex {v} D"))
+                .unwrap_or_default(),
+            m.sinus_size
+                .map(|v| format!(", sinus {v} D"))
+                .unwrap_or_default()
+        ),
+    );
+    if let Some(f) = &case.fluid {
+        push(
+            "fluid",
+            format!(
+                "ρ = {} kg/m³, μ = {} Pa·s",
+                num(f.density),
+                num(f.viscosity)
+            ),
+        );
+    }
+    for (name, s) in &case.simulation {
+        let p = format!("simulation {name}");
+        push(
+            &format!("{p}: wall"),
+            format!("{:?}", s.wall).to_lowercase(),
+        );
+        push(
+            &format!("{p}: time"),
+            match &s.time {
+                None => "steady".into(),
+                Some(t) => format!(
+                    "Δt = {} s, end = {} s, ρ∞ = {}",
+                    num(t.dt),
+                    num(t.end),
+                    t.rho_inf
+                ),
+            },
+        );
+        let v = &s.solver;
+        push(
+            &format!("{p}: solver"),
+            format!(
+                "{:?}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, upwind {}",
+                v.linear, v.linear_tolerance, v.nonlinear_tolerance, v.max_nonlinear, v.newton, v.upwind
+            )
+            .to_lowercase(),
+        );
+        for (opening, bc) in &s.boundary {
+            let text = match (&bc.velocity, &bc.pressure) {
+                (Some(vel), _) => format!(
+                    "velocity, {} profile, flow {}",
+                    match vel.profile {
+                        VelocityProfile::Parabolic => "parabolic",
+                        VelocityProfile::Womersley => "Womersley",
+                        VelocityProfile::Plug => "plug",
+                    },
+                    signal(&vel.flow, "m³/s")
+                ),
+                (None, Some(pr)) => format!("pressure {}", signal(pr, "Pa")),
+                _ => "traction-free".into(),
+            };
+            push(&format!("{p}: {opening}"), text);
+        }
+    }
+    rows
+}
+
+const STYLE: &str = "body{font-family:'DejaVu Sans',sans-serif;max-width:1200px;margin:2em auto;\
+padding:0 1em;color:#222}h1{font-size:1.6em}h2{margin-top:2em;border-bottom:1px solid #ccc}\
+table{border-collapse:collapse;margin:1em 0;font-size:.9em}td,th{border:1px solid #ccc;\
+padding:.25em .6em;text-align:left}th{background:#f3f3f3}td.n{text-align:right;\
+font-variant-numeric:tabular-nums}figure{margin:1.5em 0}figure img{max-width:100%;\
+border:1px solid #eee}figcaption{font-size:.9em;color:#444}.missing{color:#8a4b00}\
+.broken{color:#b00;font-weight:bold}";
+
+/// Marks the page with how many images decoded (`<html data-images="k/n">`) and flags any
+/// that did not, so a broken figure is visible to a reader and checkable by a headless browser.
+const IMAGE_CHECK: &str = "window.addEventListener('load',function(){var m=document.images,\
+k=0;for(var i=0;i<m.length;i++){if(m[i].complete&&m[i].naturalWidth>0){k++}else{\
+m[i].insertAdjacentHTML('afterend','<p class=\"broken\">This figure did not load.</p>')}}\
+document.documentElement.setAttribute('data-images',k+'/'+m.length)});";
+
+fn table(out: &mut String, head: &[&str], rows: &[Vec<String>], numeric_from: usize) {
+    out.push_str("<table><tr>");
+    for h in head {
+        let _ = write!(out, "<th>{}</th>", escape(h));
+    }
+    out.push_str("</tr>\n");
+    for r in rows {
+        out.push_str("<tr>");
+        for (k, v) in r.iter().enumerate() {
+            let class = if k >= numeric_from {
+                " class=\"n\""
+            } else {
+                ""
+            };
+            let _ = write!(out, "<td{class}>{}</td>", escape(v));
+        }
+        out.push_str("</tr>\n");
+    }
+    out.push_str("</table>\n");
+}
+
+fn figure(out: &mut String, f: &crate::FigureOut) -> Result<(), ReportError> {
+    let png = std::fs::read(&f.png).map_err(|e| ReportError::file(&f.png, e))?;
+    let svg = f
+        .svg
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let _ = write!(
+        out,
+        "<figure id=\"{id}\"><img src=\"data:image/png;base64,{data}\" alt=\"{title}\">\
+         <figcaption><b>{title}.</b> {caption} <a href=\"figures/{svg}\">SVG</a></figcaption>\
+         </figure>\n",
+        id = escape(&f.name),
+        data = base64(&png),
+        title = escape(&f.title),
+        caption = escape(&f.caption),
+        svg = escape(&svg),
+    );
+    Ok(())
+}
+
+pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
+    let mut s = String::new();
+    let names: Vec<&str> = study.cases.iter().map(|c| c.case.name.as_str()).collect();
+    let _ = write!(
+        s,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
+         <title>Carotid FSI study: {cases} ({profile})</title><style>{STYLE}</style>\
+         <script>{IMAGE_CHECK}</script></head><body>\n\
+         <h1>Carotid FSI study: {cases}, {profile} meshes</h1>\n\
+         <p>Figures echo Kang et al.'s; every figure is also in <code>figures/</code> as SVG. \
+         Outputs read from <code>{out}</code>.</p>\n",
+        cases = escape(&names.join(", ")),
+        profile = escape(&study.profile),
+        out = escape(&study.out.display().to_string()),
+    );
+    if !c.missing.is_empty() {
+        s.push_str("<h2>Left out</h2>\n<ul class=\"missing\">\n");
+        for m in &c.missing {
+            let _ = writeln!(s, "<li>{}</li>", escape(m));
+        }
+        s.push_str("</ul>\n");
+    }
+
+    s.push_str("<h2>Case parameters</h2>\n");
+    for case in &study.cases {
+        let _ = writeln!(s, "<h3>{}</h3>", escape(&case.case.name));
+        let rows: Vec<Vec<String>> = parameters(case)
+            .into_iter()
+            .map(|(k, v)| vec![k, v])
+            .collect();
+        table(&mut s, &["parameter", "value"], &rows, 2);
+    }
+
+    s.push_str("<h2>Validation</h2>\n");
+    for f in c
+        .figures
+        .iter()
+        .filter(|f| f.name.starts_with("validation_"))
+    {
+        figure(&mut s, f)?;
+    }
+    if !c.wave_speeds.is_empty() {
+        s.push_str("<h3>Wave speed by station</h3>\n");
+        let rows: Vec<Vec<String>> = c
+            .wave_speeds
+            .iter()
+            .map(|r| {
+                vec![
+                    r.simulation.clone(),
+                    r.station.clone(),
+                    num(r.z),
+                    num(r.arrival_time),
+                    num(r.speed),
+                ]
+            })
+            .collect();
+        table(
+            &mut s,
+            &[
+                "simulation",
+                "station",
+                "z [m]",
+                "arrival [s]",
+                "speed [m/s]",
+            ],
+            &rows,
+            2,
+        );
+    }
+    if c.validation.is_empty() {
+        s.push_str("<p>No validation measurements.</p>\n");
+    } else {
+        s.push_str("<h3>Measured against analytic</h3>\n");
+        let rows: Vec<Vec<String>> = c
+            .validation
+            .iter()
+            .map(|r| {
+                vec![
+                    r.source.clone(),
+                    r.quantity.clone(),
+                    num(r.measured),
+                    num(r.analytic),
+                    if r.relative_error.is_finite() {
+                        format!("{:+.2}%", 100.0 * r.relative_error)
+                    } else {
+                        "—".into()
+                    },
+                ]
+            })
+            .collect();
+        table(
+            &mut s,
+            &[
+                "simulation",
+                "quantity",
+                "measured",
+                "analytic",
+                "relative error",
+            ],
+            &rows,
+            2,
+        );
+    }
+
+    s.push_str("<h2>Figures</h2>\n");
+    for f in c
+        .figures
+        .iter()
+        .filter(|f| !f.name.starts_with("validation_"))
+    {
+        figure(&mut s, f)?;
+    }
+
+    s.push_str("<h2>Run statistics</h2>\n");
+    if c.runs.is_empty() {
+        s.push_str("<p>No solver logs.</p>\n");
+    } else {
+        let rows: Vec<Vec<String>> = c
+            .runs
+            .iter()
+            .map(|r| {
+                vec![
+                    r.simulation.clone(),
+                    r.mesh.clone(),
+                    r.flexible.clone().unwrap_or_else(|| "—".into()),
+                    r.steps.to_string(),
+                    num(r.end_time),
+                    format!("{}", r.nonlinear_iterations),
+                    format!("{}", r.linear_iterations),
+                    format!("{:.1}", r.assembly_seconds),
+                    format!("{:.1}", r.solve_seconds),
+                    num(r.mass_defect),
+                ]
+            })
+            .collect();
+        table(
+            &mut s,
+            &[
+                "simulation",
+                "mesh",
+                "wall",
+                "steps",
+                "end [s]",
+                "nonlinear it.",
+                "linear it.",
+                "assembly [s]",
+                "solve [s]",
+                "max |net outflow| / max |inflow|",
+            ],
+            &rows,
+            3,
+        );
+    }
+    s.push_str("</body></html>\n");
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn base64_matches_rfc_4648_vectors() {
+        for (plain, coded) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(super::base64(plain.as_bytes()), coded);
+        }
+    }
+}

@@ -1,0 +1,171 @@
+//! The report stage: the study's figures, echoing the paper's, as PNG and SVG, and one HTML page
+//! with them, the case parameters, the validation against analytic values and the run
+//! statistics.
+//!
+//! It reads what the solve and extract stages wrote (by column name, [`table`]); a figure whose
+//! input is missing is left out and the page says which file was missing, while a table that
+//! lacks a column is an error. Figures are drawn by [`plot`]; the page is [`html`].
+
+pub mod figures;
+pub mod html;
+pub mod plot;
+pub mod table;
+pub mod validation;
+
+use pipeline::case::{Case, GeometryKind, Signal};
+use std::path::{Path, PathBuf};
+pub use table::ReportError;
+
+/// One case of the study: its file and what it says.
+pub struct StudyCase {
+    pub file: PathBuf,
+    pub case: Case,
+}
+
+/// What the report covers: the cases, where the stages wrote, which mesh profile.
+pub struct Study {
+    pub out: PathBuf,
+    pub profile: String,
+    pub cases: Vec<StudyCase>,
+}
+
+/// The names the report gives the paper's rigid and flexible pulsatile runs (Figs. 8–10).
+pub const RIGID: &str = "pulsatile-rigid";
+pub const FLEXIBLE: &str = "pulsatile-flexible";
+
+/// The extract stage's tables, by file name.
+pub mod files {
+    pub const LOG: &str = "log.parquet";
+    pub const PROFILES: &str = "extract/profiles.parquet";
+    pub const SECONDARY: &str = "extract/secondary.parquet";
+    pub const WSS_HISTORY: &str = "extract/wss_history.parquet";
+    pub const SITES: &str = "extract/sites.parquet";
+    pub const MIDPLANE_PRESSURE: &str = "extract/midplane_pressure.parquet";
+    pub const OPENINGS: &str = "extract/openings.parquet";
+    pub const INDICES: &str = "extract/indices.parquet";
+    pub const WALL_RADIAL: &str = "extract/wall_radial.parquet";
+    pub const WAVE_SPEED: &str = "extract/wave_speed.parquet";
+    pub const VALIDATION: &str = "extract/validation.parquet";
+    /// Every table a simulation folder may hold that the report reads.
+    pub const ALL: [&str; 11] = [
+        LOG,
+        PROFILES,
+        SECONDARY,
+        WSS_HISTORY,
+        SITES,
+        MIDPLANE_PRESSURE,
+        OPENINGS,
+        INDICES,
+        WALL_RADIAL,
+        WAVE_SPEED,
+        VALIDATION,
+    ];
+}
+
+impl Study {
+    /// Where the report goes: `out/report/<profile>/`.
+    pub fn report_dir(&self) -> PathBuf {
+        self.out.join("report").join(&self.profile)
+    }
+
+    pub fn case_dir(&self, case: &Case) -> PathBuf {
+        self.out.join(&case.name)
+    }
+
+    pub fn mesh_dir(&self, case: &Case) -> PathBuf {
+        self.case_dir(case).join(&self.profile)
+    }
+
+    pub fn simulation_dir(&self, case: &Case, simulation: &str) -> PathBuf {
+        self.mesh_dir(case).join(simulation)
+    }
+
+    /// Every file the report may read, present or not: what its stamp hashes, so that a table
+    /// appearing, changing or vanishing rebuilds the report.
+    pub fn input_files(&self) -> Vec<PathBuf> {
+        let mut v = Vec::new();
+        for c in &self.cases {
+            v.push(c.file.clone());
+            v.extend(waveform_files(c));
+            v.push(self.case_dir(&c.case).join("geometry.json"));
+            v.push(self.mesh_dir(&c.case).join("mesh_report.json"));
+            for name in c.case.simulation.keys() {
+                let dir = self.simulation_dir(&c.case, name);
+                v.extend(files::ALL.iter().map(|f| dir.join(f)));
+            }
+        }
+        v
+    }
+}
+
+/// The waveform files a case's simulations read.
+pub fn waveform_files(c: &StudyCase) -> Vec<PathBuf> {
+    let dir = c.file.parent().unwrap_or(Path::new(""));
+    let mut v: Vec<PathBuf> = c
+        .case
+        .simulation
+        .values()
+        .flat_map(|s| s.boundary.values())
+        .flat_map(|bc| [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()])
+        .flatten()
+        .filter_map(|s| match s {
+            Signal::Waveform(w) => Some(dir.join(&w.waveform)),
+            Signal::Constant(_) => None,
+        })
+        .collect();
+    v.sort();
+    v.dedup();
+    v
+}
+
+/// One figure of the page.
+pub struct FigureOut {
+    pub name: String,
+    pub title: String,
+    pub caption: String,
+    pub png: PathBuf,
+    pub svg: PathBuf,
+}
+
+/// What the figures and tables of the page are made of.
+#[derive(Default)]
+pub struct Contents {
+    pub figures: Vec<FigureOut>,
+    /// One line per figure left out or drawn in part: which input was missing.
+    pub missing: Vec<String>,
+    pub wave_speeds: Vec<html::WaveSpeedRow>,
+    pub validation: Vec<html::ValidationRow>,
+    pub runs: Vec<html::RunRow>,
+}
+
+/// What a build wrote.
+pub struct Built {
+    pub html: PathBuf,
+    pub figures: Vec<FigureOut>,
+    pub missing: Vec<String>,
+}
+
+/// Draw every figure whose inputs exist and write `index.html`.
+pub fn build(study: &Study) -> Result<Built, ReportError> {
+    let dir = study.report_dir();
+    let figure_dir = dir.join("figures");
+    let mut contents = Contents::default();
+    figures::all(study, &figure_dir, &mut contents)?;
+    html::run_statistics(study, &mut contents)?;
+    let page = html::page(study, &contents)?;
+    let path = dir.join("index.html");
+    pipeline::atomic::write(&path, page.as_bytes()).map_err(|e| ReportError::file(&path, e))?;
+    Ok(Built {
+        html: path,
+        figures: contents.figures,
+        missing: contents.missing,
+    })
+}
+
+/// The tube's dimensions [m], if the case is the tube.
+pub fn tube_dimensions(case: &Case) -> Option<(f64, f64, f64)> {
+    match case.geometry_kind() {
+        GeometryKind::Tube(t) => Some((t.diameter, t.wall_thickness, t.length)),
+        GeometryKind::Carotid(_) => None,
+    }
+}

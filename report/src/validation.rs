@@ -1,0 +1,68 @@
+//! The analytic pulse-wave speeds the tube's measured speed is compared with.
+//!
+//! The wall's material is the paper's (Sec. 3): until the case file carries the wall's
+//! properties the report takes them from there; the tube's dimensions are the case's.
+
+/// Young's modulus of the tube wall [Pa] (the paper, Sec. 3).
+pub const PAPER_YOUNG_MODULUS: f64 = 1.0e6;
+/// Poisson's ratio of the tube wall (the paper, Sec. 3).
+pub const PAPER_POISSON_RATIO: f64 = 0.3;
+/// Fluid density of the tube case [kg/m³] (the paper, Sec. 3).
+pub const PAPER_DENSITY: f64 = 1.0e3;
+
+/// A reference wave speed with the formula it comes from.
+pub struct WaveSpeed {
+    pub name: &'static str,
+    pub formula: &'static str,
+    pub speed: f64,
+}
+
+/// Moens–Korteweg (thin wall, free ends), its axially tethered form, and the thick-wall speed
+/// of the same tethered tube: c = 1/√(ρ D), with D the distensibility 2u/(a p) of a Lamé
+/// cylinder in plane strain, inner radius a, outer b.
+pub fn wave_speeds(diameter: f64, thickness: f64, e: f64, nu: f64, rho: f64) -> Vec<WaveSpeed> {
+    let a = diameter / 2.0;
+    let b = a + thickness;
+    let mk = (e * thickness / (rho * diameter)).sqrt();
+    let distensibility =
+        2.0 * (1.0 + nu) / e * ((1.0 - 2.0 * nu) * a * a + b * b) / (b * b - a * a);
+    vec![
+        WaveSpeed {
+            name: "Moens–Korteweg",
+            formula: "√(E h / (ρ D))",
+            speed: mk,
+        },
+        WaveSpeed {
+            name: "Moens–Korteweg, tethered",
+            formula: "√(E h / (ρ D (1 − ν²)))",
+            speed: mk / (1.0 - nu * nu).sqrt(),
+        },
+        WaveSpeed {
+            name: "thick wall (Lamé, plane strain)",
+            formula: "1/√(ρ · 2(1+ν)((1−2ν)a² + b²)/(E (b² − a²)))",
+            speed: 1.0 / (rho * distensibility).sqrt(),
+        },
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_papers_tube_gives_10_and_10_5_m_per_s() {
+        let c = wave_speeds(0.02, 0.002, 1e6, 0.3, 1e3);
+        assert!((c[0].speed - 10.0).abs() < 1e-12);
+        assert!((c[1].speed - 10.48).abs() < 0.01, "{}", c[1].speed);
+        // Slower for h/D = 0.1: the hoop stress peaks at the lumen, which distends more than
+        // the thin-wall formula's mean stress says;
+        assert!(
+            c[2].speed < c[1].speed && c[2].speed > 9.0,
+            "{}",
+            c[2].speed
+        );
+        // and tends to the tethered Moens–Korteweg value as the wall thins.
+        let thin = wave_speeds(0.02, 1e-5, 1e6, 0.3, 1e3);
+        assert!((thin[2].speed / thin[1].speed - 1.0).abs() < 1e-3);
+    }
+}

@@ -1,0 +1,398 @@
+//! A synthetic study for the report: case files and every table the solve and extract stages
+//! write, with their documented columns and plausible values (a wave travelling at 10 m/s
+//! along the tube, skewed profiles at sections A and B, a pulsatile WSS), so the report can be
+//! built and looked at without running the study.
+
+#![allow(dead_code)]
+
+use polars::prelude::*;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// The period of the carotid's waveform (cases/waveforms/ica_flow_normalized.txt) and the
+/// pulsatile runs' step: two cycles of 100 steps.
+pub const PERIOD: f64 = 0.951;
+pub const DT: f64 = 0.00951;
+
+pub struct Fixture {
+    pub cases: PathBuf,
+    pub out: PathBuf,
+}
+
+fn col_f(name: &str, v: Vec<f64>) -> Column {
+    Column::new(name.into(), v)
+}
+fn col_i(name: &str, v: Vec<i64>) -> Column {
+    Column::new(name.into(), v)
+}
+fn col_s(name: &str, v: Vec<String>) -> Column {
+    Column::new(name.into(), v)
+}
+fn col_b(name: &str, v: Vec<bool>) -> Column {
+    Column::new(name.into(), v)
+}
+
+pub fn write(path: &Path, columns: Vec<Column>) {
+    let mut df = DataFrame::new(columns).unwrap();
+    pipeline::table::write_parquet(path, &mut df).unwrap();
+}
+
+/// Write the study under `root`: `root/cases/{tube,carotid}.toml` (+ waveforms) and `root/out`.
+pub fn study(root: &Path, repo: &Path) -> Fixture {
+    let cases = root.join("cases");
+    let out = root.join("out");
+    std::fs::create_dir_all(cases.join("waveforms")).unwrap();
+    std::fs::copy(
+        repo.join("cases/waveforms/ica_flow_normalized.txt"),
+        cases.join("waveforms/ica_flow_normalized.txt"),
+    )
+    .unwrap();
+    let tube = std::fs::read_to_string(repo.join("cases/tube.toml")).unwrap();
+    std::fs::write(
+        cases.join("tube.toml"),
+        format!(
+            "{tube}\n[fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\n\
+             [simulation.wave]\ntime = {{ dt = 1e-4, end = 0.01 }}\n\
+             boundary.inlet = {{ pressure = 1000.0 }}\n"
+        ),
+    )
+    .unwrap();
+    let carotid = std::fs::read_to_string(repo.join("cases/carotid.toml")).unwrap();
+    let rigid = carotid
+        .split("[simulation.pulsatile-rigid]")
+        .nth(1)
+        .expect("the carotid case has a pulsatile-rigid run");
+    std::fs::write(
+        cases.join("carotid.toml"),
+        format!("{carotid}\n[simulation.pulsatile-flexible]{rigid}"),
+    )
+    .unwrap();
+
+    let p = "coarse";
+    tube_tables(&out.join("tube").join(p).join("wave"));
+    let carotid_dir = out.join("carotid").join(p);
+    log(&carotid_dir.join("steady/log.parquet"), 1, 0.0, false);
+    profiles(&carotid_dir.join("steady/extract/profiles.parquet"));
+    midplane(&carotid_dir.join("steady/extract/midplane_pressure.parquet"));
+    for (name, flexible) in [("pulsatile-rigid", false), ("pulsatile-flexible", true)] {
+        let d = carotid_dir.join(name);
+        log(&d.join("log.parquet"), 200, DT, flexible);
+        wss(&d.join("extract/wss_history.parquet"), flexible);
+        secondary(&d.join("extract/secondary.parquet"), flexible);
+        indices(&d.join("extract/indices.parquet"), flexible);
+    }
+    std::fs::write(
+        carotid_dir.join("mesh_report.json"),
+        r#"{"nodes": 52000, "regions": [{"name": "fluid", "tets": 21000}, {"name": "wall", "tets": 9000}]}"#,
+    )
+    .unwrap();
+    Fixture { cases, out }
+}
+
+pub fn log(path: &Path, steps: usize, dt: f64, flexible: bool) {
+    let n = steps as i64;
+    let step: Vec<i64> = (1..=n).collect();
+    let time: Vec<f64> = step.iter().map(|&s| s as f64 * dt).collect();
+    let f = |v: f64| vec![v; steps];
+    let mut cols = vec![
+        col_i("step", step),
+        col_f("time", time),
+        col_i("nonlinear_iterations", vec![4; steps]),
+        col_i("linear_iterations", vec![60; steps]),
+        col_f("first_residual", f(1e-3)),
+        col_f("residual", f(1e-10)),
+        col_f("assembly_seconds", f(0.4)),
+        col_f("solve_seconds", f(1.1)),
+        col_f("inflow", f(3.49e-6)),
+        col_f("net_outflow", f(1e-21)),
+    ];
+    if flexible {
+        cols.push(col_f("min_jacobian", f(0.42)));
+        cols.push(col_f("lumen_volume", f(2.1e-6)));
+        cols.push(col_i("interface_iterations", vec![3; steps]));
+    }
+    write(path, cols);
+}
+
+fn tube_tables(dir: &Path) {
+    log(&dir.join("log.parquet"), 100, 1e-4, true);
+    // A pressure step entering at z = 0 and travelling at c: a front with a ringing tail.
+    let c = 9.8;
+    let (mut step, mut time, mut z, mut u) = (vec![], vec![], vec![], vec![]);
+    for s in 0..=100i64 {
+        let t = s as f64 * 1e-4;
+        for k in 0..=80 {
+            let zz = 0.1 * k as f64 / 80.0;
+            let front = c * t - zz;
+            let v = if front > 0.0 {
+                2e-5 * (1.0 + 0.3 * (-front / 0.01).exp() * (front / 0.004).sin())
+            } else {
+                2e-5 * (front / 0.003).exp()
+            };
+            step.push(s);
+            time.push(t);
+            z.push(zz);
+            u.push(v);
+        }
+    }
+    write(
+        &dir.join("extract/wall_radial.parquet"),
+        vec![
+            col_i("step", step),
+            col_f("time", time),
+            col_f("z", z),
+            col_f("radial_displacement", u),
+        ],
+    );
+    let stations: Vec<i64> = (0..5).collect();
+    let zs: Vec<f64> = stations.iter().map(|&s| 0.01 + 0.02 * s as f64).collect();
+    write(
+        &dir.join("extract/wave_speed.parquet"),
+        vec![
+            col_i("station", stations),
+            col_f("z", zs.clone()),
+            col_f("arrival_time", zs.iter().map(|z| z / c).collect()),
+            col_f("speed", vec![c; 5]),
+        ],
+    );
+    write(
+        &dir.join("extract/validation.parquet"),
+        vec![
+            col_s(
+                "quantity",
+                vec![
+                    "Poiseuille mean WSS [Pa]".into(),
+                    "Womersley centreline velocity [m/s]".into(),
+                ],
+            ),
+            col_f("measured", vec![0.01031, 0.1017]),
+            col_f("analytic", vec![0.01028, 0.1015]),
+            col_f("relative_error", vec![0.0031, 0.0017]),
+        ],
+    );
+}
+
+fn profiles(path: &Path) {
+    let (mut section, mut line, mut sr, mut u, mut inside) =
+        (vec![], vec![], vec![], vec![], vec![]);
+    for sec in ["A", "B"] {
+        for ln in ["bifurcation", "perpendicular"] {
+            for k in 0..=40 {
+                let s = -1.1 + 2.2 * k as f64 / 40.0;
+                let skew = if ln == "bifurcation" && sec == "A" {
+                    -0.5
+                } else {
+                    -0.2
+                };
+                let inn = s.abs() <= 1.0;
+                let v = if inn {
+                    0.11 * (1.0 - s * s) * (1.0 + skew * s)
+                } else {
+                    f64::NAN
+                };
+                section.push(sec.to_string());
+                line.push(ln.to_string());
+                sr.push(s);
+                u.push(v);
+                inside.push(inn);
+            }
+        }
+    }
+    let n = sr.len();
+    let r = 0.0035;
+    write(
+        path,
+        vec![
+            col_s("section", section),
+            col_s("line", line),
+            col_i("step", vec![1; n]),
+            col_f("time", vec![0.0; n]),
+            col_f("s", sr.iter().map(|s| s * r).collect()),
+            col_f("s_over_r", sr.clone()),
+            col_f("x", vec![0.0; n]),
+            col_f("y", vec![0.0; n]),
+            col_f("z", vec![0.0; n]),
+            col_f("axial_velocity", u),
+            col_b("inside", inside),
+        ],
+    );
+}
+
+/// A Y-shaped lumen on the mid-plane, pressure falling along it.
+fn midplane(path: &Path) {
+    let (mut i_, mut j_, mut a_, mut b_, mut p_, mut inside) =
+        (vec![], vec![], vec![], vec![], vec![], vec![]);
+    let (ni, nj) = (60i64, 40i64);
+    for i in 0..ni {
+        for j in 0..nj {
+            let a = -0.04 + 0.12 * i as f64 / (ni - 1) as f64;
+            let b = -0.02 + 0.04 * j as f64 / (nj - 1) as f64;
+            let trunk = a < 0.0 && b.abs() < 0.004;
+            let branch =
+                a >= 0.0 && ((b - 0.45 * a).abs() < 0.0035 || (b + 0.45 * a).abs() < 0.003);
+            let inn = trunk || branch;
+            i_.push(i);
+            j_.push(j);
+            a_.push(a);
+            b_.push(b);
+            p_.push(if inn {
+                12.0 - 100.0 * a + 200.0 * b * b
+            } else {
+                f64::NAN
+            });
+            inside.push(inn);
+        }
+    }
+    let n = a_.len();
+    write(
+        path,
+        vec![
+            col_i("step", vec![1; n]),
+            col_f("time", vec![0.0; n]),
+            col_i("i", i_),
+            col_i("j", j_),
+            col_f("a", a_.clone()),
+            col_f("b", b_.clone()),
+            col_f("x", a_),
+            col_f("y", b_),
+            col_f("z", vec![0.0; n]),
+            col_f("pressure", p_),
+            col_b("inside", inside),
+        ],
+    );
+}
+
+fn wss(path: &Path, flexible: bool) {
+    let sites = ["ica_outer_A", "ica_inner_A", "sinus_center", "apex", "cca"];
+    let (mut site, mut step, mut time, mut mag, mut axial) =
+        (vec![], vec![], vec![], vec![], vec![]);
+    let damp = if flexible { 0.8 } else { 1.0 };
+    for (k, s) in sites.iter().enumerate() {
+        for n in 1..=200i64 {
+            let t = n as f64 * DT;
+            let phase = 2.0 * PI * t / PERIOD;
+            let base = 1.5 + k as f64 * 0.5;
+            let w = damp * (base * (0.6 + 0.4 * phase.sin()) - if k == 0 { 1.2 } else { 0.0 });
+            site.push(s.to_string());
+            step.push(n);
+            time.push(t);
+            mag.push(w.abs());
+            axial.push(w);
+        }
+    }
+    write(
+        path,
+        vec![
+            col_s("site", site),
+            col_i("step", step),
+            col_f("time", time),
+            col_f("wss_magnitude", mag),
+            col_f("wss_axial", axial),
+        ],
+    );
+}
+
+/// Section A on a 21 × 21 grid: axial velocity skewed to the divider wall, reversed near the
+/// other, and a pair of Dean vortices.
+fn secondary(path: &Path, flexible: bool) {
+    let r = 0.004;
+    let mut c: Vec<Vec<f64>> = vec![vec![]; 9];
+    let (mut sec, mut step, mut ii, mut jj, mut inside) = (vec![], vec![], vec![], vec![], vec![]);
+    for n in [100i64, 103, 200, 203] {
+        for i in 0..21i64 {
+            for j in 0..21i64 {
+                let a = -r + 2.0 * r * i as f64 / 20.0;
+                let b = -r + 2.0 * r * j as f64 / 20.0;
+                let (x, y) = (a / r, b / r);
+                let inn = x * x + y * y <= 1.0;
+                let scale = if flexible { 0.9 } else { 1.0 };
+                let u = scale * 0.3 * (1.0 - x * x - y * y) * (1.0 - 1.2 * x);
+                let (va, vb) = (0.03 * (1.0 - y * y) * (1.0 - x * x), -0.03 * x * y * 2.0);
+                let t = n as f64 * DT;
+                for (k, v) in [t, a, b, a, b, 0.0, u, va, vb].into_iter().enumerate() {
+                    c[k].push(if inn || k < 6 { v } else { f64::NAN });
+                }
+                sec.push("A".to_string());
+                step.push(n);
+                ii.push(i);
+                jj.push(j);
+                inside.push(inn);
+            }
+        }
+    }
+    let mut c = c.into_iter();
+    let mut next = || c.next().unwrap();
+    write(
+        path,
+        vec![
+            col_s("section", sec),
+            col_i("step", step),
+            col_f("time", next()),
+            col_i("i", ii),
+            col_i("j", jj),
+            col_f("a", next()),
+            col_f("b", next()),
+            col_f("x", next()),
+            col_f("y", next()),
+            col_f("z", next()),
+            col_f("axial_velocity", next()),
+            col_f("secondary_a", next()),
+            col_f("secondary_b", next()),
+            col_b("inside", inside),
+        ],
+    );
+}
+
+/// Points on a Y of cylinders, low TAWSS and high OSI in the bulb.
+fn indices(path: &Path, flexible: bool) {
+    let mut cols: Vec<Vec<f64>> = vec![vec![]; 7];
+    let mut node = vec![];
+    let mut id = 0i64;
+    for (ax, ay, len, rad) in [
+        (-1.0, 0.0, 0.04, 0.004),
+        (0.9, 0.42, 0.05, 0.0035),
+        (0.9, -0.42, 0.04, 0.0025),
+    ] {
+        let norm = f64::hypot(ax, ay);
+        let (ux, uy) = (ax / norm, ay / norm);
+        for k in 0..60 {
+            let s = len * k as f64 / 59.0;
+            for m in 0..24 {
+                let th = 2.0 * PI * m as f64 / 24.0;
+                let (px, py) = (s * ux - rad * th.cos() * uy, s * uy + rad * th.cos() * ux);
+                let pz = rad * th.sin();
+                let bulb = (-((px - 0.01).powi(2) + (py - 0.006).powi(2)) / 4e-5).exp();
+                let tawss = (if flexible { 0.85 } else { 1.0 }) * (1.5 - 1.3 * bulb);
+                let osi = 0.02 + 0.4 * bulb;
+                for (c, v) in cols.iter_mut().zip([
+                    px,
+                    py,
+                    pz,
+                    tawss,
+                    osi,
+                    1.0 / ((1.0 - 2.0 * osi) * tawss),
+                    osi / tawss,
+                ]) {
+                    c.push(v);
+                }
+                node.push(id);
+                id += 1;
+            }
+        }
+    }
+    let mut c = cols.into_iter();
+    let mut next = || c.next().unwrap();
+    write(
+        path,
+        vec![
+            col_i("node", node),
+            col_f("x", next()),
+            col_f("y", next()),
+            col_f("z", next()),
+            col_f("tawss", next()),
+            col_f("osi", next()),
+            col_f("rrt", next()),
+            col_f("ecap", next()),
+        ],
+    );
+}

@@ -327,11 +327,11 @@ fn figure(out: &mut String, f: &crate::FigureOut) -> Result<(), ReportError> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let _ = write!(
+    let _ = writeln!(
         out,
         "<figure id=\"{id}\"><img src=\"data:image/png;base64,{data}\" alt=\"{title}\">\
          <figcaption><b>{title}.</b> {caption} <a href=\"figures/{svg}\">SVG</a></figcaption>\
-         </figure>\n",
+         </figure>",
         id = escape(&f.name),
         data = base64(&png),
         title = escape(&f.title),

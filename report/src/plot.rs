@@ -290,7 +290,24 @@ impl Field {
     }
 }
 
-const BAR_WIDTH: u32 = 120;
+const BAR_WIDTH: u32 = 150;
+
+/// Tick labels with as many decimals as the range needs (a colour bar over 0.3 m/s needs two,
+/// one over 16 Pa none), in scientific notation far from unity.
+fn ticks((lo, hi): (f64, f64)) -> impl Fn(&f64) -> String {
+    let span = (hi - lo).abs().max(1e-300);
+    let big = lo.abs().max(hi.abs());
+    let decimals = (2.0 - span.log10().floor()).clamp(0.0, 6.0) as usize;
+    move |v: &f64| {
+        if !(1e-3..1e5).contains(&big) {
+            format!("{v:.2e}")
+        } else if v.abs() < 0.5 * 10f64.powi(-(decimals as i32)) {
+            "0".into()
+        } else {
+            format!("{v:.decimals$}")
+        }
+    }
+}
 
 impl Figure for Field {
     fn size(&self) -> (u32, u32) {
@@ -393,13 +410,15 @@ impl Figure for Field {
             .margin_top(40)
             .margin_bottom(50)
             .margin_right(10)
-            .y_label_area_size(70)
+            .y_label_area_size(100)
             .build_cartesian_2d(0.0..1.0, vr.0..vr.1)
             .map_err(err)?;
+        let format = ticks(vr);
         chart
             .configure_mesh()
             .disable_mesh()
             .disable_x_axis()
+            .y_label_formatter(&format)
             .y_desc(&self.value_label)
             .label_style((FAMILY, 12))
             .draw()

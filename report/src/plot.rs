@@ -292,12 +292,12 @@ impl Field {
 
 const BAR_WIDTH: u32 = 150;
 
-/// Tick labels with as many decimals as the range needs (a colour bar over 0.3 m/s needs two,
-/// one over 16 Pa none), in scientific notation far from unity.
+/// Tick labels with as many decimals as the range needs (a colour bar over 0.7 m/s needs two,
+/// one over 9 Pa one), in scientific notation far from unity.
 fn ticks((lo, hi): (f64, f64)) -> impl Fn(&f64) -> String {
     let span = (hi - lo).abs().max(1e-300);
     let big = lo.abs().max(hi.abs());
-    let decimals = (2.0 - span.log10().floor()).clamp(0.0, 6.0) as usize;
+    let decimals = (1.0 - span.log10().floor()).clamp(0.0, 6.0) as usize;
     move |v: &f64| {
         if !(1e-3..1e5).contains(&big) {
             format!("{v:.2e}")

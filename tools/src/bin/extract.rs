@@ -26,6 +26,9 @@ struct Args {
     /// Mesh profile: coarse or paper (default: the case file's).
     #[arg(long)]
     profile: Option<String>,
+    /// Rerun even if the simulation's outputs are unchanged since the last extraction.
+    #[arg(long)]
+    force: bool,
 }
 
 fn main() {
@@ -52,6 +55,20 @@ fn main() {
             mesh_dir: mesh_dir.clone(),
             sim_dir: mesh_dir.join(name),
         };
+        let extract_dir = paths.sim_dir.join("extract");
+        // The solve stage rewrites its log whenever it reruns, so the log and the PVD stand
+        // for the field files (hashing every VTU would cost more than some extractions).
+        let inputs = tools::stage_inputs("extract", |i| {
+            i.case_simulation(&args.case, name)?
+                .file(&paths.sim_dir.join("log.parquet"))?
+                .file(&paths.sim_dir.join("flow.pvd"))?
+                .file(&mesh_dir.join("mesh.vtu"))?
+                .file(&dir.join("geometry.json"))
+        });
+        let what = format!("extract {} {name}", case.name);
+        if tools::up_to_date(&what, &extract_dir, &inputs, args.force) {
+            continue;
+        }
         let summary = extract_simulation(&case, name, &paths, &Options::default())
             .unwrap_or_else(|e| tools::fail(format!("{}: {name}: {e}", args.case.display())));
         println!(
@@ -62,6 +79,11 @@ fn main() {
             if summary.moving { ", moving wall" } else { "" },
             summary.seconds,
             summary.out_dir.display()
+        );
+        tools::record_stamp(
+            &extract_dir,
+            &inputs,
+            &[extract_dir.join("openings.parquet")],
         );
     }
 }

@@ -426,12 +426,7 @@ fn womersley_wall_shear_stress_history_through_the_extraction() {
     };
     // The analytic state at t = 0 (velocity, and acceleration by a centred difference).
     let dofs = run.system.dofs.clone();
-    let mut initial = State {
-        step: 0,
-        time: 0.0,
-        solution: vec![0.0; dofs.n_dofs()],
-        acceleration: vec![0.0; dofs.n_velocity()],
-    };
+    let mut initial = State::rest(dofs.n_dofs(), dofs.n_velocity(), false);
     let h = 1e-4 * period;
     for (n, p) in mesh.points.iter().enumerate() {
         if let Some(d) = dofs.velocity_dof(n as u32, 0) {

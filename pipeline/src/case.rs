@@ -109,7 +109,10 @@ impl<'de> Deserialize<'de> for WallModel {
                     ))),
                 }
             }
-            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<WallModel, A::Error> {
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<WallModel, A::Error> {
                 ElasticWall::deserialize(serde::de::value::MapAccessDeserializer::new(map))
                     .map(WallModel::Elastic)
             }
@@ -587,8 +590,20 @@ impl Case {
             in_range(&format!("{p}.time.rho_inf"), t.rho_inf, 0.0, 1.0, "")?;
         }
         if let Some(w) = sim.wall.elastic() {
-            in_range(&format!("{p}.wall.youngs_modulus"), w.youngs_modulus, 1.0, 1e13, "Pa")?;
-            in_range(&format!("{p}.wall.poisson_ratio"), w.poisson_ratio, -0.99, 0.4999, "")?;
+            in_range(
+                &format!("{p}.wall.youngs_modulus"),
+                w.youngs_modulus,
+                1.0,
+                1e13,
+                "Pa",
+            )?;
+            in_range(
+                &format!("{p}.wall.poisson_ratio"),
+                w.poisson_ratio,
+                -0.99,
+                0.4999,
+                "",
+            )?;
             in_range(&format!("{p}.wall.density"), w.density, 1.0, 1e5, "kg/m³")?;
             if !w.external_pressure.is_finite() {
                 return Err(field(
@@ -946,7 +961,10 @@ mod tests {
         ))
         .unwrap();
         let w = c.simulation["s"].wall.elastic().copied().unwrap();
-        assert_eq!((w.youngs_modulus, w.poisson_ratio, w.density), (1e6, 0.3, 1e3));
+        assert_eq!(
+            (w.youngs_modulus, w.poisson_ratio, w.density),
+            (1e6, 0.3, 1e3)
+        );
         assert_eq!(w.ends, WallEnds::Sliding);
         assert_eq!(w.external_pressure, 0.0);
         let rigid = parse(&format!("{TUBE_FLOW}[simulation.s]\nwall = \"rigid\"\n")).unwrap();

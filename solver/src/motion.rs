@@ -90,7 +90,8 @@ impl MeshMotion {
         let pattern = SparsityPattern::from_elements(n, tets.len(), element_dofs);
         let scatter = Scatter::new(&pattern, tets.len(), element_dofs);
         let assembler = Assembler::new(mesh.points.len(), &tets);
-        let mean_volume = cells.iter().map(|&t| mesh.tet_volume(t)).sum::<f64>() / cells.len() as f64;
+        let mean_volume =
+            cells.iter().map(|&t| mesh.tet_volume(t)).sum::<f64>() / cells.len() as f64;
         // Degree 2 integrates ∇N_i·∇N_j exactly on straight elements.
         let reference = ReferenceValues::new(QuadratureRule::tet(2));
         let mut values = vec![0.0; pattern.nnz()];
@@ -123,7 +124,10 @@ impl MeshMotion {
             let tag = mesh.face_tags[f];
             if !matches!(
                 tag,
-                SurfaceTag::Inlet | SurfaceTag::Outlet | SurfaceTag::OutletIca | SurfaceTag::OutletEca
+                SurfaceTag::Inlet
+                    | SurfaceTag::Outlet
+                    | SurfaceTag::OutletIca
+                    | SurfaceTag::OutletEca
             ) {
                 continue;
             }
@@ -155,7 +159,9 @@ impl MeshMotion {
         let mut to_system = vec![0; n];
         for node in 0..mesh.points.len() as u32 {
             if let Some(d) = dofs.velocity_dof(node, 0) {
-                let s = system.velocity_dof(node, 0).expect("a fluid node carries velocity");
+                let s = system
+                    .velocity_dof(node, 0)
+                    .expect("a fluid node carries velocity");
                 for c in 0..3 {
                     to_system[d + c] = s + c;
                 }

@@ -15,11 +15,11 @@
 
 use crate::boundary::{faces_of, Conditions};
 use crate::fluid::{Fluid, Weights};
+use crate::motion::MeshMotion;
 use crate::output::{
     checkpoint_path, iteration_table, latest_checkpoint, read_checkpoint, read_step_table,
     step_table, write_checkpoint, write_pvd, FieldWriter, IterationRecord, State, StepRecord,
 };
-use crate::motion::MeshMotion;
 use crate::system::{FlowSystem, StepData};
 use crate::time::GeneralizedAlpha;
 use crate::wall::{Solid, WallWeights};
@@ -33,10 +33,8 @@ use std::time::Instant;
 
 /// A converged step (solution, displacement, log row, residual history), or why it failed and
 /// the history.
-type StepOutcome = Result<
-    (Vec<f64>, Vec<f64>, StepRecord, Vec<IterationRecord>),
-    (String, Vec<IterationRecord>),
->;
+type StepOutcome =
+    Result<(Vec<f64>, Vec<f64>, StepRecord, Vec<IterationRecord>), (String, Vec<IterationRecord>)>;
 
 /// Newton takes over from Picard once the residual is below this fraction of the step's
 /// first: close enough for its quadratic convergence, far enough to save most iterations.

@@ -11,10 +11,10 @@
 
 use crate::boundary::Conditions;
 use crate::fluid::{fluid_element, Fluid, History, Weights};
-use crate::output::State;
-use crate::wall::{wall_element, Solid, WallHistory, WallWeights};
 use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
 use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor};
+use crate::output::State;
+use crate::wall::{wall_element, Solid, WallHistory, WallWeights};
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
@@ -318,8 +318,11 @@ impl<'m> FlowSystem<'m> {
                 let tet = &self.tets[e];
                 match self.regions[e] {
                     Region::Fluid => {
-                        ev.reinit(&self.reference, &self.element_nodes(e, step.mesh_displacement))
-                            .expect("elements checked before assembly");
+                        ev.reinit(
+                            &self.reference,
+                            &self.element_nodes(e, step.mesh_displacement),
+                        )
+                        .expect("elements checked before assembly");
                         let v = self.nodal(iterate, tet);
                         let vm = self.nodal(step.mesh_velocity, tet);
                         let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| v[a] - vm[a]);
@@ -475,9 +478,7 @@ impl<'m> FlowSystem<'m> {
             }),
             LinearMethod::Iterative if self.solid.is_some() => {
                 let mut kept = self.frozen.lock().expect("not poisoned");
-                let stale = kept
-                    .as_ref()
-                    .is_none_or(|s| s.iterations > REFACTOR_AFTER);
+                let stale = kept.as_ref().is_none_or(|s| s.iterations > REFACTOR_AFTER);
                 if stale {
                     *kept = Some(Fgmres {
                         preconditioner: FrozenLu(LuFactor::new(&self.pattern, values)?),

@@ -143,7 +143,8 @@ pub fn wall_element(
             for a in 0..3 {
                 for c in 0..3 {
                     // grad[(i,a)(j,c)] = ∫ ∂_a N_i ∂_c N_j; grad[(i,c)(j,a)] = ∫ ∂_c N_i ∂_a N_j.
-                    let mut k = lambda * grad[3 * i + a][3 * j + c] + mu * grad[3 * i + c][3 * j + a];
+                    let mut k =
+                        lambda * grad[3 * i + a][3 * j + c] + mu * grad[3 * i + c][3 * j + a];
                     if a == c {
                         k += mu * laplace;
                     }
@@ -209,7 +210,9 @@ mod tests {
     }
 
     fn apply(k: &[f64], u: &[f64]) -> Vec<f64> {
-        (0..30).map(|r| (0..30).map(|c| k[r * 30 + c] * u[c]).sum()).collect()
+        (0..30)
+            .map(|r| (0..30).map(|c| k[r * 30 + c] * u[c]).sum())
+            .collect()
     }
 
     #[test]
@@ -249,7 +252,10 @@ mod tests {
         let ku = apply(&k, &u);
         let energy: f64 = 0.5 * u.iter().zip(&ku).map(|(a, b)| a * b).sum::<f64>();
         let exact = 0.5 * volume * (solid.lambda * e.trace().powi(2) + 2.0 * solid.mu * e.dot(&e));
-        assert!((energy - exact).abs() <= 1e-12 * exact, "{energy} vs {exact}");
+        assert!(
+            (energy - exact).abs() <= 1e-12 * exact,
+            "{energy} vs {exact}"
+        );
     }
 
     /// The mass term integrates ρ_s c_m over the element for each component, and the history

@@ -117,6 +117,7 @@ fn transient_run_conserves_mass_writes_its_outputs_and_restarts_exactly() {
         &dir.join("coarse/full/checkpoints/checkpoint_000006.bin"),
         full.n_dofs,
         full.state.acceleration.len(),
+        false,
     )
     .unwrap();
     assert_eq!(ck, full.state);

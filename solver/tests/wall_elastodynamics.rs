@@ -120,10 +120,10 @@ fn pressurised_tube_matches_the_lame_thick_cylinder() {
             let (t1, t2) = tri6_tangents(&x, l);
             let n_da = t1.cross(&t2) * *w;
             let n = tri6_values(l);
-            for a in 0..6 {
+            for (node, na) in full.faces[f].iter().zip(n) {
                 for c in 0..3 {
-                    let d = s.dofs.velocity_dof(full.faces[f][a], c).unwrap();
-                    rhs[d] += p * n[a] * n_da[c];
+                    let d = s.dofs.velocity_dof(*node, c).unwrap();
+                    rhs[d] += p * na * n_da[c];
                 }
             }
         }
@@ -165,7 +165,12 @@ fn pressurised_tube_matches_the_lame_thick_cylinder() {
             nodes.len()
         );
         assert!(err.abs() < 0.03, "{}: {:.2}% off", tag.name(), 100.0 * err);
-        assert!(worst < 0.03, "{}: worst node {:.2}% off", tag.name(), 100.0 * worst);
+        assert!(
+            worst < 0.03,
+            "{}: worst node {:.2}% off",
+            tag.name(),
+            100.0 * worst
+        );
     }
 }
 
@@ -286,5 +291,8 @@ fn free_vibration_conserves_energy_at_rho_inf_one_and_dissipates_below() {
         100.0 * loss
     );
     assert!(drift < 0.01, "ρ∞ = 1: energy drift {drift:.3e}");
-    assert!(loss > 10.0 * drift.max(1e-6), "ρ∞ = 0.5: lost only {loss:.3e}");
+    assert!(
+        loss > 10.0 * drift.max(1e-6),
+        "ρ∞ = 0.5: lost only {loss:.3e}"
+    );
 }

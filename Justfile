@@ -20,23 +20,30 @@ all: build
     set -euo pipefail
     timed() {  # timed STAGE CASE COMMAND...: run and print the stage's wall time
         local stage=$1 c=$2; shift 2
-        local start=$(date +%s.%N)
-        "$@"
-        printf '== %s %s: %.1f s\n' "$stage" "$c" "$(echo "$(date +%s.%N) - $start" | bc)"
+        local start=$(date +%s.%N) rc=0
+        "$@" || rc=$?
+        printf '== %s %s: %.1f s%s\n' "$stage" "$c" "$(echo "$(date +%s.%N) - $start" | bc)" "$([ $rc -eq 0 ] || echo ", FAILED (exit $rc)")"
+        return $rc
     }
+    failed=()
     for c in {{cases}}; do
         timed geometry $c {{bin}}/geometry cases/$c.toml --out {{out}}/$c {{force}}
         timed mesh $c {{bin}}/mesh cases/$c.toml --out {{out}}/$c --profile {{profile}} {{force}}
-        if grep -q '^\[simulation\.' cases/$c.toml; then
-            timed solve $c {{bin}}/solve cases/$c.toml --out {{out}}/$c --profile {{profile}} {{force}}
-            if [ -x {{bin}}/extract ]; then
-                timed extract $c {{bin}}/extract cases/$c.toml --out {{out}}/$c --profile {{profile}} {{force}}
+        # Each simulation on its own, so that one that fails (its error says why and where its
+        # last good state is) does not stop the others, their extraction or the report.
+        for s in $(sed -n 's/^\[simulation\.\([A-Za-z0-9_-]*\)\].*/\1/p' cases/$c.toml); do
+            if timed "solve $s" $c {{bin}}/solve cases/$c.toml $s --out {{out}}/$c --profile {{profile}} {{force}}; then
+                timed "extract $s" $c {{bin}}/extract cases/$c.toml $s --out {{out}}/$c --profile {{profile}} {{force}} || failed+=("extract $c $s")
             else
-                echo "== extract $c: no extract binary in this build; the report leaves out what it needs"
+                failed+=("solve $c $s")
             fi
-        fi
+        done
     done
     timed report "{{cases}}" {{bin}}/report --out {{out}} --profile {{profile}} --cases {{cases}} {{force}}
+    if [ ${#failed[@]} -gt 0 ]; then
+        echo "== failed: ${failed[*]}" >&2
+        exit 1
+    fi
 
 # Build the stage binaries (optimised).
 build:

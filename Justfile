@@ -88,6 +88,11 @@ bench-mesh:
 bench-solver:
     cargo bench -p solver --bench oseen_tube
 
+# Time steps of the flexible-wall solve beside the rigid one: the tube at two sizes and the
+# coarse carotid (prints; about 15 minutes).
+bench-fsi:
+    cargo bench -p solver --bench fsi_step
+
 # Remove the study's outputs.
 clean:
     rm -rf {{out}}

@@ -179,14 +179,17 @@ fn wave_speed(
         .fluid
         .map(|f| f.density)
         .unwrap_or(validation::PAPER_DENSITY);
-    let analytic = validation::wave_speeds(
-        d,
-        h,
-        validation::PAPER_YOUNG_MODULUS,
-        validation::PAPER_POISSON_RATIO,
-        rho,
-    );
-    for name in c.case.simulation.keys() {
+    for (name, sim) in &c.case.simulation {
+        // The wall's material from the simulation (the paper's for a rigid one, which has no
+        // wave to measure and no table).
+        let (e, nu) = sim.wall.elastic().map_or(
+            (
+                validation::PAPER_YOUNG_MODULUS,
+                validation::PAPER_POISSON_RATIO,
+            ),
+            |w| (w.youngs_modulus, w.poisson_ratio),
+        );
+        let analytic = validation::wave_speeds(d, h, e, nu, rho);
         let path = study.simulation_dir(&c.case, name).join(files::WAVE_SPEED);
         let Some(t) = Table::read(&path, &["station", "z", "arrival_time", "speed"])? else {
             missing(out, &format!("wave speed, {} {name}", c.case.name), &path);
@@ -275,8 +278,8 @@ fn wave_speed(
                  (the wall's material is the paper's, Sec. 3).",
                 d * MM,
                 h * MM,
-                validation::PAPER_YOUNG_MODULUS / 1e6,
-                validation::PAPER_POISSON_RATIO
+                e / 1e6,
+                nu
             ),
             out,
         )?;

@@ -17,15 +17,16 @@ pub struct WaveSpeed {
     pub speed: f64,
 }
 
-/// Moens–Korteweg (thin wall, free ends), its axially tethered form, and the thick-wall speed
-/// of the same tethered tube: c = 1/√(ρ D), with D the distensibility 2u/(a p) of a Lamé
-/// cylinder in plane strain, inner radius a, outer b.
+/// Moens–Korteweg (thin wall, free ends), its axially tethered form, and the thick-wall speeds
+/// c = 1/√(ρ D), with D the distensibility 2u/(a p) of a Lamé cylinder (inner radius a, outer
+/// b) axially unloaded (σ_z = 0: the solver's reference, docs/fsi.md) and in plane strain.
 pub fn wave_speeds(diameter: f64, thickness: f64, e: f64, nu: f64, rho: f64) -> Vec<WaveSpeed> {
     let a = diameter / 2.0;
     let b = a + thickness;
     let mk = (e * thickness / (rho * diameter)).sqrt();
     let distensibility =
         2.0 * (1.0 + nu) / e * ((1.0 - 2.0 * nu) * a * a + b * b) / (b * b - a * a);
+    let free = 2.0 / e * ((1.0 - nu) * a * a + (1.0 + nu) * b * b) / (b * b - a * a);
     vec![
         WaveSpeed {
             name: "Moens–Korteweg",
@@ -36,6 +37,11 @@ pub fn wave_speeds(diameter: f64, thickness: f64, e: f64, nu: f64, rho: f64) -> 
             name: "Moens–Korteweg, tethered",
             formula: "√(E h / (ρ D (1 − ν²)))",
             speed: mk / (1.0 - nu * nu).sqrt(),
+        },
+        WaveSpeed {
+            name: "thick wall (Lamé, σ_z = 0)",
+            formula: "1/√(ρ · 2((1−ν)a² + (1+ν)b²)/(E (b² − a²)))",
+            speed: 1.0 / (rho * free).sqrt(),
         },
         WaveSpeed {
             name: "thick wall (Lamé, plane strain)",
@@ -57,12 +63,15 @@ mod tests {
         // Slower for h/D = 0.1: the hoop stress peaks at the lumen, which distends more than
         // the thin-wall formula's mean stress says;
         assert!(
-            c[2].speed < c[1].speed && c[2].speed > 9.0,
+            c[3].speed < c[1].speed && c[3].speed > 9.0,
             "{}",
-            c[2].speed
+            c[3].speed
         );
-        // and tends to the tethered Moens–Korteweg value as the wall thins.
+        // The axially unloaded wall: 9.25 m/s (docs/fsi.md).
+        assert!((c[2].speed - 9.25).abs() < 0.01, "{}", c[2].speed);
+        // Both tend to their Moens–Korteweg values as the wall thins.
         let thin = wave_speeds(0.02, 1e-5, 1e6, 0.3, 1e3);
-        assert!((thin[2].speed / thin[1].speed - 1.0).abs() < 1e-3);
+        assert!((thin[3].speed / thin[1].speed - 1.0).abs() < 1e-3);
+        assert!((thin[2].speed / thin[0].speed - 1.0).abs() < 1e-3);
     }
 }

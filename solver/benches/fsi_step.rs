@@ -16,25 +16,9 @@ use pipeline::sidecar::Sidecar;
 use solver::run::{Run, RunPaths};
 use std::path::{Path, PathBuf};
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
+mod common;
 
-fn peak_memory_mib() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
-        })
-        .map_or(f64::NAN, |kb| kb / 1024.0)
-}
-
-fn reset_peak_memory() {
-    let _ = std::fs::write("/proc/self/clear_refs", "5");
-}
+use common::{median, peak_memory_mib, reset_peak_memory};
 
 /// Geometry and coarse mesh of `case` in `dir`.
 fn build(case: &Case, dir: &Path) -> (TaggedMesh, Sidecar) {

@@ -241,7 +241,23 @@ fn parameters(c: &StudyCase) -> Vec<(String, String)> {
         let p = format!("simulation {name}");
         push(
             &format!("{p}: wall"),
-            format!("{:?}", s.wall).to_lowercase(),
+            match s.wall.elastic() {
+                None => "rigid".to_string(),
+                Some(w) => format!(
+                    "elastic: E = {:.3e} Pa, ν = {}, ρ_s = {} kg/m³, ends {:?}{}",
+                    w.youngs_modulus,
+                    w.poisson_ratio,
+                    w.density,
+                    w.ends,
+                    if w.external_pressure != 0.0 {
+                        format!(", outer pressure {} Pa", w.external_pressure)
+                    } else {
+                        String::new()
+                    }
+                )
+                .replace("Clamped", "clamped")
+                .replace("Sliding", "sliding"),
+            },
         );
         push(
             &format!("{p}: time"),

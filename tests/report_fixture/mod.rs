@@ -47,33 +47,34 @@ pub fn study(root: &Path, repo: &Path) -> Fixture {
         cases.join("waveforms/ica_flow_normalized.txt"),
     )
     .unwrap();
-    let tube = std::fs::read_to_string(repo.join("cases/tube.toml")).unwrap();
-    std::fs::write(
-        cases.join("tube.toml"),
-        format!(
-            "{tube}\n[fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\n\
-             [simulation.wave]\ntime = {{ dt = 1e-4, end = 0.01 }}\n\
-             boundary.inlet = {{ pressure = 1000.0 }}\n"
-        ),
-    )
-    .unwrap();
-    let carotid = std::fs::read_to_string(repo.join("cases/carotid.toml")).unwrap();
-    let rigid = carotid
-        .split("[simulation.pulsatile-rigid]")
-        .nth(1)
-        .expect("the carotid case has a pulsatile-rigid run");
-    std::fs::write(
-        cases.join("carotid.toml"),
-        format!("{carotid}\n[simulation.pulsatile-flexible]{rigid}"),
-    )
-    .unwrap();
+    // The study's own case files: the tube's `wave` and the carotid's rigid and flexible runs.
+    for case in ["tube", "carotid"] {
+        std::fs::copy(
+            repo.join(format!("cases/{case}.toml")),
+            cases.join(format!("{case}.toml")),
+        )
+        .unwrap();
+    }
 
     let p = "coarse";
     tube_tables(&out.join("tube").join(p).join("wave"));
     let carotid_dir = out.join("carotid").join(p);
     log(&carotid_dir.join("steady/log.parquet"), 1, 0.0, false);
-    profiles(&carotid_dir.join("steady/extract/profiles.parquet"));
-    midplane(&carotid_dir.join("steady/extract/midplane_pressure.parquet"));
+    log(
+        &carotid_dir.join("steady-flexible/log.parquet"),
+        10,
+        0.05,
+        true,
+    );
+    indices(
+        &carotid_dir.join("steady-flexible/extract/indices.parquet"),
+        true,
+    );
+    for steady in ["steady", "steady-flexible"] {
+        let d = carotid_dir.join(steady).join("extract");
+        profiles(&d.join("profiles.parquet"));
+        midplane(&d.join("midplane_pressure.parquet"));
+    }
     for (name, flexible) in [("pulsatile-rigid", false), ("pulsatile-flexible", true)] {
         let d = carotid_dir.join(name);
         log(&d.join("log.parquet"), 200, DT, flexible);

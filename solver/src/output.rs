@@ -65,6 +65,8 @@ pub struct StepRecord {
     /// volume [m³] (the fluid's, for a rigid wall), and the geometry updates of the step (0 for
     /// a rigid wall) with the mesh extension's linear iterations.
     pub min_jacobian: f64,
+    /// The mesh cell (of mesh.vtu) where det J/det J_ref is smallest.
+    pub min_jacobian_cell: usize,
     pub lumen_volume: f64,
     pub interface_iterations: usize,
     pub mesh_linear_iterations: usize,
@@ -216,6 +218,7 @@ pub fn step_table(rows: &[StepRecord]) -> DataFrame {
         column("inflow", rows, |r| r.inflow),
         column("net_outflow", rows, |r| r.net_outflow),
         column("min_jacobian", rows, |r| r.min_jacobian),
+        count("min_jacobian_cell", rows, |r| r.min_jacobian_cell),
         column("lumen_volume", rows, |r| r.lumen_volume),
         count("interface_iterations", rows, |r| r.interface_iterations),
         count("mesh_linear_iterations", rows, |r| r.mesh_linear_iterations),
@@ -263,6 +266,7 @@ pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
         u("interface_iterations")?,
         u("mesh_linear_iterations")?,
     );
+    let cell = u("min_jacobian_cell")?;
     let (jmin, vol) = (f("min_jacobian")?, f("lumen_volume")?);
     let (time, r0, r, ta, ts, qin, qnet) = (
         f("time")?,
@@ -286,6 +290,7 @@ pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
             inflow: qin[i],
             net_outflow: qnet[i],
             min_jacobian: jmin[i],
+            min_jacobian_cell: cell[i],
             lumen_volume: vol[i],
             interface_iterations: ii[i],
             mesh_linear_iterations: ml[i],

@@ -342,8 +342,11 @@ impl<'m> Run<'m> {
             if !self.quiet {
                 let wall = if flexible {
                     format!(
-                        ", lumen volume {:.6e} m³, min det J/J₀ {:.4}, mesh {} linear",
-                        record.lumen_volume, record.min_jacobian, record.mesh_linear_iterations
+                        ", lumen volume {:.6e} m³, min det J/J₀ {:.4} (cell {}), mesh {} linear",
+                        record.lumen_volume,
+                        record.min_jacobian,
+                        record.min_jacobian_cell,
+                        record.mesh_linear_iterations
                     )
                 } else {
                     String::new()
@@ -433,6 +436,7 @@ impl<'m> Run<'m> {
             inflow: 0.0,
             net_outflow: 0.0,
             min_jacobian: 1.0,
+            min_jacobian_cell: 0,
             lumen_volume: 0.0,
             interface_iterations: 0,
             mesh_linear_iterations: 0,
@@ -507,6 +511,7 @@ impl<'m> Run<'m> {
                 }
                 let (jmin, cell) = self.system.min_jacobian(&displacement);
                 record.min_jacobian = jmin;
+                record.min_jacobian_cell = cell;
                 record.interface_iterations += 1;
                 if jmin <= 0.0 {
                     return fail(

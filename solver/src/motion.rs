@@ -61,8 +61,8 @@ impl Preconditioner for Ilu0 {
 
 impl MeshMotion {
     /// The extension on the fluid of `mesh`; `system` numbers the monolithic velocity unknowns
-    /// the wall displacement comes in and the mesh displacement goes out in. `held_component`
-    /// says which components of an opening node are held (all three for clamped ends).
+    /// the wall displacement comes in and the mesh displacement goes out in. `opening_held`
+    /// says which components of an opening's nodes are held (all three for clamped ends).
     pub fn new(
         mesh: &TaggedMesh,
         system: &DofMap,
@@ -194,15 +194,15 @@ impl MeshMotion {
         self.len() == 0
     }
 
-    /// Extend the wall displacement `wall` (per monolithic velocity unknown; read on the
-    /// lumen) into the fluid: writes the fluid nodes' entries of `out` (same numbering).
-    /// Returns the extension's linear iterations.
-    pub fn extend(&mut self, wall: &[f64], out: &mut [f64]) -> Result<usize, LinearError> {
+    /// Extend the wall displacement in `displacement` (per monolithic velocity unknown; read
+    /// on the lumen) into the fluid: overwrites the fluid nodes' entries (the lumen's with
+    /// the same values). Returns the extension's linear iterations.
+    pub fn extend(&mut self, displacement: &mut [f64]) -> Result<usize, LinearError> {
         let n = self.len();
         let mut b = vec![0.0; n];
         for &(d, h) in &self.held {
             b[d] = match h {
-                Held::Wall => wall[self.to_system[d]],
+                Held::Wall => displacement[self.to_system[d]],
                 Held::Zero => 0.0,
             };
         }
@@ -226,7 +226,7 @@ impl MeshMotion {
             }
         }
         for (d, &s) in self.to_system.iter().enumerate() {
-            out[s] = self.last[d];
+            displacement[s] = self.last[d];
         }
         Ok(iterations)
     }

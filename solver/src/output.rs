@@ -98,11 +98,11 @@ impl FieldWriter {
         let mesh = system.mesh;
         let mut point_of = vec![u32::MAX; mesh.points.len()];
         let mut nodes = Vec::new();
-        let mut pressure_from = vec![None; 0];
+        let mut pressure_from = Vec::new();
         let mut connectivity = Vec::new();
         let pressure = |n: u32| system.dofs.pressure_dof(n).map(|d| d as u32);
         // Fluid elements first, so that a lumen node takes its pressure from the fluid.
-        for (tet, _) in system.tets.iter().zip(&system.regions) {
+        for tet in &system.tets {
             for (a, &n) in tet.iter().enumerate() {
                 if point_of[n as usize] == u32::MAX {
                     point_of[n as usize] = nodes.len() as u32;

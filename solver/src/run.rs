@@ -106,13 +106,7 @@ impl<'m> Run<'m> {
                 .expect("validated: a case with simulations has [fluid]"),
         );
         let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)?;
-        let solid = sim.wall.elastic().map(|w| Solid {
-            thickness: sidecar
-                .openings
-                .first()
-                .map_or(0.0, |o| o.outer_radius - o.lumen_radius),
-            ..Solid::from(*w)
-        });
+        let solid = sim.wall.elastic().map(|w| Solid::from(*w));
         let system = FlowSystem::new(
             mesh,
             fluid,
@@ -498,7 +492,7 @@ impl<'m> Run<'m> {
                 }
                 let motion = self.motion.as_ref().expect("a flexible run moves its mesh");
                 let mut motion = motion.lock().expect("not poisoned");
-                match motion.extend(&displacement.clone(), &mut displacement) {
+                match motion.extend(&mut displacement) {
                     Ok(its) => record.mesh_linear_iterations += its,
                     Err(e) => return fail(format!("mesh motion: {e}"), &history),
                 }

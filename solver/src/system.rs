@@ -22,7 +22,7 @@ use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
 use nalgebra::Vector3;
 use pipeline::case::{LinearMethod, SolverSettings};
-use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
+use pipeline::mesh::{Region, TaggedMesh};
 use std::sync::Mutex;
 
 /// FGMRES restart length and iteration cap.
@@ -73,7 +73,7 @@ const REFACTOR_AFTER: usize = 12;
 /// The LU factors of an earlier matrix as a preconditioner.
 ///
 /// Why, for the flexible wall: the block preconditioner's Schur approximation (Cahouet–Chabard
-/// with the wall's inertia as a Robin term) leaves FGMRES at 100–250 iterations on the tube
+/// with the wall's inertia as a Robin term, tried) leaves FGMRES at 100–250 iterations on the tube
 /// wave, where the velocity block alone takes 27 with ILU(0): the pressure waves the wall
 /// carries are what the approximation misses. The monolithic matrix changes little from step
 /// to step (the wall is linear, the mesh moves by a fraction of a percent), so the factors of
@@ -216,27 +216,6 @@ impl<'m> FlowSystem<'m> {
             &fluid_assembler,
             &reference,
         );
-        // A flexible wall lets the lumen move under the pressure: S = B A⁻¹ Bᵀ then sees the
-        // wall's inertia, to first order the Robin condition ∂p/∂n = −(ρ_f/(ρ_s h)) p of a
-        // membrane of mass ρ_s h per area, where a rigid lumen gives the Neumann condition of
-        // the plain Laplacian. Added as κ ∫_Γ q_i q_j ds (P1 on the lumen's flat triangles).
-        let robin = solid.filter(|s| s.thickness > 0.0);
-        if let Some(kappa) = robin.map(|s| fluid.density / (s.density * s.thickness)) {
-            for f in (0..mesh.faces.len()).filter(|&f| mesh.face_tags[f] == SurfaceTag::Lumen) {
-                let area = mesh.face_area(f);
-                let v = &mesh.faces[f][..3];
-                for i in 0..3 {
-                    for j in 0..3 {
-                        let pi = dofs.pressure_node[v[i] as usize] as usize;
-                        let pj = dofs.pressure_node[v[j] as usize] as usize;
-                        let m = if i == j { area / 6.0 } else { area / 12.0 };
-                        if let Some(k) = ppattern.position(pi, pj) {
-                            lap[k] += kappa * m;
-                        }
-                    }
-                }
-            }
-        }
         let mut scratch = vec![0.0; np];
         for &v in pressure_fixed {
             let k = dofs.pressure_node[v as usize] as usize;

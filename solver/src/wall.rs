@@ -20,14 +20,12 @@ use fem::assembler::LocalSystem;
 use fem::element::{ElementValues, ReferenceValues};
 use nalgebra::Vector3;
 
-/// A linear elastic solid: Lamé parameters [Pa] and density [kg/m³], and the wall's typical
-/// thickness [m] (0 when unknown), which only the preconditioner uses.
+/// A linear elastic solid: Lamé parameters [Pa] and density [kg/m³].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Solid {
     pub lambda: f64,
     pub mu: f64,
     pub density: f64,
-    pub thickness: f64,
 }
 
 impl Solid {
@@ -38,7 +36,6 @@ impl Solid {
             lambda: e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
             mu: e / (2.0 * (1.0 + nu)),
             density,
-            thickness: 0.0,
         }
     }
 }

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
-use pipeline::mesh::{tri6_point, SurfaceTag, TaggedMesh};
+use pipeline::mesh::{tri6_point, Region, SurfaceTag, TaggedMesh};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 
@@ -122,6 +122,24 @@ fn coarse_carotid_is_conforming_closed_and_true_to_its_parameters() {
         0,
         "{open} of {} lumen edges are not shared by exactly two faces",
         edges.len()
+    );
+
+    // No fluid element has all four vertices on the lumen: the moving mesh could not keep it.
+    let mut on_lumen = vec![false; mesh.points.len()];
+    for (f, tag) in mesh.faces.iter().zip(&mesh.face_tags) {
+        if *tag == SurfaceTag::Lumen {
+            for &v in &f[..3] {
+                on_lumen[v as usize] = true;
+            }
+        }
+    }
+    let caps = (0..mesh.tets.len())
+        .filter(|&t| mesh.regions[t] == Region::Fluid)
+        .filter(|&t| mesh.tets[t][..4].iter().all(|&v| on_lumen[v as usize]))
+        .count();
+    assert_eq!(
+        caps, 0,
+        "{caps} fluid elements have every vertex on the lumen"
     );
 
     // The widest sinus section against the parameter.

@@ -48,6 +48,8 @@ pub struct MeshReport {
     pub regions: Vec<RegionReport>,
     pub surfaces: Vec<SurfaceReport>,
     pub straightened_edges: usize,
+    /// Fluid caps (every vertex on the lumen) handed to the wall.
+    pub caps_to_wall: usize,
     pub gmsh_warnings: usize,
     pub gmsh_seconds: f64,
     pub total_seconds: f64,
@@ -120,6 +122,7 @@ impl MeshReport {
             regions,
             surfaces,
             straightened_edges: stats.straightened_edges,
+            caps_to_wall: stats.caps_to_wall,
             gmsh_warnings: run.warnings.len(),
             gmsh_seconds: run.seconds,
             total_seconds: seconds,
@@ -174,14 +177,15 @@ impl MeshReport {
     /// One line per region and tag, for the terminal.
     pub fn summary(&self) -> String {
         let mut s = format!(
-            "{} ({}, {}): {} nodes, gmsh {:.1} s, total {:.1} s, {} edges straightened\n",
+            "{} ({}, {}): {} nodes, gmsh {:.1} s, total {:.1} s, {} edges straightened, {} caps to the wall\n",
             self.case,
             self.kind,
             self.profile,
             self.nodes,
             self.gmsh_seconds,
             self.total_seconds,
-            self.straightened_edges
+            self.straightened_edges,
+            self.caps_to_wall
         );
         for r in &self.regions {
             s += &format!(

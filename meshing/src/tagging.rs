@@ -8,6 +8,7 @@ use pipeline::mesh::{
 };
 use pipeline::Sidecar;
 use rayon::prelude::*;
+use std::collections::HashMap;
 
 /// Curved elements whose det J falls below this fraction of the straight element's anywhere
 /// are straightened: a nearly singular isoparametric map spoils the P2 solution near it.
@@ -110,6 +111,71 @@ pub fn radius_ratio(v: &[Point; 4]) -> f64 {
 pub struct TaggingStats {
     /// Edge nodes moved back to their edge's midpoint to keep curved elements valid.
     pub straightened_edges: usize,
+    /// Fluid tetrahedra with every vertex on the lumen handed to the wall (see [`wall_caps`]).
+    pub caps_to_wall: usize,
+}
+
+/// Fluid tetrahedra whose four vertices all lie on the lumen and which share a face with the
+/// wall: the flat "caps" Delaunay meshing leaves where the lumen surface curves faster than
+/// its triangles (at the carotid's fillets). A moving mesh cannot keep them: their shape is set
+/// by the wall's displacement alone, and a cap a few tens of µm thick inverts as soon as the
+/// wall's curvature changes by that much. Handed to the wall, they are ordinary solid elements;
+/// the lumen moves inward by the cap's thickness, far below the element size. Repeated until
+/// none is left, since a handed-over cap can expose another; caps touching an opening stay.
+fn wall_caps(tets: &[[u32; 10]], regions: &mut [Region], n_points: usize) -> usize {
+    let mut moved = 0;
+    loop {
+        let mut in_fluid = vec![false; n_points];
+        let mut in_wall = vec![false; n_points];
+        for (t, r) in tets.iter().zip(regions.iter()) {
+            let side = if *r == Region::Fluid {
+                &mut in_fluid
+            } else {
+                &mut in_wall
+            };
+            for &v in &t[..4] {
+                side[v as usize] = true;
+            }
+        }
+        let mut owners: HashMap<[u32; 3], Vec<u32>> = HashMap::new();
+        for (t, tet) in tets.iter().enumerate() {
+            for lf in TET_FACES {
+                let mut k = [tet[lf[0]], tet[lf[1]], tet[lf[2]]];
+                k.sort_unstable();
+                owners.entry(k).or_default().push(t as u32);
+            }
+        }
+        let caps: Vec<usize> = (0..tets.len())
+            .filter(|&t| regions[t] == Region::Fluid)
+            .filter(|&t| {
+                tets[t][..4]
+                    .iter()
+                    .all(|&v| in_fluid[v as usize] && in_wall[v as usize])
+            })
+            .filter(|&t| {
+                let mut touches_wall = false;
+                for lf in TET_FACES {
+                    let mut k = [tets[t][lf[0]], tets[t][lf[1]], tets[t][lf[2]]];
+                    k.sort_unstable();
+                    match owners[&k].as_slice() {
+                        [_] => return false, // on an opening
+                        pair => {
+                            touches_wall |=
+                                pair.iter().any(|&o| regions[o as usize] == Region::Wall)
+                        }
+                    }
+                }
+                touches_wall
+            })
+            .collect();
+        if caps.is_empty() {
+            return moved;
+        }
+        moved += caps.len();
+        for t in caps {
+            regions[t] = Region::Wall;
+        }
+    }
 }
 
 /// Build the tagged mesh from gmsh's tetrahedra and the geometry's sidecar.
@@ -168,7 +234,7 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
             ))
         })?;
     let fluid_entity = volumes[holder];
-    let regions: Vec<Region> = volumes
+    let mut regions: Vec<Region> = volumes
         .iter()
         .map(|&v| {
             if v == fluid_entity {
@@ -179,10 +245,14 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
         })
         .collect();
 
+    let mut stats = TaggingStats {
+        caps_to_wall: wall_caps(&tets, &mut regions, points.len()),
+        ..TaggingStats::default()
+    };
+
     // Curved validity: where an element's map is (nearly) singular, straighten its most curved
     // edge (the edge node farthest from the edge's midpoint, relative to the edge's length) and
     // look again; straightening one edge at a time keeps as much of the curved boundary as can be.
-    let mut stats = TaggingStats::default();
     for _pass in 0..64 {
         let bad: Vec<usize> = (0..tets.len())
             .into_par_iter()
@@ -314,6 +384,41 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn tet(v: [u32; 4]) -> [u32; 10] {
+        [v[0], v[1], v[2], v[3], 0, 0, 0, 0, 0, 0]
+    }
+
+    /// A fluid cap (0,1,2,3) sitting on two wall tetrahedra, between two fluid tetrahedra that
+    /// each have a vertex off the lumen.
+    fn cap_mesh() -> (Vec<[u32; 10]>, Vec<Region>) {
+        let tets = vec![
+            tet([0, 1, 2, 3]),
+            tet([0, 1, 2, 4]),
+            tet([0, 1, 3, 5]),
+            tet([0, 2, 3, 6]),
+            tet([1, 2, 3, 7]),
+        ];
+        use Region::{Fluid, Wall};
+        (tets, vec![Fluid, Wall, Wall, Fluid, Fluid])
+    }
+
+    #[test]
+    fn a_cap_on_the_lumen_goes_to_the_wall_and_nothing_else_does() {
+        let (tets, mut regions) = cap_mesh();
+        assert_eq!(wall_caps(&tets, &mut regions, 8), 1);
+        assert_eq!(regions[0], Region::Wall);
+        assert_eq!(&regions[3..], &[Region::Fluid, Region::Fluid]);
+    }
+
+    #[test]
+    fn a_cap_on_an_opening_stays_fluid() {
+        let (mut tets, mut regions) = cap_mesh();
+        tets.pop();
+        regions.pop();
+        assert_eq!(wall_caps(&tets, &mut regions, 8), 0);
+        assert_eq!(regions[0], Region::Fluid);
+    }
 
     #[test]
     fn regular_tetrahedron_has_quality_one() {

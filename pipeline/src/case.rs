@@ -79,6 +79,10 @@ pub struct ElasticWall {
     /// Pressure on the wall's `outer` surface [Pa], relative to the state of the mesh.
     #[serde(default)]
     pub external_pressure: f64,
+    /// Stiffness of the tissue around the artery [Pa/m]: `outer` is held to its reference
+    /// position by a distributed spring, traction −k_s u (Moireau et al. 2012). 0: free.
+    #[serde(default)]
+    pub support_stiffness: f64,
 }
 
 /// What holds the wall's end rings (the wall's faces at the openings).
@@ -609,6 +613,15 @@ impl Case {
                 return Err(field(
                     &format!("{p}.wall.external_pressure"),
                     "must be a finite number".into(),
+                ));
+            }
+            if !(w.support_stiffness.is_finite() && w.support_stiffness >= 0.0) {
+                return Err(field(
+                    &format!("{p}.wall.support_stiffness"),
+                    format!(
+                        "must be a finite stiffness ≥ 0 Pa/m, got {}",
+                        w.support_stiffness
+                    ),
                 ));
             }
             if sim.time.is_none() {

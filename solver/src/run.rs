@@ -475,6 +475,13 @@ impl<'m> Run<'m> {
             ))
         };
         let mut newton = false;
+        if flexible && transient {
+            let motion = self.motion.as_ref().expect("a flexible run moves its mesh");
+            let mut motion = motion.lock().expect("not poisoned");
+            if let Err(e) = motion.stiffen(&state.displacement) {
+                return fail(format!("mesh motion: {e}"), &history);
+            }
+        }
         for k in 0..=settings.max_nonlinear {
             let t0 = Instant::now();
             if flexible && transient {

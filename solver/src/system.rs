@@ -14,7 +14,7 @@ use crate::fluid::{fluid_element, Fluid, History, Weights};
 use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
 use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor};
 use crate::output::State;
-use crate::wall::{wall_element, Solid, WallHistory, WallWeights};
+use crate::wall::{add_support, wall_element, Solid, WallHistory, WallWeights};
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
@@ -62,6 +62,9 @@ pub struct FlowSystem<'m> {
     /// The iterative solver, kept between solves: the Laplacian's factor and the structures of
     /// the block preconditioner are built once, the ILU is refactored for each matrix.
     krylov: Mutex<Option<(f64, Fgmres<BlockTriangular>)>>,
+    /// The tissue support's S_ij = k_s ∫ N_i N_j dA over each wall cell's `outer` faces (by
+    /// position in `cells`; empty without a support).
+    support: std::collections::HashMap<usize, Box<[[f64; 10]; 10]>>,
     /// With a flexible wall: FGMRES preconditioned by the LU factors of an earlier matrix of
     /// the run, refactored only when they stop being a good preconditioner.
     frozen: Mutex<Option<Fgmres<FrozenLu>>>,
@@ -165,6 +168,45 @@ pub fn pressure_operators(
     (pattern, lap, mass)
 }
 
+/// S_ij = k_s ∫ N_i N_j dA over the `outer` faces of the wall cells, in each cell's node
+/// numbering, keyed by the cell's position in `cells`; on the reference configuration, like
+/// the wall's other terms.
+fn support_matrices(
+    mesh: &TaggedMesh,
+    cells: &[usize],
+    stiffness: f64,
+) -> std::collections::HashMap<usize, Box<[[f64; 10]; 10]>> {
+    use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag};
+    let position: std::collections::HashMap<usize, usize> =
+        cells.iter().enumerate().map(|(e, &t)| (t, e)).collect();
+    let rule = QuadratureRule::tri(4);
+    let mut out: std::collections::HashMap<usize, Box<[[f64; 10]; 10]>> = Default::default();
+    for f in (0..mesh.faces.len()).filter(|&f| mesh.face_tags[f] == SurfaceTag::Outer) {
+        let t = mesh.face_cells[f] as usize;
+        let e = position[&t];
+        let local: [usize; 6] = std::array::from_fn(|a| {
+            mesh.tets[t]
+                .iter()
+                .position(|&n| n == mesh.faces[f][a])
+                .expect("a face's nodes are its cell's")
+        });
+        let x = mesh.face_nodes(f);
+        let s = out.entry(e).or_insert_with(|| Box::new([[0.0; 10]; 10]));
+        for (l, w) in rule.points.iter().zip(&rule.weights) {
+            let l = [l[0], l[1], l[2]];
+            let (t1, t2) = tri6_tangents(&x, l);
+            let da = t1.cross(&t2).norm() * w;
+            let n = tri6_values(l);
+            for a in 0..6 {
+                for b in 0..6 {
+                    s[local[a]][local[b]] += stiffness * n[a] * n[b] * da;
+                }
+            }
+        }
+    }
+    out
+}
+
 impl<'m> FlowSystem<'m> {
     /// Build the DOF map, pattern, colouring and pressure operators for the fluid of `mesh`,
     /// and its wall when `solid` is given. `pressure_fixed` are the fluid vertices where the
@@ -222,6 +264,10 @@ impl<'m> FlowSystem<'m> {
             ppattern.fix_row(&mut lap, &mut scratch, k, 0.0);
         }
         let viscosity_over_mass = mass.iter().map(|m| fluid.viscosity / m).collect();
+        let support = match solid {
+            Some(solid) if solid.support > 0.0 => support_matrices(mesh, &cells, solid.support),
+            _ => Default::default(),
+        };
         FlowSystem {
             mesh,
             dofs,
@@ -240,6 +286,7 @@ impl<'m> FlowSystem<'m> {
             laplacian: (ppattern, lap),
             krylov: Mutex::new(None),
             frozen: Mutex::new(None),
+            support,
         }
     }
 
@@ -343,6 +390,9 @@ impl<'m> FlowSystem<'m> {
                             &step.wall_weights,
                             local,
                         );
+                        if let Some(support) = self.support.get(&e) {
+                            add_support(support, &history, &step.wall_weights, local);
+                        }
                     }
                 }
             },

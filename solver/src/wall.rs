@@ -20,12 +20,14 @@ use fem::assembler::LocalSystem;
 use fem::element::{ElementValues, ReferenceValues};
 use nalgebra::Vector3;
 
-/// A linear elastic solid: Lamé parameters [Pa] and density [kg/m³].
+/// A linear elastic solid: Lamé parameters [Pa] and density [kg/m³], and the stiffness of the
+/// tissue that holds its `outer` surface [Pa/m] (0: traction-free).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Solid {
     pub lambda: f64,
     pub mu: f64,
     pub density: f64,
+    pub support: f64,
 }
 
 impl Solid {
@@ -36,13 +38,17 @@ impl Solid {
             lambda: e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
             mu: e / (2.0 * (1.0 + nu)),
             density,
+            support: 0.0,
         }
     }
 }
 
 impl From<pipeline::case::ElasticWall> for Solid {
     fn from(w: pipeline::case::ElasticWall) -> Solid {
-        Solid::from_engineering(w.youngs_modulus, w.poisson_ratio, w.density)
+        Solid {
+            support: w.support_stiffness,
+            ..Solid::from_engineering(w.youngs_modulus, w.poisson_ratio, w.density)
+        }
     }
 }
 
@@ -159,6 +165,33 @@ pub fn wall_element(
                             * (w.mass * old.velocity[j][a] + w.history * old.acceleration[j][a]);
                     }
                 }
+            }
+        }
+    }
+}
+
+/// Add the tissue support of the wall element's `outer` faces to its system: the spring
+/// traction −k_s u on `outer` enters like the stiffness, on the same displacement u^{n+1−α_f},
+///
+/// A_(i,a)(j,a) += c_k S_ij,   b_(i,a) −= Σ_j S_ij ũⁿ_(j,a),   S_ij = k_s ∫_outer N_i N_j dA,
+///
+/// with S (`support`, in the element's node numbering) built once per element.
+pub fn add_support(
+    support: &[[f64; 10]; 10],
+    old: &WallHistory,
+    w: &WallWeights,
+    local: &mut LocalSystem,
+) {
+    const N: usize = 30;
+    for i in 0..10 {
+        for j in 0..10 {
+            let s = support[i][j];
+            if s == 0.0 {
+                continue;
+            }
+            for a in 0..3 {
+                local.matrix[(3 * i + a) * N + 3 * j + a] += w.stiffness * s;
+                local.rhs[3 * i + a] -= s * old.displacement[j][a];
             }
         }
     }

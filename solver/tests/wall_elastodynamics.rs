@@ -23,29 +23,47 @@ const E: f64 = 1e6;
 const NU: f64 = 0.3;
 const RHO_S: f64 = 1000.0;
 
-/// The wall of the tube mesh alone (the fluid's tetrahedra dropped; node numbers kept).
+/// The wall of the tube mesh alone (the fluid's tetrahedra and the faces they own dropped;
+/// node numbers kept).
 fn wall_only(mesh: &TaggedMesh) -> TaggedMesh {
     let keep: Vec<usize> = (0..mesh.tets.len())
         .filter(|&t| mesh.regions[t] == Region::Wall)
         .collect();
+    let mut new_index = vec![u32::MAX; mesh.tets.len()];
+    for (i, &t) in keep.iter().enumerate() {
+        new_index[t] = i as u32;
+    }
+    let faces: Vec<usize> = (0..mesh.faces.len())
+        .filter(|&f| new_index[mesh.face_cells[f] as usize] != u32::MAX)
+        .collect();
     TaggedMesh {
         tets: keep.iter().map(|&t| mesh.tets[t]).collect(),
         regions: keep.iter().map(|&t| mesh.regions[t]).collect(),
+        faces: faces.iter().map(|&f| mesh.faces[f]).collect(),
+        face_tags: faces.iter().map(|&f| mesh.face_tags[f]).collect(),
+        face_cells: faces
+            .iter()
+            .map(|&f| new_index[mesh.face_cells[f] as usize])
+            .collect(),
         ..mesh.clone()
     }
 }
 
 fn system(mesh: &TaggedMesh) -> FlowSystem<'_> {
+    supported_system(mesh, 0.0)
+}
+
+/// The wall with its `outer` surface held by a tissue support of stiffness `support` [Pa/m].
+fn supported_system(mesh: &TaggedMesh, support: f64) -> FlowSystem<'_> {
     let fluid = Fluid {
         density: 1000.0,
         viscosity: 4e-3,
     };
-    FlowSystem::new(
-        mesh,
-        fluid,
-        Some(Solid::from_engineering(E, NU, RHO_S)),
-        &[],
-    )
+    let solid = Solid {
+        support,
+        ..Solid::from_engineering(E, NU, RHO_S)
+    };
+    FlowSystem::new(mesh, fluid, Some(solid), &[])
 }
 
 /// The velocity unknowns of the end rings' nodes (clamped).
@@ -105,10 +123,46 @@ fn radius(p: &[f64; 3]) -> f64 {
 /// 3% of it.
 #[test]
 fn pressurised_tube_matches_the_lame_thick_cylinder() {
-    let (_, _, full, _) = build_tube("lame", TUBE);
+    let (p, a, b) = (1000.0, 0.01, 0.012);
+    let big_a = p * a * a / (b * b - a * a);
+    let big_b = p * a * a * b * b / (b * b - a * a);
+    let exact = |r: f64| (1.0 + NU) / E * ((1.0 - 2.0 * NU) * big_a * r + big_b / r);
+    check_lame("lame", 0.0, p, [(a, exact(a)), (b, exact(b))]);
+}
+
+/// The same tube with its outer surface on a tissue support k_s = 2e7 Pa/m (about the wall's
+/// own ring stiffness Eh/R², so it takes roughly half the load). Plane strain with
+/// u_r = A r + B/r, σ_rr = 2(λ + μ)A − 2μB/r², and σ_rr(a) = −p, σ_rr(b) = −k_s u_r(b).
+#[test]
+fn a_tissue_support_takes_its_share_of_the_load() {
+    let (p, a, b, k) = (1000.0, 0.01, 0.012, 2e7);
+    let lambda = E * NU / ((1.0 + NU) * (1.0 - 2.0 * NU));
+    let mu = E / (2.0 * (1.0 + NU));
+    // [2(λ+μ), −2μ/a²; 2(λ+μ) + k b, −2μ/b² + k/b] (A, B) = (−p, 0).
+    let m = nalgebra::Matrix2::new(
+        2.0 * (lambda + mu),
+        -2.0 * mu / (a * a),
+        2.0 * (lambda + mu) + k * b,
+        -2.0 * mu / (b * b) + k / b,
+    );
+    let ab = m.lu().solve(&nalgebra::Vector2::new(-p, 0.0)).unwrap();
+    let exact = |r: f64| ab[0] * r + ab[1] / r;
+    let free = (1.0 + NU) / E
+        * ((1.0 - 2.0 * NU) * p * a * a / (b * b - a * a) * a + p * b * b / (b * b - a * a) * a);
+    println!(
+        "lumen: supported {:.4e} m against free {free:.4e} m",
+        exact(a)
+    );
+    check_lame("lame-support", k, p, [(a, exact(a)), (b, exact(b))]);
+}
+
+/// Solve the wall alone under the lumen pressure `p` with ends clamped and `support` on
+/// `outer`; the mean radial displacement of the lumen and outer nodes in the middle third
+/// (and every node's) within 3% of `expected` [(radius, u_r)].
+fn check_lame(name: &str, support: f64, p: f64, expected: [(f64, f64); 2]) {
+    let (_, _, full, _) = build_tube(name, TUBE);
     let mesh = wall_only(&full);
-    let s = system(&mesh);
-    let p = 1000.0;
+    let s = supported_system(&mesh, support);
     let (mut values, mut rhs) = assemble(&s, WallWeights::STATIC, None, &[]);
     // The pressure pushes the lumen outwards: lumen faces' normals point out of the fluid,
     // into the wall, so the load is +p n.
@@ -131,11 +185,10 @@ fn pressurised_tube_matches_the_lame_thick_cylinder() {
     fix(&s.pattern, &mut values, &mut rhs, &ring_dofs(&full, &s));
     let u = LuFactor::new(&s.pattern, &values).unwrap().solve(&rhs);
 
-    let (a, b) = (0.01, 0.012);
-    let big_a = p * a * a / (b * b - a * a);
-    let big_b = p * a * a * b * b / (b * b - a * a);
-    let exact = |r: f64| (1.0 + NU) / E * ((1.0 - 2.0 * NU) * big_a * r + big_b / r);
-    for (tag, r) in [(SurfaceTag::Lumen, a), (SurfaceTag::Outer, b)] {
+    for (tag, (r, want)) in [SurfaceTag::Lumen, SurfaceTag::Outer]
+        .into_iter()
+        .zip(expected)
+    {
         let nodes: std::collections::BTreeSet<u32> = (0..full.faces.len())
             .filter(|&f| full.face_tags[f] == tag)
             .flat_map(|f| full.faces[f])
@@ -150,16 +203,14 @@ fn pressurised_tube_matches_the_lame_thick_cylinder() {
             let d = s.dofs.velocity_dof(n, 0).unwrap();
             let radial = Vector3::new(0.0, x[1], x[2]) / radius(&x);
             let ur = Vector3::new(u[d], u[d + 1], u[d + 2]).dot(&radial);
-            let e = (ur - exact(r)) / exact(r);
             sum += ur;
-            worst = worst.max(e.abs());
+            worst = worst.max(((ur - want) / want).abs());
         }
         let mean = sum / nodes.len() as f64;
-        let err = (mean - exact(r)) / exact(r);
+        let err = (mean - want) / want;
         println!(
-            "{}: mean radial displacement {mean:.5e} m against Lamé {:.5e} m ({:+.2}%), worst node {:.2}% ({} nodes)",
+            "{}: mean radial displacement {mean:.5e} m against Lamé {want:.5e} m at r = {r} ({:+.2}%), worst node {:.2}% ({} nodes)",
             tag.name(),
-            exact(r),
             100.0 * err,
             100.0 * worst,
             nodes.len()

@@ -1,6 +1,6 @@
 //! Probe the mesh extension offline: take the wall displacement of a flexible run's field file,
-//! scale it, extend it into the fluid in `substeps` increments (stiffening between them, as the
-//! step loop does), and print the smallest det J/det J_ref of the fluid's elements.
+//! scale it, extend it into the fluid, and print the smallest det J/det J_ref of the fluid's
+//! elements: how far a run's mesh is from inverting, and a quick bench for other extensions.
 //!
 //! `cargo run --release -p solver --example mesh_motion -- MESH_DIR FIELD.vtu [SCALE...]`
 
@@ -35,25 +35,18 @@ fn main() {
             }
         }
     }
-    let substeps = 10;
+    let mut motion = MeshMotion::new(&mesh, &dofs, &|_| [true; 3]).expect("extension");
     for &s in &scales {
-        let mut motion = MeshMotion::new(&mesh, &dofs, &|_| [true; 3]).expect("extension");
-        let mut d = vec![0.0; wall.len()];
-        for k in 1..=substeps {
-            let f = s * k as f64 / substeps as f64;
-            for (di, wi) in d.iter_mut().zip(&wall) {
-                *di = f * wi;
-            }
-            motion.extend(&mut d).expect("extension solve");
-            motion.stiffen(&d).expect("stiffen");
-        }
+        let mut d: Vec<f64> = wall.iter().map(|w| s * w).collect();
+        motion.extend(&mut d).expect("extension solve");
         let (jmin, cell) = min_jacobian(&mesh, &dofs, &d);
         println!("scale {s}: min det J/det J_ref {jmin:.4} (cell {cell})");
     }
 }
 
+/// Over the quadrature points of the solver's rule (degree 5), as the step log's column.
 fn min_jacobian(mesh: &TaggedMesh, dofs: &DofMap, d: &[f64]) -> (f64, usize) {
-    let rule = fem::quadrature::QuadratureRule::tet(4);
+    let rule = fem::quadrature::QuadratureRule::tet_symmetric(5);
     let mut worst = (f64::INFINITY, 0);
     for t in (0..mesh.tets.len()).filter(|&t| mesh.regions[t] == Region::Fluid) {
         let x0 = mesh.tet_nodes(t);

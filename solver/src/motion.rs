@@ -5,19 +5,15 @@
 //!
 //! ```text
 //! ∇·(k_e ∇d) = 0 in Ω_f,   d = u_s on Γ (the lumen),   d = 0 (or d·n = 0) on the openings,
-//! k_e = (V̄ / V_e) · (V_e / v_e)^χ,   χ = STIFFENING,
+//! k_e = V̄ / V_e,
 //! ```
 //!
-//! on the reference mesh, with V_e the element's reference volume, V̄ the mean and v_e its
-//! volume in the current mesh ([`MeshMotion::stiffen`], once per time step from the last
-//! converged mesh). Why this one: the first factor makes the small elements of the lumen's
-//! boundary move nearly rigidly with the wall; the second stiffens whichever elements the
-//! motion has compressed so far, so that the next steps' compression goes to their larger,
-//! better neighbours instead of finishing them off. The carotid needs it: where the ECA
-//! leaves the CCA the lumen folds inward as the wall distends, and with V̄/V_e alone the
-//! elements there lost 6% of their volume per step. The equation stays linear within a step
-//! (the stiffness lags by one step), so each nonlinear iteration's extension is one linear
-//! solve with a matrix and ILU(0) refreshed only per step.
+//! on the reference mesh, with V_e the element's volume and V̄ the mean. Why this one: it is
+//! linear with a matrix fixed for the whole run (assembled and preconditioned once), and the
+//! stiffening makes the small elements of the lumen's boundary layer move nearly rigidly with
+//! the wall, where a plain harmonic extension would squeeze them first. The displacements of
+//! these studies are a few percent of the radius, well within what it handles; an elastic
+//! extension would buy nothing here for three coupled components.
 //!
 //! The openings are held: all components with clamped wall ends, the normal component only
 //! with sliding ends (the openings' normals then lie along coordinate axes, so that is one
@@ -37,21 +33,9 @@ use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 /// wall's displacement is far below the discretisation error.
 const TOLERANCE: f64 = 1e-10;
 
-/// The exponent χ of the compression stiffening (V_e / v_e)^χ: 2 is the usual choice in
-/// Jacobian-based stiffening (Stein, Tezduyar & Benney 2003 use χ around 1–2).
-const STIFFENING: f64 = 2.0;
-
 pub struct MeshMotion {
     /// The fluid's nodes, numbered for the extension (velocity block only).
     dofs: DofMap,
-    /// The fluid's elements (their 10 nodes, mesh numbering) and reference volumes.
-    tets: Vec<[u32; 10]>,
-    volumes: Vec<f64>,
-    mean_volume: f64,
-    reference_points: Vec<[f64; 3]>,
-    scatter: Scatter,
-    assembler: Assembler,
-    reference: ReferenceValues,
     pattern: SparsityPattern,
     values: Vec<f64>,
     /// Rows held, and for each whether it takes the wall's displacement (the lumen) or 0.
@@ -106,11 +90,35 @@ impl MeshMotion {
         let pattern = SparsityPattern::from_elements(n, tets.len(), element_dofs);
         let scatter = Scatter::new(&pattern, tets.len(), element_dofs);
         let assembler = Assembler::new(mesh.points.len(), &tets);
-        let volumes: Vec<f64> = cells.iter().map(|&t| mesh.tet_volume(t)).collect();
-        let mean_volume = volumes.iter().sum::<f64>() / cells.len() as f64;
+        let mean_volume =
+            cells.iter().map(|&t| mesh.tet_volume(t)).sum::<f64>() / cells.len() as f64;
         // Degree 2 integrates ∇N_i·∇N_j exactly on straight elements.
         let reference = ReferenceValues::new(QuadratureRule::tet(2));
-        let values = vec![0.0; pattern.nnz()];
+        let mut values = vec![0.0; pattern.nnz()];
+        let mut rhs = vec![0.0; n];
+        assembler.assemble_with(
+            &scatter,
+            &mut values,
+            &mut rhs,
+            ElementValues::default,
+            |e, ev, local| {
+                local.reset(30);
+                ev.reinit(&reference, &mesh.tet_nodes(cells[e]))
+                    .expect("a valid element");
+                let k = mean_volume / ev.dx.iter().sum::<f64>();
+                for q in 0..reference.len() {
+                    let g = &ev.grad_p2[q];
+                    for i in 0..10 {
+                        for j in 0..10 {
+                            let a = k * g[i].dot(&g[j]) * ev.dx[q];
+                            for c in 0..3 {
+                                local.matrix[(3 * i + c) * 30 + 3 * j + c] += a;
+                            }
+                        }
+                    }
+                }
+            },
+        );
         let mut held_rows: Vec<Option<Held>> = vec![None; n];
         for f in 0..mesh.faces.len() {
             let tag = mesh.face_tags[f];
@@ -145,6 +153,9 @@ impl MeshMotion {
             .enumerate()
             .filter_map(|(d, h)| h.map(|h| (d, h)))
             .collect();
+        for &(d, _) in &held {
+            pattern.fix_row(&mut values, &mut rhs, d, 0.0);
+        }
         let mut to_system = vec![0; n];
         for node in 0..mesh.points.len() as u32 {
             if let Some(d) = dofs.velocity_dof(node, 0) {
@@ -156,22 +167,9 @@ impl MeshMotion {
                 }
             }
         }
-        // A placeholder (the identity's) until `assemble` builds the matrix and its own.
-        let mut identity = values.clone();
-        let mut scratch = vec![0.0; n];
-        for d in 0..n {
-            pattern.fix_row(&mut identity, &mut scratch, d, 0.0);
-        }
-        let preconditioner = Ilu0::block_jacobi(&pattern, &identity, n, 2)?;
-        let mut motion = MeshMotion {
+        let preconditioner = Ilu0::block_jacobi(&pattern, &values, n, 2)?;
+        Ok(MeshMotion {
             dofs,
-            tets,
-            volumes,
-            mean_volume,
-            reference_points: mesh.points.clone(),
-            scatter,
-            assembler,
-            reference,
             pattern,
             values,
             held,
@@ -184,68 +182,7 @@ impl MeshMotion {
                 iterations: 0,
             },
             last: vec![0.0; n],
-        };
-        motion.assemble()?;
-        Ok(motion)
-    }
-
-    /// Refresh k_e for the mesh `displacement` (per monolithic velocity unknown: the last
-    /// converged step's), which also becomes the start of the next extension. Call once per
-    /// time step; a restarted run calls it with the same state, so it repeats the same steps.
-    pub fn stiffen(&mut self, displacement: &[f64]) -> Result<(), LinearError> {
-        for (d, &s) in self.to_system.iter().enumerate() {
-            self.last[d] = displacement[s];
-        }
-        self.assemble()
-    }
-
-    /// Assemble the extension's matrix for the current mesh (`last`), hold the held rows and
-    /// refresh the preconditioner.
-    fn assemble(&mut self) -> Result<(), LinearError> {
-        let n = self.len();
-        let mut rhs = vec![0.0; n];
-        let (tets, volumes, mean_volume) = (&self.tets, &self.volumes, self.mean_volume);
-        let (points, dofs, last) = (&self.reference_points, &self.dofs, &self.last);
-        let reference = &self.reference;
-        let moved = |node: u32| -> [f64; 3] {
-            let x = points[node as usize];
-            let d = dofs.velocity_dof(node, 0).expect("fluid node");
-            [x[0] + last[d], x[1] + last[d + 1], x[2] + last[d + 2]]
-        };
-        self.assembler.assemble_with(
-            &self.scatter,
-            &mut self.values,
-            &mut rhs,
-            || (ElementValues::default(), ElementValues::default()),
-            |e, (ev, current), local| {
-                local.reset(30);
-                let x0 = tets[e].map(|i| points[i as usize]);
-                ev.reinit(reference, &x0).expect("a valid element");
-                // An element inverted in the current mesh has already stopped the run; a
-                // failed reinit here only means no extra stiffening.
-                let ratio = match current.reinit(reference, &tets[e].map(moved)) {
-                    Some(()) => volumes[e] / current.dx.iter().sum::<f64>(),
-                    None => 1.0,
-                };
-                let k = mean_volume / volumes[e] * ratio.max(0.0).powf(STIFFENING);
-                for q in 0..reference.len() {
-                    let g = &ev.grad_p2[q];
-                    for i in 0..10 {
-                        for j in 0..10 {
-                            let a = k * g[i].dot(&g[j]) * ev.dx[q];
-                            for c in 0..3 {
-                                local.matrix[(3 * i + c) * 30 + 3 * j + c] += a;
-                            }
-                        }
-                    }
-                }
-            },
-        );
-        for &(d, _) in &self.held {
-            self.pattern.fix_row(&mut self.values, &mut rhs, d, 0.0);
-        }
-        self.solver.preconditioner = Ilu0::block_jacobi(&self.pattern, &self.values, n, 2)?;
-        Ok(())
+        })
     }
 
     /// Unknowns of the extension.

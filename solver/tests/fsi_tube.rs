@@ -161,12 +161,12 @@ fn wave(size: f64, dt: f64) -> Wave {
     }
 }
 
-/// The coarse tube: the wave must travel at the thick-wall speed within 3%. Misses: the
-/// front's half-peak point travels at 7.0–7.5 m/s between 1 and 4 cm and speeds up along the
-/// tube (7.8 m/s between 3 and 6 cm of the 0.1 m case tube, 8.8 m/s by 6 cm), against 9.25 m/s:
-/// a step's front is dispersed by the wall's inertia (its ring frequency, ~3000 rad/s, is
-/// within the step's spectrum), and the half-peak point approaches the long-wave speed only
-/// slowly. Run with `-- --ignored` (about 4 minutes); docs/fsi.md has the figures.
+/// The coarse tube: the wave must travel at the thick-wall speed within 3%. Misses: 7.25 m/s
+/// against 9.25 m/s (−21.6%), converged in mesh and step; not the time integrator (ρ∞ = 1 gives
+/// the same) and only a third of it dispersion (a 1D model with the wall's and the fluid's
+/// radial inertia gives 8.65 m/s, docs/analysis/tube_wave_dispersion.py). The speed depends on
+/// the wall's density (8.0 m/s at ρ_s = 100), which long waves do not: docs/fsi.md has the
+/// figures and the open question. Run with `-- --ignored` (about 4 minutes).
 #[test]
 #[ignore]
 fn pressure_wave_travels_at_the_thick_wall_speed() {

@@ -17,7 +17,6 @@ pub mod krylov;
 pub mod linear;
 pub mod motion;
 pub mod output;
-pub mod relaxation;
 pub mod run;
 pub mod signal;
 pub mod system;

@@ -79,8 +79,6 @@ pub struct IterationRecord {
     pub iteration: usize,
     pub residual: f64,
     pub linear_iterations: usize,
-    /// Aitken's ω on the lumen's displacement at this iteration (1 with a rigid wall).
-    pub relaxation: f64,
 }
 
 /// The solved part of the mesh (the fluid, and the wall when it is flexible) as a VTU grid,
@@ -234,7 +232,6 @@ pub fn iteration_table(rows: &[IterationRecord]) -> DataFrame {
         count("iteration", rows, |r| r.iteration),
         column("residual", rows, |r| r.residual),
         count("linear_iterations", rows, |r| r.linear_iterations),
-        column("relaxation", rows, |r| r.relaxation),
     ])
     .expect("columns of equal length")
 }

@@ -20,7 +20,6 @@ use crate::output::{
     checkpoint_path, iteration_table, latest_checkpoint, read_checkpoint, read_step_table,
     step_table, write_checkpoint, write_pvd, FieldWriter, IterationRecord, State, StepRecord,
 };
-use crate::relaxation::Aitken;
 use crate::system::{FlowSystem, StepData};
 use crate::time::GeneralizedAlpha;
 use crate::wall::{Solid, WallWeights};
@@ -43,11 +42,6 @@ const NEWTON_SWITCH: f64 = 1e-1;
 
 /// A residual this many times the step's first one is divergence.
 const GROWTH_LIMIT: f64 = 1e8;
-
-/// A flexible step has converged when, besides the residual, the lumen's relaxed displacement
-/// is within this fraction of the wall's (Newmark) displacement: its error then moves the
-/// flow's geometry by far less than the discretisation error.
-const GEOMETRY_TOLERANCE: f64 = 1e-6;
 
 /// Where a run reads and writes.
 pub struct RunPaths {
@@ -462,17 +456,6 @@ impl<'m> Run<'m> {
         };
         let mut displacement = state.displacement.clone();
         let mut mesh_velocity = vec![0.0; displacement.len()];
-        // The lumen's displacement (the geometry the flow sees), relaxed between iterations.
-        let lumen: Vec<usize> = if flexible && transient {
-            (0..nv)
-                .filter(|&i| self.system.fluid_node[i / 3] && self.system.wall_node[i / 3])
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let mut aitken = Aitken::new();
-        let mut wall_lumen = vec![0.0; lumen.len()];
-        let mut geometry_converged = lumen.is_empty();
         // The conditions of the step's time, the same at every iteration; the iterate starts
         // on them.
         let imposed = self.system.imposed(&self.conditions, t_new);
@@ -507,15 +490,6 @@ impl<'m> Run<'m> {
                         );
                     }
                 }
-                for (w, &i) in wall_lumen.iter_mut().zip(&lumen) {
-                    *w = displacement[i];
-                }
-                let relaxed = aitken.relax(&wall_lumen);
-                for (&i, &d) in lumen.iter().zip(relaxed) {
-                    displacement[i] = d;
-                }
-                let scale = wall_lumen.iter().map(|d| d * d).sum::<f64>().sqrt();
-                geometry_converged = aitken.residual_norm <= GEOMETRY_TOLERANCE * scale;
                 let motion = self.motion.as_ref().expect("a flexible run moves its mesh");
                 let mut motion = motion.lock().expect("not poisoned");
                 match motion.extend(&mut displacement) {
@@ -570,19 +544,11 @@ impl<'m> Run<'m> {
                 iteration: k,
                 residual: res,
                 linear_iterations: 0,
-                relaxation: aitken.omega(),
             });
             if !res.is_finite() {
                 return fail("the residual is not a number".into(), &history);
             }
-            if geometry_converged
-                && res <= settings.nonlinear_tolerance * record.first_residual.max(b_norm)
-            {
-                // The wall keeps its own kinematics (the Newmark update of the converged
-                // velocity); the relaxed lumen is within GEOMETRY_TOLERANCE of it.
-                for (&i, &w) in lumen.iter().zip(&wall_lumen) {
-                    displacement[i] = w;
-                }
+            if res <= settings.nonlinear_tolerance * record.first_residual.max(b_norm) {
                 return Ok((x, displacement, record, history));
             }
             if res > GROWTH_LIMIT * record.first_residual {

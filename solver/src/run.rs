@@ -294,7 +294,9 @@ impl<'m> Run<'m> {
                     .map_err(|e| e.to_string())?;
                     self.write_logs(&log_path, &steps, &iter_path, &iterations)?;
                     return Err(format!(
-                        "step {step} (t = {t_new} s) diverged: {message}; the last good state (step {}) is in {} and {}",
+                        "step {step} (t = {} s) diverged: {message}; the last good state (step {}) is in {} and {}",
+                        // Rounded to 1 ns: k Δt prints as 0.080835, not 0.08083499999999999.
+                        (t_new * 1e9).round() / 1e9,
                         state.step,
                         self.fields_dir().join(&file).display(),
                         self.checkpoints_dir().display()

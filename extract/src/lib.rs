@@ -344,16 +344,7 @@ pub fn extract_simulation(
     options: &Options,
 ) -> Result<Summary, ExtractError> {
     let start = std::time::Instant::now();
-    let sim = case.simulation.get(name).ok_or_else(|| {
-        ExtractError::Other(format!(
-            "the case has no [simulation.{name}]; it has {}",
-            case.simulation
-                .keys()
-                .cloned()
-                .collect::<Vec<_>>()
-                .join(", ")
-        ))
-    })?;
+    let sim = case.simulation_named(name).map_err(ExtractError::Other)?;
     let viscosity = case
         .fluid
         .expect("validated: a case with simulations has [fluid]")

@@ -486,6 +486,20 @@ impl Case {
         Ok(case)
     }
 
+    /// The simulation `name`, or an error that lists the case's simulations.
+    pub fn simulation_named(&self, name: &str) -> Result<&Simulation, String> {
+        self.simulation.get(name).ok_or_else(|| {
+            format!(
+                "the case has no [simulation.{name}]; it has {}",
+                self.simulation
+                    .keys()
+                    .cloned()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
+    }
+
     /// The one geometry kind of this case.
     pub fn geometry_kind(&self) -> GeometryKind<'_> {
         match (&self.geometry.tube, &self.geometry.carotid) {

@@ -87,20 +87,7 @@ impl<'m> Run<'m> {
         sidecar: &Sidecar,
         paths: &RunPaths,
     ) -> Result<Run<'m>, String> {
-        let sim = case
-            .simulation
-            .get(name)
-            .ok_or_else(|| {
-                format!(
-                    "the case has no [simulation.{name}]; it has {}",
-                    case.simulation
-                        .keys()
-                        .cloned()
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })?
-            .clone();
+        let sim = case.simulation_named(name)?.clone();
         let fluid = Fluid::from(
             case.fluid
                 .expect("validated: a case with simulations has [fluid]"),

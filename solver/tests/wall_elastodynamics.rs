@@ -136,9 +136,21 @@ fn pressurised_tube_matches_the_lame_thick_cylinder() {
 #[test]
 fn a_tissue_support_takes_its_share_of_the_load() {
     let (p, a, b, k) = (1000.0, 0.01, 0.012, 2e7);
+    let exact = supported_lame(p, a, b, k);
+    println!(
+        "lumen: supported {:.4e} m against free {:.4e} m",
+        exact(a),
+        supported_lame(p, a, b, 0.0)(a)
+    );
+    check_lame("lame-support", k, p, [(a, exact(a)), (b, exact(b))]);
+}
+
+/// u_r(r) of the plane-strain thick cylinder under lumen pressure `p` with a support `k` on
+/// its outer surface: u_r = A r + B/r with
+/// [2(λ+μ), −2μ/a²; 2(λ+μ) + k b, −2μ/b² + k/b] (A, B) = (−p, 0).
+fn supported_lame(p: f64, a: f64, b: f64, k: f64) -> impl Fn(f64) -> f64 {
     let lambda = E * NU / ((1.0 + NU) * (1.0 - 2.0 * NU));
     let mu = E / (2.0 * (1.0 + NU));
-    // [2(λ+μ), −2μ/a²; 2(λ+μ) + k b, −2μ/b² + k/b] (A, B) = (−p, 0).
     let m = nalgebra::Matrix2::new(
         2.0 * (lambda + mu),
         -2.0 * mu / (a * a),
@@ -146,14 +158,7 @@ fn a_tissue_support_takes_its_share_of_the_load() {
         -2.0 * mu / (b * b) + k / b,
     );
     let ab = m.lu().solve(&nalgebra::Vector2::new(-p, 0.0)).unwrap();
-    let exact = |r: f64| ab[0] * r + ab[1] / r;
-    let free = (1.0 + NU) / E
-        * ((1.0 - 2.0 * NU) * p * a * a / (b * b - a * a) * a + p * b * b / (b * b - a * a) * a);
-    println!(
-        "lumen: supported {:.4e} m against free {free:.4e} m",
-        exact(a)
-    );
-    check_lame("lame-support", k, p, [(a, exact(a)), (b, exact(b))]);
+    move |r| ab[0] * r + ab[1] / r
 }
 
 /// Solve the wall alone under the lumen pressure `p` with ends clamped and `support` on

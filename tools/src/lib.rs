@@ -24,6 +24,29 @@ pub fn case_dir(case: &Case, out: Option<&Path>) -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("out").join(&case.name))
 }
 
+/// The simulations a stage works on: those named on the command line, else every
+/// `[simulation.<name>]` of the case in name order; none at all exits with an error naming
+/// the case file and what the stage would have done (`verb`: "run", "extract").
+pub fn simulation_names(
+    case: &Case,
+    named: &[String],
+    case_file: &Path,
+    verb: &str,
+) -> Vec<String> {
+    let names: Vec<String> = if named.is_empty() {
+        case.simulation.keys().cloned().collect()
+    } else {
+        named.to_vec()
+    };
+    if names.is_empty() {
+        fail(format!(
+            "{}: no [simulation.<name>] to {verb}",
+            case_file.display()
+        ));
+    }
+    names
+}
+
 /// The profile: the command line's if given, else the case file's.
 pub fn profile(case: &Case, cli: Option<&str>) -> Profile {
     match cli {

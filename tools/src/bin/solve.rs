@@ -38,17 +38,7 @@ fn main() {
     let case = tools::load_case(&args.case);
     let dir = tools::case_dir(&case, args.out.as_deref());
     let profile = tools::profile(&case, args.profile.as_deref());
-    let names: Vec<String> = if args.simulations.is_empty() {
-        case.simulation.keys().cloned().collect()
-    } else {
-        args.simulations.clone()
-    };
-    if names.is_empty() {
-        tools::fail(format!(
-            "{}: no [simulation.<name>] to run",
-            args.case.display()
-        ));
-    }
+    let names = tools::simulation_names(&case, &args.simulations, &args.case, "run");
     let mesh_dir = dir.join(profile.name());
     for name in &names {
         let paths = RunPaths {

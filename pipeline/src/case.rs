@@ -159,6 +159,10 @@ pub struct BoundaryCondition {
     pub velocity: Option<VelocityCondition>,
     /// Pressure [Pa] applied as the traction −p n.
     pub pressure: Option<Signal>,
+    /// With `pressure`: the opening's velocity keeps this shape, normal to it, and carries
+    /// whatever flow the pressure drives (the pressure is then imposed as the profile's mean,
+    /// weakly). Parabolic or plug; none: the velocity there is free.
+    pub profile: Option<VelocityProfile>,
 }
 
 /// A velocity profile normal to the opening, scaled to carry `flow`.
@@ -658,6 +662,12 @@ impl Case {
                     ),
                 ));
             }
+            if bc.profile.is_some() && bc.pressure.is_none() {
+                return Err(field(
+                    &format!("{f}.profile"),
+                    "a profile goes with pressure = ...; a velocity condition has its own velocity.profile".into(),
+                ));
+            }
             let signal = match (&bc.velocity, &bc.pressure) {
                 (Some(v), None) => {
                     if v.profile == VelocityProfile::Womersley && sim.time.is_none() {
@@ -669,7 +679,15 @@ impl Case {
                     velocity_flows.push(v.flow.constant());
                     (format!("{f}.velocity.flow"), &v.flow)
                 }
-                (None, Some(pr)) => (format!("{f}.pressure"), pr),
+                (None, Some(pr)) => {
+                    if bc.profile == Some(VelocityProfile::Womersley) {
+                        return Err(field(
+                            &format!("{f}.profile"),
+                            "a pressure-driven opening keeps a parabolic or plug profile; a Womersley profile needs the flow's history".into(),
+                        ));
+                    }
+                    (format!("{f}.pressure"), pr)
+                }
                 _ => {
                     return Err(field(
                         &f,
@@ -951,6 +969,14 @@ mod tests {
             (
                 format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\nvelocity = {{ profile = \"womersley\", flow = 1.0 }}\n"),
                 "simulation.s.boundary.inlet.velocity.profile",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\n{}\nprofile = \"plug\"\n", v(1.0)),
+                "simulation.s.boundary.inlet.profile",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\npressure = 1.0\nprofile = \"womersley\"\n"),
+                "simulation.s.boundary.inlet.profile",
             ),
             (
                 "[geometry.tube]\n[simulation.s]\n".to_string(),

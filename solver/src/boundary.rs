@@ -46,6 +46,9 @@ pub struct PressureOpening {
     pub name: String,
     pub faces: Vec<usize>,
     pub pressure: TimeSignal,
+    /// The velocity's shape there when the case gives one (its flow signal is unused: the
+    /// flow is an unknown).
+    pub profile: Option<VelocityOpening>,
 }
 
 /// Every condition of a simulation on its mesh.
@@ -128,10 +131,22 @@ impl Conditions {
                 continue;
             };
             if let Some(p) = &bc.pressure {
+                let profile = match bc.profile {
+                    Some(profile) => Some(VelocityOpening::new(
+                        name,
+                        faces.clone(),
+                        profile,
+                        TimeSignal::Constant(0.0),
+                        (&conditions, mesh, sidecar, &lumen, &fluid),
+                        &field,
+                    )?),
+                    None => None,
+                };
                 conditions.pressure.push(PressureOpening {
                     name: name.to_string(),
                     faces,
                     pressure: TimeSignal::new(p, case_dir, &format!("{field}.pressure"))?,
+                    profile,
                 });
                 continue;
             }
@@ -139,60 +154,15 @@ impl Conditions {
                 .velocity
                 .as_ref()
                 .expect("validated: velocity or pressure");
-            let opening = sidecar.opening(name).ok_or_else(|| {
-                format!("geometry.json: no opening '{name}'; rerun the geometry stage")
-            })?;
-            let normal = Vector3::from(opening.normal);
-            let sign = if *name == "inlet" { -1.0 } else { 1.0 };
-            let direction = normal * sign;
             let flow = TimeSignal::new(&v.flow, case_dir, &format!("{field}.velocity.flow"))?;
-            let nodes: Vec<u32> = faces
-                .iter()
-                .flat_map(|&f| mesh.faces[f])
-                .collect::<BTreeSet<u32>>()
-                .into_iter()
-                .filter(|n| !lumen.contains(n))
-                .collect();
-            let radii: Vec<f64> = nodes
-                .iter()
-                .map(|&n| {
-                    radial_distance(&mesh.points[n as usize], &opening.center, &normal)
-                        / opening.lumen_radius
-                })
-                .collect();
-            let base = match v.profile {
-                VelocityProfile::Plug => vec![1.0; nodes.len()],
-                _ => radii
-                    .iter()
-                    .map(|r| (2.0 * (1.0 - r * r)).max(0.0))
-                    .collect(),
-            };
-            let womersley = match v.profile {
-                VelocityProfile::Womersley => Some(
-                    flow.womersley(opening.lumen_radius, &fluid)
-                        .map_err(|e| format!("{field}.velocity: {e}"))?,
-                ),
-                _ => None,
-            };
-            let mut opening = VelocityOpening {
-                name: name.to_string(),
+            let opening = VelocityOpening::new(
+                name,
                 faces,
-                nodes,
-                radii,
-                base,
-                base_flux: 0.0,
-                womersley,
-                direction,
-                sign,
+                v.profile,
                 flow,
-            };
-            opening.base_flux = opening.downstream_flux(&conditions, mesh, &opening.base);
-            if opening.base_flux <= 0.0 {
-                return Err(format!(
-                    "{field}: the profile carries no flow through the mesh's '{name}' faces (flux {:e}); are the opening's normal and the mesh consistent?",
-                    opening.base_flux
-                ));
-            }
+                (&conditions, mesh, sidecar, &lumen, &fluid),
+                &format!("{field}.velocity"),
+            )?;
             conditions.velocity.push(opening);
         }
         if conditions.pressure.is_empty() && conditions.traction_free.is_empty() {
@@ -276,6 +246,17 @@ impl Conditions {
         fixed
     }
 
+    /// The faces of the openings loaded by a traction whose velocity is free there:
+    /// pressure-driven without a profile, and traction-free.
+    pub fn free_traction_faces(&self) -> Vec<usize> {
+        self.pressure
+            .iter()
+            .filter(|o| o.profile.is_none())
+            .flat_map(|o| o.faces.iter().copied())
+            .chain(self.traction_free.iter().copied())
+            .collect()
+    }
+
     /// ∫ v·n dA over `faces` (n out of the fluid) of the P2 field with nodal values `value(n)`.
     pub fn flux(
         &self,
@@ -345,6 +326,83 @@ impl Conditions {
 }
 
 impl VelocityOpening {
+    /// The opening `name` (its mesh faces `faces`) with a normal velocity of shape `profile`
+    /// carrying `flow`. `field` names the case field in errors.
+    fn new(
+        name: &str,
+        faces: Vec<usize>,
+        profile: VelocityProfile,
+        flow: TimeSignal,
+        (conditions, mesh, sidecar, lumen, fluid): (
+            &Conditions,
+            &TaggedMesh,
+            &Sidecar,
+            &BTreeSet<u32>,
+            &crate::fluid::Fluid,
+        ),
+        field: &str,
+    ) -> Result<VelocityOpening, String> {
+        let opening = sidecar.opening(name).ok_or_else(|| {
+            format!("geometry.json: no opening '{name}'; rerun the geometry stage")
+        })?;
+        let normal = Vector3::from(opening.normal);
+        let sign = if name == "inlet" { -1.0 } else { 1.0 };
+        let direction = normal * sign;
+        let nodes: Vec<u32> = faces
+            .iter()
+            .flat_map(|&f| mesh.faces[f])
+            .collect::<BTreeSet<u32>>()
+            .into_iter()
+            .filter(|n| !lumen.contains(n))
+            .collect();
+        let radii: Vec<f64> = nodes
+            .iter()
+            .map(|&n| {
+                radial_distance(&mesh.points[n as usize], &opening.center, &normal)
+                    / opening.lumen_radius
+            })
+            .collect();
+        let base = match profile {
+            VelocityProfile::Plug => vec![1.0; nodes.len()],
+            _ => radii
+                .iter()
+                .map(|r| (2.0 * (1.0 - r * r)).max(0.0))
+                .collect(),
+        };
+        let womersley = match profile {
+            VelocityProfile::Womersley => Some(
+                flow.womersley(opening.lumen_radius, fluid)
+                    .map_err(|e| format!("{field}: {e}"))?,
+            ),
+            _ => None,
+        };
+        let mut opening = VelocityOpening {
+            name: name.to_string(),
+            faces,
+            nodes,
+            radii,
+            base,
+            base_flux: 0.0,
+            womersley,
+            direction,
+            sign,
+            flow,
+        };
+        opening.base_flux = opening.downstream_flux(conditions, mesh, &opening.base);
+        if opening.base_flux <= 0.0 {
+            return Err(format!(
+                "{field}: the profile carries no flow through the mesh's '{name}' faces (flux {:e}); are the opening's normal and the mesh consistent?",
+                opening.base_flux
+            ));
+        }
+        Ok(opening)
+    }
+
+    /// The profile's nodal velocities for a unit downstream flow rate [1/m²], at `nodes`.
+    pub fn unit_flow_shape(&self) -> Vec<Vector3<f64>> {
+        self.scaled(&self.base, 1.0 / self.base_flux)
+    }
+
     /// Nodal velocities at time `t` carrying the flow rate Q(t) exactly (discrete flux).
     /// Parabolic and plug profiles are scaled; a Womersley profile, whose flux passes through
     /// zero with Q, is corrected additively by the parabolic profile:

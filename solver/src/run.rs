@@ -21,6 +21,7 @@ use crate::output::{
     step_table, write_checkpoint, write_pvd, FieldWriter, IterationRecord, State, StepRecord,
 };
 use crate::system::{FlowSystem, StepData};
+use crate::system::{HeldMode, ModeRows};
 use crate::time::GeneralizedAlpha;
 use crate::wall::{Solid, WallWeights};
 use nalgebra::Vector3;
@@ -72,6 +73,9 @@ pub struct Run<'m> {
     motion: Option<Mutex<MeshMotion>>,
     /// Faces of every opening, inlet first.
     openings: Vec<(String, Vec<usize>)>,
+    /// The directions of the solution the linear solves hold: profiled pressure openings, and
+    /// then the pressure level.
+    modes: Vec<HeldMode>,
     out: PathBuf,
     pub quiet: bool,
     /// The state at t = 0 of a fresh run (default: at rest).
@@ -100,6 +104,7 @@ impl<'m> Run<'m> {
             solid,
             &conditions.pressure_level_vertices(mesh),
         );
+        let modes = system.held_modes(&conditions, solid.is_none());
         let writer = FieldWriter::new(&system);
         let motion = match solid {
             Some(_) => Some(Mutex::new(
@@ -123,6 +128,7 @@ impl<'m> Run<'m> {
             writer,
             motion,
             openings,
+            modes,
             out: paths.out_dir.clone(),
             quiet: false,
             initial: None,
@@ -447,10 +453,27 @@ impl<'m> Run<'m> {
         let mut mesh_velocity = vec![0.0; displacement.len()];
         // The conditions of the step's time, the same at every iteration; the iterate starts
         // on them.
-        let imposed = self.system.imposed(&self.conditions, t_new);
+        let mut imposed = self.system.imposed(&self.conditions, t_new);
         for &(d, v) in &imposed.values {
             x[d] = v;
         }
+        // A held mode's unknowns are held in the linear solves, which move them through the
+        // mode's amplitude below; a profile's start is projected onto it.
+        for m in &self.modes {
+            if m.projects {
+                for &(d, _) in &m.vector {
+                    x[d] = 0.0;
+                }
+                m.add(&mut x, m.amplitude(&state.solution));
+            }
+            for &d in &m.held {
+                imposed.values.push((d, x[d]));
+                imposed.fixed[d] = true;
+            }
+        }
+        // Per held mode, the response z_j of the linear system to a unit amplitude, with the
+        // other unknowns free: refreshed when the matrix changes kind.
+        let mut responses: Vec<Vec<f64>> = Vec::new();
         let fixed = &imposed.fixed;
         let mut r = vec![0.0; x.len()];
         let fail = |why: String, history: &Vec<IterationRecord>| {
@@ -512,7 +535,9 @@ impl<'m> Run<'m> {
                 mesh_velocity: &mesh_velocity,
             };
             self.system.assemble(&x[..nv], &data, newton, values, rhs);
-            self.system.impose(&imposed, values, rhs);
+            let mut kept = self
+                .system
+                .impose_holding(&imposed, values, rhs, &self.modes, &x);
             record.assembly_seconds += t0.elapsed().as_secs_f64();
             self.system.pattern.mul(values, &x, &mut r);
             let (mut res, mut b_norm) = (0.0, 0.0);
@@ -523,6 +548,7 @@ impl<'m> Run<'m> {
                     b_norm += rhs[d] * rhs[d];
                 }
             }
+            res += kept.iter().map(|k| k.residual * k.residual).sum::<f64>();
             let (res, b_norm) = (f64::sqrt(res), f64::sqrt(b_norm));
             if k == 0 {
                 record.first_residual = res;
@@ -560,23 +586,112 @@ impl<'m> Run<'m> {
                 newton = true;
                 let t0 = Instant::now();
                 self.system.assemble(&x[..nv], &data, true, values, rhs);
-                self.system.impose(&imposed, values, rhs);
+                kept = self
+                    .system
+                    .impose_holding(&imposed, values, rhs, &self.modes, &x);
                 record.assembly_seconds += t0.elapsed().as_secs_f64();
+                responses.clear();
             }
             let t0 = Instant::now();
             let solve = match self.system.solve(values, &r, settings, rho_cm) {
                 Ok(s) => s,
                 Err(e) => return fail(e.to_string(), &history),
             };
+            let mut linear_iterations = solve.iterations;
+            let mut dx = solve.solution;
+            if !self.modes.is_empty() {
+                if responses.is_empty() {
+                    match self.mode_responses(values, fixed, settings, rho_cm) {
+                        Ok((z, its)) => {
+                            responses = z;
+                            linear_iterations += its;
+                        }
+                        Err(e) => return fail(e, &history),
+                    }
+                }
+                match self.amplitude_update(&kept, &responses, &dx) {
+                    Ok(da) => {
+                        for (z, a) in responses.iter().zip(da) {
+                            for (d, zi) in dx.iter_mut().zip(z) {
+                                *d += a * zi;
+                            }
+                        }
+                    }
+                    Err(e) => return fail(e, &history),
+                }
+            }
             record.solve_seconds += t0.elapsed().as_secs_f64();
             record.nonlinear_iterations += 1;
-            record.linear_iterations += solve.iterations;
-            history.last_mut().expect("pushed").linear_iterations = solve.iterations;
-            for (xi, dx) in x.iter_mut().zip(&solve.solution) {
-                *xi += dx;
+            record.linear_iterations += linear_iterations;
+            history.last_mut().expect("pushed").linear_iterations = linear_iterations;
+            for (xi, d) in x.iter_mut().zip(&dx) {
+                *xi += d;
             }
         }
         unreachable!("the loop returns at its last iteration")
+    }
+}
+
+impl Run<'_> {
+    /// The response z_j = m_j + y_j of the imposed system D to a unit amplitude of held mode
+    /// j (vector m_j): D y_j = −D m_j on the free rows, 0 on the held ones; and the linear
+    /// iterations spent.
+    fn mode_responses(
+        &self,
+        values: &[f64],
+        fixed: &[bool],
+        settings: &pipeline::case::SolverSettings,
+        rho_cm: f64,
+    ) -> Result<(Vec<Vec<f64>>, usize), String> {
+        let n = fixed.len();
+        let mut its = 0;
+        let mut out = Vec::new();
+        for m in &self.modes {
+            let mut mode = vec![0.0; n];
+            m.add(&mut mode, 1.0);
+            let mut b = vec![0.0; n];
+            self.system.pattern.mul(values, &mode, &mut b);
+            for (bi, &f) in b.iter_mut().zip(fixed) {
+                *bi = if f { 0.0 } else { -*bi };
+            }
+            let solve = self
+                .system
+                .solve(values, &b, settings, rho_cm)
+                .map_err(|e| e.to_string())?;
+            its += solve.iterations;
+            let mut z = solve.solution;
+            for (zi, p) in z.iter_mut().zip(&mode) {
+                *zi += p;
+            }
+            out.push(z);
+        }
+        Ok((out, its))
+    }
+
+    /// The amplitudes' update δa that makes the held modes' equations hold for
+    /// x + dx + Σ δa_j z_j to first order: S δa = g − c, S_ij = e_i(A z_j), c_i = e_i(A dx),
+    /// e_i the equation of mode i on the rows as assembled.
+    fn amplitude_update(
+        &self,
+        kept: &[ModeRows],
+        responses: &[Vec<f64>],
+        dx: &[f64],
+    ) -> Result<Vec<f64>, String> {
+        let m = self.modes.len();
+        let s = nalgebra::DMatrix::from_fn(m, m, |i, j| {
+            self.system
+                .mode_product(&self.modes[i], &kept[i], &responses[j])
+        });
+        let rhs = nalgebra::DVector::from_fn(m, |i, _| {
+            kept[i].residual - self.system.mode_product(&self.modes[i], &kept[i], dx)
+        });
+        s.lu()
+            .solve(&rhs)
+            .map(|v| v.iter().copied().collect())
+            .ok_or_else(|| {
+                "the held modes' equations (profiled openings, pressure level) are singular"
+                    .to_string()
+            })
     }
 }
 

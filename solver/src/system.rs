@@ -114,6 +114,44 @@ pub struct StepData<'a> {
     pub mesh_velocity: &'a [f64],
 }
 
+/// A direction of the solution that the linear solves hold fixed and a scalar equation of its
+/// own moves: x gains a·`vector`, and a is set by Σ_d w_d (b − A x)_d = 0 over `equation`'s
+/// rows as assembled. Two kinds:
+/// - a pressure-loaded opening whose velocity keeps a profile: v_Γ = a ψ on its unknowns (ψ of
+///   unit length), tested by ψ, so its momentum rows reduce to ψᵀ(b − A x)_Γ = 0: the
+///   pressure's work on the profile, −p ∫ ψ·n dA, is balanced by the flow's, and the pressure
+///   is imposed as the profile's weighted mean (a defective condition, Formaggia et al. 2002);
+/// - the pressure level, when every opening's velocity is held and the wall is rigid: the
+///   linear solves pin one vertex, and its continuity row, left out of them, sets the level.
+pub struct HeldMode {
+    pub vector: Vec<(usize, f64)>,
+    pub equation: Vec<(usize, f64)>,
+    pub held: Vec<usize>,
+    /// Whether the start of a step is projected onto the mode (a profile) or not (the level).
+    pub projects: bool,
+}
+
+impl HeldMode {
+    /// The amplitude of `x` on the mode's unknowns: a = Σ w_d x_d.
+    pub fn amplitude(&self, x: &[f64]) -> f64 {
+        self.vector.iter().map(|&(d, w)| w * x[d]).sum()
+    }
+
+    /// x += a · vector.
+    pub fn add(&self, x: &mut [f64], a: f64) {
+        for &(d, w) in &self.vector {
+            x[d] += a * w;
+        }
+    }
+}
+
+/// A held mode's rows of the matrix as assembled (before they are replaced by identity rows)
+/// and its residual g = Σ w_d (b − A x)_d.
+pub struct ModeRows {
+    pub residual: f64,
+    rows: Vec<f64>,
+}
+
 /// The outcome of one linear solve.
 pub struct LinearSolve {
     pub solution: Vec<f64>,
@@ -483,12 +521,99 @@ impl<'m> FlowSystem<'m> {
 
     /// Add the tractions to the right-hand side and replace the imposed rows by identity rows.
     pub fn impose(&self, imposed: &Imposed, values: &mut [f64], rhs: &mut [f64]) {
+        self.impose_holding(imposed, values, rhs, &[], &[]);
+    }
+
+    /// [`FlowSystem::impose`], keeping first what the held modes' equations need of their
+    /// rows, at the iterate `x`.
+    pub fn impose_holding(
+        &self,
+        imposed: &Imposed,
+        values: &mut [f64],
+        rhs: &mut [f64],
+        modes: &[HeldMode],
+        x: &[f64],
+    ) -> Vec<ModeRows> {
         for &(d, l) in &imposed.traction {
             rhs[d] += l;
         }
+        let p = &self.pattern;
+        let kept = modes
+            .iter()
+            .map(|m| {
+                let mut rows = Vec::new();
+                let mut residual = 0.0;
+                for &(d, w) in &m.equation {
+                    let (a, b) = (p.row_ptr[d], p.row_ptr[d + 1]);
+                    let ax = fem::sparsity::row_dot(&values[a..b], &p.cols[a..b], x);
+                    residual += w * (rhs[d] - ax);
+                    rows.extend_from_slice(&values[a..b]);
+                }
+                ModeRows { residual, rows }
+            })
+            .collect();
         for &(d, v) in &imposed.values {
-            self.pattern.fix_row(values, rhs, d, v);
+            p.fix_row(values, rhs, d, v);
         }
+        kept
+    }
+
+    /// Σ w_d (A z)_d over a held mode's equation, with its kept rows.
+    pub fn mode_product(&self, mode: &HeldMode, rows: &ModeRows, z: &[f64]) -> f64 {
+        let p = &self.pattern;
+        let mut at = 0;
+        let mut sum = 0.0;
+        for &(d, w) in &mode.equation {
+            let (a, b) = (p.row_ptr[d], p.row_ptr[d + 1]);
+            sum += w * fem::sparsity::row_dot(&rows.rows[at..at + b - a], &p.cols[a..b], z);
+            at += b - a;
+        }
+        sum
+    }
+
+    /// The held modes of `conditions` on this system: each pressure-loaded opening with a
+    /// velocity profile, and the pressure level when `rigid` and no opening leaves its velocity
+    /// free.
+    pub fn held_modes(&self, conditions: &Conditions, rigid: bool) -> Vec<HeldMode> {
+        let mut modes: Vec<HeldMode> = conditions
+            .pressure
+            .iter()
+            .filter_map(|o| o.profile.as_ref())
+            .map(|o| {
+                let mut vector = Vec::new();
+                for (&node, v) in o.nodes.iter().zip(o.unit_flow_shape()) {
+                    for c in 0..3 {
+                        vector.push((self.dofs.velocity_dof(node, c).expect("fluid node"), v[c]));
+                    }
+                }
+                let norm = vector.iter().map(|(_, s)| s * s).sum::<f64>().sqrt();
+                vector.iter_mut().for_each(|(_, s)| *s /= norm);
+                HeldMode {
+                    held: vector.iter().map(|&(d, _)| d).collect(),
+                    equation: vector.clone(),
+                    vector,
+                    projects: true,
+                }
+            })
+            .collect();
+        if rigid && !modes.is_empty() && conditions.free_traction_faces().is_empty() {
+            let first = &conditions
+                .pressure
+                .iter()
+                .find_map(|o| o.profile.as_ref())
+                .expect("a profile")
+                .faces;
+            let vertex = self.mesh.faces[first[0]][0];
+            let pin = self.dofs.pressure_dof(vertex).expect("a fluid vertex");
+            let nv = self.dofs.n_velocity();
+            modes.push(HeldMode {
+                vector: (nv..self.n_dofs()).map(|d| (d, 1.0)).collect(),
+                equation: vec![(pin, 1.0)],
+                held: vec![pin],
+                projects: false,
+            });
+        }
+        modes
     }
 
     /// Solve A x = b. `rho_cm` = ρ c_m weighs the pressure Laplacian in the Schur

@@ -230,20 +230,30 @@ impl Conditions {
             .map_or([true; 3], |(_, h)| *h)
     }
 
-    /// The fluid vertices where the pressure level is set: those of the pressure-loaded and
-    /// traction-free openings, else the pinned one.
+    /// The fluid vertices where the pressure level is set: those of the openings whose velocity
+    /// is free under a traction, else one vertex of a profiled pressure opening (whose
+    /// equation sets the level through it, [`crate::system::HeldMode`]), else the pinned one.
     pub fn pressure_level_vertices(&self, mesh: &TaggedMesh) -> Vec<u32> {
         let mut fixed: Vec<u32> = self
-            .pressure
+            .free_traction_faces()
             .iter()
-            .flat_map(|o| o.faces.iter())
-            .chain(self.traction_free.iter())
             .flat_map(|&f| mesh.faces[f][..3].to_vec())
             .collect();
+        if fixed.is_empty() {
+            fixed.extend(self.profiled_level_vertex(mesh));
+        }
         fixed.extend(self.pressure_pin);
         fixed.sort_unstable();
         fixed.dedup();
         fixed
+    }
+
+    /// A vertex of the first profiled pressure opening, if there is one.
+    pub fn profiled_level_vertex(&self, mesh: &TaggedMesh) -> Option<u32> {
+        self.pressure
+            .iter()
+            .find(|o| o.profile.is_some())
+            .map(|o| mesh.faces[o.faces[0]][0])
     }
 
     /// The faces of the openings loaded by a traction whose velocity is free there:

@@ -597,13 +597,9 @@ impl<'m> FlowSystem<'m> {
             })
             .collect();
         if rigid && !modes.is_empty() && conditions.free_traction_faces().is_empty() {
-            let first = &conditions
-                .pressure
-                .iter()
-                .find_map(|o| o.profile.as_ref())
-                .expect("a profile")
-                .faces;
-            let vertex = self.mesh.faces[first[0]][0];
+            let vertex = conditions
+                .profiled_level_vertex(self.mesh)
+                .expect("a profiled opening");
             let pin = self.dofs.pressure_dof(vertex).expect("a fluid vertex");
             let nv = self.dofs.n_velocity();
             modes.push(HeldMode {

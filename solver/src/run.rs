@@ -20,8 +20,7 @@ use crate::output::{
     checkpoint_path, iteration_table, latest_checkpoint, read_checkpoint, read_step_table,
     step_table, write_checkpoint, write_pvd, FieldWriter, IterationRecord, State, StepRecord,
 };
-use crate::system::{FlowSystem, StepData};
-use crate::system::{HeldMode, ModeRows};
+use crate::system::{FlowSystem, HeldMode, ModeRows, StepData};
 use crate::time::GeneralizedAlpha;
 use crate::wall::{Solid, WallWeights};
 use nalgebra::Vector3;

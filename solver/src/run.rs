@@ -534,9 +534,7 @@ impl<'m> Run<'m> {
                 mesh_velocity: &mesh_velocity,
             };
             self.system.assemble(&x[..nv], &data, newton, values, rhs);
-            let mut kept = self
-                .system
-                .impose_holding(&imposed, values, rhs, &self.modes, &x);
+            let mut kept = self.system.impose(&imposed, values, rhs, &self.modes, &x);
             record.assembly_seconds += t0.elapsed().as_secs_f64();
             self.system.pattern.mul(values, &x, &mut r);
             let (mut res, mut b_norm) = (0.0, 0.0);
@@ -585,9 +583,7 @@ impl<'m> Run<'m> {
                 newton = true;
                 let t0 = Instant::now();
                 self.system.assemble(&x[..nv], &data, true, values, rhs);
-                kept = self
-                    .system
-                    .impose_holding(&imposed, values, rhs, &self.modes, &x);
+                kept = self.system.impose(&imposed, values, rhs, &self.modes, &x);
                 record.assembly_seconds += t0.elapsed().as_secs_f64();
                 responses.clear();
             }

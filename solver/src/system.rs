@@ -519,14 +519,9 @@ impl<'m> FlowSystem<'m> {
         }
     }
 
-    /// Add the tractions to the right-hand side and replace the imposed rows by identity rows.
-    pub fn impose(&self, imposed: &Imposed, values: &mut [f64], rhs: &mut [f64]) {
-        self.impose_holding(imposed, values, rhs, &[], &[]);
-    }
-
-    /// [`FlowSystem::impose`], keeping first what the held modes' equations need of their
-    /// rows, at the iterate `x`.
-    pub fn impose_holding(
+    /// Add the tractions to the right-hand side and replace the imposed rows by identity rows,
+    /// keeping first what the held modes' equations need of their rows, at the iterate `x`.
+    pub fn impose(
         &self,
         imposed: &Imposed,
         values: &mut [f64],

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Install what the project needs on a fresh Debian machine, skipping what is already there:
-# gmsh (Debian's package, with OpenCASCADE) and bc for the pipeline, just to run it, meshio and
+# gmsh (Debian's package, with OpenCASCADE) and bc for the pipeline, SuiteSparse's UMFPACK with
+# OpenBLAS for the solver's sparse LU (Debian's reference BLAS would make it ~9x slower), just
+# to run it, meshio and
 # pyarrow for the interoperability tests, Chromium for the report's test (headless, it loads
 # the page and checks that every figure decoded). Safe to run again.
 set -euo pipefail
@@ -13,6 +15,8 @@ missing=()
 command -v gmsh >/dev/null 2>&1 || missing+=(gmsh)
 command -v bc >/dev/null 2>&1 || missing+=(bc)
 command -v chromium >/dev/null 2>&1 || missing+=(chromium)
+[ -e /usr/include/suitesparse/umfpack.h ] || missing+=(libsuitesparse-dev)
+ls /usr/lib/*/libopenblas.so >/dev/null 2>&1 || missing+=(libopenblas-dev)
 if [ ${#missing[@]} -gt 0 ]; then
     echo "setup: installing ${missing[*]} (Debian)"
     $sudo apt-get update -qq
@@ -29,4 +33,10 @@ if ! python3 -c "import meshio, pyarrow" >/dev/null 2>&1; then
     python3 -m pip install --quiet --disable-pip-version-check meshio pyarrow
 fi
 
-echo "setup: gmsh $(gmsh --version 2>&1 | head -n1), $(just --version), meshio $(python3 -c 'import meshio; print(meshio.__version__)'), $(chromium --version 2>/dev/null | head -n1)"
+blas=$(readlink -f /usr/lib/*/libblas.so.3 2>/dev/null | head -n1)
+case "$blas" in
+    *openblas*) ;;
+    *) echo "setup: warning: libblas.so.3 is $blas, not OpenBLAS: UMFPACK will be slow (update-alternatives --config libblas.so.3-$(uname -m)-linux-gnu)" >&2 ;;
+esac
+
+echo "setup: gmsh $(gmsh --version 2>&1 | head -n1), $(just --version), meshio $(python3 -c 'import meshio; print(meshio.__version__)'), $(chromium --version 2>/dev/null | head -n1), BLAS ${blas##*/lib/}"

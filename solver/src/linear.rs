@@ -1,9 +1,7 @@
-//! Linear solvers behind one interface. The direct LU (faer) is the reference on small
+//! Linear solvers behind one interface. The direct LU (UMFPACK) is the reference on small
 //! problems; the Krylov solver with a block preconditioner ([`crate::krylov`]) is tested
 //! against it.
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseRowMatRef, SymbolicSparseRowMatRef};
 use fem::sparsity::SparsityPattern;
 
 #[derive(Debug, thiserror::Error)]
@@ -22,8 +20,8 @@ pub trait LinearSolver {
     ) -> Result<Vec<f64>, LinearError>;
 }
 
-/// Sparse LU with partial pivoting (faer). Measured at ~70 s and 12.6 GB for 125,000 unknowns
-/// in 3D (docs/linear-solvers.md): for small problems and as the reference only.
+/// Sparse LU with partial pivoting (UMFPACK): a fresh factorisation per solve, for small
+/// problems and as the reference the iterative solvers are tested against.
 #[derive(Debug, Default)]
 pub struct DirectLu;
 
@@ -38,28 +36,39 @@ impl LinearSolver for DirectLu {
     }
 }
 
-/// A sparse LU factorisation kept for repeated solves (small operators inside preconditioners,
-/// such as the pressure Laplacian).
-pub struct LuFactor {
-    n: usize,
-    lu: faer::sparse::linalg::solvers::Lu<u32, f64>,
-}
+/// A sparse LU factorisation kept for repeated solves: small operators inside preconditioners
+/// (the pressure Laplacian), and the monolithic FSI matrix of an earlier iterate.
+pub struct LuFactor(umfpack::Lu);
 
 impl LuFactor {
     pub fn new(pattern: &SparsityPattern, values: &[f64]) -> Result<LuFactor, LinearError> {
-        let n = pattern.n;
-        let row_ptr: Vec<u32> = pattern.row_ptr.iter().map(|&r| r as u32).collect();
-        let symbolic = SymbolicSparseRowMatRef::new_checked(n, n, &row_ptr, None, &pattern.cols);
-        let a = SparseRowMatRef::new(symbolic, values);
-        let lu = a
-            .sp_lu()
-            .map_err(|e| LinearError::Failed(format!("{e:?}")))?;
-        Ok(LuFactor { n, lu })
+        umfpack::Lu::new(pattern.n, &pattern.row_ptr, &pattern.cols, values)
+            .map(LuFactor)
+            .map_err(|e| LinearError::Failed(e.to_string()))
+    }
+
+    /// Factors new values on the same pattern, reusing the ordering.
+    pub fn refactor(&mut self, values: &[f64]) -> Result<(), LinearError> {
+        self.0
+            .refactor(values)
+            .map_err(|e| LinearError::Failed(e.to_string()))
     }
 
     pub fn solve(&self, rhs: &[f64]) -> Vec<f64> {
-        let mut x = faer::Mat::from_fn(self.n, 1, |i, _| rhs[i]);
-        self.lu.solve_in_place(x.as_mut());
-        (0..self.n).map(|i| x[(i, 0)]).collect()
+        let mut x = vec![0.0; rhs.len()];
+        self.solve_into(rhs, &mut x);
+        x
+    }
+
+    pub fn solve_into(&self, rhs: &[f64], x: &mut [f64]) {
+        // A solve fails only on lengths that do not match the factored matrix.
+        self.0
+            .solve_into(rhs, x)
+            .unwrap_or_else(|e| panic!("LU solve of {} unknowns: {e}", self.0.n()));
+    }
+
+    /// Memory held by the factors [bytes].
+    pub fn bytes(&self) -> usize {
+        self.0.factor_bytes()
     }
 }

@@ -586,6 +586,7 @@ impl<'m> Run<'m> {
                 kept = self.system.impose(&imposed, values, rhs, &self.modes, &x);
                 record.assembly_seconds += t0.elapsed().as_secs_f64();
                 responses.clear();
+                self.system.refactor_at_next_solve();
             }
             let t0 = Instant::now();
             let solve = match self.system.solve(values, &r, settings, rho_cm) {

@@ -23,6 +23,7 @@ use fem::sparsity::SparsityPattern;
 use nalgebra::Vector3;
 use pipeline::case::{LinearMethod, SolverSettings};
 use pipeline::mesh::{Region, TaggedMesh};
+use std::sync::atomic::Ordering;
 use std::sync::Mutex;
 
 /// FGMRES restart length and iteration cap.
@@ -68,6 +69,8 @@ pub struct FlowSystem<'m> {
     /// With a flexible wall: FGMRES preconditioned by the LU factors of an earlier matrix of
     /// the run, refactored only when they stop being a good preconditioner.
     frozen: Mutex<Option<Fgmres<FrozenLu>>>,
+    /// Set by [`FlowSystem::refactor_at_next_solve`].
+    refactor_next: std::sync::atomic::AtomicBool,
 }
 
 /// FGMRES iterations beyond which the frozen factors are refreshed at the next solve.
@@ -86,7 +89,7 @@ pub struct FrozenLu(LuFactor);
 
 impl crate::krylov::Preconditioner for FrozenLu {
     fn apply(&self, r: &[f64], z: &mut [f64]) {
-        z.copy_from_slice(&self.0.solve(r));
+        self.0.solve_into(r, z);
     }
 }
 
@@ -324,6 +327,7 @@ impl<'m> FlowSystem<'m> {
             laplacian: (ppattern, lap),
             krylov: Mutex::new(None),
             frozen: Mutex::new(None),
+            refactor_next: Default::default(),
             support,
         }
     }
@@ -607,6 +611,14 @@ impl<'m> FlowSystem<'m> {
         modes
     }
 
+    /// Makes the next solve with a wall refactor its frozen LU. The nonlinear iteration asks
+    /// for it when it switches from Picard to Newton: Newton's matrix adds the convection's
+    /// derivative, and factors of a Picard matrix precondition it poorly (17–18 FGMRES
+    /// iterations on the flexible carotid against 5 with its own).
+    pub fn refactor_at_next_solve(&self) {
+        self.refactor_next.store(true, Ordering::Relaxed);
+    }
+
     /// Solve A x = b. `rho_cm` = ρ c_m weighs the pressure Laplacian in the Schur
     /// approximation (0 for a steady solve).
     pub fn solve(
@@ -623,15 +635,21 @@ impl<'m> FlowSystem<'m> {
             }),
             LinearMethod::Iterative if self.solid.is_some() => {
                 let mut kept = self.frozen.lock().expect("not poisoned");
-                let stale = kept.as_ref().is_none_or(|s| s.iterations > REFACTOR_AFTER);
-                if stale {
-                    *kept = Some(Fgmres {
-                        preconditioner: FrozenLu(LuFactor::new(&self.pattern, values)?),
-                        restart: RESTART,
-                        tol: settings.linear_tolerance,
-                        max_iterations: MAX_LINEAR,
-                        iterations: 0,
-                    });
+                let asked = self.refactor_next.swap(false, Ordering::Relaxed);
+                let stale = asked || kept.as_ref().is_none_or(|s| s.iterations > REFACTOR_AFTER);
+                match kept.as_mut() {
+                    // The pattern is the mesh's: the ordering is kept, only the values change.
+                    Some(solver) if stale => solver.preconditioner.0.refactor(values)?,
+                    Some(_) => {}
+                    None => {
+                        *kept = Some(Fgmres {
+                            preconditioner: FrozenLu(LuFactor::new(&self.pattern, values)?),
+                            restart: RESTART,
+                            tol: settings.linear_tolerance,
+                            max_iterations: MAX_LINEAR,
+                            iterations: 0,
+                        })
+                    }
                 }
                 let solver = kept.as_mut().expect("set above");
                 solver.tol = settings.linear_tolerance;
@@ -639,7 +657,7 @@ impl<'m> FlowSystem<'m> {
                     Ok(x) => x,
                     // Too stale to converge: refactor and solve again.
                     Err(_) if !stale => {
-                        solver.preconditioner = FrozenLu(LuFactor::new(&self.pattern, values)?);
+                        solver.preconditioner.0.refactor(values)?;
                         solver.solve(&self.pattern, values, rhs)?
                     }
                     Err(e) => return Err(e),

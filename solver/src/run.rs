@@ -24,7 +24,7 @@ use crate::system::{FlowSystem, HeldMode, ModeRows, StepData};
 use crate::time::GeneralizedAlpha;
 use crate::wall::{Solid, WallWeights};
 use nalgebra::Vector3;
-use pipeline::case::{Case, Simulation};
+use pipeline::case::{Case, Simulation, SolverSettings};
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
 use pipeline::sidecar::Sidecar;
 use std::path::{Path, PathBuf};
@@ -560,7 +560,8 @@ impl<'m> Run<'m> {
             if !res.is_finite() {
                 return fail("the residual is not a number".into(), &history);
             }
-            if res <= settings.nonlinear_tolerance * record.first_residual.max(b_norm) {
+            let target = settings.nonlinear_tolerance * record.first_residual.max(b_norm);
+            if res <= target {
                 return Ok((x, displacement, record, history));
             }
             if res > GROWTH_LIMIT * record.first_residual {
@@ -586,9 +587,18 @@ impl<'m> Run<'m> {
                 kept = self.system.impose(&imposed, values, rhs, &self.modes, &x);
                 record.assembly_seconds += t0.elapsed().as_secs_f64();
                 responses.clear();
-                self.system.refactor_at_next_solve();
             }
             let t0 = Instant::now();
+            let linear = if flexible {
+                let contraction = match history.len() {
+                    0 | 1 => 1.0,
+                    k => res / history[k - 2].residual,
+                };
+                inexact(settings, contraction, target / res)
+            } else {
+                *settings
+            };
+            let settings = &linear;
             let solve = match self.system.solve(values, &r, settings, rho_cm) {
                 Ok(s) => s,
                 Err(e) => return fail(e.to_string(), &history),
@@ -625,6 +635,22 @@ impl<'m> Run<'m> {
             }
         }
         unreachable!("the loop returns at its last iteration")
+    }
+}
+
+/// The linear solves' settings for an inexact Newton step (Eisenstat & Walker, SIAM J. Sci.
+/// Comput. 17, 1996): A δx = r is solved only to the relative residual
+/// η = clamp(0.1 max(ρ, r_target/r), η_min, 10⁻²), with ρ = r_k/r_{k−1} the contraction the
+/// iteration shows and r_target/r how far it is from the step's target. A solve more exact than
+/// a tenth of what the nonlinear iteration gains per step is wasted (the geometry's fixed
+/// point, not the linear solve, sets the rate), and so is one that brings the residual further
+/// than a decade below the target; the step's test on the full residual still decides. Used
+/// with a wall, where every FGMRES iteration applies a frozen LU.
+fn inexact(settings: &SolverSettings, contraction: f64, to_target: f64) -> SolverSettings {
+    let eta = 0.1 * contraction.max(to_target);
+    SolverSettings {
+        linear_tolerance: eta.min(1e-2).max(settings.linear_tolerance),
+        ..*settings
     }
 }
 

@@ -23,7 +23,6 @@ use fem::sparsity::SparsityPattern;
 use nalgebra::Vector3;
 use pipeline::case::{LinearMethod, SolverSettings};
 use pipeline::mesh::{Region, TaggedMesh};
-use std::sync::atomic::Ordering;
 use std::sync::Mutex;
 
 /// FGMRES restart length and iteration cap.
@@ -67,14 +66,9 @@ pub struct FlowSystem<'m> {
     /// position in `cells`; empty without a support).
     support: std::collections::HashMap<usize, Box<[[f64; 10]; 10]>>,
     /// With a flexible wall: FGMRES preconditioned by the LU factors of an earlier matrix of
-    /// the run, refactored only when they stop being a good preconditioner.
+    /// the run, refactored only when they stop paying for themselves.
     frozen: Mutex<Option<Fgmres<FrozenLu>>>,
-    /// Set by [`FlowSystem::refactor_at_next_solve`].
-    refactor_next: std::sync::atomic::AtomicBool,
 }
-
-/// FGMRES iterations beyond which the frozen factors are refreshed at the next solve.
-const REFACTOR_AFTER: usize = 12;
 
 /// The LU factors of an earlier matrix as a preconditioner.
 ///
@@ -84,12 +78,51 @@ const REFACTOR_AFTER: usize = 12;
 /// carries are what the approximation misses. The monolithic matrix changes little from step
 /// to step (the wall is linear, the mesh moves by a fraction of a percent), so the factors of
 /// one matrix precondition the next ones to a few iterations each, and the factorisation is
-/// paid once every many steps.
-pub struct FrozenLu(LuFactor);
+/// paid once every few solves.
+pub struct FrozenLu {
+    lu: LuFactor,
+    /// FGMRES iterations since the factorisation, which counts as [`FACTOR_COST`] of them.
+    spent: f64,
+    solves: usize,
+    stale: bool,
+}
+
+/// What a factorisation costs, in FGMRES iterations (an LU solve and a matrix product each):
+/// on the flexible carotid's matrix 5.4 s against 0.21 s. A count, not a clock, so that a run
+/// takes the same decisions, and gives the same numbers, every time.
+const FACTOR_COST: f64 = 25.0;
+
+impl FrozenLu {
+    fn new(pattern: &SparsityPattern, values: &[f64]) -> Result<FrozenLu, LinearError> {
+        Ok(FrozenLu {
+            lu: LuFactor::new(pattern, values)?,
+            spent: FACTOR_COST,
+            solves: 0,
+            stale: false,
+        })
+    }
+
+    /// Factors `values` on the kept ordering (the pattern is the mesh's).
+    fn refactor(&mut self, values: &[f64]) -> Result<(), LinearError> {
+        self.lu.refactor(values)?;
+        (self.spent, self.solves, self.stale) = (FACTOR_COST, 0, false);
+        Ok(())
+    }
+
+    /// Counts a solve of `iterations`; the factors go stale when it cost more than the mean
+    /// since the factorisation, whose cost is shared among them: for factors that precondition
+    /// later matrices less and less well, refactoring then minimises the mean cost per solve,
+    /// (F + Σ_{j≤k} c_j)/k, which falls with k exactly while c_{k+1} is below it.
+    fn record(&mut self, iterations: usize) {
+        self.solves += 1;
+        self.spent += iterations as f64;
+        self.stale = iterations as f64 > self.spent / self.solves as f64;
+    }
+}
 
 impl crate::krylov::Preconditioner for FrozenLu {
     fn apply(&self, r: &[f64], z: &mut [f64]) {
-        self.0.solve_into(r, z);
+        self.lu.solve_into(r, z);
     }
 }
 
@@ -327,7 +360,6 @@ impl<'m> FlowSystem<'m> {
             laplacian: (ppattern, lap),
             krylov: Mutex::new(None),
             frozen: Mutex::new(None),
-            refactor_next: Default::default(),
             support,
         }
     }
@@ -611,14 +643,6 @@ impl<'m> FlowSystem<'m> {
         modes
     }
 
-    /// Makes the next solve with a wall refactor its frozen LU. The nonlinear iteration asks
-    /// for it when it switches from Picard to Newton: Newton's matrix adds the convection's
-    /// derivative, and factors of a Picard matrix precondition it poorly (17–18 FGMRES
-    /// iterations on the flexible carotid against 5 with its own).
-    pub fn refactor_at_next_solve(&self) {
-        self.refactor_next.store(true, Ordering::Relaxed);
-    }
-
     /// Solve A x = b. `rho_cm` = ρ c_m weighs the pressure Laplacian in the Schur
     /// approximation (0 for a steady solve).
     pub fn solve(
@@ -635,33 +659,32 @@ impl<'m> FlowSystem<'m> {
             }),
             LinearMethod::Iterative if self.solid.is_some() => {
                 let mut kept = self.frozen.lock().expect("not poisoned");
-                let asked = self.refactor_next.swap(false, Ordering::Relaxed);
-                let stale = asked || kept.as_ref().is_none_or(|s| s.iterations > REFACTOR_AFTER);
-                match kept.as_mut() {
-                    // The pattern is the mesh's: the ordering is kept, only the values change.
-                    Some(solver) if stale => solver.preconditioner.0.refactor(values)?,
-                    Some(_) => {}
-                    None => {
-                        *kept = Some(Fgmres {
-                            preconditioner: FrozenLu(LuFactor::new(&self.pattern, values)?),
-                            restart: RESTART,
-                            tol: settings.linear_tolerance,
-                            max_iterations: MAX_LINEAR,
-                            iterations: 0,
-                        })
+                let solver = match kept.as_mut() {
+                    Some(solver) => {
+                        if solver.preconditioner.stale {
+                            solver.preconditioner.refactor(values)?;
+                        }
+                        solver
                     }
-                }
-                let solver = kept.as_mut().expect("set above");
+                    None => kept.insert(Fgmres {
+                        preconditioner: FrozenLu::new(&self.pattern, values)?,
+                        restart: RESTART,
+                        tol: settings.linear_tolerance,
+                        max_iterations: MAX_LINEAR,
+                        iterations: 0,
+                    }),
+                };
                 solver.tol = settings.linear_tolerance;
                 let solution = match solver.solve(&self.pattern, values, rhs) {
                     Ok(x) => x,
                     // Too stale to converge: refactor and solve again.
-                    Err(_) if !stale => {
-                        solver.preconditioner.0.refactor(values)?;
+                    Err(_) if solver.preconditioner.solves > 0 => {
+                        solver.preconditioner.refactor(values)?;
                         solver.solve(&self.pattern, values, rhs)?
                     }
                     Err(e) => return Err(e),
                 };
+                solver.preconditioner.record(solver.iterations);
                 Ok(LinearSolve {
                     solution,
                     iterations: solver.iterations,

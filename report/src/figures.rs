@@ -599,6 +599,37 @@ fn compared(c: &StudyCase) -> Vec<&'static str> {
         .collect()
 }
 
+/// " Mean over the cycle: rigid 0.410 Pa, flexible 0.360 Pa (-12%)." for the series of one
+/// panel (the trapezoidal mean of each), empty without points.
+fn cycle_means(series: &[Series]) -> String {
+    let means: Vec<(&str, f64)> = series
+        .iter()
+        .filter(|s| s.points.len() > 1)
+        .map(|s| {
+            let (t0, t1) = (s.points[0].0, s.points[s.points.len() - 1].0);
+            let area: f64 = s
+                .points
+                .windows(2)
+                .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+                .sum();
+            (s.label.as_str(), area / (t1 - t0))
+        })
+        .filter(|(_, m)| m.is_finite())
+        .collect();
+    if means.is_empty() {
+        return String::new();
+    }
+    let listed: Vec<String> = means
+        .iter()
+        .map(|(l, m)| format!("{l} {m:.3} Pa"))
+        .collect();
+    let change = match means.as_slice() {
+        [(_, a), (_, b)] if *a != 0.0 => format!(" ({:+.0}%)", 100.0 * (b - a) / a.abs()),
+        _ => String::new(),
+    };
+    format!(" Mean over the cycle: {}{change}.", listed.join(", "))
+}
+
 /// WSS histories at the sinus sites, rigid beside flexible (Figs. 8 and 9).
 fn wss_histories(
     study: &Study,
@@ -687,7 +718,7 @@ fn wss_histories(
             dir,
             format!("fig9_{}_wss_sinus", c.case.name),
             format!("Fig. 9 — {}: WSS at the centre of the sinus", c.case.name),
-            format!("{caption} Rigid beside flexible: a distended wall lowers the shear."),
+            format!("{caption}{}", cycle_means(&p.series)),
             out,
         )?;
     }
@@ -959,6 +990,24 @@ fn validation_table(study: &Study, c: &StudyCase, out: &mut Contents) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cycle_means_are_trapezoidal_over_unequal_steps() {
+        let series = |label: &str, points: Vec<(f64, f64)>| Series {
+            label: label.into(),
+            points,
+            colour: 0,
+            markers: false,
+        };
+        // The rule is exact for a ramp (0 → 2 averages 1) and a constant on uneven steps.
+        let rigid = series("rigid", vec![(0.0, 0.0), (0.5, 1.0), (1.0, 2.0)]);
+        let flexible = series("flexible", vec![(0.0, 0.5), (0.2, 0.5), (1.0, 0.5)]);
+        assert_eq!(
+            cycle_means(&[rigid, flexible]),
+            " Mean over the cycle: rigid 1.000 Pa, flexible 0.500 Pa (-50%)."
+        );
+        assert_eq!(cycle_means(&[]), "");
+    }
 
     #[test]
     fn a_line_through_stations_at_10_m_per_s_fits_10() {

@@ -642,10 +642,12 @@ impl<'m> Run<'m> {
 /// Comput. 17, 1996): A δx = r is solved only to the relative residual
 /// η = clamp(0.1 max(ρ, r_target/r), η_min, 10⁻²), with ρ = r_k/r_{k−1} the contraction the
 /// iteration shows and r_target/r how far it is from the step's target. A solve more exact than
-/// a tenth of what the nonlinear iteration gains per step is wasted (the geometry's fixed
-/// point, not the linear solve, sets the rate), and so is one that brings the residual further
-/// than a decade below the target; the step's test on the full residual still decides. Used
-/// with a wall, where every FGMRES iteration applies a frozen LU.
+/// a tenth of what the nonlinear iteration gains per step is wasted, and so is one that brings
+/// the residual further than a decade below the target; the step's test on the full residual
+/// still decides. Used with a wall, where every FGMRES iteration applies a frozen LU and the
+/// geometry's fixed point sets the rate. Not on rigid walls: there the continuity rows would be
+/// solved only to the step's tolerance, and the transient tube's net outflow grows from below
+/// 1e-8 of the inflow (its test's bound) to 2.4e-7.
 fn inexact(settings: &SolverSettings, contraction: f64, to_target: f64) -> SolverSettings {
     let eta = 0.1 * contraction.max(to_target);
     SolverSettings {

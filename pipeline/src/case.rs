@@ -213,11 +213,16 @@ fn one() -> f64 {
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum LinearMethod {
-    /// FGMRES with the block preconditioner: the default, for any size.
+    /// FGMRES with the block preconditioner on rigid walls (for any size), with the frozen LU
+    /// with a wall: the default.
     #[default]
     Iterative,
+    /// FGMRES preconditioned by the LU factors of an earlier matrix of the run, refactored when
+    /// they stop paying: what `iterative` does with a wall; on a rigid wall it is faster where
+    /// the factors fit in memory (the coarse carotid: 2× per step, 0.56 GB).
+    FrozenLu,
     /// Sparse LU: the reference, for small problems.
     Direct,
 }

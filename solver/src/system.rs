@@ -643,6 +643,46 @@ impl<'m> FlowSystem<'m> {
         modes
     }
 
+    /// FGMRES preconditioned by the kept LU factors of an earlier matrix ([`FrozenLu`]).
+    fn solve_frozen(
+        &self,
+        values: &[f64],
+        rhs: &[f64],
+        settings: &SolverSettings,
+    ) -> Result<LinearSolve, LinearError> {
+        let mut kept = self.frozen.lock().expect("not poisoned");
+        let solver = match kept.as_mut() {
+            Some(solver) => {
+                if solver.preconditioner.stale {
+                    solver.preconditioner.refactor(values)?;
+                }
+                solver
+            }
+            None => kept.insert(Fgmres {
+                preconditioner: FrozenLu::new(&self.pattern, values)?,
+                restart: RESTART,
+                tol: settings.linear_tolerance,
+                max_iterations: MAX_LINEAR,
+                iterations: 0,
+            }),
+        };
+        solver.tol = settings.linear_tolerance;
+        let solution = match solver.solve(&self.pattern, values, rhs) {
+            Ok(x) => x,
+            // Too stale to converge: refactor and solve again.
+            Err(_) if solver.preconditioner.solves > 0 => {
+                solver.preconditioner.refactor(values)?;
+                solver.solve(&self.pattern, values, rhs)?
+            }
+            Err(e) => return Err(e),
+        };
+        solver.preconditioner.record(solver.iterations);
+        Ok(LinearSolve {
+            solution,
+            iterations: solver.iterations,
+        })
+    }
+
     /// Solve A x = b. `rho_cm` = ρ c_m weighs the pressure Laplacian in the Schur
     /// approximation (0 for a steady solve).
     pub fn solve(
@@ -657,38 +697,9 @@ impl<'m> FlowSystem<'m> {
                 solution: DirectLu.solve(&self.pattern, values, rhs)?,
                 iterations: 1,
             }),
+            LinearMethod::FrozenLu => self.solve_frozen(values, rhs, settings),
             LinearMethod::Iterative if self.solid.is_some() => {
-                let mut kept = self.frozen.lock().expect("not poisoned");
-                let solver = match kept.as_mut() {
-                    Some(solver) => {
-                        if solver.preconditioner.stale {
-                            solver.preconditioner.refactor(values)?;
-                        }
-                        solver
-                    }
-                    None => kept.insert(Fgmres {
-                        preconditioner: FrozenLu::new(&self.pattern, values)?,
-                        restart: RESTART,
-                        tol: settings.linear_tolerance,
-                        max_iterations: MAX_LINEAR,
-                        iterations: 0,
-                    }),
-                };
-                solver.tol = settings.linear_tolerance;
-                let solution = match solver.solve(&self.pattern, values, rhs) {
-                    Ok(x) => x,
-                    // Too stale to converge: refactor and solve again.
-                    Err(_) if solver.preconditioner.solves > 0 => {
-                        solver.preconditioner.refactor(values)?;
-                        solver.solve(&self.pattern, values, rhs)?
-                    }
-                    Err(e) => return Err(e),
-                };
-                solver.preconditioner.record(solver.iterations);
-                Ok(LinearSolve {
-                    solution,
-                    iterations: solver.iterations,
-                })
+                self.solve_frozen(values, rhs, settings)
             }
             LinearMethod::Iterative => {
                 let mut kept = self.krylov.lock().expect("not poisoned");

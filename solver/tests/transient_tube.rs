@@ -147,3 +147,50 @@ fn a_step_that_cannot_converge_stops_the_run_and_keeps_the_last_good_state() {
     let history = pipeline::table::read_parquet(&out.join("iterations.parquet")).unwrap();
     assert_eq!(history.height(), 2, "the failed step's residual history");
 }
+
+/// `linear = "frozen-lu"` on a rigid wall (FGMRES on the kept factors of an earlier matrix)
+/// gives the block preconditioner's flow: the outlet's computed flow agrees to 1e-7 of the
+/// inflow at every step (both solve to 1e-8), and mass is conserved to 1e-8 of the inflow.
+#[test]
+fn frozen_factors_give_the_block_preconditioners_flow() {
+    let text = |linear: &str| {
+        case_text(
+            STEPS,
+            &format!("{{ linear = \"{linear}\", nonlinear_tolerance = 1e-8 }}"),
+        )
+    };
+    let mut runs = Vec::new();
+    for linear in ["iterative", "frozen-lu"] {
+        let (case, dir, _, _) = build_tube(&format!("transient-{linear}"), &text(linear));
+        std::fs::write(dir.join("pulse.txt"), "0 0.2\n0.01 1.0\n0.02 0.2\n").unwrap();
+        let _ = std::fs::remove_dir_all(dir.join("coarse").join(linear));
+        let run = run_simulation(&case, "pulse", &paths(&dir, linear), false, true).unwrap();
+        assert_eq!(run.steps.len(), STEPS);
+        for r in &run.steps {
+            assert!(
+                r.net_outflow.abs() < 1e-8 * r.inflow,
+                "{linear}: net outflow {:e} of the inflow at step {}",
+                r.net_outflow / r.inflow,
+                r.step
+            );
+        }
+        runs.push(run.steps);
+    }
+    for (a, b) in runs[0].iter().zip(&runs[1]) {
+        let d = (a.net_outflow - b.net_outflow)
+            .abs()
+            .max((a.inflow - b.inflow).abs());
+        assert!(d < 1e-7 * a.inflow, "step {}: {a:?} against {b:?}", a.step);
+    }
+    println!(
+        "linear iterations per step: block {:?}, frozen LU {:?}",
+        runs[0]
+            .iter()
+            .map(|r| r.linear_iterations)
+            .collect::<Vec<_>>(),
+        runs[1]
+            .iter()
+            .map(|r| r.linear_iterations)
+            .collect::<Vec<_>>()
+    );
+}

@@ -66,9 +66,4 @@ impl LuFactor {
             .solve_into(rhs, x)
             .unwrap_or_else(|e| panic!("LU solve of {} unknowns: {e}", self.0.n()));
     }
-
-    /// Memory held by the factors [bytes].
-    pub fn bytes(&self) -> usize {
-        self.0.factor_bytes()
-    }
 }

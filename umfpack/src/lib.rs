@@ -29,11 +29,9 @@ const ORDERING: usize = 10;
 const ORDERING_CHOLMOD: f64 = 0.0;
 /// Solve A' x = b (real: the transpose).
 const SYS_TRANSPOSE: Long = 1;
-/// Info: entries of L and U (diagonals included), and the numeric object's size in units.
+/// Info: entries of L and U (diagonals included).
 const INFO_LNZ: usize = 43;
 const INFO_UNZ: usize = 44;
-const INFO_NUMERIC_SIZE: usize = 40;
-const INFO_SIZE_OF_UNIT: usize = 3;
 const OK: Long = 0;
 const WARNING_SINGULAR: Long = 1;
 const ERROR_OUT_OF_MEMORY: Long = -1;
@@ -113,7 +111,6 @@ pub struct Lu {
     numeric: *mut c_void,
     control: [f64; CONTROL],
     entries: usize,
-    bytes: usize,
 }
 
 // UMFPACK's objects are plain heap memory owned by `Lu`. A solve reads the numeric object
@@ -157,7 +154,6 @@ impl Lu {
             numeric: ptr::null_mut(),
             control,
             entries: 0,
-            bytes: 0,
         };
         let mut info = [0.0; INFO];
         // SAFETY: the arrays describe an n×n compressed matrix (checked above); UMFPACK
@@ -207,7 +203,6 @@ impl Lu {
         };
         check("numeric", status)?;
         self.entries = (info[INFO_LNZ] + info[INFO_UNZ]) as usize - self.n;
-        self.bytes = (info[INFO_NUMERIC_SIZE] * info[INFO_SIZE_OF_UNIT]) as usize;
         Ok(())
     }
 
@@ -254,11 +249,6 @@ impl Lu {
     /// Entries of L and U (the unit diagonal of L not counted).
     pub fn factor_entries(&self) -> usize {
         self.entries
-    }
-
-    /// Memory held by the numeric factors.
-    pub fn factor_bytes(&self) -> usize {
-        self.bytes
     }
 }
 

@@ -357,13 +357,10 @@ fn poiseuille_wall_shear_stress_through_the_extraction() {
 /// the middle third against the analytic history over the second period, within 3% of its
 /// peak.
 ///
-/// Misses on the coarse mesh: 8.20% with the projection, 8.20% with the nodal average (peak
-/// 3.3% low), the same as the face-quadrature mean of solver/tests/womersley_tube.rs (8.2%).
-/// No recovery can change it: the projection preserves ∫ τ_w dA, and the error is the P2
-/// gradient's across the fourth harmonic's Stokes layer (√2 R/α₄ ≈ 0.18 R against h ≈ 0.3 R).
-/// Run with `--ignored` after refining the tube's wall layer.
+/// On the tube refined at its lumen (`mesh.lumen_size` 0.05 D, 1 mm, against 3 mm inside):
+/// without it the error was 8.20% with either recovery, the P2 gradient's across the fourth
+/// harmonic's Stokes layer (√2 R/α₄ ≈ 0.18 R against h ≈ 0.3 R), which no recovery can change.
 #[test]
-#[ignore]
 fn womersley_wall_shear_stress_history_through_the_extraction() {
     use solver::output::State;
     use solver::run::{Run, RunPaths};
@@ -392,6 +389,7 @@ fn womersley_wall_shear_stress_history_through_the_extraction() {
     );
     let text = format!(
         "[geometry.tube]\ndiameter = {}\nlength = {l}\nwall_thickness = 0.002\n\
+         [mesh]\nlumen_size = 0.05\n\
          [fluid]\ndensity = {rho}\nviscosity = {mu}\n\
          [simulation.womersley]\ntime = {{ dt = {dt:e}, end = {:e} }}\n\
          output = {{ every = 1, checkpoint_every = 0 }}\n\

@@ -20,6 +20,8 @@ pub struct Sizes {
     /// Carotid only: at the apex and in the sinus.
     pub apex: Option<f64>,
     pub sinus: Option<f64>,
+    /// Tube only: on the lumen surface.
+    pub lumen: Option<f64>,
     /// Elements per 2π radians of surface curvature (gmsh's `MeshSizeFromCurvature`): the size
     /// follows the local vessel radius, so small branches and the fillet get enough elements
     /// around, and wall elements stay close to the wall's thickness in shape.
@@ -47,6 +49,7 @@ pub fn sizes(case: &Case, profile: Profile) -> Sizes {
         size: d * m.size.unwrap_or(size),
         apex: apex.map(|a| d * m.apex_size.unwrap_or(a)),
         sinus: sinus.map(|s| d * m.sinus_size.unwrap_or(s)),
+        lumen: m.lumen_size.map(|l| d * l),
         per_turn,
         smooth_high_order: matches!(case.geometry_kind(), GeometryKind::Carotid(_)),
     }
@@ -59,7 +62,7 @@ pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
     s.push_str("// Written by the mesh stage.\n");
     s.push_str(&format!("Merge \"{brep}\";\n"));
     s.push_str(&format!("Mesh.MeshSizeMax = {};\n", g(sizes.size)));
-    let finest = [Some(sizes.size), sizes.apex, sizes.sinus]
+    let finest = [Some(sizes.size), sizes.apex, sizes.sinus, sizes.lumen]
         .into_iter()
         .flatten()
         .fold(f64::INFINITY, f64::min);
@@ -92,6 +95,15 @@ pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
         s.push_str(&format!(
             "Field[{id}] = MathEval;\nField[{id}].F = \"min({}, max({}, {} + 0.3*(Sqrt((x-({}))^2+(y-({}))^2+(z-({}))^2) - {})))\";\n",
             g(sizes.size), g(h), g(h), g(c[0]), g(c[1]), g(c[2]), g(r.radius)
+        ));
+        fields.push(id);
+    }
+    if let (Some(h), Some(c)) = (sizes.lumen, sidecar.centerlines.first()) {
+        // The tube's lumen is the cylinder of radius r about its centreline, along x.
+        let (id, p, r) = (fields.len() + 1, c.points[0], c.radii[0]);
+        s.push_str(&format!(
+            "Field[{id}] = MathEval;\nField[{id}].F = \"min({}, {} + 0.3*Abs(Sqrt((y-({}))^2+(z-({}))^2) - {}))\";\n",
+            g(sizes.size), g(h), g(p[1]), g(p[2]), g(r)
         ));
         fields.push(id);
     }

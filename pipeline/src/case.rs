@@ -43,6 +43,9 @@ pub struct Simulation {
     pub wall: WallModel,
     /// Time stepping; absent for a steady solve.
     pub time: Option<TimeSettings>,
+    /// The state the time stepping starts from.
+    #[serde(default)]
+    pub start: Start,
     /// Conditions on the openings by name (`inlet`, `outlet`, `outlet_ica`, `outlet_eca`); an
     /// opening not listed is traction-free.
     #[serde(default)]
@@ -134,7 +137,7 @@ impl WallModel {
     }
 }
 
-/// Generalized-α time stepping from rest at t = 0.
+/// Generalized-α time stepping from t = 0.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSettings {
@@ -145,6 +148,58 @@ pub struct TimeSettings {
     /// Spectral radius at infinite step, ρ∞ ∈ [0, 1].
     #[serde(default = "default_rho_inf")]
     pub rho_inf: f64,
+}
+
+/// The state a transient run starts from: `start = "rest"` (the default), `"steady"`, or
+/// `{ from = "SIMULATION", time = T }`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum Start {
+    /// At t = 0, at rest: no flow, the wall undeformed. The openings' conditions at the first
+    /// step then start the flow impulsively.
+    #[default]
+    Rest,
+    /// At t = 0, the steady flow under the conditions at t = 0, the wall held undeformed (a
+    /// flexible wall starts at rest under it): no impulsive start, but the flow is not yet the
+    /// periodic one.
+    Steady,
+    /// At t = T, the state of another simulation of the case at T, read from its checkpoint;
+    /// a flexible wall starting from a rigid one starts at rest.
+    From(StartFrom),
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StartFrom {
+    /// The simulation whose state is taken.
+    pub from: String,
+    /// Its time [s], where it wrote a checkpoint; this run's steps start there.
+    pub time: f64,
+}
+
+impl<'de> Deserialize<'de> for Start {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = Start;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("\"rest\", \"steady\" or { from = SIMULATION, time = T }")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Start, E> {
+                match v {
+                    "rest" => Ok(Start::Rest),
+                    "steady" => Ok(Start::Steady),
+                    _ => Err(E::custom(format!(
+                        "unknown start '{v}'; expected \"rest\", \"steady\" or {{ from = SIMULATION, time = T }}"
+                    ))),
+                }
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Start, A::Error> {
+                StartFrom::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(Start::From)
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 fn default_rho_inf() -> f64 {
@@ -163,6 +218,11 @@ pub struct BoundaryCondition {
     /// whatever flow the pressure drives (the pressure is then imposed as the profile's mean,
     /// weakly). Parabolic or plug; none: the velocity there is free.
     pub profile: Option<VelocityProfile>,
+    /// With `pressure` and `profile`: a resistance R [Pa·s/m³] in series, so the opening sees
+    /// p + R Q, Q the flow out through it (at an inlet, p − R Q_in). R = ρc/A, the vessel's
+    /// characteristic impedance, absorbs the pressure waves that reach the opening instead of
+    /// reflecting them back.
+    pub resistance: Option<f64>,
 }
 
 /// A velocity profile normal to the opening, scaled to carry `flow`.
@@ -387,6 +447,9 @@ pub struct MeshSettings {
     pub apex_size: Option<f64>,
     /// Element size in the sinus, × D (carotid only).
     pub sinus_size: Option<f64>,
+    /// Element size on the lumen surface, × D, growing by 0.3 per unit distance from it on
+    /// both sides (tube only): resolves the Stokes layers that wall shear stress is read from.
+    pub lumen_size: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
@@ -559,6 +622,7 @@ impl Case {
             ("mesh.size", m.size),
             ("mesh.apex_size", m.apex_size),
             ("mesh.sinus_size", m.sinus_size),
+            ("mesh.lumen_size", m.lumen_size),
         ] {
             if let Some(v) = v {
                 in_range(name, v, 0.01, 2.0, "× the reference diameter")?;
@@ -568,6 +632,12 @@ impl Case {
             return Err(field(
                 "mesh.apex_size",
                 "apex and sinus sizes apply to the carotid only".into(),
+            ));
+        }
+        if self.geometry.carotid.is_some() && m.lumen_size.is_some() {
+            return Err(field(
+                "mesh.lumen_size",
+                "a lumen size applies to the tube only".into(),
             ));
         }
         if !self.simulation.is_empty() {
@@ -594,6 +664,80 @@ impl Case {
         }
     }
 
+    /// A start other than rest needs time stepping; one from another simulation needs that
+    /// simulation's checkpoint at the time, on this run's steps, and a wall it can carry.
+    fn validate_start(&self, name: &str, sim: &Simulation) -> Result<(), (String, String)> {
+        let f = format!("simulation.{name}.start");
+        let Some(t) = &sim.time else {
+            return match sim.start {
+                Start::Rest => Ok(()),
+                _ => Err(field(
+                    &f,
+                    "a start needs [time]; a steady solve has none".into(),
+                )),
+            };
+        };
+        let Start::From(from) = &sim.start else {
+            return Ok(());
+        };
+        let source = match self.simulation.get(&from.from) {
+            Some(s) if from.from != name => s,
+            _ => {
+                return Err(field(
+                    &format!("{f}.from"),
+                    format!("'{}' is not another simulation of this case", from.from),
+                ))
+            }
+        };
+        let Some(ts) = &source.time else {
+            return Err(field(
+                &format!("{f}.from"),
+                format!(
+                    "'{}' is steady; a start needs a transient run's state",
+                    from.from
+                ),
+            ));
+        };
+        if matches!(source.start, Start::From(_)) {
+            return Err(field(
+                &format!("{f}.from"),
+                format!(
+                    "'{}' starts from another simulation itself; start from the first of the chain",
+                    from.from
+                ),
+            ));
+        }
+        if source.wall.elastic().is_some() && sim.wall.elastic().is_none() {
+            return Err(field(
+                &format!("{f}.from"),
+                format!(
+                    "'{}' has an elastic wall; a rigid wall cannot start from its deformed state",
+                    from.from
+                ),
+            ));
+        }
+        let on_steps = |dt: f64| (from.time / dt - (from.time / dt).round()).abs() < 1e-6;
+        let step = (from.time / ts.dt).round() as usize;
+        let every = source.output.checkpoint_every;
+        let checkpointed = from.time > 0.0
+            && from.time <= ts.end
+            && from.time < t.end
+            && on_steps(ts.dt)
+            && on_steps(t.dt)
+            && every > 0
+            && step.is_multiple_of(every);
+        if !checkpointed {
+            return Err(field(
+                &format!("{f}.time"),
+                format!(
+                    "{} s is not a checkpoint of '{}' on this run's steps; expected a multiple of its {} s × {every} steps (checkpoint_every), at most its end ({} s) and before this run's ({} s), and a multiple of this run's dt ({} s)",
+                    from.time, from.from, ts.dt, ts.end, t.end, t.dt
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn validate_simulation(&self, name: &str, sim: &Simulation) -> Result<(), (String, String)> {
         let p = format!("simulation.{name}");
         if !name
@@ -616,6 +760,7 @@ impl Case {
             )?;
             in_range(&format!("{p}.time.rho_inf"), t.rho_inf, 0.0, 1.0, "")?;
         }
+        self.validate_start(name, sim)?;
         if let Some(w) = sim.wall.elastic() {
             in_range(
                 &format!("{p}.wall.youngs_modulus"),
@@ -666,6 +811,15 @@ impl Case {
                         openings.join(", ")
                     ),
                 ));
+            }
+            if let Some(r) = bc.resistance {
+                if bc.profile.is_none() || bc.pressure.is_none() {
+                    return Err(field(
+                        &format!("{f}.resistance"),
+                        "a resistance goes with pressure = ... and profile = ...".into(),
+                    ));
+                }
+                in_range(&format!("{f}.resistance"), r, 0.0, 1e15, "Pa·s/m³")?;
             }
             if bc.profile.is_some() && bc.pressure.is_none() {
                 return Err(field(
@@ -895,6 +1049,10 @@ mod tests {
                 "geometry.carotid.ica_diameter",
             ),
             (
+                "[geometry.carotid]\n[mesh]\nlumen_size = 0.05\n",
+                "mesh.lumen_size",
+            ),
+            (
                 "[geometry.carotid]\nwall_thickness_ratio = 0.5\n",
                 "geometry.carotid.wall_thickness_ratio",
             ),
@@ -941,10 +1099,30 @@ mod tests {
         .unwrap();
         let s = &c.simulation["pulse"];
         assert_eq!(s.time.unwrap().rho_inf, 0.5);
+        assert_eq!(s.start, Start::Rest);
         let v = s.boundary["inlet"].velocity.as_ref().unwrap();
         assert_eq!(v.profile, VelocityProfile::Womersley);
         assert!(matches!(&v.flow, Signal::Waveform(w) if w.scale == 2e-6 && w.offset == 0.0));
         assert_eq!(s.boundary["outlet"].pressure, Some(Signal::Constant(0.0)));
+    }
+
+    /// Simulation `a` checkpoints every 0.1 s to 0.2 s; `s` steps to 0.3 s (its start last).
+    const STARTED: &str = "[simulation.a]\ntime = { dt = 0.01, end = 0.2 }\noutput = { checkpoint_every = 10 }\n\
+        [simulation.s]\ntime = { dt = 0.01, end = 0.3 }\n";
+
+    #[test]
+    fn a_start_from_a_checkpoint_parses() {
+        let c = parse(&format!(
+            "{TUBE_FLOW}{STARTED}start = {{ from = \"a\", time = 0.1 }}\n"
+        ))
+        .unwrap();
+        assert_eq!(
+            c.simulation["s"].start,
+            Start::From(StartFrom {
+                from: "a".into(),
+                time: 0.1
+            })
+        );
     }
 
     #[test]
@@ -1002,6 +1180,34 @@ mod tests {
             (
                 format!("{TUBE_FLOW}[simulation.s]\nwall = {{ youngs_modulus = 1e6, poisson_ratio = 0.3, density = 1e3 }}\n"),
                 "simulation.s.wall",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\npressure = 1.0\nresistance = 1e8\n"),
+                "simulation.s.boundary.inlet.resistance",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\npressure = 1.0\nprofile = \"plug\"\nresistance = -1.0\n"),
+                "simulation.s.boundary.inlet.resistance",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s]\nstart = \"steady\"\n"),
+                "simulation.s.start",
+            ),
+            (
+                format!("{TUBE_FLOW}[simulation.s]\nstart = \"later\"\n"),
+                "simulation.s.start",
+            ),
+            (
+                format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"b\", time = 0.1 }\n"),
+                "simulation.s.start.from",
+            ),
+            (
+                format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"a\", time = 0.15 }\n"),
+                "simulation.s.start.time",
+            ),
+            (
+                format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"a\", time = 0.005 }\n"),
+                "simulation.s.start.time",
             ),
         ];
         for (text, expected) in cases {

@@ -216,7 +216,7 @@ fn parameters(c: &StudyCase) -> Vec<(String, String)> {
     push(
         "mesh",
         format!(
-            "profile {} (case default){}{}{}",
+            "profile {} (case default){}{}{}{}",
             m.profile.name(),
             m.size.map(|v| format!(", size {v} D")).unwrap_or_default(),
             m.apex_size
@@ -224,6 +224,9 @@ fn parameters(c: &StudyCase) -> Vec<(String, String)> {
                 .unwrap_or_default(),
             m.sinus_size
                 .map(|v| format!(", sinus {v} D"))
+                .unwrap_or_default(),
+            m.lumen_size
+                .map(|v| format!(", lumen {v} D"))
                 .unwrap_or_default()
         ),
     );

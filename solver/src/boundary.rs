@@ -49,6 +49,8 @@ pub struct PressureOpening {
     /// The velocity's shape there when the case gives one (its flow signal is unused: the
     /// flow is an unknown).
     pub profile: Option<VelocityOpening>,
+    /// The resistance R in series [Pa·s/m³] (0: none): the opening sees p + R Q_out.
+    pub resistance: f64,
 }
 
 /// Every condition of a simulation on its mesh.
@@ -147,6 +149,7 @@ impl Conditions {
                     faces,
                     pressure: TimeSignal::new(p, case_dir, &format!("{field}.pressure"))?,
                     profile,
+                    resistance: bc.resistance.unwrap_or(0.0),
                 });
                 continue;
             }
@@ -314,24 +317,40 @@ impl Conditions {
             if p == 0.0 {
                 continue;
             }
-            for &f in faces {
-                let x = mesh.face_nodes(f);
-                for (l, w) in self.rule.points.iter().zip(&self.rule.weights) {
-                    let l = [l[0], l[1], l[2]];
-                    let (t1, t2) = tri6_tangents(&x, l);
-                    let n_da = t1.cross(&t2) * *w;
-                    let n = tri6_values(l);
-                    for a in 0..6 {
-                        let node = mesh.faces[f][a];
-                        for c in 0..3 {
-                            if let Some(d) = dofs.velocity_dof(node, c) {
-                                rhs[d] -= p * n[a] * n_da[c];
-                            }
+            for (d, n) in self.normal_integrals(mesh, dofs, faces) {
+                rhs[d] -= p * n;
+            }
+        }
+    }
+
+    /// N_d = ∫ φ_a n_c dA over `faces` (n outward) per velocity unknown d = (a, c), one entry
+    /// per face node and quadrature point: the flux out of a nodal velocity x is Σ N_d x_d,
+    /// and a pressure p loads the momentum rows with −p N.
+    pub fn normal_integrals(
+        &self,
+        mesh: &TaggedMesh,
+        dofs: &DofMap,
+        faces: &[usize],
+    ) -> Vec<(usize, f64)> {
+        let mut out = Vec::new();
+        for &f in faces {
+            let x = mesh.face_nodes(f);
+            for (l, w) in self.rule.points.iter().zip(&self.rule.weights) {
+                let l = [l[0], l[1], l[2]];
+                let (t1, t2) = tri6_tangents(&x, l);
+                let n_da = t1.cross(&t2) * *w;
+                let n = tri6_values(l);
+                for a in 0..6 {
+                    let node = mesh.faces[f][a];
+                    for c in 0..3 {
+                        if let Some(d) = dofs.velocity_dof(node, c) {
+                            out.push((d, n[a] * n_da[c]));
                         }
                     }
                 }
             }
         }
+        out
     }
 }
 

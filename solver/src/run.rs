@@ -23,9 +23,10 @@ use crate::output::{
 use crate::system::{FlowSystem, HeldMode, ModeRows, StepData};
 use crate::time::GeneralizedAlpha;
 use crate::wall::{Solid, WallWeights};
+use fem::dofmap::DofMap;
 use nalgebra::Vector3;
-use pipeline::case::{Case, Simulation, SolverSettings};
-use pipeline::mesh::{SurfaceTag, TaggedMesh};
+use pipeline::case::{Case, Simulation, SolverSettings, Start, StartFrom};
+use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use pipeline::sidecar::Sidecar;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -239,9 +240,11 @@ impl<'m> Run<'m> {
                 pvd.push((s as f64 * dt, format!("fields/{file}")));
             }
         }
-        if state.step == 0 && ga.is_some() {
-            self.write_fields(&state, "step_000000.vtu")?;
-            pvd = vec![(0.0, "fields/step_000000.vtu".into())];
+        if !restart && ga.is_some() {
+            // The start (at rest, or the state carried over) is the series' first frame.
+            let file = format!("step_{:06}.vtu", state.step);
+            self.write_fields(&state, &file)?;
+            pvd = vec![(state.time, format!("fields/{file}"))];
         }
 
         let mut values = vec![0.0; self.system.pattern.nnz()];
@@ -384,6 +387,138 @@ impl<'m> Run<'m> {
         // The residual history of a restarted run starts at the restart.
         pipeline::table::write_parquet(iter_path, &mut iteration_table(iterations))
             .map_err(|e| e.to_string())
+    }
+
+    /// The state a fresh run starts from, by the simulation's `start`: none for rest.
+    pub fn start(
+        &self,
+        case: &Case,
+        name: &str,
+        sidecar: &Sidecar,
+        paths: &RunPaths,
+    ) -> Result<Option<State>, String> {
+        match &self.sim.start {
+            Start::Rest => Ok(None),
+            Start::Steady => self.steady_start(case, name, sidecar, paths).map(Some),
+            Start::From(from) => self.start_from(case, from, paths).map(Some),
+        }
+    }
+
+    /// The steady flow under the conditions at t = 0 on the undeformed wall, as the state at
+    /// t = 0 (`start = "steady"`): velocity and pressure from the steady equations (the
+    /// accelerations zero), a flexible wall at rest. With a wall, the steady problem is solved
+    /// with the wall rigid (its lumen no-slip) and carried over node by node: the velocity-
+    /// shared wall has no steady state of its own to solve for, and at t = 0 it carries the
+    /// load the undeformed mesh stands for.
+    fn steady_start(
+        &self,
+        case: &Case,
+        name: &str,
+        sidecar: &Sidecar,
+        paths: &RunPaths,
+    ) -> Result<State, String> {
+        let t0 = Instant::now();
+        let (start, record) = if self.flexible() {
+            let mut rigid_case = case.clone();
+            let sim = rigid_case
+                .simulation
+                .get_mut(name)
+                .expect("this run's simulation");
+            sim.wall = pipeline::case::WallModel::Rigid;
+            // The LU the flexible run factors anyway, not the block preconditioner.
+            sim.solver.linear = pipeline::case::LinearMethod::FrozenLu;
+            let rigid = Run::new(&rigid_case, name, self.system.mesh, sidecar, paths)?;
+            let (solved, record) = rigid.steady_state()?;
+            let state = carry_over(&rigid.system.dofs, &solved, &self.system.dofs, true);
+            (state, record)
+        } else {
+            let start = self.steady_state()?;
+            self.system.renew_factors();
+            start
+        };
+        if !self.quiet {
+            let fluxes = self.opening_fluxes(&start);
+            println!(
+                "steady start at t = 0: {} nonlinear ({} linear) iterations, residual {:.2e} → {:.2e}, inflow {:.4e} m³/s, net outflow {:.1e}, {:.1} s",
+                record.nonlinear_iterations,
+                record.linear_iterations,
+                record.first_residual,
+                record.residual,
+                -fluxes[0].1,
+                fluxes.iter().map(|(_, q)| q).sum::<f64>(),
+                t0.elapsed().as_secs_f64()
+            );
+        }
+        Ok(start)
+    }
+
+    /// The state of simulation `from.from` at `from.time`, from its checkpoint there, carried
+    /// over node by node (`start = { from, time }`); the run's steps continue from it.
+    fn start_from(&self, case: &Case, from: &StartFrom, paths: &RunPaths) -> Result<State, String> {
+        let source = &case.simulation[&from.from];
+        let dt = source.time.expect("validated: the source is transient").dt;
+        let file = checkpoint_path(
+            &paths.mesh_dir.join(&from.from).join("checkpoints"),
+            (from.time / dt).round() as usize,
+        );
+        if !file.exists() {
+            return Err(format!(
+                "{}: no such file; start.from needs simulation {} run first",
+                file.display(),
+                from.from
+            ));
+        }
+        let mesh = self.system.mesh;
+        let flexible = source.wall.elastic().is_some();
+        let regions: &[Region] = if flexible {
+            &[Region::Fluid, Region::Wall]
+        } else {
+            &[Region::Fluid]
+        };
+        // The source's numbering: a function of the mesh and its regions alone.
+        let dofs = DofMap::new(mesh.points.len(), &mesh.tets, &mesh.regions, regions);
+        let saved = read_checkpoint(&file, dofs.n_dofs(), dofs.n_velocity(), flexible)?;
+        let mut state = carry_over(&dofs, &saved, &self.system.dofs, self.flexible());
+        let own_dt = self.sim.time.expect("validated: a start needs [time]").dt;
+        state.step = (from.time / own_dt).round() as usize;
+        state.time = state.step as f64 * own_dt;
+        if !self.quiet {
+            println!(
+                "start from {} at t = {} s ({})",
+                from.from,
+                from.time,
+                file.display()
+            );
+        }
+        Ok(state)
+    }
+
+    /// The steady solve under the conditions at t = 0, from rest, and its log row.
+    fn steady_state(&self) -> Result<(State, StepRecord), String> {
+        let n = self.system.n_dofs();
+        let rest = State::rest(n, self.system.dofs.n_velocity(), self.flexible());
+        let weights = Weights {
+            upwind: self.sim.solver.upwind,
+            ..Weights::STEADY
+        };
+        let mut values = vec![0.0; self.system.pattern.nnz()];
+        let mut rhs = vec![0.0; n];
+        match self.solve_step(
+            &rest,
+            0,
+            0.0,
+            &weights,
+            0.0,
+            0.0,
+            false,
+            &mut values,
+            &mut rhs,
+        ) {
+            Ok((solution, _, record, _)) => Ok((State { solution, ..rest }, record)),
+            Err((why, _)) => Err(format!(
+                "the steady start (time.start = \"steady\") at t = 0: {why}"
+            )),
+        }
     }
 
     /// ρ∞ of the time stepping (unused by a steady solve).
@@ -702,9 +837,16 @@ impl Run<'_> {
         dx: &[f64],
     ) -> Result<Vec<f64>, String> {
         let m = self.modes.len();
+        // A resistance's term R q² a, whose rows the held equations leave out of A, acts on
+        // the mode's own amplitude: z_j has amplitude δ_ij on mode i.
         let s = nalgebra::DMatrix::from_fn(m, m, |i, j| {
-            self.system
-                .mode_product(&self.modes[i], &kept[i], &responses[j])
+            let mode = &self.modes[i];
+            let series = if i == j {
+                mode.resistance * mode.flux * mode.flux
+            } else {
+                0.0
+            };
+            self.system.mode_product(mode, &kept[i], &responses[j]) + series
         });
         let rhs = nalgebra::DVector::from_fn(m, |i, _| {
             kept[i].residual - self.system.mode_product(&self.modes[i], &kept[i], dx)
@@ -717,6 +859,32 @@ impl Run<'_> {
                     .to_string()
             })
     }
+}
+
+/// `state`, numbered by `from`, renumbered by `to` node by node: velocity, fluid acceleration
+/// and pressure, and the wall's displacement and acceleration where both have a wall (a wall
+/// new to `to` starts at rest, with the rigid lumen's zero velocity).
+fn carry_over(from: &DofMap, state: &State, to: &DofMap, flexible: bool) -> State {
+    let mut out = State::rest(to.n_dofs(), to.n_velocity(), flexible);
+    out.step = state.step;
+    out.time = state.time;
+    let wall = flexible && !state.displacement.is_empty();
+    for node in 0..from.velocity_node.len() as u32 {
+        for c in 0..3 {
+            if let (Some(a), Some(b)) = (from.velocity_dof(node, c), to.velocity_dof(node, c)) {
+                out.solution[b] = state.solution[a];
+                out.acceleration[b] = state.acceleration[a];
+                if wall {
+                    out.displacement[b] = state.displacement[a];
+                    out.wall_acceleration[b] = state.wall_acceleration[a];
+                }
+            }
+        }
+        if let (Some(a), Some(b)) = (from.pressure_dof(node), to.pressure_dof(node)) {
+            out.solution[b] = state.solution[a];
+        }
+    }
+    out
 }
 
 /// Read the stage inputs and run simulation `name`.
@@ -751,6 +919,9 @@ pub fn run_simulation(
             run.system.dofs.n_pressure,
             mesh.count_region(pipeline::mesh::Region::Fluid)
         );
+    }
+    if !restart {
+        run.initial = run.start(case, name, &sidecar, paths)?;
     }
     run.run(restart)
 }

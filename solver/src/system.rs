@@ -165,6 +165,10 @@ pub struct HeldMode {
     pub held: Vec<usize>,
     /// Whether the start of a step is projected onto the mode (a profile) or not (the level).
     pub projects: bool,
+    /// A profile's resistance R in series and its outward flux per unit amplitude,
+    /// q = Σ N_d ψ_d: the opening's pressure p + R q a adds −R q² a to the mode's equation.
+    pub resistance: f64,
+    pub flux: f64,
 }
 
 impl HeldMode {
@@ -580,6 +584,7 @@ impl<'m> FlowSystem<'m> {
                     residual += w * (rhs[d] - ax);
                     rows.extend_from_slice(&values[a..b]);
                 }
+                residual -= m.resistance * m.flux * m.flux * m.amplitude(x);
                 ModeRows { residual, rows }
             })
             .collect();
@@ -609,21 +614,34 @@ impl<'m> FlowSystem<'m> {
         let mut modes: Vec<HeldMode> = conditions
             .pressure
             .iter()
-            .filter_map(|o| o.profile.as_ref())
-            .map(|o| {
+            .filter_map(|o| o.profile.as_ref().map(|profile| (o, profile)))
+            .map(|(o, profile)| {
                 let mut vector = Vec::new();
-                for (&node, v) in o.nodes.iter().zip(o.unit_flow_shape()) {
+                for (&node, v) in profile.nodes.iter().zip(profile.unit_flow_shape()) {
                     for c in 0..3 {
                         vector.push((self.dofs.velocity_dof(node, c).expect("fluid node"), v[c]));
                     }
                 }
                 let norm = vector.iter().map(|(_, s)| s * s).sum::<f64>().sqrt();
                 vector.iter_mut().for_each(|(_, s)| *s /= norm);
+                let flux = if o.resistance > 0.0 {
+                    let mut psi = vec![0.0; self.dofs.n_velocity()];
+                    vector.iter().for_each(|&(d, s)| psi[d] = s);
+                    conditions
+                        .normal_integrals(self.mesh, &self.dofs, &o.faces)
+                        .iter()
+                        .map(|&(d, n)| n * psi[d])
+                        .sum()
+                } else {
+                    0.0
+                };
                 HeldMode {
                     held: vector.iter().map(|&(d, _)| d).collect(),
                     equation: vector.clone(),
                     vector,
                     projects: true,
+                    resistance: o.resistance,
+                    flux,
                 }
             })
             .collect();
@@ -638,9 +656,19 @@ impl<'m> FlowSystem<'m> {
                 equation: vec![(pin, 1.0)],
                 held: vec![pin],
                 projects: false,
+                resistance: 0.0,
+                flux: 0.0,
             });
         }
         modes
+    }
+
+    /// Refactor the kept LU factors at the next solve: the matrix changes kind (a steady
+    /// solve's, without the mass term, before the steps').
+    pub fn renew_factors(&self) {
+        if let Some(solver) = self.frozen.lock().expect("not poisoned").as_mut() {
+            solver.preconditioner.stale = true;
+        }
     }
 
     /// FGMRES preconditioned by the kept LU factors of an earlier matrix ([`FrozenLu`]).

@@ -73,3 +73,102 @@ fn a_pressure_drop_drives_poiseuille_flow_through_profiled_openings() {
         100.0 * worst
     );
 }
+
+fn paths_of(dir: &std::path::Path, sim: &str) -> RunPaths {
+    RunPaths {
+        case_file_dir: dir.to_path_buf(),
+        geometry_dir: dir.to_path_buf(),
+        mesh_dir: dir.join("coarse"),
+        out_dir: dir.join("coarse").join(sim),
+    }
+}
+
+/// A resistance R in series with the inlet's pressure: the tube's Poiseuille resistance
+/// R_P = 8μL/(πR⁴) and R share the drop, so Q = Δp/(R_P + R). With R = R_P the flow halves.
+#[test]
+fn a_series_resistance_shares_the_pressure_drop() {
+    let (radius, length, dp, mu) = (0.01_f64, 0.04, 0.1, 4e-3);
+    let r_p = 8.0 * mu * length / (std::f64::consts::PI * radius.powi(4));
+    let text = CASE.replace(
+        "boundary.inlet = { pressure = 0.1, profile = \"parabolic\" }",
+        &format!(
+            "boundary.inlet = {{ pressure = 0.1, profile = \"parabolic\", resistance = {r_p:e} }}"
+        ),
+    );
+    let (case, dir, _, _) = build_tube("pressure_resistance", &text);
+    let paths = paths_of(&dir, "driven");
+    let _ = std::fs::remove_dir_all(&paths.out_dir);
+    let run = run_simulation(&case, "driven", &paths, false, true).unwrap();
+    let last = run.steps.last().unwrap();
+    let q_exact = dp / (r_p + r_p);
+    let q_err = (last.inflow - q_exact).abs() / q_exact;
+    println!(
+        "flow {:.6e} m³/s against Δp/(R_P + R) = {q_exact:.6e} ({:.3}%)",
+        last.inflow,
+        100.0 * q_err
+    );
+    assert!(q_err < 0.01, "flow off by {:.3}%", 100.0 * q_err);
+}
+
+/// Time stepping under constant pressures from `start = "steady"` starts on the steady flow:
+/// the first step's flow is the steady solve's to the solver tolerance (from rest it would
+/// be far below it, the flow taking viscous times to develop).
+#[test]
+fn a_steady_start_starts_on_the_steady_flow() {
+    let text = format!(
+        "{CASE}[simulation.started]\nstart = \"steady\"\ntime = {{ dt = 0.05, end = 0.1 }}\n\
+         solver = {{ nonlinear_tolerance = 1e-10 }}\noutput = {{ every = 1, checkpoint_every = 1 }}\n\
+         boundary.inlet = {{ pressure = 0.1, profile = \"parabolic\" }}\n\
+         boundary.outlet = {{ pressure = 0.0, profile = \"parabolic\" }}\n"
+    );
+    let (case, dir, _, _) = build_tube("pressure_started", &text);
+    let steady = run_simulation(&case, "driven", &paths_of(&dir, "driven"), false, true).unwrap();
+    let started =
+        run_simulation(&case, "started", &paths_of(&dir, "started"), false, true).unwrap();
+    let q = steady.steps.last().unwrap().inflow;
+    for step in &started.steps {
+        let err = (step.inflow - q).abs() / q;
+        println!(
+            "step {}: flow {:.6e} against the steady {q:.6e} ({err:.1e})",
+            step.step, step.inflow
+        );
+        assert!(
+            err < 1e-6,
+            "step {}: flow off the steady one by {err:e}",
+            step.step
+        );
+    }
+}
+
+/// `start = { from, time }` carries a run's checkpointed state into another: a second run that
+/// starts from the first's step 1 reproduces its step 2 bit for bit.
+#[test]
+fn a_start_from_another_run_continues_it() {
+    let transient = |name: &str, start: &str| {
+        format!(
+            "[simulation.{name}]\n{start}time = {{ dt = 0.02, end = 0.04 }}\n\
+             output = {{ every = 1, checkpoint_every = 1 }}\n\
+             boundary.inlet = {{ pressure = 0.1, profile = \"parabolic\" }}\n\
+             boundary.outlet = {{ pressure = 0.0, profile = \"parabolic\" }}\n"
+        )
+    };
+    let text = format!(
+        "{}{}{}",
+        CASE,
+        transient("first", ""),
+        transient("second", "start = { from = \"first\", time = 0.02 }\n")
+    );
+    let (case, dir, _, _) = build_tube("pressure_from", &text);
+    for sim in ["first", "second"] {
+        let _ = std::fs::remove_dir_all(paths_of(&dir, sim).out_dir);
+    }
+    let first = run_simulation(&case, "first", &paths_of(&dir, "first"), false, true).unwrap();
+    let second = run_simulation(&case, "second", &paths_of(&dir, "second"), false, true).unwrap();
+    assert_eq!(second.steps.len(), 1, "the second run takes step 2 only");
+    assert_eq!(second.state.step, 2);
+    assert!(
+        first.state.solution == second.state.solution,
+        "step 2 differs"
+    );
+    assert!(first.state.acceleration == second.state.acceleration);
+}

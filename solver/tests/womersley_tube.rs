@@ -18,6 +18,10 @@ use solver::signal::TimeSignal;
 use solver::womersley::Womersley;
 use std::f64::consts::PI;
 use std::fmt::Write;
+use std::sync::OnceLock;
+
+/// Element size on the lumen, × D.
+const LUMEN_SIZE: f64 = 0.05;
 
 /// Worst errors over the second period (centreline velocity, mean WSS) and their peaks.
 struct Errors {
@@ -37,11 +41,9 @@ fn womersley_centreline_velocity_in_the_rigid_tube() {
     );
 }
 
-/// Misses its target on the coarse mesh (8.2% against 2%: h ≈ 0.3 R, while the Stokes layer
-/// of the fourth harmonic is 0.18 R thick); run with `--ignored` after changing the wall shear
-/// recovery or the mesh.
+/// Needs the lumen's layer refined: with the coarse tube's h ≈ 0.3 R throughout, against the
+/// fourth harmonic's Stokes layer of √2 R/α₄ ≈ 0.18 R, the error was 8.2%.
 #[test]
-#[ignore]
 fn womersley_wall_shear_stress_in_the_rigid_tube() {
     let e = simulate();
     assert!(
@@ -51,7 +53,13 @@ fn womersley_wall_shear_stress_in_the_rigid_tube() {
     );
 }
 
-fn simulate() -> Errors {
+/// The run both tests read, made once.
+fn simulate() -> &'static Errors {
+    static ERRORS: OnceLock<Errors> = OnceLock::new();
+    ERRORS.get_or_init(run_womersley)
+}
+
+fn run_womersley() -> Errors {
     let (r, l, rho, mu, alpha) = (0.01, 0.03, 1000.0, 4e-3, 4.0);
     let omega = alpha * alpha * mu / (rho * r * r);
     let period = 2.0 * PI / omega;
@@ -74,6 +82,7 @@ fn simulate() -> Errors {
     );
     let text = format!(
         "[geometry.tube]\ndiameter = {}\nlength = {l}\nwall_thickness = 0.002\n\
+         [mesh]\nlumen_size = {LUMEN_SIZE}\n\
          [fluid]\ndensity = {rho}\nviscosity = {mu}\n\
          [simulation.womersley]\ntime = {{ dt = {dt:e}, end = {:e} }}\n\
          output = {{ every = 1000, checkpoint_every = 0 }}\n\

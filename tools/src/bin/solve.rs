@@ -7,7 +7,7 @@
 //! `--restart` a run resumes from its latest checkpoint.
 
 use clap::Parser;
-use pipeline::case::{Case, Signal};
+use pipeline::case::{Case, Signal, Start};
 use pipeline::stamp::Inputs;
 use solver::run::{run_simulation, RunPaths};
 use std::path::{Path, PathBuf};
@@ -79,6 +79,19 @@ fn solve_inputs(case_file: &Path, case: &Case, name: &str, paths: &RunPaths) -> 
             .file(&paths.mesh_dir.join("boundary.vtu"))?
             .file(&paths.geometry_dir.join("geometry.json"))?;
         if let Some(sim) = case.simulation.get(name) {
+            // The checkpoint it starts from: rerun when that run changes it.
+            if let Start::From(from) = &sim.start {
+                if let Some(t) = case.simulation.get(&from.from).and_then(|s| s.time) {
+                    let file = solver::output::checkpoint_path(
+                        &paths.mesh_dir.join(&from.from).join("checkpoints"),
+                        (from.time / t.dt).round() as usize,
+                    );
+                    // A missing one is the run's error to report, with what to run first.
+                    if file.exists() {
+                        i = i.file(&file)?;
+                    }
+                }
+            }
             for bc in sim.boundary.values() {
                 let signals = [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()];
                 for signal in signals.into_iter().flatten() {

@@ -368,7 +368,7 @@ fn womersley_wall_shear_stress_history_through_the_extraction() {
     use std::f64::consts::PI;
     use std::fmt::Write;
 
-    let (r, l, rho, mu, alpha) = (R, 0.015, 1000.0, MU, 4.0);
+    let (r, l, rho, mu, alpha) = (R, 0.02, 1000.0, MU, 4.0);
     let omega = alpha * alpha * mu / (rho * r * r);
     let period = 2.0 * PI / omega;
     let q_mean = 0.05 * PI * r * r;

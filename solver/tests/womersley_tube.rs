@@ -60,7 +60,7 @@ fn simulate() -> &'static Errors {
 }
 
 fn run_womersley() -> Errors {
-    let (r, l, rho, mu, alpha) = (0.01, 0.015, 1000.0, 4e-3, 4.0);
+    let (r, l, rho, mu, alpha) = (0.01, 0.02, 1000.0, 4e-3, 4.0);
     let omega = alpha * alpha * mu / (rho * r * r);
     let period = 2.0 * PI / omega;
     let q_mean = 0.05 * PI * r * r; // mean velocity 5 cm/s

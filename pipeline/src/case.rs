@@ -1107,7 +1107,8 @@ mod tests {
     }
 
     /// Simulation `a` checkpoints every 0.1 s to 0.2 s; `s` steps to 0.3 s (its start last).
-    const STARTED: &str = "[simulation.a]\ntime = { dt = 0.01, end = 0.2 }\noutput = { checkpoint_every = 10 }\n\
+    const STARTED: &str =
+        "[simulation.a]\ntime = { dt = 0.01, end = 0.2 }\noutput = { checkpoint_every = 10 }\n\
         [simulation.s]\ntime = { dt = 0.01, end = 0.3 }\n";
 
     #[test]

@@ -456,11 +456,7 @@ impl<'m> Run<'m> {
     /// over node by node (`start = { from, time }`); the run's steps continue from it.
     fn start_from(&self, case: &Case, from: &StartFrom, paths: &RunPaths) -> Result<State, String> {
         let source = &case.simulation[&from.from];
-        let dt = source.time.expect("validated: the source is transient").dt;
-        let file = checkpoint_path(
-            &paths.mesh_dir.join(&from.from).join("checkpoints"),
-            (from.time / dt).round() as usize,
-        );
+        let file = start_checkpoint(case, from, &paths.mesh_dir);
         if !file.exists() {
             return Err(format!(
                 "{}: no such file; start.from needs simulation {} run first",
@@ -516,7 +512,7 @@ impl<'m> Run<'m> {
         ) {
             Ok((solution, _, record, _)) => Ok((State { solution, ..rest }, record)),
             Err((why, _)) => Err(format!(
-                "the steady start (time.start = \"steady\") at t = 0: {why}"
+                "the steady start (start = \"steady\") at t = 0: {why}"
             )),
         }
     }
@@ -859,6 +855,19 @@ impl Run<'_> {
                     .to_string()
             })
     }
+}
+
+/// The checkpoint a `start = { from, time }` reads: the source simulation's at that time, in
+/// the mesh folder `mesh_dir` (validated: the source is transient and checkpoints there).
+pub fn start_checkpoint(case: &Case, from: &StartFrom, mesh_dir: &Path) -> PathBuf {
+    let dt = case.simulation[&from.from]
+        .time
+        .expect("validated: the source is transient")
+        .dt;
+    checkpoint_path(
+        &mesh_dir.join(&from.from).join("checkpoints"),
+        (from.time / dt).round() as usize,
+    )
 }
 
 /// `state`, numbered by `from`, renumbered by `to` node by node: velocity, fluid acceleration

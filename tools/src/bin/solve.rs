@@ -81,15 +81,10 @@ fn solve_inputs(case_file: &Path, case: &Case, name: &str, paths: &RunPaths) -> 
         if let Some(sim) = case.simulation.get(name) {
             // The checkpoint it starts from: rerun when that run changes it.
             if let Start::From(from) = &sim.start {
-                if let Some(t) = case.simulation.get(&from.from).and_then(|s| s.time) {
-                    let file = solver::output::checkpoint_path(
-                        &paths.mesh_dir.join(&from.from).join("checkpoints"),
-                        (from.time / t.dt).round() as usize,
-                    );
-                    // A missing one is the run's error to report, with what to run first.
-                    if file.exists() {
-                        i = i.file(&file)?;
-                    }
+                let file = solver::run::start_checkpoint(case, from, &paths.mesh_dir);
+                // A missing one is the run's error to report, with what to run first.
+                if file.exists() {
+                    i = i.file(&file)?;
                 }
             }
             for bc in sim.boundary.values() {

@@ -8,7 +8,7 @@ profile := env_var_or_default("PROFILE", "coarse")
 out := "out"
 bin := "target/release"
 # The cases of the default study (files in cases/).
-cases := "tube carotid"
+cases := "tube tube-flow carotid"
 # `just force=--force all` reruns stages whose inputs are unchanged.
 force := ""
 

@@ -13,12 +13,14 @@ use std::process::Command;
 const REPORT: &str = env!("CARGO_BIN_EXE_report");
 
 /// The figures the fixture's study must produce: every figure of the paper the report echoes.
-const FIGURES: [&str; 10] = [
+const FIGURES: [&str; 12] = [
     "validation_tube_wave_wave_speed",
+    "validation_tube-flow_womersley_womersley_wss",
     "fig3_tube_wall_displacement",
     "fig5_carotid_steady_profiles",
     "fig6_carotid_steady_midplane_pressure",
     "fig7_carotid_waveforms",
+    "fig7_tube-flow_waveforms",
     "fig8_carotid_wss_histories",
     "fig9_carotid_wss_sinus",
     "fig10_carotid_section_A",
@@ -44,6 +46,7 @@ fn run_report(fx: &report_fixture::Fixture, extra: &[&str]) -> Stage {
         &cases,
         "--cases",
         "tube",
+        "tube-flow",
         "carotid",
     ];
     args.extend_from_slice(extra);
@@ -103,6 +106,7 @@ fn report_builds_every_figure_as_png_and_svg() {
     for expected in [
         "ICA angle",                           // case parameters
         "Poiseuille mean WSS",                 // validation.parquet
+        "Womersley worst WSS error",           // its labelled rows
         "Moens–Korteweg",                      // analytic wave speeds
         "pulsatile-flexible",                  // run statistics
         "min Jacobian",                        // the flexible run's extra columns

@@ -3,15 +3,21 @@
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
-    let found = [
+    let candidates = [
         "/usr/lib/x86_64-linux-gnu",
         "/usr/lib/aarch64-linux-gnu",
         "/usr/lib",
         "/usr/local/lib",
     ]
-    .iter()
-    .any(|dir| std::path::Path::new(dir).join("libumfpack.so").exists());
-    if !found {
+    .map(|dir| std::path::Path::new(dir).join("libumfpack.so"));
+    // Watch the library where it is, or, while it is missing, every place it may appear
+    // (a missing path reruns this script on each build): otherwise cargo would replay the
+    // warning below from its cache after the set-up had installed it.
+    let found = candidates.iter().find(|path| path.exists());
+    for path in found.map_or(&candidates[..], std::slice::from_ref) {
+        println!("cargo:rerun-if-changed={}", path.display());
+    }
+    if found.is_none() {
         println!(
             "cargo:warning=libumfpack.so not found: install SuiteSparse and OpenBLAS \
              (`bash tools/setup.sh`, or `apt-get install libsuitesparse-dev libopenblas-dev`)"

@@ -24,7 +24,7 @@ pub mod tube;
 use fields::{output_steps, OutputStep, Snapshot};
 use locate::{Location, Locator};
 use nalgebra::Vector3;
-use pipeline::case::{BoundaryCondition, Case, GeometryKind, Signal, VelocityProfile};
+use pipeline::case::{AnalyticFlow, Case, GeometryKind, Signal};
 use pipeline::mesh::{Point, Region, SurfaceTag, TaggedMesh};
 use pipeline::sidecar::Sidecar;
 use pipeline::vtu::Field;
@@ -611,8 +611,11 @@ pub fn extract_simulation(
                 &all_wss,
                 &opening_values,
             )?;
-            if let Some(t) = validation {
+            if let Some((t, history)) = validation {
                 write_table(&tmp, "validation.parquet", &t)?;
+                if let Some(h) = history {
+                    write_table(&tmp, "womersley_wss.parquet", &h)?;
+                }
             }
         }
         Ok(Summary {
@@ -810,14 +813,6 @@ fn step_output(
     }
 }
 
-/// The inlet's velocity condition, if it has one.
-fn inlet_velocity<'c>(case: &'c Case, name: &str) -> Option<&'c pipeline::case::VelocityCondition> {
-    case.simulation[name]
-        .boundary
-        .get("inlet")
-        .and_then(|b: &BoundaryCondition| b.velocity.as_ref())
-}
-
 /// Errors against the analytic flows of a tube whose inlet carries a Poiseuille (parabolic,
 /// constant flow) or Womersley profile; `None` for other inlets.
 ///
@@ -825,7 +820,8 @@ fn inlet_velocity<'c>(case: &'c Case, name: &str) -> Option<&'c pipeline::case::
 /// of the recovered field) and the worst lumen node there (|τ_w − τ ẑ|), against
 /// τ = 4μQ/(πR³); the pressure drop between the openings' mean pressures against 8μLQ/(πR⁴).
 /// Womersley, last period: the worst error of the mean axial WSS over the middle third against
-/// the analytic τ(t), relative to the analytic peak.
+/// the analytic τ(t), relative to the analytic peak; and that history, a row per step
+/// (`time`, `measured`, `analytic`).
 #[allow(clippy::too_many_arguments)]
 fn validation(
     case: &Case,
@@ -838,8 +834,8 @@ fn validation(
     times: &[f64],
     wss: &[Vec<Vector3<f64>>],
     openings: &[Vec<(f64, f64)>],
-) -> Result<Option<Table>, ExtractError> {
-    let Some(inlet) = inlet_velocity(case, name) else {
+) -> Result<Option<(Table, Option<Table>)>, ExtractError> {
+    let Some(flow) = case.simulation[name].analytic_flow() else {
         return Ok(None);
     };
     let fluid = solver::fluid::Fluid::from(case.fluid.expect("validated"));
@@ -866,8 +862,9 @@ fn validation(
         t.push(&[S(q), F(measured), F(analytic), F(error)]);
     };
     let pi = std::f64::consts::PI;
-    match (inlet.profile, &inlet.flow) {
-        (VelocityProfile::Parabolic, Signal::Constant(q)) => {
+    let mut history = None;
+    match flow {
+        AnalyticFlow::Poiseuille(q) => {
             let last = wss.len() - 1;
             let tau = 4.0 * viscosity * q / (pi * radius.powi(3));
             let mean = mean_axial(&wss[last]);
@@ -898,7 +895,7 @@ fn validation(
                 (dp - dp_exact).abs() / dp_exact,
             );
         }
-        (VelocityProfile::Womersley, flow) => {
+        AnalyticFlow::Womersley(flow) => {
             let field = format!("simulation.{name}.boundary.inlet.velocity.flow");
             let exact = TimeSignal::new(flow, &paths.case_file_dir, &field)
                 .and_then(|s| s.womersley(radius, &fluid))
@@ -907,9 +904,11 @@ fn validation(
                 })?;
             let cycle = indices::last_cycle(times, Some(exact.period()));
             let (mut worst, mut peak, mut peak_measured) = (0.0f64, 0.0f64, 0.0f64);
+            let mut h = Table::new(&["time", "measured", "analytic"]);
             for k in cycle {
                 let measured = mean_axial(&wss[k]);
                 let analytic = exact.wall_shear_stress(times[k]);
+                h.push(&[F(times[k]), F(measured), F(analytic)]);
                 worst = worst.max((measured - analytic).abs());
                 peak = peak.max(analytic.abs());
                 peak_measured = peak_measured.max(measured.abs());
@@ -921,8 +920,8 @@ fn validation(
                 (peak_measured - peak).abs() / peak,
             );
             row("wss_history_worst_error", worst, peak, worst / peak);
+            history = Some(h);
         }
-        _ => return Ok(None),
     }
-    Ok(Some(t))
+    Ok(Some((t, history)))
 }

@@ -466,5 +466,21 @@ fn womersley_wall_shear_stress_history_through_the_extraction() {
                 );
             }
         }
+        if recovery == Recovery::Projection {
+            // What a user's Python reads: every table with its documented columns, the
+            // Womersley history among them, and the surface VTUs.
+            let out = std::process::Command::new("python3")
+                .arg(repo().join("tests/python/check_extract.py"))
+                .arg(p.sim_dir.join("extract"))
+                .args([&summary.steps.to_string(), "1", "validation", "womersley"])
+                .output()
+                .expect("python3 runs");
+            assert!(
+                out.status.success(),
+                "pyarrow/meshio check failed:\n{}{}",
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
     }
 }

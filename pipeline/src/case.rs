@@ -56,6 +56,31 @@ pub struct Simulation {
     pub output: OutputSettings,
 }
 
+/// A flow with a closed-form solution in a straight rigid tube, from the inlet's condition.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AnalyticFlow<'a> {
+    /// A parabolic inlet with a constant flow rate Q [m³/s]: Poiseuille flow.
+    Poiseuille(f64),
+    /// A Womersley inlet with this flow rate: Womersley flow.
+    Womersley(&'a Signal),
+}
+
+impl Simulation {
+    /// The analytic flow this simulation reproduces in a straight tube, if any: a rigid wall
+    /// and an inlet that prescribes a Poiseuille (constant flow) or Womersley profile.
+    pub fn analytic_flow(&self) -> Option<AnalyticFlow<'_>> {
+        if self.wall.elastic().is_some() {
+            return None;
+        }
+        let inlet = self.boundary.get("inlet")?.velocity.as_ref()?;
+        match (inlet.profile, &inlet.flow) {
+            (VelocityProfile::Parabolic, Signal::Constant(q)) => Some(AnalyticFlow::Poiseuille(*q)),
+            (VelocityProfile::Womersley, flow) => Some(AnalyticFlow::Womersley(flow)),
+            _ => None,
+        }
+    }
+}
+
 /// The artery wall: `wall = "rigid"` (the default) or an elastic wall,
 /// `wall = { youngs_modulus = 3e5, poisson_ratio = 0.49, density = 1000.0, ends = "clamped" }`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -3,7 +3,7 @@
 use crate::plot::{self, Field, FieldPanel, LinePanel, Lines, Mark, Scale, Series};
 use crate::table::{ReportError, Table};
 use crate::{files, html, validation, Contents, FigureOut, Study, StudyCase, FLEXIBLE, RIGID};
-use pipeline::case::GeometryKind;
+use pipeline::case::{AnalyticFlow, GeometryKind};
 use solver::signal::TimeSignal;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -31,6 +31,7 @@ pub fn all(study: &Study, dir: &Path, out: &mut Contents) -> Result<(), ReportEr
             "tube" => {
                 tube_wall(study, c, dir, out)?;
                 wave_speed(study, c, dir, out)?;
+                womersley_wss(study, c, dir, out)?;
             }
             _ => {
                 steady_profiles(study, c, dir, out)?;
@@ -105,6 +106,15 @@ fn period(c: &StudyCase, simulation: &str) -> Option<f64> {
         .reduce(f64::max)
 }
 
+/// The simulations of a case whose wall moves (those a wave can be measured in).
+fn flexible_simulations(c: &StudyCase) -> impl Iterator<Item = &str> {
+    c.case
+        .simulation
+        .iter()
+        .filter(|(_, s)| s.wall.elastic().is_some())
+        .map(|(n, _)| n.as_str())
+}
+
 /// The tube's radial wall displacement along its length at t = 8 ms (Fig. 3).
 fn tube_wall(
     study: &Study,
@@ -113,7 +123,7 @@ fn tube_wall(
     out: &mut Contents,
 ) -> Result<(), ReportError> {
     let mut series = Vec::new();
-    for name in c.case.simulation.keys() {
+    for name in flexible_simulations(c) {
         let path = study.simulation_dir(&c.case, name).join(files::WALL_RADIAL);
         let cols = ["step", "time", "z", "radial_displacement"];
         let Some(t) = Table::read(&path, &cols)? else {
@@ -179,16 +189,9 @@ fn wave_speed(
         .fluid
         .map(|f| f.density)
         .unwrap_or(validation::PAPER_DENSITY);
-    for (name, sim) in &c.case.simulation {
-        // The wall's material from the simulation (the paper's for a rigid one, which has no
-        // wave to measure and no table).
-        let (e, nu) = sim.wall.elastic().map_or(
-            (
-                validation::PAPER_YOUNG_MODULUS,
-                validation::PAPER_POISSON_RATIO,
-            ),
-            |w| (w.youngs_modulus, w.poisson_ratio),
-        );
+    for name in flexible_simulations(c) {
+        let wall = c.case.simulation[name].wall.elastic().expect("flexible");
+        let (e, nu) = (wall.youngs_modulus, wall.poisson_ratio);
         let analytic = validation::wave_speeds(d, h, e, nu, rho);
         let path = study.simulation_dir(&c.case, name).join(files::WAVE_SPEED);
         let Some(t) = Table::read(&path, &["station", "z", "arrival_time", "speed"])? else {
@@ -957,13 +960,87 @@ fn indices(
     Ok(())
 }
 
+/// The mean WSS over the tube's middle third against the Womersley solution over the last
+/// period, for each simulation with a Womersley inlet (validation).
+fn womersley_wss(
+    study: &Study,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    for (name, sim) in &c.case.simulation {
+        let Some(AnalyticFlow::Womersley(_)) = sim.analytic_flow() else {
+            continue;
+        };
+        let path = study
+            .simulation_dir(&c.case, name)
+            .join(files::WOMERSLEY_WSS);
+        let Some(t) = Table::read(&path, &["time", "measured", "analytic"])? else {
+            missing(
+                out,
+                &format!("Womersley WSS, {} {name}", c.case.name),
+                &path,
+            );
+            continue;
+        };
+        let (time, measured, analytic) = (t.f64("time")?, t.f64("measured")?, t.f64("analytic")?);
+        let Some(&t0) = time.first() else {
+            continue;
+        };
+        let curve = |v: &[f64]| -> Vec<(f64, f64)> {
+            time.iter().zip(v).map(|(t, v)| (t - t0, *v)).collect()
+        };
+        let peak = analytic.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = measured
+            .iter()
+            .zip(&analytic)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let fig = Lines {
+            panels: vec![LinePanel {
+                title: "Mean axial WSS over the middle third".into(),
+                x_label: format!("time into the last period, from t = {t0:.3} s [s]"),
+                y_label: "WSS [Pa]".into(),
+                series: vec![
+                    Series {
+                        label: "Womersley (Bessel functions)".into(),
+                        points: curve(&analytic),
+                        colour: 1,
+                        markers: false,
+                    },
+                    Series {
+                        label: "computed".into(),
+                        points: curve(&measured),
+                        colour: 0,
+                        markers: true,
+                    },
+                ],
+            }],
+            columns: 1,
+            panel_size: (900, 500),
+        };
+        save(
+            &fig,
+            dir,
+            format!("validation_{}_{name}_womersley_wss", c.case.name),
+            format!("Validation — {} {name}: Womersley wall shear stress", c.case.name),
+            format!(
+                "Axial wall shear stress averaged over the middle third of the lumen at each step                  of the last period, against the Womersley solution of the inlet's flow rate;                  worst difference {:.2}% of the analytic peak {:.4} Pa.",
+                100.0 * worst / peak,
+                peak
+            ),
+            out,
+        )?;
+    }
+    Ok(())
+}
+
 /// Poiseuille, Womersley and other checks the extract stage measured against analytic values.
 fn validation_table(study: &Study, c: &StudyCase, out: &mut Contents) -> Result<(), ReportError> {
     for name in c.case.simulation.keys() {
         let path = study.simulation_dir(&c.case, name).join(files::VALIDATION);
         let cols = ["quantity", "measured", "analytic", "relative_error"];
         let Some(t) = Table::read(&path, &cols)? else {
-            if kind(c) == "tube" {
+            if kind(c) == "tube" && c.case.simulation[name].analytic_flow().is_some() {
                 missing(out, &format!("validation, {} {name}", c.case.name), &path);
             }
             continue;
@@ -977,7 +1054,7 @@ fn validation_table(study: &Study, c: &StudyCase, out: &mut Contents) -> Result<
         for i in 0..t.len() {
             out.validation.push(html::ValidationRow {
                 source: format!("{} {name}", c.case.name),
-                quantity: q[i].clone(),
+                quantity: validation::label(&q[i]).to_string(),
                 measured: m[i],
                 analytic: a[i],
                 relative_error: e[i],

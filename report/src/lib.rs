@@ -46,8 +46,9 @@ pub mod files {
     pub const WALL_RADIAL: &str = "extract/wall_radial.parquet";
     pub const WAVE_SPEED: &str = "extract/wave_speed.parquet";
     pub const VALIDATION: &str = "extract/validation.parquet";
+    pub const WOMERSLEY_WSS: &str = "extract/womersley_wss.parquet";
     /// Every table a simulation folder may hold that the report reads.
-    pub const ALL: [&str; 11] = [
+    pub const ALL: [&str; 12] = [
         LOG,
         PROFILES,
         SECONDARY,
@@ -59,6 +60,7 @@ pub mod files {
         WALL_RADIAL,
         WAVE_SPEED,
         VALIDATION,
+        WOMERSLEY_WSS,
     ];
 }
 

@@ -1,14 +1,23 @@
-//! The analytic pulse-wave speeds the tube's measured speed is compared with.
-//!
-//! The wall's material is the paper's (Sec. 3): until the case file carries the wall's
-//! properties the report takes them from there; the tube's dimensions are the case's.
+//! The analytic values the measured ones are compared with: the tube's pulse-wave speeds (from
+//! the case's dimensions and wall), and the names of the extract stage's validation rows.
 
-/// Young's modulus of the tube wall [Pa] (the paper, Sec. 3).
-pub const PAPER_YOUNG_MODULUS: f64 = 1.0e6;
-/// Poisson's ratio of the tube wall (the paper, Sec. 3).
-pub const PAPER_POISSON_RATIO: f64 = 0.3;
-/// Fluid density of the tube case [kg/m³] (the paper, Sec. 3).
+/// Fluid density of the tube case [kg/m³] (the paper, Sec. 3), for a case without a fluid.
 pub const PAPER_DENSITY: f64 = 1.0e3;
+
+/// The reader's name of a row of `extract/validation.parquet` (docs/extract.md); an unknown
+/// quantity is shown as it is.
+pub fn label(quantity: &str) -> &str {
+    match quantity {
+        "wss_mean_middle_third" => "Poiseuille mean WSS, middle third [Pa]",
+        "wss_worst_node_middle_third" => "Poiseuille WSS at the worst node, middle third [Pa]",
+        "pressure_drop" => "Poiseuille pressure drop [Pa]",
+        "wss_history_peak" => "Womersley peak of the mean WSS, last period [Pa]",
+        "wss_history_worst_error" => {
+            "Womersley worst WSS error, last period (against the peak) [Pa]"
+        }
+        other => other,
+    }
+}
 
 /// A reference wave speed with the formula it comes from.
 pub struct WaveSpeed {

@@ -1,7 +1,7 @@
 """Read the extract stage's outputs as a user's Python would: every Parquet table with pyarrow
 (exactly the documented columns, in order, and their sizes), the surface VTUs with meshio
 (quadratic triangles with the documented point arrays). Usage:
-check_extract.py EXTRACT_DIR STEPS SECTIONS [tube-moving] [validation]"""
+check_extract.py EXTRACT_DIR STEPS SECTIONS [tube-moving] [validation] [womersley]"""
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -32,6 +32,8 @@ if "tube-moving" in flags:
     COLUMNS["wave_speed.parquet"] = ["station", "z", "arrival_time", "speed"]
 if "validation" in flags:
     COLUMNS["validation.parquet"] = ["quantity", "measured", "analytic", "relative_error"]
+if "womersley" in flags:
+    COLUMNS["womersley_wss.parquet"] = ["time", "measured", "analytic"]
 
 tables = {}
 for name, columns in COLUMNS.items():

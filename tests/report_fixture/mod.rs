@@ -42,13 +42,16 @@ pub fn study(root: &Path, repo: &Path) -> Fixture {
     let cases = root.join("cases");
     let out = root.join("out");
     std::fs::create_dir_all(cases.join("waveforms")).unwrap();
-    std::fs::copy(
-        repo.join("cases/waveforms/ica_flow_normalized.txt"),
-        cases.join("waveforms/ica_flow_normalized.txt"),
-    )
-    .unwrap();
-    // The study's own case files: the tube's `wave` and the carotid's rigid and flexible runs.
-    for case in ["tube", "carotid"] {
+    for waveform in ["ica_flow_normalized.txt", "four_harmonics.txt"] {
+        std::fs::copy(
+            repo.join("cases/waveforms").join(waveform),
+            cases.join("waveforms").join(waveform),
+        )
+        .unwrap();
+    }
+    // The study's own case files: the tube's `wave`, the rigid tube's analytic flows and the
+    // carotid's rigid and flexible runs.
+    for case in ["tube", "tube-flow", "carotid"] {
         std::fs::copy(
             repo.join(format!("cases/{case}.toml")),
             cases.join(format!("{case}.toml")),
@@ -58,6 +61,7 @@ pub fn study(root: &Path, repo: &Path) -> Fixture {
 
     let p = "coarse";
     tube_tables(&out.join("tube").join(p).join("wave"));
+    tube_flow_tables(&out.join("tube-flow").join(p));
     let carotid_dir = out.join("carotid").join(p);
     log(&carotid_dir.join("steady/log.parquet"), 1, 0.0, false);
     log(
@@ -156,19 +160,57 @@ fn tube_tables(dir: &Path) {
             col_f("speed", vec![c; 5]),
         ],
     );
-    write(
-        &dir.join("extract/validation.parquet"),
+}
+
+/// The rigid tube's Poiseuille and Womersley runs: their logs, validation rows and the
+/// Womersley WSS history over a period.
+fn tube_flow_tables(dir: &Path) {
+    log(&dir.join("poiseuille/log.parquet"), 1, 0.0, false);
+    log(&dir.join("womersley/log.parquet"), 150, 0.196, false);
+    let rows = |quantities: &[&str], measured: Vec<f64>, analytic: Vec<f64>| {
+        let error = measured
+            .iter()
+            .zip(&analytic)
+            .map(|(m, a)| ((m - a) / a).abs())
+            .collect();
         vec![
             col_s(
                 "quantity",
-                vec![
-                    "Poiseuille mean WSS [Pa]".into(),
-                    "Womersley centreline velocity [m/s]".into(),
-                ],
+                quantities.iter().map(|q| q.to_string()).collect(),
             ),
-            col_f("measured", vec![0.01031, 0.1017]),
-            col_f("analytic", vec![0.01028, 0.1015]),
-            col_f("relative_error", vec![0.0031, 0.0017]),
+            col_f("measured", measured),
+            col_f("analytic", analytic),
+            col_f("relative_error", error),
+        ]
+    };
+    write(
+        &dir.join("poiseuille/extract/validation.parquet"),
+        rows(
+            &["wss_mean_middle_third", "pressure_drop"],
+            vec![0.15994, 0.63994],
+            vec![0.16, 0.64],
+        ),
+    );
+    write(
+        &dir.join("womersley/extract/validation.parquet"),
+        rows(
+            &["wss_history_peak", "wss_history_worst_error"],
+            vec![0.1002, 0.0014],
+            vec![0.1, 0.1],
+        ),
+    );
+    let time: Vec<f64> = (100..=150).map(|k| 0.196 * k as f64).collect();
+    let analytic: Vec<f64> = time
+        .iter()
+        .map(|t| 0.05 + 0.05 * (0.64 * t).cos())
+        .collect();
+    let measured = analytic.iter().map(|v| v * 1.01).collect();
+    write(
+        &dir.join("womersley/extract/womersley_wss.parquet"),
+        vec![
+            col_f("time", time),
+            col_f("measured", measured),
+            col_f("analytic", analytic),
         ],
     );
 }

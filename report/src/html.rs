@@ -4,7 +4,7 @@
 
 use crate::table::{ReportError, Table};
 use crate::{files, Contents, Study, StudyCase};
-use pipeline::case::{Case, GeometryKind, Signal, VelocityProfile};
+use pipeline::case::{Case, GeometryKind, LinearMethod, Signal, Start, VelocityProfile};
 use std::fmt::Write;
 
 pub struct WaveSpeedRow {
@@ -170,9 +170,10 @@ fn signal(s: &Signal, unit: &str) -> String {
     match s {
         Signal::Constant(v) => format!("{} {unit}", num(*v)),
         Signal::Waveform(w) => format!(
-            "{} × w(t) + {} {unit}, w = {}",
+            "{} × w(t) {} {} {unit}, w = {}",
             num(w.scale),
-            num(w.offset),
+            if w.offset < 0.0 { "−" } else { "+" },
+            num(w.offset.abs()),
             w.waveform.display()
         ),
     }
@@ -247,13 +248,18 @@ fn parameters(c: &StudyCase) -> Vec<(String, String)> {
             match s.wall.elastic() {
                 None => "rigid".to_string(),
                 Some(w) => format!(
-                    "elastic: E = {:.3e} Pa, ν = {}, ρ_s = {} kg/m³, ends {:?}{}",
+                    "elastic: E = {:.3e} Pa, ν = {}, ρ_s = {} kg/m³, ends {:?}{}{}",
                     w.youngs_modulus,
                     w.poisson_ratio,
                     w.density,
                     w.ends,
                     if w.external_pressure != 0.0 {
                         format!(", outer pressure {} Pa", w.external_pressure)
+                    } else {
+                        String::new()
+                    },
+                    if w.support_stiffness != 0.0 {
+                        format!(", tissue support {:.3e} Pa/m", w.support_stiffness)
                     } else {
                         String::new()
                     }
@@ -274,14 +280,32 @@ fn parameters(c: &StudyCase) -> Vec<(String, String)> {
                 ),
             },
         );
+        if s.time.is_some() {
+            push(
+                &format!("{p}: start"),
+                match &s.start {
+                    Start::Rest => "at rest".into(),
+                    Start::Steady => "the steady flow at t = 0".into(),
+                    Start::From(f) => format!("{}'s state at t = {} s", f.from, num(f.time)),
+                },
+            );
+        }
         let v = &s.solver;
         push(
             &format!("{p}: solver"),
             format!(
-                "{:?}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, upwind {}",
-                v.linear, v.linear_tolerance, v.nonlinear_tolerance, v.max_nonlinear, v.newton, v.upwind
-            )
-            .to_lowercase(),
+                "{}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, upwind {}",
+                match v.linear {
+                    LinearMethod::Iterative => "iterative",
+                    LinearMethod::FrozenLu => "frozen-lu",
+                    LinearMethod::Direct => "direct",
+                },
+                v.linear_tolerance,
+                v.nonlinear_tolerance,
+                v.max_nonlinear,
+                v.newton,
+                v.upwind
+            ),
         );
         for (opening, bc) in &s.boundary {
             let text = match (&bc.velocity, &bc.pressure) {
@@ -294,7 +318,19 @@ fn parameters(c: &StudyCase) -> Vec<(String, String)> {
                     },
                     signal(&vel.flow, "m³/s")
                 ),
-                (None, Some(pr)) => format!("pressure {}", signal(pr, "Pa")),
+                (None, Some(pr)) => format!(
+                    "pressure {}{}{}",
+                    signal(pr, "Pa"),
+                    match bc.profile {
+                        Some(VelocityProfile::Parabolic) => ", parabolic profile",
+                        Some(VelocityProfile::Plug) => ", plug profile",
+                        Some(VelocityProfile::Womersley) => ", Womersley profile",
+                        None => "",
+                    },
+                    bc.resistance
+                        .map(|r| format!(", through a resistance of {r:.3e} Pa·s/m³"))
+                        .unwrap_or_default()
+                ),
                 _ => "traction-free".into(),
             };
             push(&format!("{p}: {opening}"), text);

@@ -217,13 +217,48 @@ impl Figure for Lines {
                     .background_style(WHITE.mix(0.85))
                     .border_style(RGBColor(180, 180, 180))
                     .label_font((FAMILY, 13))
-                    .position(SeriesLabelPosition::UpperRight)
+                    .position(legend_corner(all(), xr, yr))
                     .draw()
                     .map_err(err)?;
             }
         }
         Ok(())
     }
+}
+
+/// The corner of the plot the legend covers the fewest points in (see [`emptiest_corner`]).
+fn legend_corner<'a>(
+    points: impl Iterator<Item = &'a (f64, f64)>,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> SeriesLabelPosition {
+    match emptiest_corner(points, x, y) {
+        1 => SeriesLabelPosition::UpperLeft,
+        2 => SeriesLabelPosition::LowerRight,
+        3 => SeriesLabelPosition::LowerLeft,
+        _ => SeriesLabelPosition::UpperRight,
+    }
+}
+
+/// Of the corners upper right, upper left, lower right, lower left (0–3), the one whose box of
+/// 40% of the width and 30% of the height holds the fewest points; the first on a tie.
+fn emptiest_corner<'a>(
+    points: impl Iterator<Item = &'a (f64, f64)>,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> usize {
+    let mut counts = [0usize; 4];
+    for &(x, y) in points {
+        let (u, v) = ((x - x0) / (x1 - x0), (y - y0) / (y1 - y0));
+        let (right, left, upper, lower) = (u > 0.6, u < 0.4, v > 0.7, v < 0.3);
+        for (k, inside) in [upper && right, upper && left, lower && right, lower && left]
+            .into_iter()
+            .enumerate()
+        {
+            counts[k] += inside as usize;
+        }
+    }
+    (0..4).min_by_key(|&k| counts[k]).unwrap_or(0)
 }
 
 /// Viridis at five stops, linearly interpolated.
@@ -435,5 +470,25 @@ impl Figure for Field {
             }))
             .map_err(err)?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::emptiest_corner;
+
+    #[test]
+    fn the_legend_goes_where_the_curve_is_not() {
+        let (x, y) = ((0.0, 1.0), (0.0, 1.0));
+        // A curve falling from upper left to lower right leaves the upper right free.
+        let falling: Vec<(f64, f64)> = (0..=10)
+            .map(|k| (k as f64 / 10.0, 1.0 - k as f64 / 10.0))
+            .collect();
+        assert_eq!(emptiest_corner(falling.iter(), x, y), 0);
+        // One rising to the upper right: the upper left is free.
+        let rising: Vec<(f64, f64)> = (0..=10)
+            .map(|k| (k as f64 / 10.0, k as f64 / 10.0))
+            .collect();
+        assert_eq!(emptiest_corner(rising.iter(), x, y), 1);
     }
 }

@@ -749,7 +749,6 @@ fn section_a(
 ) -> Result<(), ReportError> {
     let mut panels = Vec::new();
     let mut cell = (0.0, 0.0);
-    let mut instant: Option<f64> = None;
     let mut phase_text = String::new();
     for name in compared(c) {
         let path = study.simulation_dir(&c.case, name).join(files::SECONDARY);
@@ -783,22 +782,20 @@ fn section_a(
         if rows.is_empty() {
             continue;
         }
-        // The first run fixes the instant: t/T = 0.03 into its last cycle; the other run shows
-        // its step nearest the same time.
-        if instant.is_none() {
-            let ts: Vec<f64> = rows.iter().map(|&i| time[i]).collect();
-            let end = ts.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            instant = Some(match period(c, name) {
-                Some(p) if end >= p => {
-                    phase_text = format!("t/T = {SECTION_A_PHASE} of the last cycle");
-                    end - p + SECTION_A_PHASE * p
-                }
-                _ => {
-                    phase_text = "the last step".into();
-                    end
-                }
-            });
-        }
+        // Each run at the same phase, t/T = 0.03 into its own last cycle: the runs may cover
+        // different cycles (the flexible one starts where the rigid one ends).
+        let ts: Vec<f64> = rows.iter().map(|&i| time[i]).collect();
+        let end = ts.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let instant = Some(match period(c, name) {
+            Some(p) if end >= p => {
+                phase_text = format!("t/T = {SECTION_A_PHASE} of each run's last cycle");
+                end - p + SECTION_A_PHASE * p
+            }
+            _ => {
+                phase_text = "the last step".into();
+                end
+            }
+        });
         let rs: Vec<i64> = rows.iter().map(|&i| steps[i]).collect();
         let rt: Vec<f64> = rows.iter().map(|&i| time[i]).collect();
         let Some((step, at)) = step_near(&rs, &rt, instant) else {

@@ -797,8 +797,7 @@ fn section_a(
             }
         });
         let rs: Vec<i64> = rows.iter().map(|&i| steps[i]).collect();
-        let rt: Vec<f64> = rows.iter().map(|&i| time[i]).collect();
-        let Some((step, at)) = step_near(&rs, &rt, instant) else {
+        let Some((step, at)) = step_near(&rs, &ts, instant) else {
             continue;
         };
         let chosen: Vec<usize> = rows
@@ -1019,9 +1018,14 @@ fn womersley_wss(
             &fig,
             dir,
             format!("validation_{}_{name}_womersley_wss", c.case.name),
-            format!("Validation — {} {name}: Womersley wall shear stress", c.case.name),
             format!(
-                "Axial wall shear stress averaged over the middle third of the lumen at each step                  of the last period, against the Womersley solution of the inlet's flow rate;                  worst difference {:.2}% of the analytic peak {:.4} Pa.",
+                "Validation — {} {name}: Womersley wall shear stress",
+                c.case.name
+            ),
+            format!(
+                "Axial wall shear stress averaged over the middle third of the lumen at each step \
+                 of the last period, against the Womersley solution of the inlet's flow rate; \
+                 worst difference {:.2}% of the analytic peak {:.4} Pa.",
                 100.0 * worst / peak,
                 peak
             ),

@@ -179,6 +179,14 @@ fn signal(s: &Signal, unit: &str) -> String {
     }
 }
 
+fn profile_name(p: VelocityProfile) -> &'static str {
+    match p {
+        VelocityProfile::Parabolic => "parabolic",
+        VelocityProfile::Womersley => "Womersley",
+        VelocityProfile::Plug => "plug",
+    }
+}
+
 /// The parameters of a case, as the solver understands them (defaults filled in).
 fn parameters(c: &StudyCase) -> Vec<(String, String)> {
     let case = &c.case;
@@ -311,22 +319,15 @@ fn parameters(c: &StudyCase) -> Vec<(String, String)> {
             let text = match (&bc.velocity, &bc.pressure) {
                 (Some(vel), _) => format!(
                     "velocity, {} profile, flow {}",
-                    match vel.profile {
-                        VelocityProfile::Parabolic => "parabolic",
-                        VelocityProfile::Womersley => "Womersley",
-                        VelocityProfile::Plug => "plug",
-                    },
+                    profile_name(vel.profile),
                     signal(&vel.flow, "m³/s")
                 ),
                 (None, Some(pr)) => format!(
                     "pressure {}{}{}",
                     signal(pr, "Pa"),
-                    match bc.profile {
-                        Some(VelocityProfile::Parabolic) => ", parabolic profile",
-                        Some(VelocityProfile::Plug) => ", plug profile",
-                        Some(VelocityProfile::Womersley) => ", Womersley profile",
-                        None => "",
-                    },
+                    bc.profile
+                        .map(|v| format!(", {} profile", profile_name(v)))
+                        .unwrap_or_default(),
                     bc.resistance
                         .map(|r| format!(", through a resistance of {r:.3e} Pa·s/m³"))
                         .unwrap_or_default()

@@ -227,7 +227,7 @@ struct Grid {
 impl Grid {
     fn new(tube: &Tube, res: Resolution) -> Result<Grid, String> {
         let nx = (tube.length / res.axial).round() as usize;
-        if nx < 4 || res.layers == 0 || !(res.dt > 0.0) {
+        if nx < 4 || res.layers == 0 || res.dt.is_nan() || res.dt <= 0.0 {
             return Err(format!(
                 "resolution {res:?} is too coarse for a {} m tube",
                 tube.length
@@ -431,7 +431,7 @@ mod tests {
             (1.0, 1.266_065_878, 0.565_159_104),
             (3.75, 9.118_945_861, 7.780_015_230),
             (5.0, 27.239_871_82, 24.335_642_14),
-            (10.0, 2815.716_628, 2670.988_304),
+            (10.0, 2_815.716_628, 2_670.988_304),
         ] {
             let r = bessel_i0_over_i1(z);
             assert!(

@@ -108,6 +108,7 @@ fn report_builds_every_figure_as_png_and_svg() {
         "Poiseuille mean WSS",                 // validation.parquet
         "Womersley worst WSS error",           // its labelled rows
         "Moens–Korteweg",                      // analytic wave speeds
+        "axisymmetric linear solution",        // the tube wave's reference
         "pulsatile-flexible",                  // run statistics
         "min Jacobian",                        // the flexible run's extra columns
         "data:image/png;base64,",              // embedded figures

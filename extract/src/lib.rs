@@ -580,22 +580,67 @@ pub fn extract_simulation(
             write_table(&tmp, file, t)?;
         }
         if is_tube && moving {
-            let mut t = Table::new(&["station", "z", "arrival_time", "speed"]);
-            let mut pairs = Vec::new();
-            for (k, ((z, _), u)) in stations.iter().zip(&station_histories).enumerate() {
-                let arrival = tube::arrival_time(&times, u);
+            // The same measure on the axisymmetric linear solution of the same tube, where
+            // there is one (tubewave): the front's speed is not the long-wave speed.
+            let zs: Vec<f64> = stations.iter().map(|(z, _)| *z).collect();
+            let reference = match tube::wave_reference(case, sim) {
+                Some((tube, pressure)) => {
+                    let field = format!("simulation.{name}.boundary.inlet.pressure");
+                    let p = TimeSignal::new(pressure, &paths.case_file_dir, &field)
+                        .map_err(ExtractError::Other)?;
+                    let t_end = times.last().copied().unwrap_or(0.0);
+                    let r = tubewave::response(
+                        &tube,
+                        &|t| p.value(t),
+                        &zs,
+                        t_end,
+                        1,
+                        tubewave::Resolution::DEFAULT,
+                    )
+                    .map_err(|e| ExtractError::Other(format!("the tube-wave reference: {e}")))?;
+                    Some(r)
+                }
+                None => None,
+            };
+            let mut t = Table::new(&[
+                "station",
+                "z",
+                "arrival_time",
+                "speed",
+                "reference_arrival_time",
+                "reference_speed",
+            ]);
+            let (mut pairs, mut reference_pairs) = (Vec::new(), Vec::new());
+            for (k, (z, u)) in zs.iter().zip(&station_histories).enumerate() {
+                let arrival = tubewave::half_peak_arrival(&times, u);
                 if let Some(a) = arrival {
                     pairs.push((a, *z));
+                }
+                let reference_arrival = reference
+                    .as_ref()
+                    .and_then(|r| tubewave::half_peak_arrival(&r.time, &r.outer[k]));
+                if let Some(a) = reference_arrival {
+                    reference_pairs.push((a, *z));
                 }
                 t.push(&[
                     S(&k.to_string()),
                     F(*z),
                     F(arrival.unwrap_or(f64::NAN)),
                     F(f64::NAN),
+                    F(reference_arrival.unwrap_or(f64::NAN)),
+                    F(f64::NAN),
                 ]);
             }
-            let speed = tube::fitted_speed(&pairs).unwrap_or(f64::NAN);
-            t.push(&[S("fit"), F(f64::NAN), F(f64::NAN), F(speed)]);
+            let speed = tubewave::fitted_speed(&pairs).unwrap_or(f64::NAN);
+            let reference_speed = tubewave::fitted_speed(&reference_pairs).unwrap_or(f64::NAN);
+            t.push(&[
+                S("fit"),
+                F(f64::NAN),
+                F(f64::NAN),
+                F(speed),
+                F(f64::NAN),
+                F(reference_speed),
+            ]);
             write_table(&tmp, "wave_speed.parquet", &t)?;
         }
         if let Some(axis) = &tube_axis {

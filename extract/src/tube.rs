@@ -3,6 +3,7 @@
 //! Poiseuille's and Womersley's solutions.
 
 use nalgebra::Vector3;
+use pipeline::case::{BoundaryCondition, Case, GeometryKind, Signal, Simulation, Start, WallEnds};
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
 use pipeline::sidecar::Sidecar;
 
@@ -78,62 +79,43 @@ pub fn generator_nodes(mesh: &TaggedMesh, axis: &TubeAxis) -> Vec<(u32, f64)> {
     out
 }
 
-/// When u(t) first reaches half of its peak (linear between samples); `None` if it never moves.
-pub fn arrival_time(times: &[f64], u: &[f64]) -> Option<f64> {
-    let peak = u.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    if peak <= 0.0 || !peak.is_finite() {
+/// The axisymmetric reference (`tubewave`) of a tube simulation, where it solves the same
+/// problem: an elastic wall with clamped end rings, free outside (no external pressure, no
+/// tissue support), starting at rest; a bare pressure at the inlet (no profile, no resistance);
+/// the outlet traction-free. Returns the reference tube and the inlet's pressure.
+pub fn wave_reference<'a>(
+    case: &Case,
+    sim: &'a Simulation,
+) -> Option<(tubewave::Tube, &'a Signal)> {
+    let GeometryKind::Tube(geometry) = case.geometry_kind() else {
         return None;
-    }
-    let half = 0.5 * peak;
-    if u[0] >= half {
-        return Some(times[0]);
-    }
-    (1..u.len()).find(|&k| u[k] >= half).map(|k| {
-        let f = (half - u[k - 1]) / (u[k] - u[k - 1]);
-        times[k - 1] + f * (times[k] - times[k - 1])
-    })
-}
-
-/// The least-squares speed dz/dt through (arrival time, z) pairs: c = cov(t, z) / var(t).
-pub fn fitted_speed(points: &[(f64, f64)]) -> Option<f64> {
-    if points.len() < 2 {
-        return None;
-    }
-    let n = points.len() as f64;
-    let tm = points.iter().map(|p| p.0).sum::<f64>() / n;
-    let zm = points.iter().map(|p| p.1).sum::<f64>() / n;
-    let cov: f64 = points.iter().map(|p| (p.0 - tm) * (p.1 - zm)).sum();
-    let var: f64 = points.iter().map(|p| (p.0 - tm).powi(2)).sum();
-    (var > 0.0).then(|| cov / var)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A front u = U s((t − z/c)/τ), s a smooth step from 0 to 1, passing stations 1 cm apart:
-    /// it reaches U/2 at t = z/c + τ/2, so the fitted speed is c.
-    #[test]
-    fn speed_of_a_travelling_front() {
-        let (c, tau, amplitude) = (7.5, 2e-3, 3e-5);
-        let step = |x: f64| {
-            let x = x.clamp(0.0, 1.0);
-            x * x * (3.0 - 2.0 * x)
-        };
-        let times: Vec<f64> = (0..400).map(|k| 5e-5 * k as f64).collect();
-        let mut pairs = Vec::new();
-        for k in 1..=9 {
-            let z = 0.01 * k as f64;
-            let u: Vec<f64> = times
-                .iter()
-                .map(|&t| amplitude * step((t - z / c) / tau))
-                .collect();
-            let t = arrival_time(&times, &u).unwrap();
-            assert!((t - (z / c + tau / 2.0)).abs() < 2e-5, "station {z}: {t}");
-            pairs.push((t, z));
-        }
-        let speed = fitted_speed(&pairs).unwrap();
-        assert!((speed - c).abs() < 1e-3 * c, "speed {speed} against {c}");
-        assert_eq!(arrival_time(&times, &vec![0.0; times.len()]), None);
-    }
+    };
+    let wall = sim.wall.elastic()?;
+    let plain = |c: &BoundaryCondition| {
+        c.velocity.is_none() && c.profile.is_none() && c.resistance.is_none()
+    };
+    let inlet = sim.boundary.get("inlet").filter(|c| plain(c))?;
+    let outlet_free = sim.boundary.get("outlet").is_none_or(|c| {
+        plain(c)
+            && c.pressure
+                .as_ref()
+                .is_none_or(|p| *p == Signal::Constant(0.0))
+    });
+    let at_rest = sim.start == Start::Rest;
+    let held = wall.ends == WallEnds::Clamped
+        && wall.external_pressure == 0.0
+        && wall.support_stiffness == 0.0;
+    (outlet_free && at_rest && held && sim.time.is_some()).then_some(())?;
+    Some((
+        tubewave::Tube {
+            radius: 0.5 * geometry.diameter,
+            thickness: geometry.wall_thickness,
+            length: geometry.length,
+            youngs_modulus: wall.youngs_modulus,
+            poisson_ratio: wall.poisson_ratio,
+            wall_density: wall.density,
+            fluid_density: case.fluid?.density,
+        },
+        inlet.pressure.as_ref()?,
+    ))
 }

@@ -194,33 +194,60 @@ fn wave_speed(
         let (e, nu) = (wall.youngs_modulus, wall.poisson_ratio);
         let analytic = validation::wave_speeds(d, h, e, nu, rho);
         let path = study.simulation_dir(&c.case, name).join(files::WAVE_SPEED);
-        let Some(t) = Table::read(&path, &["station", "z", "arrival_time", "speed"])? else {
+        let columns = [
+            "station",
+            "z",
+            "arrival_time",
+            "speed",
+            "reference_arrival_time",
+            "reference_speed",
+        ];
+        let Some(t) = Table::read(&path, &columns)? else {
             missing(out, &format!("wave speed, {} {name}", c.case.name), &path);
             continue;
         };
         let (z, ta, speed) = (t.f64("z")?, t.f64("arrival_time")?, t.f64("speed")?);
+        let (ref_ta, ref_speed) = (t.f64("reference_arrival_time")?, t.f64("reference_speed")?);
         let stations = t
             .i64("station")
             .map(|s| s.iter().map(|v| v.to_string()).collect());
         let stations: Vec<String> = stations.or_else(|_| t.str("station"))?;
-        let pts: Vec<(f64, f64)> = z.iter().zip(&ta).map(|(z, t)| (*z, *t)).collect();
-        let fitted = fit_speed(&pts);
+        // The extract stage's least-squares fits are its row "fit".
+        let fit_row = stations.iter().position(|s| s == "fit");
+        let fitted = fit_row.map(|i| speed[i]).filter(|v| v.is_finite());
+        let reference = fit_row.map(|i| ref_speed[i]).filter(|v| v.is_finite());
+        let at_stations = |a: &[f64]| -> Vec<(f64, f64)> {
+            (0..t.len())
+                .filter(|&i| Some(i) != fit_row && z[i].is_finite() && a[i].is_finite())
+                .map(|i| (z[i], a[i]))
+                .collect()
+        };
+        let (pts, ref_pts) = (at_stations(&ta), at_stations(&ref_ta));
         for i in 0..t.len() {
+            let fit = Some(i) == fit_row;
             out.wave_speeds.push(html::WaveSpeedRow {
                 simulation: format!("{} {name}", c.case.name),
-                station: stations[i].clone(),
+                station: if fit {
+                    "fit (all stations)".into()
+                } else {
+                    stations[i].clone()
+                },
                 z: z[i],
                 arrival_time: ta[i],
+                reference_arrival_time: ref_ta[i],
                 speed: speed[i],
+                reference_speed: ref_speed[i],
             });
         }
-        if let Some(c_fit) = fitted {
-            out.wave_speeds.push(html::WaveSpeedRow {
-                simulation: format!("{} {name}", c.case.name),
-                station: "fit (all stations)".into(),
-                z: f64::NAN,
-                arrival_time: f64::NAN,
-                speed: c_fit,
+        if let Some(r) = reference {
+            out.validation.push(html::ValidationRow {
+                source: format!("{} {name}", c.case.name),
+                quantity: "wave front (half-peak) speed vs the axisymmetric linear solution of \
+                           this tube, same stations [m/s]"
+                    .into(),
+                measured: fitted.unwrap_or(f64::NAN),
+                analytic: r,
+                relative_error: fitted.map_or(f64::NAN, |m| (m - r) / r),
             });
         }
         out.validation
@@ -251,6 +278,17 @@ fn wave_speed(
                 markers: false,
             })
             .collect();
+        if !ref_pts.is_empty() {
+            series.push(Series {
+                label: match reference {
+                    Some(f) => format!("axisymmetric reference (fit {f:.2} m/s)"),
+                    None => "axisymmetric reference".into(),
+                },
+                points: ref_pts.iter().map(|p| (p.0 * MM, p.1 * 1e3)).collect(),
+                colour: analytic.len() + 1,
+                markers: true,
+            });
+        }
         series.push(Series {
             label: match fitted {
                 Some(f) => format!("measured (fit {f:.2} m/s)"),
@@ -288,25 +326,6 @@ fn wave_speed(
         )?;
     }
     Ok(())
-}
-
-/// The speed of a least-squares line z = z₀ + c t through the stations.
-fn fit_speed(points: &[(f64, f64)]) -> Option<f64> {
-    let pts: Vec<_> = points
-        .iter()
-        .filter(|p| p.0.is_finite() && p.1.is_finite())
-        .collect();
-    if pts.len() < 2 {
-        return None;
-    }
-    let n = pts.len() as f64;
-    let (mz, mt) = (
-        pts.iter().map(|p| p.0).sum::<f64>() / n,
-        pts.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let stt: f64 = pts.iter().map(|p| (p.1 - mt).powi(2)).sum();
-    let szt: f64 = pts.iter().map(|p| (p.0 - mz) * (p.1 - mt)).sum();
-    (stt > 0.0).then(|| szt / stt)
 }
 
 /// The steady simulations of a case (no [time]), by name.
@@ -1085,14 +1104,6 @@ mod tests {
             " Mean over the cycle: rigid 1.000 Pa, flexible 0.500 Pa (-50%)."
         );
         assert_eq!(cycle_means(&[]), "");
-    }
-
-    #[test]
-    fn a_line_through_stations_at_10_m_per_s_fits_10() {
-        let pts: Vec<(f64, f64)> = (0..5)
-            .map(|k| (0.02 * k as f64, 0.002 * k as f64))
-            .collect();
-        assert!((fit_speed(&pts).unwrap() - 10.0).abs() < 1e-9);
     }
 
     #[test]

@@ -12,7 +12,10 @@ pub struct WaveSpeedRow {
     pub station: String,
     pub z: f64,
     pub arrival_time: f64,
+    /// The axisymmetric reference's arrival at the same station (`tubewave`), NaN if none.
+    pub reference_arrival_time: f64,
     pub speed: f64,
+    pub reference_speed: f64,
 }
 
 pub struct ValidationRow {
@@ -449,7 +452,9 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
                     r.station.clone(),
                     num(r.z),
                     num(r.arrival_time),
+                    num(r.reference_arrival_time),
                     num(r.speed),
+                    num(r.reference_speed),
                 ]
             })
             .collect();
@@ -460,7 +465,9 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
                 "station",
                 "z [m]",
                 "arrival [s]",
+                "reference arrival [s]",
                 "speed [m/s]",
+                "reference speed [m/s]",
             ],
             &rows,
             2,

@@ -3,7 +3,8 @@
 //!
 //! - The pressure wave: a step of 1333.2 Pa at the inlet at t = 0 travels down the tube; its
 //!   speed, from the times at which the outer wall's radial displacement reaches half its
-//!   peak at stations along the tube, must be within 3% of the thick-wall speed
+//!   peak at stations along the tube, is compared with the axisymmetric linear solution of the
+//!   same tube (`tubewave`) and with the thick-wall long-wave speed
 //!   c = √(a / (2ρ_f ∂u_a/∂p)), ∂u_a/∂p the Lamé compliance of the lumen radius a with the
 //!   wall axially unloaded (σ_z = 0; docs/fsi.md says why).
 //! - The rigid limit: with E × 1e4 the flow driven by a pressure difference is the rigid
@@ -28,6 +29,19 @@ fn paths(dir: &Path, name: &str) -> RunPaths {
 
 const P_STEP: f64 = 1333.2;
 
+/// The paper's tube, `length` long (the reference's parameters).
+fn paper_tube(length: f64) -> tubewave::Tube {
+    tubewave::Tube {
+        radius: 0.01,
+        thickness: 0.002,
+        length,
+        youngs_modulus: 1e6,
+        poisson_ratio: 0.3,
+        wall_density: 1000.0,
+        fluid_density: 1000.0,
+    }
+}
+
 /// The thick-wall wave speed of the tube, with σ_z = 0 (`free`) or ε_z = 0.
 fn thick_wall_speed(free: bool) -> f64 {
     let (a, b, e, nu, rho): (f64, f64, f64, f64, f64) = (0.01, 0.012, 1e6, 0.3, 1000.0);
@@ -39,14 +53,41 @@ fn thick_wall_speed(free: bool) -> f64 {
     (a / (2.0 * rho * compliance)).sqrt()
 }
 
-/// The measured wave: speed and the minimum det J/det J_ref of the run.
+/// The measured wave and the axisymmetric reference's at the same stations: fitted speeds,
+/// per-station arrivals and peaks, and the minimum det J/det J_ref of the run.
 struct Wave {
     speed: f64,
+    reference_speed: f64,
+    arrivals: Vec<(f64, f64)>,
+    peaks: Vec<(f64, f64)>,
     min_jacobian: f64,
 }
 
-/// Run the wave in a 0.07 m tube with gmsh size `size` × D and step `dt` to 7 ms; stations at
-/// 0.01, 0.02, 0.03, 0.04 m (the outlet's reflection returns to 0.04 m after ~10 ms).
+/// Stations of the wave's measurement [m] (the outlet's reflection returns to 0.04 m of the
+/// 0.07 m tube after ~10 ms).
+const STATIONS: [f64; 4] = [0.01, 0.02, 0.03, 0.04];
+
+/// Half-peak arrival and peak of each station's history (time, u); every station must have
+/// passed its peak (the front's overshoot) before the run ends.
+fn arrivals_and_peaks(series: &[Vec<(f64, f64)>]) -> (Vec<f64>, Vec<f64>) {
+    series
+        .iter()
+        .zip(STATIONS)
+        .map(|(s, z)| {
+            let (t, u): (Vec<f64>, Vec<f64>) = s.iter().cloned().unzip();
+            let peak_at = (0..u.len()).max_by(|&i, &j| u[i].total_cmp(&u[j])).unwrap();
+            assert!(
+                peak_at + 1 < u.len(),
+                "station {z} peaks at the end of the run"
+            );
+            (tubewave::half_peak_arrival(&t, &u).unwrap(), u[peak_at])
+        })
+        .unzip()
+}
+
+/// Run the wave in a 0.07 m tube with gmsh size `size` × D and step `dt` to 7 ms, and the
+/// reference (`tubewave`, the axisymmetric linear solution of the same tube) at the same
+/// stations.
 fn wave(size: f64, dt: f64) -> Wave {
     let length = 0.07;
     let steps = (7e-3 / dt).round() as usize;
@@ -66,12 +107,11 @@ fn wave(size: f64, dt: f64) -> Wave {
     let mut run = Run::new(&case, "wave", &mesh, &sidecar, &paths(&dir, "wave")).unwrap();
     run.quiet = true;
     // Outer-wall nodes within 1 mm of each station, and their radial unit vectors.
-    let stations = [0.01, 0.02, 0.03, 0.04];
     let outer: std::collections::BTreeSet<u32> = (0..mesh.faces.len())
         .filter(|&f| mesh.face_tags[f] == SurfaceTag::Outer)
         .flat_map(|f| mesh.faces[f])
         .collect();
-    let groups: Vec<Vec<(usize, [f64; 2])>> = stations
+    let groups: Vec<Vec<(usize, [f64; 2])>> = STATIONS
         .iter()
         .map(|&z| {
             outer
@@ -86,7 +126,7 @@ fn wave(size: f64, dt: f64) -> Wave {
                 .collect()
         })
         .collect();
-    let mut series: Vec<Vec<(f64, f64)>> = vec![vec![(0.0, 0.0)]; stations.len()];
+    let mut series: Vec<Vec<(f64, f64)>> = vec![vec![(0.0, 0.0)]; STATIONS.len()];
     let summary = run
         .run_observed(false, &mut |s: &State| {
             for (k, g) in groups.iter().enumerate() {
@@ -104,51 +144,44 @@ fn wave(size: f64, dt: f64) -> Wave {
         .iter()
         .map(|r| r.min_jacobian)
         .fold(1.0, f64::min);
-    // Arrival: the first crossing of half the station's peak (linear in time between steps).
-    // The peak is the largest displacement of the run: the front's overshoot, which every
-    // station has passed before the run ends and before the outlet's reflection returns;
-    // a small precursor runs ahead of the front, so the first local maximum will not do.
-    let mut arrivals = Vec::new();
-    for (k, s) in series.iter().enumerate() {
-        let peak_at = (0..s.len())
-            .max_by(|&i, &j| s[i].1.total_cmp(&s[j].1))
-            .unwrap();
-        assert!(
-            peak_at + 1 < s.len(),
-            "station {} peaks at the end of the run",
-            stations[k]
-        );
-        let half = 0.5 * s[peak_at].1;
-        let i = (1..=peak_at).find(|&i| s[i].1 >= half).unwrap();
-        let (t0, u0, t1, u1) = (s[i - 1].0, s[i - 1].1, s[i].0, s[i].1);
-        let t = t0 + (half - u0) / (u1 - u0) * (t1 - t0);
-        println!(
-            "  size {size} D, dt {dt:e} s: station x = {:.3} m: peak {:.4e} m at {:.2} ms, half at {:.3} ms ({} nodes)",
-            stations[k],
-            s[peak_at].1,
-            1e3 * s[peak_at].0,
-            1e3 * t,
-            groups[k].len()
-        );
-        arrivals.push(t);
-    }
-    // Least-squares speed through (arrival, station).
-    let n = stations.len() as f64;
-    let (mt, mz) = (
-        arrivals.iter().sum::<f64>() / n,
-        stations.iter().sum::<f64>() / n,
-    );
-    let speed = stations
+    let r = tubewave::response(
+        &paper_tube(length),
+        &|_| P_STEP,
+        &STATIONS,
+        7e-3,
+        1,
+        tubewave::Resolution::DEFAULT,
+    )
+    .unwrap();
+    let reference: Vec<Vec<(f64, f64)>> = r
+        .outer
         .iter()
-        .zip(&arrivals)
-        .map(|(z, t)| (t - mt) * (z - mz))
-        .sum::<f64>()
-        / arrivals.iter().map(|t| (t - mt).powi(2)).sum::<f64>();
+        .map(|u| r.time.iter().cloned().zip(u.iter().cloned()).collect())
+        .collect();
+    let (arrivals, peaks) = arrivals_and_peaks(&series);
+    let (ref_arrivals, ref_peaks) = arrivals_and_peaks(&reference);
+    let fit = |a: &[f64]| {
+        let pairs: Vec<(f64, f64)> = a.iter().cloned().zip(STATIONS).collect();
+        tubewave::fitted_speed(&pairs).unwrap()
+    };
+    let (speed, reference_speed) = (fit(&arrivals), fit(&ref_arrivals));
+    for k in 0..STATIONS.len() {
+        println!(
+            "  size {size} D, dt {dt:e} s: station x = {:.3} m ({} nodes): half-peak at {:.3} ms (reference {:.3} ms), peak {:.2} µm (reference {:.2} µm)",
+            STATIONS[k],
+            groups[k].len(),
+            1e3 * arrivals[k],
+            1e3 * ref_arrivals[k],
+            1e6 * peaks[k],
+            1e6 * ref_peaks[k],
+        );
+    }
     let (free, tethered) = (thick_wall_speed(true), thick_wall_speed(false));
     let mk = 10.0 / (1.0f64 - 0.09).sqrt();
     println!(
-        "size {size} D, dt {dt:e} s: {} unknowns, wave speed {speed:.3} m/s: thick wall (σ_z = 0) {free:.3} m/s ({:+.2}%), thick wall (ε_z = 0) {tethered:.3} m/s ({:+.2}%), Moens–Korteweg 10.000 m/s ({:+.2}%), with 1/(1 − ν²) {mk:.3} m/s ({:+.2}%); min det J/J₀ {min_jacobian:.5}, {:.0} s",
+        "size {size} D, dt {dt:e} s: {} unknowns, wave speed {speed:.3} m/s: axisymmetric reference {reference_speed:.3} m/s ({:+.2}%), thick wall (σ_z = 0) {free:.3} m/s ({:+.2}%), thick wall (ε_z = 0) {tethered:.3} m/s ({:+.2}%), Moens–Korteweg 10.000 m/s ({:+.2}%), with 1/(1 − ν²) {mk:.3} m/s ({:+.2}%); min det J/J₀ {min_jacobian:.5}, {:.0} s",
         summary.n_dofs,
+        100.0 * (speed / reference_speed - 1.0),
         100.0 * (speed / free - 1.0),
         100.0 * (speed / tethered - 1.0),
         100.0 * (speed / 10.0 - 1.0),
@@ -157,22 +190,60 @@ fn wave(size: f64, dt: f64) -> Wave {
     );
     Wave {
         speed,
+        reference_speed,
+        arrivals: arrivals.into_iter().zip(ref_arrivals).collect(),
+        peaks: peaks.into_iter().zip(ref_peaks).collect(),
         min_jacobian,
     }
 }
 
-/// The coarse tube: the wave must travel at the thick-wall speed within 3%. Misses: 7.25 m/s
-/// against 9.25 m/s (−21.6%), converged in mesh and step; not the time integrator (ρ∞ = 1 gives
-/// the same) and only a third of it dispersion (a 1D model with the wall's and the fluid's
-/// radial inertia gives 8.65 m/s, docs/analysis/tube_wave_dispersion.py). The speed depends on
-/// the wall's density (8.0 m/s at ρ_s = 100), which long waves do not: docs/fsi.md has the
-/// figures and the open question. Run with `-- --ignored` (about 4 minutes).
+/// The coarse tube's wave, run once for the tests below.
+fn coarse_wave() -> &'static Wave {
+    static WAVE: std::sync::OnceLock<Wave> = std::sync::OnceLock::new();
+    WAVE.get_or_init(|| wave(0.15, 1e-4))
+}
+
+/// The coarse tube's front against the exact linear behaviour of the same tube
+/// (`tubewave`): the half-peak speed over 1–4 cm within 3% of the reference's, each station's
+/// arrival within 3% and its peak within 5% of the reference's. Run with `-- --ignored`
+/// (about 4 minutes).
+#[test]
+#[ignore]
+fn pressure_wave_front_matches_the_axisymmetric_reference() {
+    let w = coarse_wave();
+    assert!(w.min_jacobian > 0.9, "min det J/J₀ {}", w.min_jacobian);
+    assert!(
+        (w.speed / w.reference_speed - 1.0).abs() < 0.03,
+        "wave speed {:.3} m/s against the reference's {:.3} m/s",
+        w.speed,
+        w.reference_speed
+    );
+    for (k, (&(t, t_ref), &(u, u_ref))) in w.arrivals.iter().zip(&w.peaks).enumerate() {
+        assert!(
+            (t / t_ref - 1.0).abs() < 0.03,
+            "station {}: arrival {t:e} s against {t_ref:e} s",
+            STATIONS[k]
+        );
+        assert!(
+            (u / u_ref - 1.0).abs() < 0.05,
+            "station {}: peak {u:e} m against {u_ref:e} m",
+            STATIONS[k]
+        );
+    }
+}
+
+/// The target: the front's half-peak speed within 3% of the thick-wall long-wave speed
+/// 9.249 m/s. Misses, and must: the exact linear solution of this tube (`tubewave`) has its
+/// front at 7.30 m/s over these stations (−21%), because a step's front is made of short
+/// waves, which the fluid's and the wall's radial inertia slow down; the solver's 7.25 m/s is
+/// within 1% of that (the test above), and its long waves travel at the thick-wall speed
+/// (docs/fsi.md, "Tube wave"). Kept, ignored, so the figure stays on record. Run with
+/// `-- --ignored`.
 #[test]
 #[ignore]
 fn pressure_wave_travels_at_the_thick_wall_speed() {
-    let w = wave(0.15, 1e-4);
+    let w = coarse_wave();
     let free = thick_wall_speed(true);
-    assert!(w.min_jacobian > 0.9, "min det J/J₀ {}", w.min_jacobian);
     assert!(
         (w.speed / free - 1.0).abs() < 0.03,
         "wave speed {:.3} m/s against {free:.3} m/s",

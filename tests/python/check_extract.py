@@ -29,7 +29,8 @@ COLUMNS = {
 }
 if "tube-moving" in flags:
     COLUMNS["wall_radial.parquet"] = ["step", "time", "z", "radial_displacement"]
-    COLUMNS["wave_speed.parquet"] = ["station", "z", "arrival_time", "speed"]
+    COLUMNS["wave_speed.parquet"] = ["station", "z", "arrival_time", "speed",
+                                     "reference_arrival_time", "reference_speed"]
 if "validation" in flags:
     COLUMNS["validation.parquet"] = ["quantity", "measured", "analytic", "relative_error"]
 if "womersley" in flags:

@@ -149,15 +149,24 @@ fn tube_tables(dir: &Path) {
             col_f("radial_displacement", u),
         ],
     );
-    let stations: Vec<i64> = (0..5).collect();
-    let zs: Vec<f64> = stations.iter().map(|&s| 0.01 + 0.02 * s as f64).collect();
+    // As the extract stage writes it: five stations, then the row "fit" with the fitted
+    // speeds; the reference's front 5% slower.
+    let zs: Vec<f64> = (0..5).map(|s| 0.01 + 0.02 * s as f64).collect();
+    let nan = f64::NAN;
+    let column = |at: &dyn Fn(f64) -> f64, fit: f64| -> Vec<f64> {
+        zs.iter().map(|&z| at(z)).chain([fit]).collect()
+    };
+    let mut names: Vec<String> = (0..5).map(|s: i64| s.to_string()).collect();
+    names.push("fit".into());
     write(
         &dir.join("extract/wave_speed.parquet"),
         vec![
-            col_i("station", stations),
-            col_f("z", zs.clone()),
-            col_f("arrival_time", zs.iter().map(|z| z / c).collect()),
-            col_f("speed", vec![c; 5]),
+            col_s("station", names),
+            col_f("z", column(&|z| z, nan)),
+            col_f("arrival_time", column(&|z| z / c, nan)),
+            col_f("speed", column(&|_| nan, c)),
+            col_f("reference_arrival_time", column(&|z| z / (0.95 * c), nan)),
+            col_f("reference_speed", column(&|_| nan, 0.95 * c)),
         ],
     );
 }

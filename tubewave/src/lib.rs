@@ -100,17 +100,23 @@ pub fn response(
         ));
     }
     let (mass, stiffness) = grid.wall_matrices(tube);
-    let total_mass = mass + grid.added_mass(tube);
+    let added = grid.added_mass(tube);
     let load = grid.unit_load(tube);
     let (beta, gamma, dt) = (0.25, 0.5, res.dt);
-    let lu = (&total_mass / (beta * dt * dt) + &stiffness).lu();
+    let a = 1.0 / (beta * dt * dt);
+    let step = Split::factor(&grid, &mass, a, Some(&stiffness), &added)?;
     let mut u = DVector::zeros(grid.n_free);
     let mut v = DVector::zeros(grid.n_free);
-    let mut acc = total_mass
-        .clone()
-        .lu()
-        .solve(&(&load * pressure(0.0)))
-        .ok_or("the wall's mass matrix is singular")?;
+    let mut acc = Split::factor(&grid, &mass, 1.0, None, &added)?.solve(&(&load * pressure(0.0)));
+    // (M + M_a) w, M sparse, M_a dense on the lumen's radial unknowns.
+    let total_mass = |w: &DVector<f64>| -> DVector<f64> {
+        let mut out = mass.mul(w);
+        let nf = grid.n_free - grid.n_interior;
+        let wf = w.rows(grid.n_interior, nf);
+        let mut of = out.rows_mut(grid.n_interior, nf);
+        of += &added * wf;
+        out
+    };
     let mut out = Response {
         time: Vec::new(),
         outer: vec![Vec::new(); stations.len()],
@@ -129,10 +135,9 @@ pub fn response(
             break;
         }
         let predicted = &u + &v * dt + &acc * (dt * dt * (0.5 - beta));
-        let rhs =
-            &load * pressure((k + 1) as f64 * dt) + &total_mass * (&predicted / (beta * dt * dt));
-        let next = lu.solve(&rhs).ok_or("the step matrix is singular")?;
-        let next_acc = (&next - &predicted) / (beta * dt * dt);
+        let rhs = &load * pressure((k + 1) as f64 * dt) + total_mass(&predicted) * a;
+        let next = step.solve(&rhs);
+        let next_acc = (&next - &predicted) * a;
         v += (&acc * (1.0 - gamma) + &next_acc * gamma) * dt;
         acc = next_acc;
         u = next;
@@ -212,7 +217,9 @@ pub fn bessel_i0_over_i1(z: f64) -> f64 {
 }
 
 /// The wall's (x, r) grid: nodes (i, j) at x = i Δx, r = a + j h / layers, numbered x-major;
-/// unknowns u_x, u_r per node, the end rings (i = 0, nx) clamped and left out.
+/// unknowns u_x, u_r per node, the end rings (i = 0, nx) clamped and left out. The lumen's
+/// radial unknowns, which the fluid's added mass couples all to all, are numbered last, so
+/// that the others keep the grid's narrow band.
 struct Grid {
     nx: usize,
     layers: usize,
@@ -222,6 +229,8 @@ struct Grid {
     /// Free-unknown index of (node, component), `usize::MAX` where clamped.
     free: Vec<usize>,
     n_free: usize,
+    /// Unknowns before the lumen's radial ones.
+    n_interior: usize,
 }
 
 impl Grid {
@@ -239,10 +248,17 @@ impl Grid {
         for i in 1..nx {
             for j in 0..=res.layers {
                 for c in 0..2 {
-                    free[2 * (i * (res.layers + 1) + j) + c] = n_free;
-                    n_free += 1;
+                    if !(j == 0 && c == 1) {
+                        free[2 * (i * (res.layers + 1) + j) + c] = n_free;
+                        n_free += 1;
+                    }
                 }
             }
+        }
+        let n_interior = n_free;
+        for i in 1..nx {
+            free[2 * (i * (res.layers + 1)) + 1] = n_free;
+            n_free += 1;
         }
         Ok(Grid {
             nx,
@@ -252,6 +268,7 @@ impl Grid {
             radius: tube.radius,
             free,
             n_free,
+            n_interior,
         })
     }
 
@@ -261,7 +278,7 @@ impl Grid {
 
     /// Mass M = ∫ ρ_s N·N r dA and stiffness K = ∫ Bᵀ D B r dA (the 2π is dropped throughout),
     /// B the axisymmetric strains (ε_xx, ε_rr, ε_θθ = u_r/r, γ_xr), 3×3 Gauss points.
-    fn wall_matrices(&self, tube: &Tube) -> (DMatrix<f64>, DMatrix<f64>) {
+    fn wall_matrices(&self, tube: &Tube) -> (Sparse, Sparse) {
         let (e, nu) = (tube.youngs_modulus, tube.poisson_ratio);
         let lam = e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
         let mu = e / (2.0 * (1.0 + nu));
@@ -276,8 +293,8 @@ impl Grid {
             (0.0, 8.0 / 9.0),
             ((0.6f64).sqrt(), 5.0 / 9.0),
         ];
-        let mut m = DMatrix::zeros(self.n_free, self.n_free);
-        let mut k = DMatrix::zeros(self.n_free, self.n_free);
+        let mut m = Sparse::new(self.n_free);
+        let mut k = Sparse::new(self.n_free);
         for i in 0..self.nx {
             for j in 0..self.layers {
                 let nodes = [
@@ -336,8 +353,8 @@ impl Grid {
                     }
                     for q in 0..8 {
                         if dofs[q] != usize::MAX {
-                            k[(dofs[p], dofs[q])] += ke[p][q];
-                            m[(dofs[p], dofs[q])] += me[p][q];
+                            k.add(dofs[p], dofs[q], ke[p][q]);
+                            m.add(dofs[p], dofs[q], me[p][q]);
                         }
                     }
                 }
@@ -351,27 +368,21 @@ impl Grid {
     /// for the hat function ψᵢ of lumen node i; 8 modes per grid interval.
     fn added_mass(&self, tube: &Tube) -> DMatrix<f64> {
         let length = self.nx as f64 * self.dx;
-        let lumen: Vec<(usize, f64)> = (1..self.nx)
-            .map(|i| (self.free[2 * self.node(i, 0) + 1], i as f64 * self.dx))
-            .collect();
-        let mut ma = DMatrix::zeros(self.n_free, self.n_free);
+        // Lumen node i = 1 … nx − 1 is the (i − 1)-th of the last unknowns.
+        let xs: Vec<f64> = (1..self.nx).map(|i| i as f64 * self.dx).collect();
+        let mut ma = DMatrix::zeros(xs.len(), xs.len());
         let modes = 8 * self.nx;
-        let mut s = vec![0.0; lumen.len()];
+        let mut s = DVector::zeros(xs.len());
         for n in 1..=modes {
             let k = n as f64 * std::f64::consts::PI / length;
             let weight = tube.fluid_density * self.radius * 2.0 / length
                 * bessel_i0_over_i1(k * self.radius)
                 / k;
             let hat = 2.0 * (1.0 - (k * self.dx).cos()) / (k * k * self.dx);
-            for (sp, &(_, x)) in s.iter_mut().zip(&lumen) {
+            for (sp, &x) in s.iter_mut().zip(&xs) {
                 *sp = hat * (k * x).sin();
             }
-            for (p, &(dp, _)) in lumen.iter().enumerate() {
-                let wp = weight * s[p];
-                for (q, &(dq, _)) in lumen.iter().enumerate() {
-                    ma[(dp, dq)] += wp * s[q];
-                }
-            }
+            ma.ger(weight, &s, &s, 1.0);
         }
         ma
     }
@@ -406,6 +417,173 @@ impl Grid {
             * tube.radius
             * self.dx
             * (1..self.nx).map(|i| self.radial(u, i, 0)).sum::<f64>()
+    }
+}
+
+/// A sparse matrix by rows, entries summed as they are added.
+struct Sparse {
+    rows: Vec<Vec<(usize, f64)>>,
+}
+
+impl Sparse {
+    fn new(n: usize) -> Sparse {
+        Sparse {
+            rows: vec![Vec::new(); n],
+        }
+    }
+
+    fn add(&mut self, i: usize, j: usize, v: f64) {
+        match self.rows[i].iter_mut().find(|e| e.0 == j) {
+            Some(e) => e.1 += v,
+            None => self.rows[i].push((j, v)),
+        }
+    }
+
+    fn mul(&self, w: &DVector<f64>) -> DVector<f64> {
+        DVector::from_iterator(
+            self.rows.len(),
+            self.rows
+                .iter()
+                .map(|r| r.iter().map(|&(j, v)| v * w[j]).sum::<f64>()),
+        )
+    }
+}
+
+/// The Cholesky factor of a symmetric positive definite band matrix: `band[i][k]` is
+/// L[i][i − bw + k]. Costs n bw² to factor and n bw to solve.
+struct Banded {
+    bw: usize,
+    band: Vec<Vec<f64>>,
+}
+
+impl Banded {
+    /// Factor the rows' lower band (`rows[i]` holds (j, a_ij) with j ≤ i and i − j ≤ bw).
+    fn factor(n: usize, bw: usize, entries: &[(usize, usize, f64)]) -> Result<Banded, String> {
+        let mut band = vec![vec![0.0; bw + 1]; n];
+        for &(i, j, v) in entries {
+            band[i][bw + j - i] += v;
+        }
+        for i in 0..n {
+            for j in i.saturating_sub(bw)..=i {
+                let lo = i.saturating_sub(bw).max(j.saturating_sub(bw));
+                let mut s = band[i][bw + j - i];
+                for k in lo..j {
+                    s -= band[i][bw + k - i] * band[j][bw + k - j];
+                }
+                if i == j {
+                    if s <= 0.0 {
+                        return Err(format!(
+                            "the wall's matrix is not positive definite (row {i})"
+                        ));
+                    }
+                    band[i][bw] = s.sqrt();
+                } else {
+                    band[i][bw + j - i] = s / band[j][bw];
+                }
+            }
+        }
+        Ok(Banded { bw, band })
+    }
+
+    /// Solve L Lᵀ x = b in place.
+    fn solve(&self, x: &mut [f64]) {
+        let (n, bw) = (x.len(), self.bw);
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            let row = &self.band[i][bw + lo - i..bw];
+            let s: f64 = row.iter().zip(&x[lo..i]).map(|(l, v)| l * v).sum();
+            x[i] = (x[i] - s) / self.band[i][bw];
+        }
+        for i in (0..n).rev() {
+            let hi = (i + bw + 1).min(n);
+            let s: f64 = (i + 1..hi)
+                .zip(&x[i + 1..hi])
+                .map(|(k, v)| self.band[k][bw + i - k] * v)
+                .sum();
+            x[i] = (x[i] - s) / self.band[i][bw];
+        }
+    }
+}
+
+/// The solve with A = a M + K + a M_a (K optional), split between the banded unknowns I and
+/// the lumen's radial ones F, where the added mass M_a is dense: with X = A_II⁻¹ A_IF and the
+/// Schur complement S = A_FF − A_IFᵀ X, x_F = S⁻¹ (b_F − A_IFᵀ A_II⁻¹ b_I) and
+/// x_I = A_II⁻¹ b_I − X x_F.
+struct Split {
+    n_interior: usize,
+    interior: Banded,
+    coupling: DMatrix<f64>,
+    x: DMatrix<f64>,
+    schur: nalgebra::linalg::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+}
+
+impl Split {
+    fn factor(
+        grid: &Grid,
+        mass: &Sparse,
+        a: f64,
+        stiffness: Option<&Sparse>,
+        added: &DMatrix<f64>,
+    ) -> Result<Split, String> {
+        let (ni, nf) = (grid.n_interior, grid.n_free - grid.n_interior);
+        let mut lower = Vec::new();
+        let mut coupling = DMatrix::zeros(ni, nf);
+        let mut ff = added * a;
+        let mut bw = 0;
+        let mut put = |i: usize, j: usize, v: f64| {
+            if i < ni && j < ni {
+                if j <= i {
+                    bw = bw.max(i - j);
+                    lower.push((i, j, v));
+                }
+            } else if i < ni {
+                coupling[(i, j - ni)] += v;
+            } else if j >= ni {
+                ff[(i - ni, j - ni)] += v;
+            }
+        };
+        for (i, row) in mass.rows.iter().enumerate() {
+            for &(j, v) in row {
+                put(i, j, a * v);
+            }
+        }
+        if let Some(k) = stiffness {
+            for (i, row) in k.rows.iter().enumerate() {
+                for &(j, v) in row {
+                    put(i, j, v);
+                }
+            }
+        }
+        let interior = Banded::factor(ni, bw, &lower)?;
+        let mut x = coupling.clone();
+        for mut col in x.column_iter_mut() {
+            interior.solve(col.as_mut_slice());
+        }
+        let schur = (ff - coupling.transpose() * &x).lu();
+        Ok(Split {
+            n_interior: ni,
+            interior,
+            coupling,
+            x,
+            schur,
+        })
+    }
+
+    fn solve(&self, b: &DVector<f64>) -> DVector<f64> {
+        let ni = self.n_interior;
+        let mut y: Vec<f64> = b.rows(0, ni).iter().cloned().collect();
+        self.interior.solve(&mut y);
+        let y = DVector::from_vec(y);
+        let rhs_f = b.rows(ni, b.len() - ni) - self.coupling.transpose() * &y;
+        let xf = self
+            .schur
+            .solve(&rhs_f)
+            .expect("the Schur complement is regular");
+        let xi = y - &self.x * &xf;
+        let mut out = DVector::zeros(b.len());
+        out.rows_mut(0, ni).copy_from(&xi);
+        out.rows_mut(ni, b.len() - ni).copy_from(&xf);
+        out
     }
 }
 
@@ -472,8 +650,8 @@ mod tests {
         );
     }
 
-    /// The front's half-peak speed over 1–4 cm changes by less than 1% between the default
-    /// resolution and a finer one (prints both, and a coarser one).
+    /// The front's half-peak speed over 1–4 cm: the default resolution within 1% of the finest,
+    /// the next finer within 0.5% (prints all four levels).
     #[test]
     fn front_speed_is_resolved() {
         let stations = [0.01, 0.02, 0.03, 0.04];
@@ -493,16 +671,22 @@ mod tests {
             dt: 2e-5,
         });
         let default = speed(Resolution::DEFAULT);
-        let fine = speed(Resolution {
+        let finer = speed(Resolution {
             axial: 3.5e-4,
             layers: 6,
             dt: 7e-6,
         });
+        let finest = speed(Resolution {
+            axial: 2.5e-4,
+            layers: 8,
+            dt: 5e-6,
+        });
         println!(
-            "half-peak speed over 1–4 cm: {coarse:.3} m/s (1 mm, 2 layers, 20 µs), {default:.3} m/s (0.5 mm, 4, 10 µs), {fine:.3} m/s (0.35 mm, 6, 7 µs); long-wave {:.3} m/s",
+            "half-peak speed over 1–4 cm: {coarse:.3} m/s (1 mm, 2 layers, 20 µs), {default:.3} m/s (0.5 mm, 4, 10 µs), {finer:.3} m/s (0.35 mm, 6, 7 µs), {finest:.3} m/s (0.25 mm, 8, 5 µs); long-wave {:.3} m/s",
             PAPER.long_wave_speed()
         );
-        assert!((default / fine - 1.0).abs() < 0.01);
+        assert!((default / finest - 1.0).abs() < 0.01);
+        assert!((finer / finest - 1.0).abs() < 0.005);
     }
 
     #[test]

@@ -142,6 +142,8 @@ struct TubeSampling<'a> {
     axis: &'a TubeAxis,
     generator: &'a [(u32, f64)],
     stations: &'a [(f64, u32)],
+    /// The reference's outer radial displacement at the generator's nodes (same order).
+    reference: Option<&'a tubewave::Response>,
 }
 
 impl Plan {
@@ -309,7 +311,13 @@ fn history_table() -> Table {
 }
 
 fn radial_table() -> Table {
-    Table::new(&["step", "time", "z", "radial_displacement"])
+    Table::new(&[
+        "step",
+        "time",
+        "z",
+        "radial_displacement",
+        "reference_radial_displacement",
+    ])
 }
 
 /// The period of the simulation's first waveform-driven condition, if any.
@@ -417,6 +425,28 @@ pub fn extract_simulation(
         .map(|&n| (n, SurfaceTag::from_name(n).expect("an opening tag")))
         .collect();
 
+    // The axisymmetric linear solution of the same tube (tubewave), where there is one, at the
+    // generator's nodes and then the wave's stations: the wall's motion and the front's
+    // arrival are compared with it (a step's front is not the long-wave speed).
+    let reference = match (&tube_axis, tube::wave_reference(case, sim)) {
+        (Some(_), Some((tube, pressure))) if !generator.is_empty() => {
+            let field = format!("simulation.{name}.boundary.inlet.pressure");
+            let p = TimeSignal::new(pressure, &paths.case_file_dir, &field)
+                .map_err(ExtractError::Other)?;
+            let zs: Vec<f64> = generator
+                .iter()
+                .map(|g| g.1)
+                .chain(stations.iter().map(|s| s.0))
+                .map(|z| z.clamp(0.0, tube.length))
+                .collect();
+            let t_end = sim.time.as_ref().map_or(0.0, |t| t.end);
+            let res = tubewave::Resolution::DEFAULT;
+            let r = tubewave::response(&tube, &|t| p.value(t), &zs, t_end, 1, res)
+                .map_err(|e| ExtractError::Other(format!("the tube-wave reference: {e}")))?;
+            Some(r)
+        }
+        _ => None,
+    };
     let first = Snapshot::read(&mesh, &steps[0])?;
     let moving = first.displacement.is_some();
     let fixed = (!moving).then(|| plan.place(first.current_mesh(&mesh)));
@@ -453,6 +483,7 @@ pub fn extract_simulation(
                     axis,
                     generator: &generator,
                     stations: &stations,
+                    reference: reference.as_ref(),
                 }),
             );
             let surface = recovery.lumen.grid(
@@ -580,28 +611,7 @@ pub fn extract_simulation(
             write_table(&tmp, file, t)?;
         }
         if is_tube && moving {
-            // The same measure on the axisymmetric linear solution of the same tube, where
-            // there is one (tubewave): the front's speed is not the long-wave speed.
             let zs: Vec<f64> = stations.iter().map(|(z, _)| *z).collect();
-            let reference = match tube::wave_reference(case, sim) {
-                Some((tube, pressure)) => {
-                    let field = format!("simulation.{name}.boundary.inlet.pressure");
-                    let p = TimeSignal::new(pressure, &paths.case_file_dir, &field)
-                        .map_err(ExtractError::Other)?;
-                    let t_end = times.last().copied().unwrap_or(0.0);
-                    let r = tubewave::response(
-                        &tube,
-                        &|t| p.value(t),
-                        &zs,
-                        t_end,
-                        1,
-                        tubewave::Resolution::DEFAULT,
-                    )
-                    .map_err(|e| ExtractError::Other(format!("the tube-wave reference: {e}")))?;
-                    Some(r)
-                }
-                None => None,
-            };
             let mut t = Table::new(&[
                 "station",
                 "z",
@@ -616,9 +626,9 @@ pub fn extract_simulation(
                 if let Some(a) = arrival {
                     pairs.push((a, *z));
                 }
-                let reference_arrival = reference
-                    .as_ref()
-                    .and_then(|r| tubewave::half_peak_arrival(&r.time, &r.outer[k]));
+                let reference_arrival = reference.as_ref().and_then(|r| {
+                    tubewave::half_peak_arrival(&r.time, &r.outer[generator.len() + k])
+                });
                 if let Some(a) = reference_arrival {
                     reference_pairs.push((a, *z));
                 }
@@ -838,8 +848,19 @@ fn step_output(
             let reference = Vector3::from(snap.positions[n as usize]) - d[n as usize];
             d[n as usize].dot(&axis.radial(reference.into()))
         };
-        for &(n, z) in tube.generator {
-            radial.push(&[U(step as u64), F(time), F(z), F(radial_of(n))]);
+        // The reference's sample nearest this step's time.
+        let sample = tube.reference.and_then(|r| {
+            let k = r.time.partition_point(|&t| t < time).min(r.time.len() - 1);
+            let k = if k > 0 && (r.time[k - 1] - time).abs() < (r.time[k] - time).abs() {
+                k - 1
+            } else {
+                k
+            };
+            ((r.time[k] - time).abs() < 1e-9 + 1e-6 * time.abs()).then_some((r, k))
+        });
+        for (g, &(n, z)) in tube.generator.iter().enumerate() {
+            let reference = sample.map_or(f64::NAN, |(r, k)| r.outer[g][k]);
+            radial.push(&[U(step as u64), F(time), F(z), F(radial_of(n)), F(reference)]);
         }
         stations = tube.stations.iter().map(|&(_, n)| radial_of(n)).collect();
     }

@@ -125,7 +125,13 @@ fn tube_wall(
     let mut series = Vec::new();
     for name in flexible_simulations(c) {
         let path = study.simulation_dir(&c.case, name).join(files::WALL_RADIAL);
-        let cols = ["step", "time", "z", "radial_displacement"];
+        let cols = [
+            "step",
+            "time",
+            "z",
+            "radial_displacement",
+            "reference_radial_displacement",
+        ];
         let Some(t) = Table::read(&path, &cols)? else {
             missing(out, &format!("Fig. 3, {} {name}", c.case.name), &path);
             continue;
@@ -134,18 +140,31 @@ fn tube_wall(
         let Some((step, time)) = step_near(&steps, &times, Some(TUBE_INSTANT)) else {
             continue;
         };
-        let (z, u) = (t.f64("z")?, t.f64("radial_displacement")?);
-        let mut points: Vec<(f64, f64)> = (0..t.len())
-            .filter(|&i| steps[i] == step)
-            .map(|i| (z[i] * MM, u[i] * 1e6))
-            .collect();
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let z = t.f64("z")?;
+        let curve = |u: &[f64]| -> Vec<(f64, f64)> {
+            let mut points: Vec<(f64, f64)> = (0..t.len())
+                .filter(|&i| steps[i] == step && u[i].is_finite())
+                .map(|i| (z[i] * MM, u[i] * 1e6))
+                .collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            points
+        };
+        let measured = curve(&t.f64("radial_displacement")?);
+        let reference = curve(&t.f64("reference_radial_displacement")?);
         series.push(Series {
             label: format!("{name}, t = {:.2} ms", time * 1e3),
-            points,
+            points: measured,
             colour: series.len(),
             markers: false,
         });
+        if !reference.is_empty() {
+            series.push(Series {
+                label: format!("{name}: axisymmetric linear reference"),
+                points: reference,
+                colour: series.len(),
+                markers: false,
+            });
+        }
     }
     if series.is_empty() {
         return Ok(());
@@ -167,7 +186,9 @@ fn tube_wall(
         format!("Fig. 3 — {}: radial wall displacement", c.case.name),
         format!(
             "Radial displacement of the outer wall along the tube at the step nearest t = {} ms \
-             after the pressure step at the inlet (the paper's Fig. 3).",
+             after the pressure step at the inlet (the paper's Fig. 3), with the axisymmetric \
+             linear solution of the same tube where the run has one (tubewave: the wall as \
+             linear elastodynamics, the fluid as potential flow).",
             TUBE_INSTANT * 1e3
         ),
         out,

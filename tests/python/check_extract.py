@@ -28,7 +28,8 @@ COLUMNS = {
     "openings.parquet": ["step", "time", "opening", "flow", "mean_pressure"],
 }
 if "tube-moving" in flags:
-    COLUMNS["wall_radial.parquet"] = ["step", "time", "z", "radial_displacement"]
+    COLUMNS["wall_radial.parquet"] = ["step", "time", "z", "radial_displacement",
+                                      "reference_radial_displacement"]
     COLUMNS["wave_speed.parquet"] = ["station", "z", "arrival_time", "speed",
                                      "reference_arrival_time", "reference_speed"]
 if "validation" in flags:

@@ -146,7 +146,12 @@ fn tube_tables(dir: &Path) {
             col_i("step", step),
             col_f("time", time),
             col_f("z", z),
-            col_f("radial_displacement", u),
+            col_f("radial_displacement", u.clone()),
+            // The reference: the same front 5% lower.
+            col_f(
+                "reference_radial_displacement",
+                u.iter().map(|v| 0.95 * v).collect(),
+            ),
         ],
     );
     // As the extract stage writes it: five stations, then the row "fit" with the fitted

@@ -65,6 +65,17 @@ fn wall_as_thick_as_the_radius() {
     );
 }
 
+/// A bend tighter than the wall's outer radius: the lofted sections would cross (gmsh hung for
+/// 12 minutes on `bend_radius = 0.5`).
+#[test]
+fn bend_tighter_than_the_wall() {
+    rejects(
+        "tight-bend",
+        "[geometry.carotid]\nbend_radius = 0.5\n",
+        "geometry.carotid.bend_radius",
+    );
+}
+
 #[test]
 fn angles_out_of_range() {
     rejects(

@@ -1047,6 +1047,23 @@ fn validate_carotid(c: &Carotid) -> Result<(), (String, String)> {
         0.5,
         "× the local lumen diameter",
     )?;
+    // The loft's sections are normal to the axis: on the bend's inner side they cross once the
+    // wall's outer radius exceeds the bend's (gmsh was seen to hang on such a body). The outer
+    // radius at the end of the arc, with the sinus's smoothstep swelling already begun there.
+    let half = c.bend_radius * (0.5 * c.ica_angle.to_radians()).tan();
+    let u = (half / c.sinus_position).clamp(0.0, 1.0);
+    let swell = u * u * (3.0 - 2.0 * u);
+    let outer = (1.0 + 2.0 * t) * 0.5 * (1.0 + (c.sinus_diameter - 1.0) * swell);
+    if c.bend_radius <= outer {
+        return Err(field(
+            &f("bend_radius"),
+            format!(
+                "{} × D is not wider than the wall's outer radius there ({outer:.3} × D): the \
+                 sections would cross on the bend's inner side; expected above {outer:.3} × D",
+                c.bend_radius
+            ),
+        ));
+    }
     Ok(())
 }
 

@@ -2,7 +2,7 @@
 //! binaries as a user runs them: geometry → mesh (coarse) → solve `steady`. Checks that the
 //! Picard iterations converge, that the imposed flow division holds with the net outflow at
 //! round-off, and the shape of the axial velocity across section A (the paper's Fig. 5a after
-//! Gijsen et al.): skewed towards the divider wall, slow near the non-divider wall.
+//! Gijsen et al.): skewed towards the divider wall, reversed near the non-divider wall.
 
 mod common;
 
@@ -107,4 +107,10 @@ fn steady_carotid_flow_at_re_270() {
     assert!(s_peak < -0.2, "the peak is not towards the divider wall");
     assert!(divider > 0.5 * peak, "slow at the divider wall");
     assert!(outer < 0.1 * peak, "fast at the non-divider wall");
+    // The separation on the non-divider wall of the sinus reaches section A (Gijsen et al.'s
+    // reverse flow there).
+    assert!(
+        slowest_outer < 0.0,
+        "no reverse flow near the non-divider wall: {slowest_outer:+.5} m/s"
+    );
 }

@@ -446,7 +446,7 @@ impl Default for Carotid {
             ica_diameter: 0.70,
             eca_diameter: 0.58,
             sinus_diameter: 1.10,
-            sinus_position: 1.5,
+            sinus_position: 2.0,
             sinus_taper: 2.0,
             ica_angle: 25.0,
             eca_angle: 25.0,

@@ -95,6 +95,15 @@ fn report_builds_every_figure_as_png_and_svg() {
             "{name}: only {:.1}% of pixels drawn",
             100.0 * inked
         );
+        // Fig. 10's cells cover its two discs: cells sized from both sections' interleaved
+        // grids were too small to see.
+        if name.starts_with("fig10") {
+            assert!(
+                inked > 0.2,
+                "{name}: only {:.1}% of pixels drawn",
+                100.0 * inked
+            );
+        }
         let svg = std::fs::read_to_string(dir.join(format!("figures/{name}.svg"))).unwrap();
         assert!(
             svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),

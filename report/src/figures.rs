@@ -494,7 +494,9 @@ fn midplane_pressure(
         if rows.is_empty() {
             continue;
         }
-        let (da, db) = (spacing(&a) * MM, spacing(&b) * MM);
+        let grid: Vec<usize> = (0..t.len()).filter(|&i| steps[i] == last).collect();
+        let column = |v: &[f64]| grid.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        let (da, db) = (spacing(&column(&a)) * MM, spacing(&column(&b)) * MM);
         let fig = Field {
             panels: vec![FieldPanel {
                 title: format!("{name}: pressure on the mid-plane"),
@@ -845,7 +847,11 @@ fn section_a(
             .copied()
             .filter(|&i| steps[i] == step && inside[i])
             .collect();
-        cell = (spacing(&a) * MM, spacing(&b) * MM);
+        // The grid's spacing from this section's grid at this step alone: sections A and B
+        // have grids of their own, whose values interleave.
+        let grid: Vec<usize> = rows.iter().copied().filter(|&i| steps[i] == step).collect();
+        let column = |v: &[f64]| grid.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        cell = (spacing(&column(&a)) * MM, spacing(&column(&b)) * MM);
         // Every other grid point carries an arrow on a fine grid, so arrows stay readable.
         let n_i = chosen.iter().map(|&i| i_idx[i]).max().unwrap_or(0) + 1;
         let stride = if n_i > 24 { 2 } else { 1 };

@@ -350,30 +350,32 @@ fn wss(path: &Path, flexible: bool) {
 }
 
 /// Section A on a 21 × 21 grid: axial velocity skewed to the divider wall, reversed near the
-/// other, and a pair of Dean vortices.
+/// other, and a pair of Dean vortices; section B on a grid of its own (15 × 15, narrower), as
+/// the extract stage writes it, whose values interleave with A's.
 fn secondary(path: &Path, flexible: bool) {
-    let r = 0.004;
     let mut c: Vec<Vec<f64>> = vec![vec![]; 9];
     let (mut sec, mut step, mut ii, mut jj, mut inside) = (vec![], vec![], vec![], vec![], vec![]);
-    for n in [100i64, 103, 200, 203] {
-        for i in 0..21i64 {
-            for j in 0..21i64 {
-                let a = -r + 2.0 * r * i as f64 / 20.0;
-                let b = -r + 2.0 * r * j as f64 / 20.0;
-                let (x, y) = (a / r, b / r);
-                let inn = x * x + y * y <= 1.0;
-                let scale = if flexible { 0.9 } else { 1.0 };
-                let u = scale * 0.3 * (1.0 - x * x - y * y) * (1.0 - 1.2 * x);
-                let (va, vb) = (0.03 * (1.0 - y * y) * (1.0 - x * x), -0.03 * x * y * 2.0);
-                let t = n as f64 * DT;
-                for (k, v) in [t, a, b, a, b, 0.0, u, va, vb].into_iter().enumerate() {
-                    c[k].push(if inn || k < 6 { v } else { f64::NAN });
+    for (name, r, n_grid) in [("A", 0.004, 21i64), ("B", 0.0035, 15)] {
+        for n in [100i64, 103, 200, 203] {
+            for i in 0..n_grid {
+                for j in 0..n_grid {
+                    let a = -r + 2.0 * r * i as f64 / (n_grid - 1) as f64;
+                    let b = -r + 2.0 * r * j as f64 / (n_grid - 1) as f64;
+                    let (x, y) = (a / r, b / r);
+                    let inn = x * x + y * y <= 1.0;
+                    let scale = if flexible { 0.9 } else { 1.0 };
+                    let u = scale * 0.3 * (1.0 - x * x - y * y) * (1.0 - 1.2 * x);
+                    let (va, vb) = (0.03 * (1.0 - y * y) * (1.0 - x * x), -0.03 * x * y * 2.0);
+                    let t = n as f64 * DT;
+                    for (k, v) in [t, a, b, a, b, 0.0, u, va, vb].into_iter().enumerate() {
+                        c[k].push(if inn || k < 6 { v } else { f64::NAN });
+                    }
+                    sec.push(name.to_string());
+                    step.push(n);
+                    ii.push(i);
+                    jj.push(j);
+                    inside.push(inn);
                 }
-                sec.push("A".to_string());
-                step.push(n);
-                ii.push(i);
-                jj.push(j);
-                inside.push(inn);
             }
         }
     }

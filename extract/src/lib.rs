@@ -426,8 +426,8 @@ pub fn extract_simulation(
         .collect();
 
     // The axisymmetric linear solution of the same tube (tubewave), where there is one, at the
-    // generator's nodes and then the wave's stations: the wall's motion and the front's
-    // arrival are compared with it (a step's front is not the long-wave speed).
+    // generator's nodes (the wave's stations are among them): the wall's motion and the
+    // front's arrival are compared with it (a step's front is not the long-wave speed).
     let reference = match (&tube_axis, tube::wave_reference(case, sim)) {
         (Some(_), Some((tube, pressure))) if !generator.is_empty() => {
             let field = format!("simulation.{name}.boundary.inlet.pressure");
@@ -435,9 +435,7 @@ pub fn extract_simulation(
                 .map_err(ExtractError::Other)?;
             let zs: Vec<f64> = generator
                 .iter()
-                .map(|g| g.1)
-                .chain(stations.iter().map(|s| s.0))
-                .map(|z| z.clamp(0.0, tube.length))
+                .map(|g| g.1.clamp(0.0, tube.length))
                 .collect();
             let t_end = sim.time.as_ref().map_or(0.0, |t| t.end);
             let res = tubewave::Resolution::DEFAULT;
@@ -611,7 +609,6 @@ pub fn extract_simulation(
             write_table(&tmp, file, t)?;
         }
         if is_tube && moving {
-            let zs: Vec<f64> = stations.iter().map(|(z, _)| *z).collect();
             let mut t = Table::new(&[
                 "station",
                 "z",
@@ -621,13 +618,15 @@ pub fn extract_simulation(
                 "reference_speed",
             ]);
             let (mut pairs, mut reference_pairs) = (Vec::new(), Vec::new());
-            for (k, (z, u)) in zs.iter().zip(&station_histories).enumerate() {
+            for (k, ((z, node), u)) in stations.iter().zip(&station_histories).enumerate() {
                 let arrival = tubewave::half_peak_arrival(&times, u);
                 if let Some(a) = arrival {
                     pairs.push((a, *z));
                 }
+                // A station is a generator node: the reference's history of that node.
                 let reference_arrival = reference.as_ref().and_then(|r| {
-                    tubewave::half_peak_arrival(&r.time, &r.outer[generator.len() + k])
+                    let g = generator.iter().position(|(n, _)| n == node)?;
+                    tubewave::half_peak_arrival(&r.time, &r.outer[g])
                 });
                 if let Some(a) = reference_arrival {
                     reference_pairs.push((a, *z));

@@ -105,7 +105,9 @@ pub fn wave_reference<'a>(
     let held = wall.ends == WallEnds::Clamped
         && wall.external_pressure == 0.0
         && wall.support_stiffness == 0.0;
-    (outlet_free && at_rest && held && sim.time.is_some()).then_some(())?;
+    if !(outlet_free && at_rest && held && sim.time.is_some()) {
+        return None;
+    }
     Some((
         tubewave::Tube {
             radius: 0.5 * geometry.diameter,

@@ -446,9 +446,14 @@ fn steady_profiles(
     Ok(())
 }
 
-/// The spacing of a regular grid's coordinate: the smallest gap between distinct values.
-fn spacing(values: &[f64]) -> f64 {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+/// The spacing of a regular grid's coordinate over `rows` (one grid: sections A and B each
+/// have their own, whose values interleave): the smallest gap between distinct values.
+fn spacing(values: &[f64], rows: &[usize]) -> f64 {
+    let mut v: Vec<f64> = rows
+        .iter()
+        .map(|&i| values[i])
+        .filter(|x| x.is_finite())
+        .collect();
     v.sort_by(f64::total_cmp);
     let extent = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let gap = v
@@ -495,8 +500,7 @@ fn midplane_pressure(
             continue;
         }
         let grid: Vec<usize> = (0..t.len()).filter(|&i| steps[i] == last).collect();
-        let column = |v: &[f64]| grid.iter().map(|&i| v[i]).collect::<Vec<f64>>();
-        let (da, db) = (spacing(&column(&a)) * MM, spacing(&column(&b)) * MM);
+        let (da, db) = (spacing(&a, &grid) * MM, spacing(&b, &grid) * MM);
         let fig = Field {
             panels: vec![FieldPanel {
                 title: format!("{name}: pressure on the mid-plane"),
@@ -847,11 +851,8 @@ fn section_a(
             .copied()
             .filter(|&i| steps[i] == step && inside[i])
             .collect();
-        // The grid's spacing from this section's grid at this step alone: sections A and B
-        // have grids of their own, whose values interleave.
         let grid: Vec<usize> = rows.iter().copied().filter(|&i| steps[i] == step).collect();
-        let column = |v: &[f64]| grid.iter().map(|&i| v[i]).collect::<Vec<f64>>();
-        cell = (spacing(&column(&a)) * MM, spacing(&column(&b)) * MM);
+        cell = (spacing(&a, &grid) * MM, spacing(&b, &grid) * MM);
         // Every other grid point carries an arrow on a fine grid, so arrows stay readable.
         let n_i = chosen.iter().map(|&i| i_idx[i]).max().unwrap_or(0) + 1;
         let stride = if n_i > 24 { 2 } else { 1 };

@@ -1,0 +1,47 @@
+//! `[mesh]`: the mesh resolution, a named profile and sizes that override it.
+
+use serde::Deserialize;
+
+/// Mesh resolution. A named profile gives the sizes; any size given here overrides it.
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSettings {
+    #[serde(default)]
+    pub profile: Profile,
+    /// Global element size, × the reference diameter (tube D, carotid CCA D).
+    pub size: Option<f64>,
+    /// Element size at the apex, × D (carotid only).
+    pub apex_size: Option<f64>,
+    /// Element size in the sinus, × D (carotid only).
+    pub sinus_size: Option<f64>,
+    /// Element size on the lumen surface, × D, growing by 0.3 per unit distance from it on
+    /// both sides (tube only): resolves the Stokes layers that wall shear stress is read from.
+    pub lumen_size: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Profile {
+    /// A whole study runs in minutes on two cores.
+    #[default]
+    Coarse,
+    /// About the paper's element counts.
+    Paper,
+}
+
+impl Profile {
+    pub fn name(self) -> &'static str {
+        match self {
+            Profile::Coarse => "coarse",
+            Profile::Paper => "paper",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Profile> {
+        match s {
+            "coarse" => Some(Profile::Coarse),
+            "paper" => Some(Profile::Paper),
+            _ => None,
+        }
+    }
+}

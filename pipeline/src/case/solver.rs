@@ -1,0 +1,49 @@
+//! `[simulation.NAME.solver]`: the nonlinear and linear solvers' settings.
+
+use serde::Deserialize;
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum LinearMethod {
+    /// FGMRES with the block preconditioner on rigid walls (for any size), with the frozen LU
+    /// with a wall: the default.
+    #[default]
+    Iterative,
+    /// FGMRES preconditioned by the LU factors of an earlier matrix of the run, refactored when
+    /// they stop paying: what `iterative` does with a wall; on a rigid wall it is faster where
+    /// the factors fit in memory (the coarse carotid: 2× per step, 0.56 GB).
+    FrozenLu,
+    /// Sparse LU: the reference, for small problems.
+    Direct,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverSettings {
+    /// Stop a step's nonlinear iterations when the residual falls below this fraction of the
+    /// step's first residual.
+    pub nonlinear_tolerance: f64,
+    /// Nonlinear iterations allowed per step before the run stops as diverged.
+    pub max_nonlinear: usize,
+    /// Newton iterations once the residual is below 1e-1 of the step's first (Picard before
+    /// and throughout when false).
+    pub newton: bool,
+    pub linear: LinearMethod,
+    /// Relative residual of the linear solves.
+    pub linear_tolerance: f64,
+    /// Streamline upwinding (the paper's eq. 5).
+    pub upwind: bool,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            nonlinear_tolerance: 1e-6,
+            max_nonlinear: 30,
+            newton: true,
+            linear: LinearMethod::Iterative,
+            linear_tolerance: 1e-8,
+            upwind: true,
+        }
+    }
+}

@@ -1,0 +1,216 @@
+//! Parsing and validation, by the values parsed and the messages given.
+
+use super::*;
+
+fn parse(text: &str) -> Result<Case, CaseError> {
+    Case::parse(text, Path::new("cases/x.toml"), "x")
+}
+
+#[test]
+fn defaults_fill_the_carotid() {
+    let c = parse("[geometry.carotid]\n").unwrap();
+    assert_eq!(c.name, "x");
+    assert_eq!(c.geometry.carotid, Some(Carotid::default()));
+    assert_eq!(c.mesh.profile, Profile::Coarse);
+}
+
+#[test]
+fn errors_name_the_field_in_one_line() {
+    let cases = [
+        (
+            "[geometry.carotid]\nica_diameter = 1.2\n",
+            "geometry.carotid.ica_diameter",
+        ),
+        (
+            "[geometry.carotid]\n[mesh]\nlumen_size = 0.05\n",
+            "mesh.lumen_size",
+        ),
+        (
+            "[geometry.carotid]\nwall_thickness_ratio = 0.5\n",
+            "geometry.carotid.wall_thickness_ratio",
+        ),
+        (
+            "[geometry.carotid]\nica_angle = 80.0\n",
+            "geometry.carotid.ica_angle",
+        ),
+        (
+            "[geometry.carotid]\nica_diamter = 0.7\n",
+            "geometry.carotid",
+        ),
+        (
+            "[geometry.tube]\nwall_thickness = 0.01\n",
+            "geometry.tube.wall_thickness",
+        ),
+        (
+            "[geometry.tube]\ndiameter = \"big\"\n",
+            "geometry.tube.diameter",
+        ),
+        ("[geometry]\n", "geometry"),
+        (
+            "[geometry.tube]\n[mesh]\nprofile = \"fine\"\n",
+            "mesh.profile",
+        ),
+    ];
+    for (text, expected) in cases {
+        let e = parse(text).unwrap_err();
+        let line = e.to_string();
+        assert!(line.starts_with("cases/x.toml: "), "{line}");
+        assert!(line.contains(expected), "{line} should name {expected}");
+        assert!(!line.contains('\n'), "{line:?} is not one line");
+    }
+}
+
+const TUBE_FLOW: &str = "[geometry.tube]\n[fluid]\ndensity = 1000.0\nviscosity = 4e-3\n";
+
+#[test]
+fn a_simulation_parses() {
+    let c = parse(&format!(
+        "{TUBE_FLOW}[simulation.pulse.time]\ndt = 1e-3\nend = 0.1\n\
+         [simulation.pulse.boundary.inlet]\nvelocity = {{ profile = \"womersley\", flow = {{ waveform = \"w.txt\", scale = 2e-6 }} }}\n\
+         [simulation.pulse.boundary.outlet]\npressure = 0.0\n"
+    ))
+    .unwrap();
+    let s = &c.simulation["pulse"];
+    assert_eq!(s.time.unwrap().rho_inf, 0.5);
+    assert_eq!(s.start, Start::Rest);
+    let v = s.boundary["inlet"].velocity.as_ref().unwrap();
+    assert_eq!(v.profile, VelocityProfile::Womersley);
+    assert!(matches!(&v.flow, Signal::Waveform(w) if w.scale == 2e-6 && w.offset == 0.0));
+    assert_eq!(s.boundary["outlet"].pressure, Some(Signal::Constant(0.0)));
+}
+
+/// Simulation `a` checkpoints every 0.1 s to 0.2 s; `s` steps to 0.3 s (its start last).
+const STARTED: &str =
+    "[simulation.a]\ntime = { dt = 0.01, end = 0.2 }\noutput = { checkpoint_every = 10 }\n\
+    [simulation.s]\ntime = { dt = 0.01, end = 0.3 }\n";
+
+#[test]
+fn a_start_from_a_checkpoint_parses() {
+    let c = parse(&format!(
+        "{TUBE_FLOW}{STARTED}start = {{ from = \"a\", time = 0.1 }}\n"
+    ))
+    .unwrap();
+    assert_eq!(
+        c.simulation["s"].start,
+        Start::From(StartFrom {
+            from: "a".into(),
+            time: 0.1
+        })
+    );
+}
+
+#[test]
+fn simulation_errors_name_the_field() {
+    let v = |q: f64| format!("velocity = {{ flow = {q} }}");
+    let cases = [
+        (
+            format!("{TUBE_FLOW}[simulation.s.boundary.outlet_ica]\n{}\n", v(1.0)),
+            "simulation.s.boundary.outlet_ica",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\n{}\npressure = 1.0\n", v(1.0)),
+            "simulation.s.boundary.inlet",
+        ),
+        (
+            format!(
+                "{TUBE_FLOW}[simulation.s.boundary.inlet]\n{}\n[simulation.s.boundary.outlet]\n{}\n",
+                v(1.0),
+                v(0.9)
+            ),
+            "simulation.s.boundary",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.time]\ndt = 0.0\nend = 1.0\n"),
+            "simulation.s.time.dt",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\nvelocity = {{ profile = \"womersley\", flow = 1.0 }}\n"),
+            "simulation.s.boundary.inlet.velocity.profile",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\n{}\nprofile = \"plug\"\n", v(1.0)),
+            "simulation.s.boundary.inlet.profile",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\npressure = 1.0\nprofile = \"womersley\"\n"),
+            "simulation.s.boundary.inlet.profile",
+        ),
+        (
+            "[geometry.tube]\n[simulation.s]\n".to_string(),
+            "fluid",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s]\nwall = \"soft\"\n"),
+            "simulation.s.wall",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s]\nwall = {{ youngs_modulus = 1e6, poisson_ratio = 0.3 }}\n"),
+            "simulation.s.wall",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s]\ntime = {{ dt = 1e-3, end = 1e-2 }}\nwall = {{ youngs_modulus = 1e6, poisson_ratio = 0.5, density = 1e3 }}\n"),
+            "simulation.s.wall.poisson_ratio",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s]\nwall = {{ youngs_modulus = 1e6, poisson_ratio = 0.3, density = 1e3 }}\n"),
+            "simulation.s.wall",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\npressure = 1.0\nresistance = 1e8\n"),
+            "simulation.s.boundary.inlet.resistance",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.boundary.inlet]\npressure = 1.0\nprofile = \"plug\"\nresistance = -1.0\n"),
+            "simulation.s.boundary.inlet.resistance",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s]\nstart = \"steady\"\n"),
+            "simulation.s.start",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s]\nstart = \"later\"\n"),
+            "simulation.s.start",
+        ),
+        (
+            format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"b\", time = 0.1 }\n"),
+            "simulation.s.start.from",
+        ),
+        (
+            format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"a\", time = 0.15 }\n"),
+            "simulation.s.start.time",
+        ),
+        (
+            format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"a\", time = 0.005 }\n"),
+            "simulation.s.start.time",
+        ),
+    ];
+    for (text, expected) in cases {
+        let e = parse(&text).unwrap_err();
+        let line = e.to_string();
+        assert!(line.contains(expected), "{line} should name {expected}");
+        assert!(!line.contains('\n'), "{line:?} is not one line");
+    }
+}
+
+#[test]
+fn elastic_wall_parses() {
+    let c = parse(&format!(
+        "{TUBE_FLOW}[simulation.s]\ntime = {{ dt = 1e-4, end = 1e-2 }}\nwall = {{ youngs_modulus = 1e6, poisson_ratio = 0.3, density = 1e3, ends = \"sliding\" }}\n"
+    ))
+    .unwrap();
+    let w = c.simulation["s"].wall.elastic().copied().unwrap();
+    assert_eq!(
+        (w.youngs_modulus, w.poisson_ratio, w.density),
+        (1e6, 0.3, 1e3)
+    );
+    assert_eq!(w.ends, WallEnds::Sliding);
+    assert_eq!(w.external_pressure, 0.0);
+    let rigid = parse(&format!("{TUBE_FLOW}[simulation.s]\nwall = \"rigid\"\n")).unwrap();
+    assert_eq!(rigid.simulation["s"].wall, WallModel::Rigid);
+}
+
+#[test]
+fn unknown_key_is_named() {
+    let e = parse("[geometry.carotid]\nica_diamter = 0.7\n").unwrap_err();
+    assert!(e.to_string().contains("ica_diamter"), "{e}");
+}

@@ -1,0 +1,119 @@
+//! `[geometry.tube]` and `[geometry.carotid]`: dimensions in range and a body gmsh can build.
+
+use super::{field, in_range, Fault};
+use crate::case::{Carotid, Tube};
+
+/// The tube: D from 0.1 mm to 1 m, 1 to 100 diameters long, a wall thinner than the radius.
+pub(super) fn tube(t: &Tube) -> Result<(), Fault> {
+    in_range("geometry.tube.diameter", t.diameter, 1e-4, 1.0, "m")?;
+    in_range(
+        "geometry.tube.length",
+        t.length,
+        t.diameter,
+        100.0 * t.diameter,
+        "m (1 to 100 diameters)",
+    )?;
+    if t.wall_thickness.is_nan() || t.wall_thickness <= 0.0 {
+        return Err(field(
+            "geometry.tube.wall_thickness",
+            format!("{} must be positive", t.wall_thickness),
+        ));
+    }
+    if t.wall_thickness >= 0.5 * t.diameter {
+        return Err(field(
+            "geometry.tube.wall_thickness",
+            format!(
+                "{} m is not less than the lumen radius {} m",
+                t.wall_thickness,
+                0.5 * t.diameter
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The carotid: each proportion of D in its range, and a bend wider than the wall around it.
+pub(super) fn carotid(c: &Carotid) -> Result<(), Fault> {
+    let p = "geometry.carotid.";
+    let f = |n: &str| format!("{p}{n}");
+    in_range(&f("cca_diameter"), c.cca_diameter, 1e-4, 0.1, "m")?;
+    for (n, v) in [
+        ("ica_diameter", c.ica_diameter),
+        ("eca_diameter", c.eca_diameter),
+    ] {
+        if v.is_nan() || v <= 0.0 {
+            return Err(field(&f(n), format!("{v} must be positive (× D)")));
+        }
+        if v >= 1.0 {
+            return Err(field(
+                &f(n),
+                format!("{v} × D is not narrower than the CCA; expected a branch below 1.0 × D"),
+            ));
+        }
+        in_range(&f(n), v, 0.2, 1.0, "× D")?;
+    }
+    if c.sinus_diameter < c.ica_diameter || c.sinus_diameter > 1.5 {
+        return Err(field(
+            &f("sinus_diameter"),
+            format!(
+                "{} × D is out of range; expected from the ICA diameter ({}) to 1.5 × D",
+                c.sinus_diameter, c.ica_diameter
+            ),
+        ));
+    }
+    in_range(&f("sinus_position"), c.sinus_position, 0.5, 4.0, "× D")?;
+    in_range(&f("sinus_taper"), c.sinus_taper, 0.5, 6.0, "× D")?;
+    for (n, v) in [("ica_angle", c.ica_angle), ("eca_angle", c.eca_angle)] {
+        in_range(&f(n), v, 10.0, 60.0, "degrees from the CCA axis")?;
+    }
+    in_range(&f("cca_length"), c.cca_length, 2.0, 50.0, "× D")?;
+    let ica_min = c.sinus_position + c.sinus_taper + 1.0;
+    in_range(
+        &f("ica_length"),
+        c.ica_length,
+        ica_min,
+        100.0,
+        "× D (past the end of the sinus)",
+    )?;
+    in_range(&f("eca_length"), c.eca_length, 3.0, 100.0, "× D")?;
+    in_range(&f("apex_radius"), c.apex_radius, 0.02, 0.4, "× D")?;
+    in_range(&f("bend_radius"), c.bend_radius, 0.2, 5.0, "× D")?;
+    let t = c.wall_thickness_ratio;
+    if t.is_nan() || t <= 0.0 {
+        return Err(field(
+            &f("wall_thickness_ratio"),
+            format!("{t} must be positive"),
+        ));
+    }
+    if t >= 0.5 {
+        return Err(field(
+            &f("wall_thickness_ratio"),
+            format!("{t} × the local diameter is not less than the radius; expected below 0.5"),
+        ));
+    }
+    in_range(
+        &f("wall_thickness_ratio"),
+        t,
+        0.01,
+        0.5,
+        "× the local lumen diameter",
+    )?;
+    // The loft's sections are normal to the axis: on the bend's inner side they cross once the
+    // wall's outer radius exceeds the bend's (gmsh was seen to hang on such a body). The outer
+    // radius at the end of the arc, with the sinus's smoothstep swelling already begun there.
+    let half = c.bend_radius * (0.5 * c.ica_angle.to_radians()).tan();
+    let u = (half / c.sinus_position).clamp(0.0, 1.0);
+    let swell = u * u * (3.0 - 2.0 * u);
+    let outer = (1.0 + 2.0 * t) * 0.5 * (1.0 + (c.sinus_diameter - 1.0) * swell);
+    if c.bend_radius <= outer {
+        return Err(field(
+            &f("bend_radius"),
+            format!(
+                "{} × D is not wider than the wall's outer radius there ({outer:.3} × D): the \
+                 sections would cross on the bend's inner side; expected above {outer:.3} × D",
+                c.bend_radius
+            ),
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,129 @@
+//! Fig. 5: the steady flow's axial velocity across sections A and B, along both lines.
+
+use crate::figures::select::steady;
+use crate::figures::{missing, save};
+use crate::plot::{LinePanel, Lines, Series};
+use crate::table::{ReportError, Table};
+use crate::{files, Contents, Study, StudyCase};
+use std::path::Path;
+
+/// The sections and the lines across each, as the extract stage names them.
+const SECTIONS: [&str; 2] = ["A", "B"];
+const LINES: [&str; 2] = ["bifurcation", "perpendicular"];
+
+/// A steady run's profiles at its last step, inside the lumen: (s/R, axial velocity [m/s])
+/// along `LINES[l]` of `SECTIONS[s]` at `[s][l]`, sorted by s/R.
+struct Profiles([[Vec<(f64, f64)>; 2]; 2]);
+
+/// Axial velocity across sections A and B of the steady case, both lines (Fig. 5).
+pub fn figure(
+    study: &Study,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    for name in steady(c) {
+        if let Some(profiles) = load(study, c, name, out)? {
+            draw(profiles, c, name, dir, out)?;
+        }
+    }
+    Ok(())
+}
+
+/// A run's `profiles` table at its last step; None, noted, when it is missing.
+fn load(
+    study: &Study,
+    c: &StudyCase,
+    name: &str,
+    out: &mut Contents,
+) -> Result<Option<Profiles>, ReportError> {
+    let path = study.simulation_dir(&c.case, name).join(files::PROFILES);
+    let cols = [
+        "section",
+        "line",
+        "step",
+        "time",
+        "s",
+        "s_over_r",
+        "axial_velocity",
+        "inside",
+    ];
+    let Some(t) = Table::read(&path, &cols)? else {
+        missing(out, &format!("Fig. 5, {} {name}", c.case.name), &path);
+        return Ok(None);
+    };
+    let (section, line, steps) = (t.str("section")?, t.str("line")?, t.i64("step")?);
+    let (sr, u, inside) = (
+        t.f64("s_over_r")?,
+        t.f64("axial_velocity")?,
+        t.flag("inside")?,
+    );
+    let last = steps.iter().copied().max().unwrap_or(0);
+    let profile = |sec: &str, ln: &str| -> Vec<(f64, f64)> {
+        let mut points: Vec<(f64, f64)> = (0..t.len())
+            .filter(|&i| section[i] == sec && line[i] == ln && steps[i] == last && inside[i])
+            .map(|i| (sr[i], u[i]))
+            .collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        points
+    };
+    Ok(Some(Profiles(
+        SECTIONS.map(|sec| LINES.map(|ln| profile(sec, ln))),
+    )))
+}
+
+/// A panel per section with points, a curve per line with points; nothing without any.
+fn draw(
+    profiles: Profiles,
+    c: &StudyCase,
+    name: &str,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    let mut panels = Vec::new();
+    for (sec, lines) in SECTIONS.iter().zip(profiles.0) {
+        let mut series = Vec::new();
+        for (k, (ln, points)) in LINES.iter().zip(lines).enumerate() {
+            if !points.is_empty() {
+                series.push(Series {
+                    label: match *ln {
+                        "bifurcation" => "bifurcation plane (divider → non-divider)".into(),
+                        _ => "perpendicular".into(),
+                    },
+                    points,
+                    colour: k,
+                    markers: false,
+                });
+            }
+        }
+        if !series.is_empty() {
+            panels.push(LinePanel {
+                title: format!("Section {sec}"),
+                x_label: "s / R".into(),
+                y_label: "axial velocity [m/s]".into(),
+                series,
+            });
+        }
+    }
+    if panels.is_empty() {
+        return Ok(());
+    }
+    save(
+        &Lines {
+            panels,
+            columns: 2,
+            panel_size: (640, 460),
+        },
+        dir,
+        format!("fig5_{}_{name}_profiles", c.case.name),
+        format!(
+            "Fig. 5 — {} {name}: axial velocity at sections A and B",
+            c.case.name
+        ),
+        "Axial velocity along the line in the bifurcation plane, from the divider wall \
+         (s/R = −1) to the non-divider wall (s/R = 1), and along the perpendicular line, \
+         at sections A and B (2 and 5 CCA radii downstream of the apex); the last step."
+            .into(),
+        out,
+    )
+}

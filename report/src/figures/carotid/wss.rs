@@ -1,0 +1,257 @@
+//! Figs. 8 and 9: the axial WSS histories at the sinus sites over the last cycle, rigid beside
+//! flexible; Fig. 9 is the centre of the sinus alone, with the cycle means.
+
+use crate::figures::select::{compared, period};
+use crate::figures::{missing, save, CAROTID_SITES};
+use crate::plot::{LinePanel, Lines, Series};
+use crate::table::{ReportError, Table};
+use crate::{files, Contents, Study, StudyCase};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A run's axial WSS [Pa] over its last cycle at each site it sampled, in [`CAROTID_SITES`]'
+/// order: (x, τ) sorted by x, x the phase t/T (or t without a period).
+struct History {
+    simulation: &'static str,
+    /// The run's colour: its place among the compared runs, present or not.
+    colour: usize,
+    x_label: String,
+    sites: Vec<(&'static str, Vec<(f64, f64)>)>,
+}
+
+/// WSS histories at the sinus sites, rigid beside flexible (Figs. 8 and 9).
+pub fn figure(
+    study: &Study,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    let mut histories = Vec::new();
+    for (k, name) in compared(c).into_iter().enumerate() {
+        histories.extend(load(study, c, name, k, out)?);
+    }
+    draw(histories, c, dir, out)
+}
+
+/// A run's `wss_history` table over its last cycle; None, noted, when it is missing.
+fn load(
+    study: &Study,
+    c: &StudyCase,
+    name: &'static str,
+    colour: usize,
+    out: &mut Contents,
+) -> Result<Option<History>, ReportError> {
+    let path = study.simulation_dir(&c.case, name).join(files::WSS_HISTORY);
+    let cols = ["site", "step", "time", "wss_magnitude", "wss_axial"];
+    let Some(t) = Table::read(&path, &cols)? else {
+        missing(out, &format!("Figs. 8–9, {} {name}", c.case.name), &path);
+        return Ok(None);
+    };
+    let (site, time, wss) = (t.str("site")?, t.f64("time")?, t.f64("wss_axial")?);
+    let (x, start, x_label) = cycle_axis(&time, period(c, name));
+    let groups = group(&site);
+    let mut sites = Vec::new();
+    for s in CAROTID_SITES {
+        let Some(rows) = groups.get(s) else { continue };
+        let mut points: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|&&i| time[i] >= start - 1e-12)
+            .map(|&i| (x[i], wss[i]))
+            .collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        sites.push((s, points));
+    }
+    Ok(Some(History {
+        simulation: name,
+        colour,
+        x_label,
+        sites,
+    }))
+}
+
+/// A panel per site, a curve per run (Fig. 8), and the sinus's panel alone with the runs'
+/// cycle means (Fig. 9, drawn first); nothing without a site.
+fn draw(
+    histories: Vec<History>,
+    c: &StudyCase,
+    dir: &Path,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    let panels = site_panels(histories);
+    if panels.is_empty() {
+        return Ok(());
+    }
+    let sinus = panels.iter().position(|p| p.title == title("sinus_center"));
+    let caption = "Axial component of the wall shear stress (along the vessel, negative where the \
+                   near-wall flow reverses) at the named sites over the last cycle.";
+    if let Some(i) = sinus {
+        let p = &panels[i];
+        let single = LinePanel {
+            title: p.title.clone(),
+            x_label: p.x_label.clone(),
+            y_label: p.y_label.clone(),
+            series: p
+                .series
+                .iter()
+                .map(|s| Series {
+                    label: s.label.clone(),
+                    points: s.points.clone(),
+                    colour: s.colour,
+                    markers: false,
+                })
+                .collect(),
+        };
+        save(
+            &Lines {
+                panels: vec![single],
+                columns: 1,
+                panel_size: (900, 500),
+            },
+            dir,
+            format!("fig9_{}_wss_sinus", c.case.name),
+            format!("Fig. 9 — {}: WSS at the centre of the sinus", c.case.name),
+            format!("{caption}{}", cycle_means(&p.series)),
+            out,
+        )?;
+    }
+    save(
+        &Lines {
+            panels,
+            columns: 2,
+            panel_size: (640, 400),
+        },
+        dir,
+        format!("fig8_{}_wss_histories", c.case.name),
+        format!("Fig. 8 — {}: WSS histories at the sinus sites", c.case.name),
+        caption.into(),
+        out,
+    )
+}
+
+/// The panel of each site some run sampled, in [`CAROTID_SITES`]' order, a curve per run;
+/// the x axis as the last run read.
+fn site_panels(histories: Vec<History>) -> Vec<LinePanel> {
+    let mut per_site: BTreeMap<&str, Vec<Series>> = BTreeMap::new();
+    let mut x_label = String::from("t [s]");
+    for h in histories {
+        x_label = h.x_label;
+        for (s, points) in h.sites {
+            per_site.entry(s).or_default().push(Series {
+                label: h.simulation.into(),
+                points,
+                colour: h.colour,
+                markers: false,
+            });
+        }
+    }
+    let y_label = "axial WSS [Pa]";
+    CAROTID_SITES
+        .iter()
+        .filter_map(|s| {
+            per_site.remove(s).map(|series| LinePanel {
+                title: title(s).into(),
+                x_label: x_label.clone(),
+                y_label: y_label.into(),
+                series,
+            })
+        })
+        .collect()
+}
+
+/// A site's panel title.
+fn title(s: &str) -> &'static str {
+    match s {
+        "ica_outer_A" => "ICA outer (non-divider) wall, section A",
+        "ica_inner_A" => "ICA inner (divider) wall, section A",
+        "sinus_center" => "Centre of the sinus",
+        "apex" => "Apex",
+        "cca" => "CCA",
+        _ => "",
+    }
+}
+
+/// A simulation's time axis over its last cycle as t/T, or its times when it has no period.
+fn cycle_axis(times: &[f64], period: Option<f64>) -> (Vec<f64>, f64, String) {
+    let end = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    match period {
+        Some(p) if end >= p => {
+            let start = end - p;
+            (
+                times.iter().map(|t| (t - start) / p).collect(),
+                start,
+                "t / T (last cycle)".into(),
+            )
+        }
+        _ => (times.to_vec(), 0.0, "t [s]".into()),
+    }
+}
+
+/// " Mean over the cycle: rigid 0.410 Pa, flexible 0.360 Pa (-12%)." for the series of one
+/// panel (the trapezoidal mean of each), empty without points.
+fn cycle_means(series: &[Series]) -> String {
+    let means: Vec<(&str, f64)> = series
+        .iter()
+        .filter(|s| s.points.len() > 1)
+        .map(|s| {
+            let (t0, t1) = (s.points[0].0, s.points[s.points.len() - 1].0);
+            let area: f64 = s
+                .points
+                .windows(2)
+                .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+                .sum();
+            (s.label.as_str(), area / (t1 - t0))
+        })
+        .filter(|(_, m)| m.is_finite())
+        .collect();
+    if means.is_empty() {
+        return String::new();
+    }
+    let listed: Vec<String> = means
+        .iter()
+        .map(|(l, m)| format!("{l} {m:.3} Pa"))
+        .collect();
+    let change = match means.as_slice() {
+        [(_, a), (_, b)] if *a != 0.0 => format!(" ({:+.0}%)", 100.0 * (b - a) / a.abs()),
+        _ => String::new(),
+    };
+    format!(" Mean over the cycle: {}{change}.", listed.join(", "))
+}
+
+/// The row indices of each distinct value of `key`, in first-seen order.
+fn group<K: Ord + Clone>(keys: &[K]) -> BTreeMap<K, Vec<usize>> {
+    let mut m: BTreeMap<K, Vec<usize>> = BTreeMap::new();
+    for (i, k) in keys.iter().enumerate() {
+        m.entry(k.clone()).or_default().push(i);
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cycle_means_are_trapezoidal_over_unequal_steps() {
+        let series = |label: &str, points: Vec<(f64, f64)>| Series {
+            label: label.into(),
+            points,
+            colour: 0,
+            markers: false,
+        };
+        // The rule is exact for a ramp (0 → 2 averages 1) and a constant on uneven steps.
+        let rigid = series("rigid", vec![(0.0, 0.0), (0.5, 1.0), (1.0, 2.0)]);
+        let flexible = series("flexible", vec![(0.0, 0.5), (0.2, 0.5), (1.0, 0.5)]);
+        assert_eq!(
+            cycle_means(&[rigid, flexible]),
+            " Mean over the cycle: rigid 1.000 Pa, flexible 0.500 Pa (-50%)."
+        );
+        assert_eq!(cycle_means(&[]), "");
+    }
+
+    #[test]
+    fn the_last_cycle_is_read_as_a_phase() {
+        let (x, start, _) = cycle_axis(&[0.0, 0.5, 1.0, 1.5, 2.0], Some(1.0));
+        assert_eq!(start, 1.0);
+        assert_eq!(x, vec![-1.0, -0.5, 0.0, 0.5, 1.0]);
+    }
+}

@@ -1,0 +1,82 @@
+//! The figures, in the paper's order: what each reads, which instant it shows, and how.
+//!
+//! A module per figure, by geometry (`tube`, `carotid`) or for both (`waveforms`); each reads
+//! its tables into a small struct (`load`) and draws that (`draw`). `select` picks the
+//! simulations and steps a figure shows; `validation` fills the page's validation table.
+
+mod carotid;
+mod select;
+mod tube;
+mod validation;
+mod waveforms;
+
+use crate::plot;
+use crate::table::ReportError;
+use crate::{Contents, FigureOut, Study, StudyCase};
+use pipeline::case::GeometryKind;
+use std::path::Path;
+
+/// The instant of the tube's wall displacement (the paper's Fig. 3: t = 8.0 ms).
+pub const TUBE_INSTANT: f64 = 8.0e-3;
+/// The phase of the cycle of the section-A velocity field (the paper's Fig. 10: t/T = 0.03).
+pub const SECTION_A_PHASE: f64 = 0.03;
+/// WSS sites of the carotid, in the order the panels show them (the extract stage's names).
+pub const CAROTID_SITES: [&str; 5] = ["ica_outer_A", "ica_inner_A", "sinus_center", "apex", "cca"];
+
+const MM: f64 = 1e3;
+
+fn kind(c: &StudyCase) -> &'static str {
+    match c.case.geometry_kind() {
+        GeometryKind::Tube(_) => "tube",
+        GeometryKind::Carotid(_) => "carotid",
+    }
+}
+
+/// Draw every figure whose inputs exist into `dir`, noting the missing ones.
+pub fn all(study: &Study, dir: &Path, out: &mut Contents) -> Result<(), ReportError> {
+    for c in &study.cases {
+        match kind(c) {
+            "tube" => {
+                tube::wall::figure(study, c, dir, out)?;
+                tube::wave_speed::figure(study, c, dir, out)?;
+                tube::womersley::figure(study, c, dir, out)?;
+            }
+            _ => {
+                carotid::profiles::figure(study, c, dir, out)?;
+                carotid::midplane::figure(study, c, dir, out)?;
+            }
+        }
+        waveforms::figure(c, dir, out)?;
+        if kind(c) == "carotid" {
+            carotid::wss::figure(study, c, dir, out)?;
+            carotid::section_a::figure(study, c, dir, out)?;
+            carotid::indices::figure(study, c, dir, out)?;
+        }
+        validation::table(study, c, out)?;
+    }
+    Ok(())
+}
+
+fn save(
+    figure: &impl plot::Figure,
+    dir: &Path,
+    name: String,
+    title: String,
+    caption: String,
+    out: &mut Contents,
+) -> Result<(), ReportError> {
+    let [png, svg] = plot::render(figure, dir, &name).map_err(|e| ReportError::file(dir, e))?;
+    out.figures.push(FigureOut {
+        name,
+        title,
+        caption,
+        png,
+        svg,
+    });
+    Ok(())
+}
+
+fn missing(out: &mut Contents, what: &str, path: &Path) {
+    out.missing
+        .push(format!("{what}: {} missing", path.display()));
+}

@@ -1,0 +1,56 @@
+//! Which simulations of a case a figure shows, and which of their steps.
+
+use crate::{StudyCase, FLEXIBLE, RIGID};
+use solver::signal::TimeSignal;
+use std::path::Path;
+
+/// The step whose time is nearest `target` (the last step if `target` is None).
+pub(super) fn step_near(steps: &[i64], times: &[f64], target: Option<f64>) -> Option<(i64, f64)> {
+    let pairs = steps.iter().copied().zip(times.iter().copied());
+    match target {
+        None => pairs.max_by_key(|p| p.0),
+        Some(t) => pairs.min_by(|a, b| (a.1 - t).abs().total_cmp(&(b.1 - t).abs())),
+    }
+}
+
+/// The period of a simulation's waveforms: the longest, or None for constant conditions.
+pub(super) fn period(c: &StudyCase, simulation: &str) -> Option<f64> {
+    let sim = c.case.simulation.get(simulation)?;
+    let dir = c.file.parent().unwrap_or(Path::new(""));
+    sim.boundary
+        .values()
+        .flat_map(|bc| [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()])
+        .flatten()
+        .filter_map(|s| match TimeSignal::new(s, dir, "") {
+            Ok(TimeSignal::Waveform { waveform, .. }) => Some(waveform.period()),
+            _ => None,
+        })
+        .reduce(f64::max)
+}
+
+/// The simulations of a case whose wall moves (those a wave can be measured in).
+pub(super) fn flexible_simulations(c: &StudyCase) -> impl Iterator<Item = &str> {
+    c.case
+        .simulation
+        .iter()
+        .filter(|(_, s)| s.wall.elastic().is_some())
+        .map(|(n, _)| n.as_str())
+}
+
+/// The steady simulations of a case (no [time]), by name.
+pub(super) fn steady(c: &StudyCase) -> Vec<&String> {
+    c.case
+        .simulation
+        .iter()
+        .filter(|(_, s)| s.time.is_none())
+        .map(|(n, _)| n)
+        .collect()
+}
+
+/// The pulsatile runs the paper compares: rigid and flexible, whichever exist in the case.
+pub(super) fn compared(c: &StudyCase) -> Vec<&'static str> {
+    [RIGID, FLEXIBLE]
+        .into_iter()
+        .filter(|n| c.case.simulation.contains_key(*n))
+        .collect()
+}

@@ -190,10 +190,22 @@ fn profile_name(p: VelocityProfile) -> &'static str {
     }
 }
 
-/// The parameters of a case, as the solver understands them (defaults filled in).
+/// The parameters of a case, as the solver understands them (defaults filled in): the file,
+/// then the rows of each table of it.
 fn parameters(c: &StudyCase) -> Vec<(String, String)> {
     let case = &c.case;
     let mut rows: Vec<(String, String)> = vec![("case file".into(), c.file.display().to_string())];
+    geometry_parameters(case, &mut rows);
+    mesh_parameters(case, &mut rows);
+    fluid_parameters(case, &mut rows);
+    for (name, s) in &case.simulation {
+        simulation_parameters(name, s, &mut rows);
+    }
+    rows
+}
+
+/// The geometry's kind and dimensions, a row each.
+fn geometry_parameters(case: &Case, rows: &mut Vec<(String, String)>) {
     let mut push = |k: &str, v: String| rows.push((k.to_string(), v));
     match case.geometry_kind() {
         GeometryKind::Tube(t) => {
@@ -224,6 +236,11 @@ fn parameters(c: &StudyCase) -> Vec<(String, String)> {
             }
         }
     }
+}
+
+/// The mesh profile and the sizes that override it, in one row.
+fn mesh_parameters(case: &Case, rows: &mut Vec<(String, String)>) {
+    let mut push = |k: &str, v: String| rows.push((k.to_string(), v));
     let m = &case.mesh;
     push(
         "mesh",
@@ -242,6 +259,11 @@ fn parameters(c: &StudyCase) -> Vec<(String, String)> {
                 .unwrap_or_default()
         ),
     );
+}
+
+/// The fluid's density and viscosity, in one row if the case has a fluid.
+fn fluid_parameters(case: &Case, rows: &mut Vec<(String, String)>) {
+    let mut push = |k: &str, v: String| rows.push((k.to_string(), v));
     if let Some(f) = &case.fluid {
         push(
             "fluid",
@@ -252,95 +274,109 @@ fn parameters(c: &StudyCase) -> Vec<(String, String)> {
             ),
         );
     }
-    for (name, s) in &case.simulation {
-        let p = format!("simulation {name}");
-        push(
-            &format!("{p}: wall"),
-            match s.wall.elastic() {
-                None => "rigid".to_string(),
-                Some(w) => format!(
-                    "elastic: E = {:.3e} Pa, ν = {}, ρ_s = {} kg/m³, ends {:?}{}{}",
-                    w.youngs_modulus,
-                    w.poisson_ratio,
-                    w.density,
-                    w.ends,
-                    if w.external_pressure != 0.0 {
-                        format!(", outer pressure {} Pa", w.external_pressure)
-                    } else {
-                        String::new()
-                    },
-                    if w.support_stiffness != 0.0 {
-                        format!(", tissue support {:.3e} Pa/m", w.support_stiffness)
-                    } else {
-                        String::new()
-                    }
-                )
-                .replace("Clamped", "clamped")
-                .replace("Sliding", "sliding"),
-            },
-        );
-        push(
-            &format!("{p}: time"),
-            match &s.time {
-                None => "steady".into(),
-                Some(t) => format!(
-                    "Δt = {} s, end = {} s, ρ∞ = {}",
-                    num(t.dt),
-                    num(t.end),
-                    t.rho_inf
-                ),
-            },
-        );
-        if s.time.is_some() {
-            push(
-                &format!("{p}: start"),
-                match &s.start {
-                    Start::Rest => "at rest".into(),
-                    Start::Steady => "the steady flow at t = 0".into(),
-                    Start::From(f) => format!("{}'s state at t = {} s", f.from, num(f.time)),
-                },
-            );
-        }
-        let v = &s.solver;
-        push(
-            &format!("{p}: solver"),
-            format!(
-                "{}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, upwind {}",
-                match v.linear {
-                    LinearMethod::Iterative => "iterative",
-                    LinearMethod::FrozenLu => "frozen-lu",
-                    LinearMethod::Direct => "direct",
-                },
-                v.linear_tolerance,
-                v.nonlinear_tolerance,
-                v.max_nonlinear,
-                v.newton,
-                v.upwind
+}
+
+/// A simulation's rows: its wall, time stepping (and start), solver, and each opening.
+fn simulation_parameters(
+    name: &str,
+    s: &pipeline::case::Simulation,
+    rows: &mut Vec<(String, String)>,
+) {
+    let mut push = |k: &str, v: String| rows.push((k.to_string(), v));
+    let p = format!("simulation {name}");
+    push(&format!("{p}: wall"), wall_text(s));
+    push(
+        &format!("{p}: time"),
+        match &s.time {
+            None => "steady".into(),
+            Some(t) => format!(
+                "Δt = {} s, end = {} s, ρ∞ = {}",
+                num(t.dt),
+                num(t.end),
+                t.rho_inf
             ),
+        },
+    );
+    if s.time.is_some() {
+        push(
+            &format!("{p}: start"),
+            match &s.start {
+                Start::Rest => "at rest".into(),
+                Start::Steady => "the steady flow at t = 0".into(),
+                Start::From(f) => format!("{}'s state at t = {} s", f.from, num(f.time)),
+            },
         );
-        for (opening, bc) in &s.boundary {
-            let text = match (&bc.velocity, &bc.pressure) {
-                (Some(vel), _) => format!(
-                    "velocity, {} profile, flow {}",
-                    profile_name(vel.profile),
-                    signal(&vel.flow, "m³/s")
-                ),
-                (None, Some(pr)) => format!(
-                    "pressure {}{}{}",
-                    signal(pr, "Pa"),
-                    bc.profile
-                        .map(|v| format!(", {} profile", profile_name(v)))
-                        .unwrap_or_default(),
-                    bc.resistance
-                        .map(|r| format!(", through a resistance of {r:.3e} Pa·s/m³"))
-                        .unwrap_or_default()
-                ),
-                _ => "traction-free".into(),
-            };
-            push(&format!("{p}: {opening}"), text);
-        }
     }
-    rows
+    push(&format!("{p}: solver"), solver_text(&s.solver));
+    for (opening, bc) in &s.boundary {
+        push(&format!("{p}: {opening}"), boundary_text(bc));
+    }
+}
+
+/// "rigid", or the elastic wall's material, ends, outer pressure and support.
+fn wall_text(s: &pipeline::case::Simulation) -> String {
+    match s.wall.elastic() {
+        None => "rigid".to_string(),
+        Some(w) => format!(
+            "elastic: E = {:.3e} Pa, ν = {}, ρ_s = {} kg/m³, ends {:?}{}{}",
+            w.youngs_modulus,
+            w.poisson_ratio,
+            w.density,
+            w.ends,
+            if w.external_pressure != 0.0 {
+                format!(", outer pressure {} Pa", w.external_pressure)
+            } else {
+                String::new()
+            },
+            if w.support_stiffness != 0.0 {
+                format!(", tissue support {:.3e} Pa/m", w.support_stiffness)
+            } else {
+                String::new()
+            }
+        )
+        .replace("Clamped", "clamped")
+        .replace("Sliding", "sliding"),
+    }
+}
+
+/// The linear method and the solvers' tolerances and options.
+fn solver_text(v: &pipeline::case::SolverSettings) -> String {
+    format!(
+        "{}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, upwind {}",
+        match v.linear {
+            LinearMethod::Iterative => "iterative",
+            LinearMethod::FrozenLu => "frozen-lu",
+            LinearMethod::Direct => "direct",
+        },
+        v.linear_tolerance,
+        v.nonlinear_tolerance,
+        v.max_nonlinear,
+        v.newton,
+        v.upwind
+    )
+}
+
+/// What is imposed on an opening: velocity (profile, flow), pressure (profile, resistance), or
+/// nothing.
+fn boundary_text(bc: &pipeline::case::BoundaryCondition) -> String {
+    match (&bc.velocity, &bc.pressure) {
+        (Some(vel), _) => format!(
+            "velocity, {} profile, flow {}",
+            profile_name(vel.profile),
+            signal(&vel.flow, "m³/s")
+        ),
+        (None, Some(pr)) => format!(
+            "pressure {}{}{}",
+            signal(pr, "Pa"),
+            bc.profile
+                .map(|v| format!(", {} profile", profile_name(v)))
+                .unwrap_or_default(),
+            bc.resistance
+                .map(|r| format!(", through a resistance of {r:.3e} Pa·s/m³"))
+                .unwrap_or_default()
+        ),
+        _ => "traction-free".into(),
+    }
 }
 
 const STYLE: &str = "body{font-family:'DejaVu Sans',sans-serif;max-width:1200px;margin:2em auto;\
@@ -400,8 +436,22 @@ fn figure(out: &mut String, f: &crate::FigureOut) -> Result<(), ReportError> {
     Ok(())
 }
 
+/// The page: a heading, what was left out, the case parameters, the validation (its figures
+/// and tables), the other figures and the run statistics.
 pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
     let mut s = String::new();
+    heading(&mut s, study);
+    left_out(&mut s, &c.missing);
+    case_parameters(&mut s, study);
+    validation(&mut s, c)?;
+    figures(&mut s, c)?;
+    run_table(&mut s, &c.runs);
+    s.push_str("</body></html>\n");
+    Ok(s)
+}
+
+/// The document's head, the page's title and where its outputs were read from.
+fn heading(s: &mut String, study: &Study) {
     let names: Vec<&str> = study.cases.iter().map(|c| c.case.name.as_str()).collect();
     let _ = write!(
         s,
@@ -415,14 +465,21 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
         profile = escape(&study.profile),
         out = escape(&study.out.display().to_string()),
     );
-    if !c.missing.is_empty() {
+}
+
+/// The figures left out or drawn in part, and the file each missed; nothing if none.
+fn left_out(s: &mut String, missing: &[String]) {
+    if !missing.is_empty() {
         s.push_str("<h2>Left out</h2>\n<ul class=\"missing\">\n");
-        for m in &c.missing {
+        for m in missing {
             let _ = writeln!(s, "<li>{}</li>", escape(m));
         }
         s.push_str("</ul>\n");
     }
+}
 
+/// A table of each case's parameters.
+fn case_parameters(s: &mut String, study: &Study) {
     s.push_str("<h2>Case parameters</h2>\n");
     for case in &study.cases {
         let _ = writeln!(s, "<h3>{}</h3>", escape(&case.case.name));
@@ -430,21 +487,30 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
             .into_iter()
             .map(|(k, v)| vec![k, v])
             .collect();
-        table(&mut s, &["parameter", "value"], &rows, 2);
+        table(s, &["parameter", "value"], &rows, 2);
     }
+}
 
+/// The validation figures, the wave speed by station, and the measured against analytic values.
+fn validation(s: &mut String, c: &Contents) -> Result<(), ReportError> {
     s.push_str("<h2>Validation</h2>\n");
     for f in c
         .figures
         .iter()
         .filter(|f| f.name.starts_with("validation_"))
     {
-        figure(&mut s, f)?;
+        figure(s, f)?;
     }
-    if !c.wave_speeds.is_empty() {
+    wave_speed_table(s, &c.wave_speeds);
+    validation_table(s, &c.validation);
+    Ok(())
+}
+
+/// The wave-speed rows, a table under its heading; nothing without any.
+fn wave_speed_table(s: &mut String, wave_speeds: &[WaveSpeedRow]) {
+    if !wave_speeds.is_empty() {
         s.push_str("<h3>Wave speed by station</h3>\n");
-        let rows: Vec<Vec<String>> = c
-            .wave_speeds
+        let rows: Vec<Vec<String>> = wave_speeds
             .iter()
             .map(|r| {
                 vec![
@@ -459,7 +525,7 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
             })
             .collect();
         table(
-            &mut s,
+            s,
             &[
                 "simulation",
                 "station",
@@ -473,12 +539,15 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
             2,
         );
     }
-    if c.validation.is_empty() {
+}
+
+/// The measured against analytic values, relative errors as percentages.
+fn validation_table(s: &mut String, validation: &[ValidationRow]) {
+    if validation.is_empty() {
         s.push_str("<p>No validation measurements.</p>\n");
     } else {
         s.push_str("<h3>Measured against analytic</h3>\n");
-        let rows: Vec<Vec<String>> = c
-            .validation
+        let rows: Vec<Vec<String>> = validation
             .iter()
             .map(|r| {
                 vec![
@@ -495,7 +564,7 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
             })
             .collect();
         table(
-            &mut s,
+            s,
             &[
                 "simulation",
                 "quantity",
@@ -507,22 +576,28 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
             2,
         );
     }
+}
 
+/// Every figure but the validation's.
+fn figures(s: &mut String, c: &Contents) -> Result<(), ReportError> {
     s.push_str("<h2>Figures</h2>\n");
     for f in c
         .figures
         .iter()
         .filter(|f| !f.name.starts_with("validation_"))
     {
-        figure(&mut s, f)?;
+        figure(s, f)?;
     }
+    Ok(())
+}
 
+/// The run statistics, a row per simulation with a log.
+fn run_table(s: &mut String, runs: &[RunRow]) {
     s.push_str("<h2>Run statistics</h2>\n");
-    if c.runs.is_empty() {
+    if runs.is_empty() {
         s.push_str("<p>No solver logs.</p>\n");
     } else {
-        let rows: Vec<Vec<String>> = c
-            .runs
+        let rows: Vec<Vec<String>> = runs
             .iter()
             .map(|r| {
                 vec![
@@ -540,7 +615,7 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
             })
             .collect();
         table(
-            &mut s,
+            s,
             &[
                 "simulation",
                 "mesh",
@@ -557,8 +632,6 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
             3,
         );
     }
-    s.push_str("</body></html>\n");
-    Ok(s)
 }
 
 #[cfg(test)]

@@ -359,8 +359,19 @@ impl Figure for Field {
         let rows = self.panels.len().div_ceil(self.columns);
         let cells = plots.split_evenly((rows, self.columns));
         let vr = self.value_range();
-        // One extent for every panel, with equal scales on both axes: shapes are not distorted
-        // and panels compare side by side.
+        let (xr, yr) = self.extent();
+        for (panel, cell) in self.panels.iter().zip(cells.iter()) {
+            self.draw_panel(panel, cell, (xr, yr), vr)?;
+        }
+        self.draw_bar(&bar, vr)
+    }
+}
+
+impl Field {
+    /// One extent for every panel, with equal scales on both axes: shapes are not distorted
+    /// and panels compare side by side. The marks' extent padded by 3%, then widened along the
+    /// axis whose data-per-pixel is the smaller.
+    fn extent(&self) -> ((f64, f64), (f64, f64)) {
         let (hx, hy) = match self.mark {
             Mark::Cell(dx, dy) => (dx / 2.0, dy / 2.0),
             Mark::Dot(_) => (0.0, 0.0),
@@ -384,64 +395,76 @@ impl Figure for Field {
             let h = 0.5 * sy * pw;
             xr = (c - h, c + h);
         }
-        for (panel, cell) in self.panels.iter().zip(cells.iter()) {
-            let mut chart = ChartBuilder::on(cell)
-                .caption(&panel.title, (FAMILY, 17))
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(55)
-                .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_desc(&self.x_label)
-                .y_desc(&self.y_label)
-                .label_style((FAMILY, 12))
-                .draw()
-                .map_err(err)?;
-            match self.mark {
-                Mark::Cell(dx, dy) => {
-                    chart
-                        .draw_series(panel.points.iter().map(|&(x, y, v)| {
-                            Rectangle::new(
-                                [(x - dx / 2.0, y - dy / 2.0), (x + dx / 2.0, y + dy / 2.0)],
-                                self.colour_of(v, vr).filled(),
-                            )
-                        }))
-                        .map_err(err)?;
-                }
-                Mark::Dot(r) => {
-                    chart
-                        .draw_series(panel.points.iter().map(|&(x, y, v)| {
-                            Circle::new((x, y), r, self.colour_of(v, vr).filled())
-                        }))
-                        .map_err(err)?;
-                }
-            }
-            for &(x, y, dx, dy) in &panel.arrows {
-                let (tx, ty) = (x + dx, y + dy);
-                let len = (dx * dx + dy * dy).sqrt();
-                if len <= 0.0 {
-                    continue;
-                }
-                // Head: two strokes at ±25° back from the tip, a third of the shaft long.
-                let (ux, uy) = (dx / len, dy / len);
-                let hl = 0.35 * len;
-                let (c, s) = (25f64.to_radians().cos(), 25f64.to_radians().sin());
-                let left = (tx - hl * (c * ux - s * uy), ty - hl * (s * ux + c * uy));
-                let right = (tx - hl * (c * ux + s * uy), ty - hl * (-s * ux + c * uy));
-                let style = BLACK.stroke_width(1);
+        (xr, yr)
+    }
+
+    /// One panel in `cell` over the extent (x, y): its marks coloured over `vr`, then its
+    /// arrows.
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        panel: &FieldPanel,
+        cell: &DrawingArea<DB, Shift>,
+        (xr, yr): ((f64, f64), (f64, f64)),
+        vr: (f64, f64),
+    ) -> Result<(), String> {
+        let mut chart = ChartBuilder::on(cell)
+            .caption(&panel.title, (FAMILY, 17))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style((FAMILY, 12))
+            .draw()
+            .map_err(err)?;
+        match self.mark {
+            Mark::Cell(dx, dy) => {
                 chart
-                    .draw_series([
-                        PathElement::new(vec![(x, y), (tx, ty)], style),
-                        PathElement::new(vec![left, (tx, ty), right], style),
-                    ])
+                    .draw_series(panel.points.iter().map(|&(x, y, v)| {
+                        Rectangle::new(
+                            [(x - dx / 2.0, y - dy / 2.0), (x + dx / 2.0, y + dy / 2.0)],
+                            self.colour_of(v, vr).filled(),
+                        )
+                    }))
+                    .map_err(err)?;
+            }
+            Mark::Dot(r) => {
+                chart
+                    .draw_series(
+                        panel.points.iter().map(|&(x, y, v)| {
+                            Circle::new((x, y), r, self.colour_of(v, vr).filled())
+                        }),
+                    )
                     .map_err(err)?;
             }
         }
-        // The colour bar.
-        let mut chart = ChartBuilder::on(&bar)
+        for &arrow in &panel.arrows {
+            let Some([shaft, head]) = arrow_strokes(arrow) else {
+                continue;
+            };
+            let style = BLACK.stroke_width(1);
+            chart
+                .draw_series([
+                    PathElement::new(shaft, style),
+                    PathElement::new(head, style),
+                ])
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// The colour bar: 64 bands from the bottom of `vr` to its top, with ticks.
+    fn draw_bar<DB: DrawingBackend>(
+        &self,
+        bar: &DrawingArea<DB, Shift>,
+        vr: (f64, f64),
+    ) -> Result<(), String> {
+        let mut chart = ChartBuilder::on(bar)
             .margin_top(40)
             .margin_bottom(50)
             .margin_right(10)
@@ -471,6 +494,22 @@ impl Figure for Field {
             .map_err(err)?;
         Ok(())
     }
+}
+
+/// The strokes of the arrow (x, y, dx, dy): the shaft from (x, y) to the tip, and the head, two
+/// strokes at ±25° back from the tip, a third of the shaft long. None for a zero arrow.
+fn arrow_strokes((x, y, dx, dy): (f64, f64, f64, f64)) -> Option<[Vec<(f64, f64)>; 2]> {
+    let (tx, ty) = (x + dx, y + dy);
+    let len = (dx * dx + dy * dy).sqrt();
+    if len <= 0.0 {
+        return None;
+    }
+    let (ux, uy) = (dx / len, dy / len);
+    let hl = 0.35 * len;
+    let (c, s) = (25f64.to_radians().cos(), 25f64.to_radians().sin());
+    let left = (tx - hl * (c * ux - s * uy), ty - hl * (s * ux + c * uy));
+    let right = (tx - hl * (c * ux + s * uy), ty - hl * (-s * ux + c * uy));
+    Some([vec![(x, y), (tx, ty)], vec![left, (tx, ty), right]])
 }
 
 #[cfg(test)]

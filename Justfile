@@ -69,16 +69,17 @@ report *CASES: build
 
 # Post-processing of CASE's solved simulations (all, or those named): out/CASE/<profile>/<simulation>/extract/.
 extract CASE *SIMULATIONS: build
-    {{bin}}/extract cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} {{SIMULATIONS}}
+    {{bin}}/extract cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} --force {{SIMULATIONS}}
 
 # Every test, optimised (numeric code is too slow to test unoptimised).
 test:
     cargo test --release --workspace
 
-# Formatting and lints, as CI runs them.
+# Formatting, lints and the API docs, as CI runs them.
 lint:
     cargo fmt --all -- --check
     cargo clippy --release --workspace --all-targets -- -D warnings
+    RUSTDOCFLAGS="-D warnings" cargo doc --release --workspace --no-deps
 
 # Mesh times and counts for both geometries and profiles (MESH_BENCH_REPEAT=n for medians).
 bench-mesh:

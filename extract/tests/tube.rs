@@ -362,9 +362,9 @@ fn poiseuille_wall_shear_stress_through_the_extraction() {
 /// harmonic's Stokes layer (√2 R/α₄ ≈ 0.18 R against h ≈ 0.3 R), which no recovery can change.
 #[test]
 fn womersley_wall_shear_stress_history_through_the_extraction() {
-    use solver::output::State;
     use solver::run::{Run, RunPaths};
     use solver::signal::TimeSignal;
+    use solver::state::State;
     use std::f64::consts::PI;
     use std::fmt::Write;
 

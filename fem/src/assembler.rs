@@ -33,6 +33,12 @@ impl LocalSystem {
         self.rhs.clear();
         self.rhs.resize(n, 0.0);
     }
+
+    /// The matrix entry of local unknowns (`row`, `col`) (row-major, sized by [`Self::reset`]).
+    pub fn entry(&mut self, row: usize, col: usize) -> &mut f64 {
+        let n = self.rhs.len();
+        &mut self.matrix[row * n + col]
+    }
 }
 
 /// Each element's unknowns and the value-array position of each entry of its dense local

@@ -51,7 +51,7 @@ fn bench(
     run.quiet = true;
     let summary = run.run(false).unwrap();
     let steps = &summary.steps;
-    let seconds = |r: &solver::output::StepRecord| r.assembly_seconds + r.solve_seconds;
+    let seconds = |r: &solver::state::StepRecord| r.assembly_seconds + r.solve_seconds;
     let later: Vec<f64> = steps[1..].iter().map(seconds).collect();
     let per_interface: Vec<f64> = steps[1..]
         .iter()

@@ -26,7 +26,7 @@ use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use solver::fluid::{fluid_element, Fluid, History, Weights};
 use solver::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
 use solver::linear::{LinearSolver, LuFactor};
-use solver::system::pressure_operators;
+use solver::strategy::pressure_operators;
 use solver::time::GeneralizedAlpha;
 use std::path::Path;
 use std::time::Instant;

@@ -30,7 +30,7 @@ fn main() {
         viscosity: 4e-3,
     };
     let solid = Solid::from_engineering(1e6, 0.3, 1000.0);
-    let system = FlowSystem::new(&mesh, fluid, Some(solid), &[]);
+    let system = FlowSystem::new(&mesh, fluid, Some(solid));
     let mut wall = vec![0.0; system.dofs.n_velocity()];
     for (p, &id) in node.values.iter().enumerate() {
         if let Some(d) = system.dofs.velocity_dof(id as u32, 0) {

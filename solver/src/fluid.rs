@@ -62,6 +62,18 @@ impl Weights {
         upwind: true,
     };
 
+    /// The fluid's weights of `step`: eq. (12) for a generalized-α step, the steady ones
+    /// otherwise.
+    pub fn of(step: &crate::time::TimeStep) -> Self {
+        match &step.integrator {
+            Some(i) => Weights::generalized_alpha(&i.fluid, i.dt, step.upwind),
+            None => Weights {
+                upwind: step.upwind,
+                ..Weights::STEADY
+            },
+        }
+    }
+
     /// The fluid's weights for one generalized-α step of size `dt` (eq. 12).
     pub fn generalized_alpha(ga: &crate::time::GeneralizedAlpha, dt: f64, upwind: bool) -> Self {
         Weights {
@@ -99,14 +111,17 @@ pub fn upwind_tau(fluid: &Fluid, volume: f64, mean_speed: f64) -> f64 {
     alpha * h / (2.0 * mean_speed)
 }
 
-/// Local dof order of a fluid element (as [`fem::dofmap::DofMap::element_dofs`]): velocity
-/// node-major with 3 components, then 4 pressures.
+/// The element's unknown of velocity component `c` at node `node`. Local dof order of a fluid
+/// element (as [`fem::dofmap::DofMap::element_dofs`]): velocity node-major with 3 components,
+/// then 4 pressures.
 #[inline]
-fn v(node: usize, c: usize) -> usize {
+pub fn v(node: usize, c: usize) -> usize {
     3 * node + c
 }
+
+/// The element's unknown of the pressure at vertex `vertex`.
 #[inline]
-fn p(vertex: usize) -> usize {
+pub fn p(vertex: usize) -> usize {
     30 + vertex
 }
 
@@ -427,83 +442,6 @@ mod tests {
         }
     }
 
-    /// The kernel as first written, term by term per pair of basis functions: the oracle
-    /// for the factored kernel.
-    #[allow(clippy::too_many_arguments)]
-    fn naive_fluid_element(
-        reference: &ReferenceValues,
-        ev: &ElementValues,
-        beta: &[Vector3<f64>; 10],
-        old: &History,
-        fluid: &Fluid,
-        w: &Weights,
-        force: impl Fn(&Vector3<f64>) -> Vector3<f64>,
-        local: &mut LocalSystem,
-    ) {
-        const N: usize = 34;
-        local.reset(N);
-        let (rho, mu) = (fluid.density, fluid.viscosity);
-        let nq = reference.len();
-        let b_q: Vec<Vector3<f64>> = (0..nq)
-            .map(|q| (0..10).map(|a| beta[a] * reference.p2[q][a]).sum())
-            .collect();
-        let tau = if w.upwind {
-            let volume: f64 = ev.dx.iter().sum();
-            let mean = (0..nq).map(|q| b_q[q].norm() * ev.dx[q]).sum::<f64>() / volume;
-            upwind_tau(fluid, volume, mean)
-        } else {
-            0.0
-        };
-        let m = &mut local.matrix;
-        for q in 0..nq {
-            let dx = ev.dx[q];
-            let n2 = &reference.p2[q];
-            let g2 = &ev.grad_p2[q];
-            let n1 = fem::element::tet4_values(reference.rule.points[q]);
-            let b = b_q[q];
-            // β·∇N_j, once per point.
-            let bg: [f64; 10] = std::array::from_fn(|j| b.dot(&g2[j]));
-            let f = force(&ev.x[q]);
-            // The right-hand side's last-step terms at this point: inertia ρ(c_m vⁿ + c_a aⁿ), and
-            // convection β·∇vⁿ and the viscous stress μ(∇vⁿ + ∇vⁿᵀ) weighted by −α_f.
-            let (mut inertia, mut grad_old) = (Vector3::zeros(), nalgebra::Matrix3::zeros());
-            if w.mass != 0.0 || w.explicit != 0.0 {
-                for a in 0..10 {
-                    inertia += (w.mass * old.velocity[a] + w.history * old.acceleration[a]) * n2[a];
-                    grad_old += old.velocity[a] * g2[a].transpose(); // (∇v)_ij = ∂_j v_i
-                }
-            }
-            let conv_old = rho * grad_old * b;
-            let stress_old = mu * (grad_old + grad_old.transpose());
-            let f = f + rho * inertia;
-            for i in 0..10 {
-                let wt = n2[i] + tau * bg[i]; // w̃ for the convection term
-                for j in 0..10 {
-                    let diag = w.mass * rho * n2[i] * n2[j]
-                        + w.implicit * (rho * wt * bg[j] + mu * g2[i].dot(&g2[j]));
-                    for a in 0..3 {
-                        m[v(i, a) * N + v(j, a)] += diag * dx;
-                        for c in 0..3 {
-                            // μ ∂_c w_a ∂_a v_c: the transpose part of the symmetric gradient.
-                            m[v(i, a) * N + v(j, c)] += w.implicit * mu * g2[i][c] * g2[j][a] * dx;
-                        }
-                    }
-                }
-                for k in 0..4 {
-                    for a in 0..3 {
-                        let div = -g2[i][a] * n1[k] * dx;
-                        m[v(i, a) * N + p(k)] += div;
-                        m[p(k) * N + v(i, a)] += div;
-                    }
-                }
-                let old_i = f * n2[i] - w.explicit * (conv_old * wt + stress_old * g2[i]);
-                for a in 0..3 {
-                    local.rhs[v(i, a)] += old_i[a] * dx;
-                }
-            }
-        }
-    }
-
     /// The factored kernel (scalar block ⊗ I₃ plus the Gram matrix of the gradients) agrees
     /// with the term-by-term one on a curved element, with and without history and upwinding.
     #[test]
@@ -536,7 +474,9 @@ mod tests {
                 fluid_element(
                     &reference, &ev, &beta, &old, None, &fluid, &w, force, &mut fast,
                 );
-                naive_fluid_element(&reference, &ev, &beta, &old, &fluid, &w, force, &mut naive);
+                crate::weak_form::fluid_element_by_terms(
+                    &reference, &ev, &beta, &old, &fluid, &w, force, &mut naive,
+                );
                 let scale = naive.matrix.iter().fold(0.0f64, |m, a| m.max(a.abs()));
                 for (a, b) in fast.matrix.iter().zip(&naive.matrix) {
                     assert!((a - b).abs() <= 1e-13 * scale, "{a} vs {b}");

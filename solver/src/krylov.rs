@@ -822,6 +822,14 @@ impl<P: Preconditioner> LinearSolver for Fgmres<P> {
             }
         }
     }
+
+    fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = tolerance;
+    }
 }
 
 #[cfg(test)]

@@ -1,27 +1,43 @@
-//! The monolithic FSI solver, built up from its parts: the fluid element kernel ([`fluid`]) —
-//! Oseen-linearised ALE Navier–Stokes on P2/P1 Taylor–Hood tetrahedra with the paper's
-//! streamline-upwind term — and the linear solvers behind one interface ([`linear`]).
+//! The monolithic FSI solver, from the weak form up.
+//!
+//! - The element kernels: the fluid's ALE Navier–Stokes on P2/P1 Taylor–Hood tetrahedra with
+//!   the paper's streamline upwinding ([`fluid`]), the wall's linear elastodynamics in
+//!   velocity form ([`wall`]); the fluid's weak form term by term, the fast kernel's reference
+//!   ([`weak_form`]).
+//! - The discrete problem, fixed for a run ([`system`]): DOF map, pattern, assembly and the
+//!   imposed conditions ([`boundary`], [`signal`]); the defective conditions as held modes
+//!   ([`defective`]); the fluid mesh's motion ([`motion`]).
+//! - Time ([`time`], [`state`]): generalized-α with the fluid's first-order and the wall's
+//!   second-order parameters, and the Newmark updates.
+//! - The solves: the nonlinear iteration of a step ([`nonlinear`]) over a linear strategy
+//!   chosen once per run ([`strategy`]) from the linear solvers ([`linear`], [`krylov`]).
+//! - A simulation ([`run`]): where it starts ([`start`]), the time loop, and what it records
+//!   ([`recorder`], in the formats of [`output`]).
+//!
 //! Inlet data: periodic waveforms read from files ([`waveform`]) and the analytic Womersley
 //! profile they drive in a rigid pipe ([`womersley`]), also an exact solution to test against.
-//!
-//! A simulation ([`run`]) resolves a case's conditions on the mesh ([`boundary`], [`signal`]),
-//! builds the discrete problem once ([`system`]), steps it with generalized-α ([`time`]) and
-//! Picard iterations, and writes fields, logs and checkpoints ([`output`]).
 
 // Index loops over nodes and components read like the weak form; iterator chains would not.
 #![allow(clippy::needless_range_loop)]
 
 pub mod boundary;
+pub mod defective;
 pub mod fluid;
 pub mod krylov;
 pub mod linear;
 pub mod motion;
+pub mod nonlinear;
 pub mod output;
+pub mod recorder;
 pub mod run;
 pub mod signal;
+pub mod start;
+pub mod state;
+pub mod strategy;
 pub mod system;
 pub mod time;
 pub mod wall;
 pub mod waveform;
+pub mod weak_form;
 pub mod womersley;
 pub mod wss;

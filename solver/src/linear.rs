@@ -10,7 +10,8 @@ pub enum LinearError {
     Failed(String),
 }
 
-/// Solves A x = b for A with the sparsity `pattern` and `values`.
+/// Solves A x = b for A with the sparsity `pattern` and `values`. An iterative solver stops at
+/// a relative residual and may keep what it built (factors, a preconditioner) between solves.
 pub trait LinearSolver {
     fn solve(
         &mut self,
@@ -18,6 +19,18 @@ pub trait LinearSolver {
         values: &[f64],
         rhs: &[f64],
     ) -> Result<Vec<f64>, LinearError>;
+
+    /// The iterations of the last solve (a direct solve counts one).
+    fn iterations(&self) -> usize {
+        1
+    }
+
+    /// The relative residual ‖b − A x‖/‖b‖ the next solves stop at (a direct solve is exact).
+    fn set_tolerance(&mut self, _tolerance: f64) {}
+
+    /// The matrix changes kind (a steady solve's before the steps'), its mass term now
+    /// weighted by ρ c_m = `mass_weight`: renew what is kept from earlier matrices.
+    fn renew(&mut self, _mass_weight: f64) {}
 }
 
 /// Sparse LU with partial pivoting (UMFPACK): a fresh factorisation per solve, for small

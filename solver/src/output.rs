@@ -5,81 +5,12 @@
 //! the per-step log and the per-iteration residual history (Parquet), and restart checkpoints.
 //! Every file is written to a temporary name and renamed.
 
+use crate::state::{IterationRecord, State, StepRecord};
 use crate::system::FlowSystem;
 use pipeline::mesh::TET10_EDGES;
 use pipeline::vtu::{Field, Grid, VTK_QUADRATIC_TETRA};
 use polars::prelude::*;
 use std::path::{Path, PathBuf};
-
-/// The solver state after a step: velocity and pressure unknowns (the system's order), the
-/// accelerations per velocity unknown — one history per side, since the fluid's and the
-/// wall's generalized-α parameters differ — the displacement, and where in time it is.
-#[derive(Debug, Clone, PartialEq)]
-pub struct State {
-    pub step: usize,
-    pub time: f64,
-    /// [velocity block; pressure block], as the system numbers them.
-    pub solution: Vec<f64>,
-    /// Fluid acceleration (eq. 10 with the fluid's γ), per velocity unknown.
-    pub acceleration: Vec<f64>,
-    /// Wall acceleration (eq. 10 with the wall's γ), per velocity unknown; empty for a rigid
-    /// wall.
-    pub wall_acceleration: Vec<f64>,
-    /// Displacement per velocity unknown: the wall's (eq. 11) on wall nodes, the mesh's
-    /// (the extension of the lumen's) on fluid nodes; empty for a rigid wall.
-    pub displacement: Vec<f64>,
-}
-
-impl State {
-    /// At rest at t = 0 with `n_dofs` unknowns, `n_velocity` of them velocities, and the
-    /// wall's arrays when `flexible`.
-    pub fn rest(n_dofs: usize, n_velocity: usize, flexible: bool) -> State {
-        let wall = if flexible { n_velocity } else { 0 };
-        State {
-            step: 0,
-            time: 0.0,
-            solution: vec![0.0; n_dofs],
-            acceleration: vec![0.0; n_velocity],
-            wall_acceleration: vec![0.0; wall],
-            displacement: vec![0.0; wall],
-        }
-    }
-}
-
-/// One row of the run's log: a step.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepRecord {
-    pub step: usize,
-    pub time: f64,
-    pub nonlinear_iterations: usize,
-    pub linear_iterations: usize,
-    /// Nonlinear residual before the step's first solve and at convergence (free rows, 2-norm).
-    pub first_residual: f64,
-    pub residual: f64,
-    pub assembly_seconds: f64,
-    pub solve_seconds: f64,
-    /// Flow rate in through the inlet, and the net flow out through every opening [m³/s].
-    pub inflow: f64,
-    pub net_outflow: f64,
-    /// Flexible wall: the smallest det J/det J_ref of the fluid mesh (1 at rest), the lumen's
-    /// volume [m³] (the fluid's, for a rigid wall), and the geometry updates of the step (0 for
-    /// a rigid wall) with the mesh extension's linear iterations.
-    pub min_jacobian: f64,
-    /// The mesh cell (of mesh.vtu) where det J/det J_ref is smallest.
-    pub min_jacobian_cell: usize,
-    pub lumen_volume: f64,
-    pub interface_iterations: usize,
-    pub mesh_linear_iterations: usize,
-}
-
-/// One nonlinear iteration, for the residual history.
-#[derive(Debug, Clone, PartialEq)]
-pub struct IterationRecord {
-    pub step: usize,
-    pub iteration: usize,
-    pub residual: f64,
-    pub linear_iterations: usize,
-}
 
 /// The solved part of the mesh (the fluid, and the wall when it is flexible) as a VTU grid,
 /// with the map from mesh nodes to its points.
@@ -222,6 +153,10 @@ pub fn step_table(rows: &[StepRecord]) -> DataFrame {
         column("lumen_volume", rows, |r| r.lumen_volume),
         count("interface_iterations", rows, |r| r.interface_iterations),
         count("mesh_linear_iterations", rows, |r| r.mesh_linear_iterations),
+        Column::new(
+            "linear_solver".into(),
+            rows.iter().map(|r| r.linear_solver).collect::<Vec<&str>>(),
+        ),
     ])
     .expect("columns of equal length")
 }
@@ -267,6 +202,20 @@ pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
         u("mesh_linear_iterations")?,
     );
     let cell = u("min_jacobian_cell")?;
+    let linear: Vec<&'static str> = df
+        .column("linear_solver")
+        .map_err(bad)?
+        .str()
+        .map_err(bad)?
+        .into_no_null_iter()
+        .map(crate::strategy::named)
+        .collect::<Option<_>>()
+        .ok_or_else(|| {
+            format!(
+                "{}: not a solver log: unknown linear_solver",
+                path.display()
+            )
+        })?;
     let (jmin, vol) = (f("min_jacobian")?, f("lumen_volume")?);
     let (time, r0, r, ta, ts, qin, qnet) = (
         f("time")?,
@@ -294,6 +243,7 @@ pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
             lumen_volume: vol[i],
             interface_iterations: ii[i],
             mesh_linear_iterations: ml[i],
+            linear_solver: linear[i],
         })
         .collect())
 }

@@ -1,6 +1,6 @@
-//! The discrete problem on one mesh: DOF map, sparsity pattern and element colouring built
-//! once; each nonlinear iteration refills the matrix in place, applies the boundary
-//! conditions, and solves (directly, or by FGMRES with the block preconditioner).
+//! The discrete problem on one mesh, fixed for a run: DOF map, sparsity pattern and element
+//! colouring built once; each nonlinear iteration refills the matrix in place and applies the
+//! boundary conditions. The linear solves are a run's strategy ([`crate::strategy`]).
 //!
 //! Rigid walls: the velocity lives on the fluid's nodes only. A flexible wall adds the wall
 //! region to the same DOF map — the lumen's nodes carry one velocity for both sides — and its
@@ -11,29 +11,15 @@
 
 use crate::boundary::Conditions;
 use crate::fluid::{fluid_element, Fluid, History, Weights};
-use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
-use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor};
-use crate::output::State;
-use crate::wall::{add_support, wall_element, Solid, WallHistory, WallWeights};
+use crate::state::State;
+use crate::wall::{add_support, support_matrices, wall_element, Solid, WallHistory, WallWeights};
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
 use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
 use nalgebra::Vector3;
-use pipeline::case::{LinearMethod, SolverSettings};
 use pipeline::mesh::{Region, TaggedMesh};
-use std::sync::Mutex;
-
-/// FGMRES restart length and iteration cap.
-const RESTART: usize = 200;
-const MAX_LINEAR: usize = 2000;
-
-/// Block-Jacobi ILU(0) blocks of the velocity preconditioner: one per core of the machine this
-/// was tuned on (2 blocks: 16 FGMRES iterations against 12 for one, but both cores factor and
-/// solve; docs/solver.md). Fixed, not taken from the thread count, so that results do not
-/// depend on the machine.
-const ILU_BLOCKS: usize = 2;
 
 pub struct FlowSystem<'m> {
     pub mesh: &'m TaggedMesh,
@@ -53,77 +39,11 @@ pub struct FlowSystem<'m> {
     pub pattern: SparsityPattern,
     assembler: Assembler,
     scatter: Scatter,
-    reference: ReferenceValues,
-    /// μ / (M_p)_ii, the lumped P1 pressure mass's part of the Schur approximation.
-    viscosity_over_mass: Vec<f64>,
-    /// The P1 pressure Laplacian with p = 0 where the pressure level is set (traction openings
-    /// or the pinned vertex), for Cahouet–Chabard.
-    laplacian: (SparsityPattern, Vec<f64>),
-    /// The iterative solver, kept between solves: the Laplacian's factor and the structures of
-    /// the block preconditioner are built once, the ILU is refactored for each matrix.
-    krylov: Mutex<Option<(f64, Fgmres<BlockTriangular>)>>,
+    /// The quadrature's reference values (degree 5).
+    pub reference: ReferenceValues,
     /// The tissue support's S_ij = k_s ∫ N_i N_j dA over each wall cell's `outer` faces (by
     /// position in `cells`; empty without a support).
     support: std::collections::HashMap<usize, Box<[[f64; 10]; 10]>>,
-    /// With a flexible wall: FGMRES preconditioned by the LU factors of an earlier matrix of
-    /// the run, refactored only when they stop paying for themselves.
-    frozen: Mutex<Option<Fgmres<FrozenLu>>>,
-}
-
-/// The LU factors of an earlier matrix as a preconditioner.
-///
-/// Why, for the flexible wall: the block preconditioner's Schur approximation (Cahouet–Chabard
-/// with the wall's inertia as a Robin term, tried) leaves FGMRES at 100–250 iterations on the tube
-/// wave, where the velocity block alone takes 27 with ILU(0): the pressure waves the wall
-/// carries are what the approximation misses. The monolithic matrix changes little from step
-/// to step (the wall is linear, the mesh moves by a fraction of a percent), so the factors of
-/// one matrix precondition the next ones to a few iterations each, and the factorisation is
-/// paid once every few solves.
-pub struct FrozenLu {
-    lu: LuFactor,
-    /// FGMRES iterations since the factorisation, which counts as [`FACTOR_COST`] of them.
-    spent: f64,
-    solves: usize,
-    stale: bool,
-}
-
-/// What a factorisation costs, in FGMRES iterations (an LU solve and a matrix product each):
-/// on the flexible carotid's matrix 5.4 s against 0.21 s. A count, not a clock, so that a run
-/// takes the same decisions, and gives the same numbers, every time.
-const FACTOR_COST: f64 = 25.0;
-
-impl FrozenLu {
-    fn new(pattern: &SparsityPattern, values: &[f64]) -> Result<FrozenLu, LinearError> {
-        Ok(FrozenLu {
-            lu: LuFactor::new(pattern, values)?,
-            spent: FACTOR_COST,
-            solves: 0,
-            stale: false,
-        })
-    }
-
-    /// Factors `values` on the kept ordering (the pattern is the mesh's).
-    fn refactor(&mut self, values: &[f64]) -> Result<(), LinearError> {
-        self.lu.refactor(values)?;
-        (self.spent, self.solves, self.stale) = (FACTOR_COST, 0, false);
-        Ok(())
-    }
-
-    /// Counts a solve of `iterations`; the factors go stale when it cost more than the mean
-    /// since the factorisation, whose cost is shared among them: for factors that precondition
-    /// later matrices less and less well, refactoring then minimises the mean cost per solve,
-    /// (F + Σ_{j≤k} c_j)/k, which falls with k exactly while c_{k+1} is below it.
-    fn record(&mut self, iterations: usize) {
-        self.solves += 1;
-        self.spent += iterations as f64;
-        self.stale = iterations as f64 > self.spent / self.solves as f64;
-    }
-}
-
-impl crate::krylov::Preconditioner for FrozenLu {
-    fn apply(&self, r: &[f64], z: &mut [f64]) {
-        self.lu.solve_into(r, z);
-    }
 }
 
 /// The boundary conditions of one time, resolved to unknowns ([`FlowSystem::imposed`]).
@@ -150,151 +70,10 @@ pub struct StepData<'a> {
     pub mesh_velocity: &'a [f64],
 }
 
-/// A direction of the solution that the linear solves hold fixed and a scalar equation of its
-/// own moves: x gains a·`vector`, and a is set by Σ_d w_d (b − A x)_d = 0 over `equation`'s
-/// rows as assembled. Two kinds:
-/// - a pressure-loaded opening whose velocity keeps a profile: v_Γ = a ψ on its unknowns (ψ of
-///   unit length), tested by ψ, so its momentum rows reduce to ψᵀ(b − A x)_Γ = 0: the
-///   pressure's work on the profile, −p ∫ ψ·n dA, is balanced by the flow's, and the pressure
-///   is imposed as the profile's weighted mean (a defective condition, Formaggia et al. 2002);
-/// - the pressure level, when every opening's velocity is held and the wall is rigid: the
-///   linear solves pin one vertex, and its continuity row, left out of them, sets the level.
-pub struct HeldMode {
-    pub vector: Vec<(usize, f64)>,
-    pub equation: Vec<(usize, f64)>,
-    pub held: Vec<usize>,
-    /// Whether the start of a step is projected onto the mode (a profile) or not (the level).
-    pub projects: bool,
-    /// A profile's resistance R in series and its outward flux per unit amplitude,
-    /// q = Σ N_d ψ_d: the opening's pressure p + R q a adds −R q² a to the mode's equation.
-    pub resistance: f64,
-    pub flux: f64,
-}
-
-impl HeldMode {
-    /// The amplitude of `x` on the mode's unknowns: a = Σ w_d x_d.
-    pub fn amplitude(&self, x: &[f64]) -> f64 {
-        self.vector.iter().map(|&(d, w)| w * x[d]).sum()
-    }
-
-    /// x += a · vector.
-    pub fn add(&self, x: &mut [f64], a: f64) {
-        for &(d, w) in &self.vector {
-            x[d] += a * w;
-        }
-    }
-}
-
-/// A held mode's rows of the matrix as assembled (before they are replaced by identity rows)
-/// and its residual g = Σ w_d (b − A x)_d.
-pub struct ModeRows {
-    pub residual: f64,
-    rows: Vec<f64>,
-}
-
-/// The outcome of one linear solve.
-pub struct LinearSolve {
-    pub solution: Vec<f64>,
-    pub iterations: usize,
-}
-
-/// The P1 pressure operators of the Cahouet–Chabard Schur approximation, once per mesh: the
-/// Laplacian (∇q_i, ∇q_j) on its pattern and the lumped mass ∫ q_i, over the fluid elements
-/// `tets` (mesh cells `cells`).
-pub fn pressure_operators(
-    mesh: &TaggedMesh,
-    cells: &[usize],
-    tets: &[[u32; 10]],
-    dofs: &DofMap,
-    assembler: &Assembler,
-    reference: &ReferenceValues,
-) -> (SparsityPattern, Vec<f64>, Vec<f64>) {
-    let np = dofs.n_pressure;
-    let pdofs = |e: usize, out: &mut Vec<usize>| {
-        out.clear();
-        out.extend(
-            tets[e][..4]
-                .iter()
-                .map(|&v| dofs.pressure_node[v as usize] as usize),
-        );
-    };
-    let pattern = SparsityPattern::from_elements(np, tets.len(), pdofs);
-    let scatter = Scatter::new(&pattern, tets.len(), pdofs);
-    let mut lap = vec![0.0; pattern.nnz()];
-    let mut mass = vec![0.0; np];
-    assembler.assemble_with(
-        &scatter,
-        &mut lap,
-        &mut mass,
-        ElementValues::default,
-        |e, ev, local| {
-            local.reset(4);
-            ev.reinit(reference, &mesh.tet_nodes(cells[e]))
-                .expect("a valid element");
-            for q in 0..reference.len() {
-                let l = reference.rule.points[q];
-                for i in 0..4 {
-                    local.rhs[i] += l[i] * ev.dx[q];
-                    for j in 0..4 {
-                        local.matrix[i * 4 + j] +=
-                            ev.grad_p1[q][i].dot(&ev.grad_p1[q][j]) * ev.dx[q];
-                    }
-                }
-            }
-        },
-    );
-    (pattern, lap, mass)
-}
-
-/// S_ij = k_s ∫ N_i N_j dA over the `outer` faces of the wall cells, in each cell's node
-/// numbering, keyed by the cell's position in `cells`; on the reference configuration, like
-/// the wall's other terms.
-fn support_matrices(
-    mesh: &TaggedMesh,
-    cells: &[usize],
-    stiffness: f64,
-) -> std::collections::HashMap<usize, Box<[[f64; 10]; 10]>> {
-    use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag};
-    let position: std::collections::HashMap<usize, usize> =
-        cells.iter().enumerate().map(|(e, &t)| (t, e)).collect();
-    let rule = QuadratureRule::tri(4);
-    let mut out: std::collections::HashMap<usize, Box<[[f64; 10]; 10]>> = Default::default();
-    for f in (0..mesh.faces.len()).filter(|&f| mesh.face_tags[f] == SurfaceTag::Outer) {
-        let t = mesh.face_cells[f] as usize;
-        let e = position[&t];
-        let local: [usize; 6] = std::array::from_fn(|a| {
-            mesh.tets[t]
-                .iter()
-                .position(|&n| n == mesh.faces[f][a])
-                .expect("a face's nodes are its cell's")
-        });
-        let x = mesh.face_nodes(f);
-        let s = out.entry(e).or_insert_with(|| Box::new([[0.0; 10]; 10]));
-        for (l, w) in rule.points.iter().zip(&rule.weights) {
-            let l = [l[0], l[1], l[2]];
-            let (t1, t2) = tri6_tangents(&x, l);
-            let da = t1.cross(&t2).norm() * w;
-            let n = tri6_values(l);
-            for a in 0..6 {
-                for b in 0..6 {
-                    s[local[a]][local[b]] += stiffness * n[a] * n[b] * da;
-                }
-            }
-        }
-    }
-    out
-}
-
 impl<'m> FlowSystem<'m> {
-    /// Build the DOF map, pattern, colouring and pressure operators for the fluid of `mesh`,
-    /// and its wall when `solid` is given. `pressure_fixed` are the fluid vertices where the
-    /// pressure level is set.
-    pub fn new(
-        mesh: &'m TaggedMesh,
-        fluid: Fluid,
-        solid: Option<Solid>,
-        pressure_fixed: &[u32],
-    ) -> FlowSystem<'m> {
+    /// Build the DOF map, pattern and colouring for the fluid of `mesh`, and its wall when
+    /// `solid` is given.
+    pub fn new(mesh: &'m TaggedMesh, fluid: Fluid, solid: Option<Solid>) -> FlowSystem<'m> {
         let solved: &[Region] = match solid {
             Some(_) => &[Region::Fluid, Region::Wall],
             None => &[Region::Fluid],
@@ -325,23 +104,6 @@ impl<'m> FlowSystem<'m> {
             }
         }
 
-        let np = dofs.n_pressure;
-        let n_fluid = regions.iter().filter(|r| **r == Region::Fluid).count();
-        let fluid_assembler = Assembler::new(mesh.points.len(), &tets[..n_fluid]);
-        let (ppattern, mut lap, mass) = pressure_operators(
-            mesh,
-            &cells[..n_fluid],
-            &tets[..n_fluid],
-            &dofs,
-            &fluid_assembler,
-            &reference,
-        );
-        let mut scratch = vec![0.0; np];
-        for &v in pressure_fixed {
-            let k = dofs.pressure_node[v as usize] as usize;
-            ppattern.fix_row(&mut lap, &mut scratch, k, 0.0);
-        }
-        let viscosity_over_mass = mass.iter().map(|m| fluid.viscosity / m).collect();
         let support = match solid {
             Some(solid) if solid.support > 0.0 => support_matrices(mesh, &cells, solid.support),
             _ => Default::default(),
@@ -360,10 +122,6 @@ impl<'m> FlowSystem<'m> {
             assembler,
             scatter,
             reference,
-            viscosity_over_mass,
-            laplacian: (ppattern, lap),
-            krylov: Mutex::new(None),
-            frozen: Mutex::new(None),
             support,
         }
     }
@@ -526,7 +284,8 @@ impl<'m> FlowSystem<'m> {
 
     /// The conditions at time `t` resolved to unknowns: the openings' (and the wall's outer)
     /// tractions as loads, the imposed velocities, the wall's held end rings and the pinned
-    /// pressure as values (in order: no-slip wins on the rims). Computed once per step; [`FlowSystem::impose`] applies it after each assembly.
+    /// pressure as values (in order: no-slip wins on the rims). Computed once per step;
+    /// [`FlowSystem::add_loads`] and [`FlowSystem::fix_rows`] apply it after each assembly.
     pub fn imposed(&self, conditions: &Conditions, t: f64) -> Imposed {
         let mut load = vec![0.0; self.n_dofs()];
         conditions.add_tractions(self.mesh, &self.dofs, t, &mut load);
@@ -559,211 +318,17 @@ impl<'m> FlowSystem<'m> {
         }
     }
 
-    /// Add the tractions to the right-hand side and replace the imposed rows by identity rows,
-    /// keeping first what the held modes' equations need of their rows, at the iterate `x`.
-    pub fn impose(
-        &self,
-        imposed: &Imposed,
-        values: &mut [f64],
-        rhs: &mut [f64],
-        modes: &[HeldMode],
-        x: &[f64],
-    ) -> Vec<ModeRows> {
+    /// Add the tractions of `imposed` to the right-hand side.
+    pub fn add_loads(&self, imposed: &Imposed, rhs: &mut [f64]) {
         for &(d, l) in &imposed.traction {
             rhs[d] += l;
         }
-        let p = &self.pattern;
-        let kept = modes
-            .iter()
-            .map(|m| {
-                let mut rows = Vec::new();
-                let mut residual = 0.0;
-                for &(d, w) in &m.equation {
-                    let (a, b) = (p.row_ptr[d], p.row_ptr[d + 1]);
-                    let ax = fem::sparsity::row_dot(&values[a..b], &p.cols[a..b], x);
-                    residual += w * (rhs[d] - ax);
-                    rows.extend_from_slice(&values[a..b]);
-                }
-                residual -= m.resistance * m.flux * m.flux * m.amplitude(x);
-                ModeRows { residual, rows }
-            })
-            .collect();
+    }
+
+    /// Replace the imposed rows by identity rows with the imposed values on the right.
+    pub fn fix_rows(&self, imposed: &Imposed, values: &mut [f64], rhs: &mut [f64]) {
         for &(d, v) in &imposed.values {
-            p.fix_row(values, rhs, d, v);
-        }
-        kept
-    }
-
-    /// Σ w_d (A z)_d over a held mode's equation, with its kept rows.
-    pub fn mode_product(&self, mode: &HeldMode, rows: &ModeRows, z: &[f64]) -> f64 {
-        let p = &self.pattern;
-        let mut at = 0;
-        let mut sum = 0.0;
-        for &(d, w) in &mode.equation {
-            let (a, b) = (p.row_ptr[d], p.row_ptr[d + 1]);
-            sum += w * fem::sparsity::row_dot(&rows.rows[at..at + b - a], &p.cols[a..b], z);
-            at += b - a;
-        }
-        sum
-    }
-
-    /// The held modes of `conditions` on this system: each pressure-loaded opening with a
-    /// velocity profile, and the pressure level when `rigid` and no opening leaves its velocity
-    /// free.
-    pub fn held_modes(&self, conditions: &Conditions, rigid: bool) -> Vec<HeldMode> {
-        let mut modes: Vec<HeldMode> = conditions
-            .pressure
-            .iter()
-            .filter_map(|o| o.profile.as_ref().map(|profile| (o, profile)))
-            .map(|(o, profile)| {
-                let mut vector = Vec::new();
-                for (&node, v) in profile.nodes.iter().zip(profile.unit_flow_shape()) {
-                    for c in 0..3 {
-                        vector.push((self.dofs.velocity_dof(node, c).expect("fluid node"), v[c]));
-                    }
-                }
-                let norm = vector.iter().map(|(_, s)| s * s).sum::<f64>().sqrt();
-                vector.iter_mut().for_each(|(_, s)| *s /= norm);
-                let flux = if o.resistance > 0.0 {
-                    let mut psi = vec![0.0; self.dofs.n_velocity()];
-                    vector.iter().for_each(|&(d, s)| psi[d] = s);
-                    conditions
-                        .normal_integrals(self.mesh, &self.dofs, &o.faces)
-                        .iter()
-                        .map(|&(d, n)| n * psi[d])
-                        .sum()
-                } else {
-                    0.0
-                };
-                HeldMode {
-                    held: vector.iter().map(|&(d, _)| d).collect(),
-                    equation: vector.clone(),
-                    vector,
-                    projects: true,
-                    resistance: o.resistance,
-                    flux,
-                }
-            })
-            .collect();
-        if rigid && !modes.is_empty() && conditions.free_traction_faces().is_empty() {
-            let vertex = conditions
-                .profiled_level_vertex(self.mesh)
-                .expect("a profiled opening");
-            let pin = self.dofs.pressure_dof(vertex).expect("a fluid vertex");
-            let nv = self.dofs.n_velocity();
-            modes.push(HeldMode {
-                vector: (nv..self.n_dofs()).map(|d| (d, 1.0)).collect(),
-                equation: vec![(pin, 1.0)],
-                held: vec![pin],
-                projects: false,
-                resistance: 0.0,
-                flux: 0.0,
-            });
-        }
-        modes
-    }
-
-    /// Refactor the kept LU factors at the next solve: the matrix changes kind (a steady
-    /// solve's, without the mass term, before the steps').
-    pub fn renew_factors(&self) {
-        if let Some(solver) = self.frozen.lock().expect("not poisoned").as_mut() {
-            solver.preconditioner.stale = true;
-        }
-    }
-
-    /// FGMRES preconditioned by the kept LU factors of an earlier matrix ([`FrozenLu`]).
-    fn solve_frozen(
-        &self,
-        values: &[f64],
-        rhs: &[f64],
-        settings: &SolverSettings,
-    ) -> Result<LinearSolve, LinearError> {
-        let mut kept = self.frozen.lock().expect("not poisoned");
-        let solver = match kept.as_mut() {
-            Some(solver) => {
-                if solver.preconditioner.stale {
-                    solver.preconditioner.refactor(values)?;
-                }
-                solver
-            }
-            None => kept.insert(Fgmres {
-                preconditioner: FrozenLu::new(&self.pattern, values)?,
-                restart: RESTART,
-                tol: settings.linear_tolerance,
-                max_iterations: MAX_LINEAR,
-                iterations: 0,
-            }),
-        };
-        solver.tol = settings.linear_tolerance;
-        let solution = match solver.solve(&self.pattern, values, rhs) {
-            Ok(x) => x,
-            // Too stale to converge: refactor and solve again.
-            Err(_) if solver.preconditioner.solves > 0 => {
-                solver.preconditioner.refactor(values)?;
-                solver.solve(&self.pattern, values, rhs)?
-            }
-            Err(e) => return Err(e),
-        };
-        solver.preconditioner.record(solver.iterations);
-        Ok(LinearSolve {
-            solution,
-            iterations: solver.iterations,
-        })
-    }
-
-    /// Solve A x = b. `rho_cm` = ρ c_m weighs the pressure Laplacian in the Schur
-    /// approximation (0 for a steady solve).
-    pub fn solve(
-        &self,
-        values: &[f64],
-        rhs: &[f64],
-        settings: &SolverSettings,
-        rho_cm: f64,
-    ) -> Result<LinearSolve, LinearError> {
-        match settings.linear {
-            LinearMethod::Direct => Ok(LinearSolve {
-                solution: DirectLu.solve(&self.pattern, values, rhs)?,
-                iterations: 1,
-            }),
-            LinearMethod::FrozenLu => self.solve_frozen(values, rhs, settings),
-            LinearMethod::Iterative if self.solid.is_some() => {
-                self.solve_frozen(values, rhs, settings)
-            }
-            LinearMethod::Iterative => {
-                let mut kept = self.krylov.lock().expect("not poisoned");
-                match kept.as_mut() {
-                    Some((r, solver)) if *r == rho_cm => solver.preconditioner.refresh(values)?,
-                    _ => {
-                        let nv = self.dofs.n_velocity();
-                        let (lp, lv) = &self.laplacian;
-                        let schur = Schur::CahouetChabard {
-                            mass: self.viscosity_over_mass.clone(),
-                            laplacian: Box::new(LuFactor::new(lp, lv)?),
-                            rho_cm,
-                        };
-                        let velocity = Ilu0::block_jacobi(&self.pattern, values, nv, ILU_BLOCKS)?;
-                        let preconditioner =
-                            BlockTriangular::new(&self.pattern, values, nv, velocity, schur);
-                        *kept = Some((
-                            rho_cm,
-                            Fgmres {
-                                preconditioner,
-                                restart: RESTART,
-                                tol: settings.linear_tolerance,
-                                max_iterations: MAX_LINEAR,
-                                iterations: 0,
-                            },
-                        ));
-                    }
-                }
-                let (_, solver) = kept.as_mut().expect("set above");
-                solver.tol = settings.linear_tolerance;
-                let solution = solver.solve(&self.pattern, values, rhs)?;
-                Ok(LinearSolve {
-                    solution,
-                    iterations: solver.iterations,
-                })
-            }
+            self.pattern.fix_row(values, rhs, d, v);
         }
     }
 }

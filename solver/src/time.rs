@@ -88,6 +88,65 @@ impl GeneralizedAlpha {
     }
 }
 
+/// One step of a simulation: its number, the time it ends at, and how it integrates in time
+/// (a steady solve: at t = 0 with no integrator).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeStep {
+    pub step: usize,
+    /// t^{n+1} [s].
+    pub time: f64,
+    /// Δt and the two families, fluid first (eq. 14) and wall second (eq. 15); `None` for a
+    /// steady solve.
+    pub integrator: Option<Integrator>,
+    /// Apply the streamline-upwind weight (eq. 5).
+    pub upwind: bool,
+}
+
+/// Generalized-α with step Δt: the fluid's first-order and the wall's second-order parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Integrator {
+    pub dt: f64,
+    pub fluid: GeneralizedAlpha,
+    pub wall: GeneralizedAlpha,
+}
+
+impl Integrator {
+    /// Both families from the one ρ∞ of a case's `time` table.
+    pub fn new(dt: f64, rho_inf: f64) -> Integrator {
+        Integrator {
+            dt,
+            fluid: GeneralizedAlpha::first_order(rho_inf),
+            wall: GeneralizedAlpha::second_order(rho_inf),
+        }
+    }
+
+    /// Step `step`, ending at t = step Δt.
+    pub fn step(&self, step: usize, upwind: bool) -> TimeStep {
+        TimeStep {
+            step,
+            time: step as f64 * self.dt,
+            integrator: Some(*self),
+            upwind,
+        }
+    }
+}
+
+impl TimeStep {
+    /// The steady problem as step `step`, at t = 0 with no time derivative.
+    pub fn steady(step: usize, upwind: bool) -> TimeStep {
+        TimeStep {
+            step,
+            time: 0.0,
+            integrator: None,
+            upwind,
+        }
+    }
+
+    pub fn is_transient(&self) -> bool {
+        self.integrator.is_some()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

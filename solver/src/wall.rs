@@ -18,7 +18,10 @@
 use crate::time::GeneralizedAlpha;
 use fem::assembler::LocalSystem;
 use fem::element::{ElementValues, ReferenceValues};
+use fem::quadrature::QuadratureRule;
 use nalgebra::Vector3;
+use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag, TaggedMesh};
+use std::collections::HashMap;
 
 /// A linear elastic solid: Lamé parameters [Pa] and density [kg/m³], and the stiffness of the
 /// tissue that holds its `outer` surface [Pa/m] (0: traction-free).
@@ -70,6 +73,14 @@ impl WallWeights {
         history: 0.0,
         stiffness: 1.0,
     };
+
+    /// The wall's weights of `step`: eq. (13) for a generalized-α step, static otherwise.
+    pub fn of(step: &crate::time::TimeStep) -> WallWeights {
+        match &step.integrator {
+            Some(i) => WallWeights::generalized_alpha(&i.wall, i.dt),
+            None => WallWeights::STATIC,
+        }
+    }
 
     /// The wall's weights for one step of size `dt` of the second-order family (eq. 13).
     pub fn generalized_alpha(ga: &GeneralizedAlpha, dt: f64) -> WallWeights {
@@ -195,6 +206,43 @@ pub fn add_support(
             }
         }
     }
+}
+
+/// S_ij = k_s ∫ N_i N_j dA over the `outer` faces of the wall cells, in each cell's node
+/// numbering, keyed by the cell's position in `cells`; on the reference configuration, like
+/// the wall's other terms.
+pub fn support_matrices(
+    mesh: &TaggedMesh,
+    cells: &[usize],
+    stiffness: f64,
+) -> HashMap<usize, Box<[[f64; 10]; 10]>> {
+    let position: HashMap<usize, usize> = cells.iter().enumerate().map(|(e, &t)| (t, e)).collect();
+    let rule = QuadratureRule::tri(4);
+    let mut out: HashMap<usize, Box<[[f64; 10]; 10]>> = Default::default();
+    for f in (0..mesh.faces.len()).filter(|&f| mesh.face_tags[f] == SurfaceTag::Outer) {
+        let t = mesh.face_cells[f] as usize;
+        let e = position[&t];
+        let local: [usize; 6] = std::array::from_fn(|a| {
+            mesh.tets[t]
+                .iter()
+                .position(|&n| n == mesh.faces[f][a])
+                .expect("a face's nodes are its cell's")
+        });
+        let x = mesh.face_nodes(f);
+        let s = out.entry(e).or_insert_with(|| Box::new([[0.0; 10]; 10]));
+        for (l, w) in rule.points.iter().zip(&rule.weights) {
+            let l = [l[0], l[1], l[2]];
+            let (t1, t2) = tri6_tangents(&x, l);
+            let da = t1.cross(&t2).norm() * w;
+            let n = tri6_values(l);
+            for a in 0..6 {
+                for b in 0..6 {
+                    s[local[a]][local[b]] += stiffness * n[a] * n[b] * da;
+                }
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]

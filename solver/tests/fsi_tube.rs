@@ -14,8 +14,8 @@ mod common;
 
 use common::build_tube;
 use pipeline::mesh::SurfaceTag;
-use solver::output::State;
 use solver::run::{Run, RunPaths};
+use solver::state::State;
 use std::path::Path;
 
 fn paths(dir: &Path, name: &str) -> RunPaths {

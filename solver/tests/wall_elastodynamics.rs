@@ -13,7 +13,7 @@ use nalgebra::Vector3;
 use pipeline::mesh::{tri6_tangents, tri6_values, Region, SurfaceTag, TaggedMesh};
 use solver::fluid::Fluid;
 use solver::linear::LuFactor;
-use solver::output::State;
+use solver::state::State;
 use solver::system::{FlowSystem, StepData};
 use solver::time::GeneralizedAlpha;
 use solver::wall::{Solid, WallWeights};
@@ -63,7 +63,7 @@ fn supported_system(mesh: &TaggedMesh, support: f64) -> FlowSystem<'_> {
         support,
         ..Solid::from_engineering(E, NU, RHO_S)
     };
-    FlowSystem::new(mesh, fluid, Some(solid), &[])
+    FlowSystem::new(mesh, fluid, Some(solid))
 }
 
 /// The velocity unknowns of the end rings' nodes (clamped).

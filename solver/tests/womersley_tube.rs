@@ -12,9 +12,9 @@ mod common;
 
 use common::{build_tube, evaluate_at};
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
-use solver::output::State;
 use solver::run::{Run, RunPaths};
 use solver::signal::TimeSignal;
+use solver::state::State;
 use solver::womersley::Womersley;
 use std::f64::consts::PI;
 use std::fmt::Write;

@@ -81,7 +81,7 @@ fn solve_inputs(case_file: &Path, case: &Case, name: &str, paths: &RunPaths) -> 
         if let Some(sim) = case.simulation.get(name) {
             // The checkpoint it starts from: rerun when that run changes it.
             if let Start::From(from) = &sim.start {
-                let file = solver::run::start_checkpoint(case, from, &paths.mesh_dir);
+                let file = solver::start::start_checkpoint(case, from, &paths.mesh_dir);
                 // A missing one is the run's error to report, with what to run first.
                 if file.exists() {
                     i = i.file(&file)?;

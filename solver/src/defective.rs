@@ -1,0 +1,252 @@
+//! Defective conditions, imposed as held modes: a pressure-loaded opening whose velocity keeps
+//! a profile, and the pressure level where every opening's velocity is given (eq. 20). The
+//! linear solves hold a mode's unknowns fixed; a scalar equation per mode moves its amplitude.
+
+use crate::boundary::Conditions;
+use crate::linear::LinearSolver;
+use crate::system::{FlowSystem, Imposed};
+use fem::sparsity::SparsityPattern;
+
+/// A direction of the solution that the linear solves hold fixed and a scalar equation of its
+/// own moves: x gains a·`vector`, and a is set by Σ_d w_d (b − A x)_d = 0 over `equation`'s
+/// rows as assembled. Two kinds:
+/// - a pressure-loaded opening whose velocity keeps a profile: v_Γ = a ψ on its unknowns (ψ of
+///   unit length), tested by ψ, so its momentum rows reduce to ψᵀ(b − A x)_Γ = 0: the
+///   pressure's work on the profile, −p ∫ ψ·n dA, is balanced by the flow's, and the pressure
+///   is imposed as the profile's weighted mean (a defective condition, Formaggia et al. 2002);
+/// - the pressure level, when every opening's velocity is held and the wall is rigid: the
+///   linear solves pin one vertex, and its continuity row, left out of them, sets the level.
+pub struct HeldMode {
+    pub vector: Vec<(usize, f64)>,
+    pub equation: Vec<(usize, f64)>,
+    pub held: Vec<usize>,
+    /// Whether the start of a step is projected onto the mode (a profile) or not (the level).
+    pub projects: bool,
+    /// A profile's resistance R in series and its outward flux per unit amplitude,
+    /// q = Σ N_d ψ_d: the opening's pressure p + R q a adds −R q² a to the mode's equation.
+    pub resistance: f64,
+    pub flux: f64,
+}
+
+impl HeldMode {
+    /// The amplitude of `x` on the mode's unknowns: a = Σ w_d x_d.
+    pub fn amplitude(&self, x: &[f64]) -> f64 {
+        self.vector.iter().map(|&(d, w)| w * x[d]).sum()
+    }
+
+    /// x += a · vector.
+    pub fn add(&self, x: &mut [f64], a: f64) {
+        for &(d, w) in &self.vector {
+            x[d] += a * w;
+        }
+    }
+
+    /// Σ w_d (A z)_d over the mode's equation, with its kept rows.
+    fn product(&self, pattern: &SparsityPattern, rows: &ModeRows, z: &[f64]) -> f64 {
+        let p = pattern;
+        let mut at = 0;
+        let mut sum = 0.0;
+        for &(d, w) in &self.equation {
+            let (a, b) = (p.row_ptr[d], p.row_ptr[d + 1]);
+            sum += w * fem::sparsity::row_dot(&rows.rows[at..at + b - a], &p.cols[a..b], z);
+            at += b - a;
+        }
+        sum
+    }
+}
+
+/// A held mode's rows of the matrix as assembled (before they are replaced by identity rows)
+/// and its residual g = Σ w_d (b − A x)_d.
+pub struct ModeRows {
+    pub residual: f64,
+    rows: Vec<f64>,
+}
+
+/// The held modes of a run, profiled openings first, then the pressure level.
+pub struct HeldModes {
+    pub modes: Vec<HeldMode>,
+}
+
+impl HeldModes {
+    /// The held modes of `conditions` on `system`: each pressure-loaded opening with a
+    /// velocity profile, and the pressure level when `rigid` and no opening leaves its velocity
+    /// free.
+    pub fn new(system: &FlowSystem, conditions: &Conditions, rigid: bool) -> HeldModes {
+        let dofs = &system.dofs;
+        let mut modes: Vec<HeldMode> = conditions
+            .pressure
+            .iter()
+            .filter_map(|o| o.profile.as_ref().map(|profile| (o, profile)))
+            .map(|(o, profile)| {
+                let mut vector = Vec::new();
+                for (&node, v) in profile.nodes.iter().zip(profile.unit_flow_shape()) {
+                    for c in 0..3 {
+                        vector.push((dofs.velocity_dof(node, c).expect("fluid node"), v[c]));
+                    }
+                }
+                let norm = vector.iter().map(|(_, s)| s * s).sum::<f64>().sqrt();
+                vector.iter_mut().for_each(|(_, s)| *s /= norm);
+                let flux = if o.resistance > 0.0 {
+                    let mut psi = vec![0.0; dofs.n_velocity()];
+                    vector.iter().for_each(|&(d, s)| psi[d] = s);
+                    conditions
+                        .normal_integrals(system.mesh, dofs, &o.faces)
+                        .iter()
+                        .map(|&(d, n)| n * psi[d])
+                        .sum()
+                } else {
+                    0.0
+                };
+                HeldMode {
+                    held: vector.iter().map(|&(d, _)| d).collect(),
+                    equation: vector.clone(),
+                    vector,
+                    projects: true,
+                    resistance: o.resistance,
+                    flux,
+                }
+            })
+            .collect();
+        if rigid && !modes.is_empty() && conditions.free_traction_faces().is_empty() {
+            let vertex = conditions
+                .profiled_level_vertex(system.mesh)
+                .expect("a profiled opening");
+            let pin = dofs.pressure_dof(vertex).expect("a fluid vertex");
+            let nv = dofs.n_velocity();
+            modes.push(HeldMode {
+                vector: (nv..system.n_dofs()).map(|d| (d, 1.0)).collect(),
+                equation: vec![(pin, 1.0)],
+                held: vec![pin],
+                projects: false,
+                resistance: 0.0,
+                flux: 0.0,
+            });
+        }
+        HeldModes { modes }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.modes.is_empty()
+    }
+
+    /// Start a step's iterate `x` on the modes: a profile's start is the projection of the
+    /// last step's solution `old` onto it; the modes' unknowns join the imposed values at
+    /// their start, since the linear solves hold them and only the amplitudes move them.
+    pub fn start(&self, x: &mut [f64], old: &[f64], imposed: &mut Imposed) {
+        for m in &self.modes {
+            if m.projects {
+                for &(d, _) in &m.vector {
+                    x[d] = 0.0;
+                }
+                m.add(x, m.amplitude(old));
+            }
+            for &d in &m.held {
+                imposed.values.push((d, x[d]));
+                imposed.fixed[d] = true;
+            }
+        }
+    }
+
+    /// What the modes' equations need of the assembled rows (right-hand side with its loads),
+    /// kept before the imposed rows replace them, at the iterate `x`.
+    pub fn keep_rows(
+        &self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        rhs: &[f64],
+        x: &[f64],
+    ) -> Vec<ModeRows> {
+        let p = pattern;
+        self.modes
+            .iter()
+            .map(|m| {
+                let mut rows = Vec::new();
+                let mut residual = 0.0;
+                for &(d, w) in &m.equation {
+                    let (a, b) = (p.row_ptr[d], p.row_ptr[d + 1]);
+                    let ax = fem::sparsity::row_dot(&values[a..b], &p.cols[a..b], x);
+                    residual += w * (rhs[d] - ax);
+                    rows.extend_from_slice(&values[a..b]);
+                }
+                residual -= m.resistance * m.flux * m.flux * m.amplitude(x);
+                ModeRows { residual, rows }
+            })
+            .collect()
+    }
+
+    /// The response (eq. 21) z_j = m_j + y_j of the imposed system D to a unit amplitude of held mode
+    /// j (vector m_j): D y_j = −D m_j on the free rows, 0 on the held ones; and the linear
+    /// iterations spent.
+    pub fn responses(
+        &self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        fixed: &[bool],
+        linear: &mut dyn LinearSolver,
+    ) -> Result<(Vec<Vec<f64>>, usize), String> {
+        let n = fixed.len();
+        let mut its = 0;
+        let mut out = Vec::new();
+        for m in &self.modes {
+            let mut mode = vec![0.0; n];
+            m.add(&mut mode, 1.0);
+            let mut b = vec![0.0; n];
+            pattern.mul(values, &mode, &mut b);
+            for (bi, &f) in b.iter_mut().zip(fixed) {
+                *bi = if f { 0.0 } else { -*bi };
+            }
+            let mut z = linear
+                .solve(pattern, values, &b)
+                .map_err(|e| e.to_string())?;
+            its += linear.iterations();
+            for (zi, p) in z.iter_mut().zip(&mode) {
+                *zi += p;
+            }
+            out.push(z);
+        }
+        Ok((out, its))
+    }
+
+    /// The amplitudes' update δa (eq. 21) that makes the held modes' equations hold for
+    /// x + dx + Σ δa_j z_j to first order: S δa = g − c, S_ij = e_i(A z_j), c_i = e_i(A dx),
+    /// e_i the equation of mode i on the rows as assembled.
+    pub fn amplitude_update(
+        &self,
+        pattern: &SparsityPattern,
+        kept: &[ModeRows],
+        responses: &[Vec<f64>],
+        dx: &[f64],
+    ) -> Result<Vec<f64>, String> {
+        let m = self.modes.len();
+        // A resistance's term R q² a, whose rows the held equations leave out of A, acts on
+        // the mode's own amplitude: z_j has amplitude δ_ij on mode i.
+        let s = nalgebra::DMatrix::from_fn(m, m, |i, j| {
+            let mode = &self.modes[i];
+            let series = if i == j {
+                mode.resistance * mode.flux * mode.flux
+            } else {
+                0.0
+            };
+            mode.product(pattern, &kept[i], &responses[j]) + series
+        });
+        let rhs = nalgebra::DVector::from_fn(m, |i, _| {
+            kept[i].residual - self.modes[i].product(pattern, &kept[i], dx)
+        });
+        s.lu()
+            .solve(&rhs)
+            .map(|v| v.iter().copied().collect())
+            .ok_or_else(|| {
+                "the held modes' equations (profiled openings, pressure level) are singular"
+                    .to_string()
+            })
+    }
+
+    /// dx += Σ δa_j z_j.
+    pub fn add_responses(responses: &[Vec<f64>], amplitudes: &[f64], dx: &mut [f64]) {
+        for (z, a) in responses.iter().zip(amplitudes) {
+            for (d, zi) in dx.iter_mut().zip(z) {
+                *d += a * zi;
+            }
+        }
+    }
+}

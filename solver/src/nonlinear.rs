@@ -1,0 +1,367 @@
+//! The nonlinear iteration of one step (eq. 23): Picard (Oseen), then Newton; with a flexible wall each
+//! iteration first moves the mesh to where the iterate puts the wall.
+//!
+//! Picard's convecting velocity is the last iterate. It converges from any start at the
+//! Reynolds numbers of these studies, needs no derivative of the streamline-upwind term, and
+//! keeps the preconditioner's matrix the same kind at every iteration; Newton takes over once
+//! the residual has fallen by [`NEWTON_SWITCH`] (about 4 iterations against 10–15 to 1e-10 at
+//! Re ≈ 10 in the tube).
+//!
+//! A step converges (eq. 24) when the residual on the free rows (those not imposed by a condition),
+//! ‖b − A(x_k) x_k‖, falls below `nonlinear_tolerance` × max(first residual of the step,
+//! ‖b‖ on the free rows): relative to where the step started, or, for a step that starts
+//! nearly converged, to the size of the step's own terms.
+
+use crate::defective::{HeldModes, ModeRows};
+use crate::fluid::Weights;
+use crate::linear::LinearSolver;
+use crate::motion::MeshMotion;
+use crate::state::{IterationRecord, State, StepRecord};
+use crate::system::{FlowSystem, Imposed, StepData};
+use crate::time::{GeneralizedAlpha, TimeStep};
+use crate::wall::WallWeights;
+use pipeline::case::SolverSettings;
+use std::time::Instant;
+
+/// Newton takes over from Picard once the residual is below this fraction of the step's
+/// first: close enough for its quadratic convergence, far enough to save most iterations.
+const NEWTON_SWITCH: f64 = 1e-1;
+
+/// A residual this many times the step's first one is divergence.
+const GROWTH_LIMIT: f64 = 1e8;
+
+/// The nonlinear solver of a run and what it keeps from step to step: the linear strategy
+/// (with its factors or preconditioner), the held modes, the mesh motion, the matrix's storage.
+pub struct Nonlinear {
+    pub settings: SolverSettings,
+    pub linear: Box<dyn LinearSolver>,
+    /// The linear strategy's name, for the log.
+    pub linear_name: &'static str,
+    pub modes: HeldModes,
+    /// The fluid mesh's motion, for a flexible wall.
+    motion: Option<MeshMotion>,
+    values: Vec<f64>,
+    rhs: Vec<f64>,
+}
+
+/// A converged step: the solution, the mesh displacement, its log row and residual history.
+pub struct Converged {
+    pub solution: Vec<f64>,
+    pub displacement: Vec<f64>,
+    pub record: StepRecord,
+    pub history: Vec<IterationRecord>,
+}
+
+/// A step that did not converge: why, and the residual history.
+pub struct Diverged {
+    pub message: String,
+    pub history: Vec<IterationRecord>,
+}
+
+/// The mesh where the iterate puts the wall, for the assembly.
+struct Geometry {
+    displacement: Vec<f64>,
+    mesh_velocity: Vec<f64>,
+}
+
+impl Nonlinear {
+    pub fn new(
+        system: &FlowSystem,
+        settings: SolverSettings,
+        linear: (Box<dyn LinearSolver>, &'static str),
+        modes: HeldModes,
+        motion: Option<MeshMotion>,
+    ) -> Nonlinear {
+        Nonlinear {
+            settings,
+            linear: linear.0,
+            linear_name: linear.1,
+            modes,
+            motion,
+            values: vec![0.0; system.pattern.nnz()],
+            rhs: vec![0.0; system.n_dofs()],
+        }
+    }
+
+    /// Solve `step` from the last state `old` under the conditions of its time, `imposed`.
+    pub fn solve(
+        &mut self,
+        system: &FlowSystem,
+        mut imposed: Imposed,
+        old: &State,
+        step: &TimeStep,
+    ) -> Result<Converged, Diverged> {
+        let nv = system.dofs.n_velocity();
+        let settings = self.settings;
+        let weights = Weights::of(step);
+        let moving = system.solid.is_some() && step.is_transient();
+        let mut x = old.solution.clone();
+        let mut history: Vec<IterationRecord> = Vec::new();
+        let mut record = StepRecord::new(step.step, step.time, self.linear_name);
+        // The wall's weights and the displacement its stiffness acts on from the last step, ũⁿ
+        // (eq. 13).
+        let (wall_weights, wall_history) = match (&step.integrator, moving) {
+            (Some(i), true) => (
+                WallWeights::of(step),
+                (0..nv)
+                    .map(|k| {
+                        i.wall.stiffness_history(
+                            old.displacement[k],
+                            old.solution[k],
+                            old.wall_acceleration[k],
+                            i.dt,
+                        )
+                    })
+                    .collect(),
+            ),
+            _ => (WallWeights::STATIC, Vec::new()),
+        };
+        let mut geometry = Geometry {
+            displacement: old.displacement.clone(),
+            mesh_velocity: vec![0.0; old.displacement.len()],
+        };
+        // The iterate starts on the step's conditions and on the held modes.
+        for &(d, v) in &imposed.values {
+            x[d] = v;
+        }
+        self.modes.start(&mut x, &old.solution, &mut imposed);
+        // Per held mode, the response z_j of the linear system to a unit amplitude, with the
+        // other unknowns free: refreshed when the matrix changes kind.
+        let mut responses: Vec<Vec<f64>> = Vec::new();
+        let mut r = vec![0.0; x.len()];
+        let fail = |why: String, history: &[IterationRecord]| {
+            let trail: Vec<String> = history
+                .iter()
+                .map(|h| format!("{:.2e}", h.residual))
+                .collect();
+            Err(Diverged {
+                message: format!("{why} (residuals {})", trail.join(", ")),
+                history: history.to_vec(),
+            })
+        };
+        let mut newton = false;
+        for k in 0..=settings.max_nonlinear {
+            let t0 = Instant::now();
+            if let (Some(i), true) = (&step.integrator, moving) {
+                if let Err(why) = self.move_mesh(system, old, &x, i, &mut geometry, &mut record) {
+                    return fail(why, &history);
+                }
+            }
+            let data = StepData {
+                old: step.is_transient().then_some(old),
+                weights,
+                wall_weights,
+                wall_history: &wall_history,
+                mesh_displacement: &geometry.displacement,
+                mesh_velocity: &geometry.mesh_velocity,
+            };
+            let mut kept = self.assemble(system, &imposed, &x, &data, newton);
+            record.assembly_seconds += t0.elapsed().as_secs_f64();
+            let (res, b_norm) = self.residual(system, &imposed.fixed, &kept, &x, &mut r);
+            if k == 0 {
+                record.first_residual = res;
+            }
+            record.residual = res;
+            history.push(IterationRecord {
+                step: step.step,
+                iteration: k,
+                residual: res,
+                linear_iterations: 0,
+            });
+            if !res.is_finite() {
+                return fail("the residual is not a number".into(), &history);
+            }
+            let target = settings.nonlinear_tolerance * record.first_residual.max(b_norm);
+            if res <= target {
+                return Ok(Converged {
+                    solution: x,
+                    displacement: geometry.displacement,
+                    record,
+                    history,
+                });
+            }
+            if res > GROWTH_LIMIT * record.first_residual {
+                let growth = res / record.first_residual;
+                return fail(format!("the residual grew by {growth:.1e}"), &history);
+            }
+            if k == settings.max_nonlinear {
+                return fail(
+                    format!(
+                        "no convergence to {:e} in {} nonlinear iterations",
+                        settings.nonlinear_tolerance, settings.max_nonlinear
+                    ),
+                    &history,
+                );
+            }
+            if settings.newton && !newton && res < NEWTON_SWITCH * record.first_residual {
+                // Reassemble Newton's matrix at this iterate (the residual is the same).
+                newton = true;
+                let t0 = Instant::now();
+                kept = self.assemble(system, &imposed, &x, &data, true);
+                record.assembly_seconds += t0.elapsed().as_secs_f64();
+                responses.clear();
+            }
+            let t0 = Instant::now();
+            let tolerance = if system.solid.is_some() {
+                let contraction = match history.len() {
+                    0 | 1 => 1.0,
+                    k => res / history[k - 2].residual,
+                };
+                inexact(&settings, contraction, target / res)
+            } else {
+                settings.linear_tolerance
+            };
+            let correction =
+                self.correction(system, &imposed.fixed, &kept, &mut responses, &r, tolerance);
+            let (dx, linear_iterations) = match correction {
+                Ok(c) => c,
+                Err(why) => return fail(why, &history),
+            };
+            record.solve_seconds += t0.elapsed().as_secs_f64();
+            record.nonlinear_iterations += 1;
+            record.linear_iterations += linear_iterations;
+            history.last_mut().expect("pushed").linear_iterations = linear_iterations;
+            for (xi, d) in x.iter_mut().zip(&dx) {
+                *xi += d;
+            }
+        }
+        unreachable!("the loop returns at its last iteration")
+    }
+
+    /// Move the wall to where the iterate `x` puts it (eq. 11) and the fluid mesh after it
+    /// (the extension, eq. 16), with the mesh velocity (u − uⁿ)/Δt on the fluid's nodes (eq. 17).
+    fn move_mesh(
+        &mut self,
+        system: &FlowSystem,
+        old: &State,
+        x: &[f64],
+        integrator: &crate::time::Integrator,
+        geometry: &mut Geometry,
+        record: &mut StepRecord,
+    ) -> Result<(), String> {
+        let (wall, dt): (&GeneralizedAlpha, f64) = (&integrator.wall, integrator.dt);
+        let Geometry {
+            displacement,
+            mesh_velocity,
+        } = geometry;
+        for i in 0..displacement.len() {
+            if system.wall_node[i / 3] {
+                displacement[i] = wall.displacement(
+                    old.displacement[i],
+                    x[i],
+                    old.solution[i],
+                    old.wall_acceleration[i],
+                    dt,
+                );
+            }
+        }
+        let motion = self.motion.as_mut().expect("a flexible run moves its mesh");
+        record.mesh_linear_iterations += motion
+            .extend(displacement)
+            .map_err(|e| format!("mesh motion: {e}"))?;
+        for i in 0..displacement.len() {
+            mesh_velocity[i] = if system.fluid_node[i / 3] {
+                (displacement[i] - old.displacement[i]) / dt
+            } else {
+                0.0
+            };
+        }
+        let (jmin, cell) = system.min_jacobian(displacement);
+        record.min_jacobian = jmin;
+        record.min_jacobian_cell = cell;
+        record.interface_iterations += 1;
+        if jmin <= 0.0 {
+            return Err(format!("fluid element {cell} of mesh.vtu is inverted by the wall's motion (det J/det J_ref = {jmin:.3})"));
+        }
+        Ok(())
+    }
+
+    /// Assemble at the iterate (Newton's matrix with `newton`, Oseen's otherwise), add the
+    /// loads and impose the conditions, keeping first what the held modes need of their rows.
+    fn assemble(
+        &mut self,
+        system: &FlowSystem,
+        imposed: &Imposed,
+        x: &[f64],
+        data: &StepData,
+        newton: bool,
+    ) -> Vec<ModeRows> {
+        let nv = system.dofs.n_velocity();
+        let (values, rhs) = (&mut self.values, &mut self.rhs);
+        system.assemble(&x[..nv], data, newton, values, rhs);
+        system.add_loads(imposed, rhs);
+        let kept = self.modes.keep_rows(&system.pattern, values, rhs, x);
+        system.fix_rows(imposed, values, rhs);
+        kept
+    }
+
+    /// The residual r = b − A x on the free rows (0 on the imposed ones) into `r`, its norm
+    /// with the held modes' equations, and ‖b‖ on the free rows.
+    fn residual(
+        &self,
+        system: &FlowSystem,
+        fixed: &[bool],
+        kept: &[ModeRows],
+        x: &[f64],
+        r: &mut [f64],
+    ) -> (f64, f64) {
+        system.pattern.mul(&self.values, x, r);
+        let (mut res, mut b_norm) = (0.0, 0.0);
+        for d in 0..r.len() {
+            r[d] = if fixed[d] { 0.0 } else { self.rhs[d] - r[d] };
+            res += r[d] * r[d];
+            if !fixed[d] {
+                b_norm += self.rhs[d] * self.rhs[d];
+            }
+        }
+        res += kept.iter().map(|k| k.residual * k.residual).sum::<f64>();
+        (f64::sqrt(res), f64::sqrt(b_norm))
+    }
+
+    /// The correction δx of the iterate: A δx = r to the relative residual `tolerance`, plus
+    /// the held modes' responses scaled to satisfy their equations; and the linear iterations.
+    fn correction(
+        &mut self,
+        system: &FlowSystem,
+        fixed: &[bool],
+        kept: &[ModeRows],
+        responses: &mut Vec<Vec<f64>>,
+        r: &[f64],
+        tolerance: f64,
+    ) -> Result<(Vec<f64>, usize), String> {
+        let pattern = &system.pattern;
+        self.linear.set_tolerance(tolerance);
+        let mut dx = self
+            .linear
+            .solve(pattern, &self.values, r)
+            .map_err(|e| e.to_string())?;
+        let mut iterations = self.linear.iterations();
+        if !self.modes.is_empty() {
+            if responses.is_empty() {
+                let (z, its) =
+                    self.modes
+                        .responses(pattern, &self.values, fixed, self.linear.as_mut())?;
+                *responses = z;
+                iterations += its;
+            }
+            let da = self.modes.amplitude_update(pattern, kept, responses, &dx)?;
+            HeldModes::add_responses(responses, &da, &mut dx);
+        }
+        Ok((dx, iterations))
+    }
+}
+
+/// The linear solves' tolerance for an inexact Newton step, eq. (25) (Eisenstat & Walker, SIAM J. Sci.
+/// Comput. 17, 1996): A δx = r is solved only to the relative residual
+/// η = clamp(0.1 max(ρ, r_target/r), η_min, 10⁻²), with ρ = r_k/r_{k−1} the contraction the
+/// iteration shows and r_target/r how far it is from the step's target. A solve more exact than
+/// a tenth of what the nonlinear iteration gains per step is wasted, and so is one that brings
+/// the residual further than a decade below the target; the step's test on the full residual
+/// still decides. Used with a wall, where every FGMRES iteration applies a frozen LU and the
+/// geometry's fixed point sets the rate. Not on rigid walls: there the continuity rows would be
+/// solved only to the step's tolerance, and the transient tube's net outflow grows from below
+/// 1e-8 of the inflow (its test's bound) to 2.4e-7.
+fn inexact(settings: &SolverSettings, contraction: f64, to_target: f64) -> f64 {
+    let eta = 0.1 * contraction.max(to_target);
+    eta.min(1e-2).max(settings.linear_tolerance)
+}

@@ -1,0 +1,337 @@
+//! The linear strategy of a run, chosen once from its settings and its wall: a fresh LU per
+//! solve, FGMRES with the block preconditioner, or FGMRES on the frozen LU factors of an
+//! earlier matrix. Each is a [`LinearSolver`] that keeps what it built between solves.
+
+use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Preconditioner, Schur};
+use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor};
+use crate::system::FlowSystem;
+use fem::assembler::{Assembler, Scatter};
+use fem::dofmap::DofMap;
+use fem::element::{ElementValues, ReferenceValues};
+use fem::sparsity::SparsityPattern;
+use pipeline::case::LinearMethod;
+use pipeline::mesh::{Region, TaggedMesh};
+
+/// FGMRES restart length and iteration cap.
+const RESTART: usize = 200;
+const MAX_LINEAR: usize = 2000;
+
+/// Block-Jacobi ILU(0) blocks of the velocity preconditioner: one per core of the machine this
+/// was tuned on (2 blocks: 16 FGMRES iterations against 12 for one, but both cores factor and
+/// solve; docs/solver.md). Fixed, not taken from the thread count, so that results do not
+/// depend on the machine.
+const ILU_BLOCKS: usize = 2;
+
+/// What a factorisation costs, in FGMRES iterations (an LU solve and a matrix product each):
+/// on the flexible carotid's matrix 5.4 s against 0.21 s. A count, not a clock, so that a run
+/// takes the same decisions, and gives the same numbers, every time.
+const FACTOR_COST: f64 = 25.0;
+
+/// The strategy a run uses for `method` as its case names it, and why it differs when it
+/// does: with a flexible wall, `iterative` runs on frozen factors, since the block
+/// preconditioner's Schur approximation (Cahouet–Chabard, with the wall's inertia as a Robin
+/// term, tried) leaves FGMRES at 100–250 iterations on the tube wave, where the velocity block
+/// alone takes 27 with ILU(0): the pressure waves the wall carries are what it misses.
+pub fn choose(method: LinearMethod, flexible: bool) -> (LinearMethod, Option<&'static str>) {
+    match method {
+        LinearMethod::Iterative if flexible => (
+            LinearMethod::FrozenLu,
+            Some("the block preconditioner does not converge with a flexible wall"),
+        ),
+        m => (m, None),
+    }
+}
+
+/// The name of a strategy as a case file writes it.
+pub fn name(method: LinearMethod) -> &'static str {
+    match method {
+        LinearMethod::Iterative => "iterative",
+        LinearMethod::FrozenLu => "frozen-lu",
+        LinearMethod::Direct => "direct",
+    }
+}
+
+/// The strategy a case file's `name` names.
+pub fn named(name: &str) -> Option<&'static str> {
+    [
+        LinearMethod::Iterative,
+        LinearMethod::FrozenLu,
+        LinearMethod::Direct,
+    ]
+    .map(self::name)
+    .into_iter()
+    .find(|n| *n == name)
+}
+
+/// The solver of `method` for `system`; `pressure_fixed` are the fluid vertices where the
+/// pressure level is set (the block preconditioner's Laplacian holds them).
+pub fn build(
+    method: LinearMethod,
+    system: &FlowSystem,
+    pressure_fixed: &[u32],
+) -> Box<dyn LinearSolver> {
+    match method {
+        LinearMethod::Direct => Box::new(DirectLu),
+        LinearMethod::FrozenLu => Box::new(FrozenFactors {
+            kept: None,
+            tol: 0.0,
+        }),
+        LinearMethod::Iterative => Box::new(BlockPreconditioned::new(system, pressure_fixed)),
+    }
+}
+
+/// FGMRES with the block-triangular preconditioner: ILU(0) on the velocity block, the
+/// Cahouet–Chabard Schur approximation on the pressure. The Laplacian's factor and the
+/// preconditioner's structures are built once per kind of matrix, the ILU refactored for each.
+pub struct BlockPreconditioned {
+    n_velocity: usize,
+    /// μ / (M_p)_ii, the lumped P1 pressure mass's part of the Schur approximation.
+    viscosity_over_mass: Vec<f64>,
+    /// The P1 pressure Laplacian with p = 0 where the pressure level is set (traction openings
+    /// or the pinned vertex).
+    laplacian: (SparsityPattern, Vec<f64>),
+    /// ρ c_m of the matrices solved now.
+    mass_weight: f64,
+    kept: Option<Fgmres<BlockTriangular>>,
+    tol: f64,
+}
+
+impl BlockPreconditioned {
+    fn new(system: &FlowSystem, pressure_fixed: &[u32]) -> BlockPreconditioned {
+        let (mesh, dofs) = (system.mesh, &system.dofs);
+        let n_fluid = system
+            .regions
+            .iter()
+            .filter(|r| **r == Region::Fluid)
+            .count();
+        let fluid_assembler = Assembler::new(mesh.points.len(), &system.tets[..n_fluid]);
+        let (ppattern, mut lap, mass) = pressure_operators(
+            mesh,
+            &system.cells[..n_fluid],
+            &system.tets[..n_fluid],
+            dofs,
+            &fluid_assembler,
+            &system.reference,
+        );
+        let mut scratch = vec![0.0; dofs.n_pressure];
+        for &v in pressure_fixed {
+            let k = dofs.pressure_node[v as usize] as usize;
+            ppattern.fix_row(&mut lap, &mut scratch, k, 0.0);
+        }
+        BlockPreconditioned {
+            n_velocity: dofs.n_velocity(),
+            viscosity_over_mass: mass.iter().map(|m| system.fluid.viscosity / m).collect(),
+            laplacian: (ppattern, lap),
+            mass_weight: 0.0,
+            kept: None,
+            tol: 0.0,
+        }
+    }
+}
+
+impl LinearSolver for BlockPreconditioned {
+    fn solve(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
+        let solver = match &mut self.kept {
+            Some(solver) => {
+                solver.preconditioner.refresh(values)?;
+                solver
+            }
+            None => {
+                let (lp, lv) = &self.laplacian;
+                let schur = Schur::CahouetChabard {
+                    mass: self.viscosity_over_mass.clone(),
+                    laplacian: Box::new(LuFactor::new(lp, lv)?),
+                    rho_cm: self.mass_weight,
+                };
+                let nv = self.n_velocity;
+                let velocity = Ilu0::block_jacobi(pattern, values, nv, ILU_BLOCKS)?;
+                self.kept.insert(Fgmres {
+                    preconditioner: BlockTriangular::new(pattern, values, nv, velocity, schur),
+                    restart: RESTART,
+                    tol: self.tol,
+                    max_iterations: MAX_LINEAR,
+                    iterations: 0,
+                })
+            }
+        };
+        solver.tol = self.tol;
+        solver.solve(pattern, values, rhs)
+    }
+
+    fn iterations(&self) -> usize {
+        self.kept.as_ref().map_or(0, |s| s.iterations)
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = tolerance;
+    }
+
+    /// The Schur approximation depends on ρ c_m: rebuilt when it changes.
+    fn renew(&mut self, mass_weight: f64) {
+        if mass_weight != self.mass_weight {
+            self.mass_weight = mass_weight;
+            self.kept = None;
+        }
+    }
+}
+
+/// FGMRES preconditioned by the LU factors of an earlier matrix of the run, refactored only
+/// when they stop paying for themselves.
+///
+/// Why, for the flexible wall: the monolithic matrix changes little from step to step (the
+/// wall is linear, the mesh moves by a fraction of a percent), so the factors of one matrix
+/// precondition the next ones to a few iterations each, and the factorisation is paid once
+/// every few solves.
+pub struct FrozenFactors {
+    kept: Option<Fgmres<FrozenLu>>,
+    tol: f64,
+}
+
+impl LinearSolver for FrozenFactors {
+    fn solve(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
+        let solver = match &mut self.kept {
+            Some(solver) => {
+                if solver.preconditioner.stale {
+                    solver.preconditioner.refactor(values)?;
+                }
+                solver
+            }
+            None => self.kept.insert(Fgmres {
+                preconditioner: FrozenLu::new(pattern, values)?,
+                restart: RESTART,
+                tol: self.tol,
+                max_iterations: MAX_LINEAR,
+                iterations: 0,
+            }),
+        };
+        solver.tol = self.tol;
+        let solution = match solver.solve(pattern, values, rhs) {
+            Ok(x) => x,
+            // Too stale to converge: refactor and solve again.
+            Err(_) if solver.preconditioner.solves > 0 => {
+                solver.preconditioner.refactor(values)?;
+                solver.solve(pattern, values, rhs)?
+            }
+            Err(e) => return Err(e),
+        };
+        solver.preconditioner.record(solver.iterations);
+        Ok(solution)
+    }
+
+    fn iterations(&self) -> usize {
+        self.kept.as_ref().map_or(0, |s| s.iterations)
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = tolerance;
+    }
+
+    /// Refactor at the next solve.
+    fn renew(&mut self, _mass_weight: f64) {
+        if let Some(solver) = self.kept.as_mut() {
+            solver.preconditioner.stale = true;
+        }
+    }
+}
+
+/// The LU factors of an earlier matrix as a preconditioner, with the count that decides when
+/// to refactor.
+pub struct FrozenLu {
+    lu: LuFactor,
+    /// FGMRES iterations since the factorisation, which counts as [`FACTOR_COST`] of them.
+    spent: f64,
+    solves: usize,
+    stale: bool,
+}
+
+impl FrozenLu {
+    fn new(pattern: &SparsityPattern, values: &[f64]) -> Result<FrozenLu, LinearError> {
+        Ok(FrozenLu {
+            lu: LuFactor::new(pattern, values)?,
+            spent: FACTOR_COST,
+            solves: 0,
+            stale: false,
+        })
+    }
+
+    /// Factors `values` on the kept ordering (the pattern is the mesh's).
+    fn refactor(&mut self, values: &[f64]) -> Result<(), LinearError> {
+        self.lu.refactor(values)?;
+        (self.spent, self.solves, self.stale) = (FACTOR_COST, 0, false);
+        Ok(())
+    }
+
+    /// Counts a solve of `iterations`; the factors go stale when it cost more than the mean
+    /// since the factorisation, whose cost is shared among them: for factors that precondition
+    /// later matrices less and less well, refactoring then minimises the mean cost per solve,
+    /// (F + Σ_{j≤k} c_j)/k, which falls with k exactly while c_{k+1} is below it.
+    fn record(&mut self, iterations: usize) {
+        self.solves += 1;
+        self.spent += iterations as f64;
+        self.stale = iterations as f64 > self.spent / self.solves as f64;
+    }
+}
+
+impl Preconditioner for FrozenLu {
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        self.lu.solve_into(r, z);
+    }
+}
+
+/// The P1 pressure operators of the Cahouet–Chabard Schur approximation, once per mesh: the
+/// Laplacian (∇q_i, ∇q_j) on its pattern and the lumped mass ∫ q_i, over the fluid elements
+/// `tets` (mesh cells `cells`).
+pub fn pressure_operators(
+    mesh: &TaggedMesh,
+    cells: &[usize],
+    tets: &[[u32; 10]],
+    dofs: &DofMap,
+    assembler: &Assembler,
+    reference: &ReferenceValues,
+) -> (SparsityPattern, Vec<f64>, Vec<f64>) {
+    let np = dofs.n_pressure;
+    let pdofs = |e: usize, out: &mut Vec<usize>| {
+        out.clear();
+        out.extend(
+            tets[e][..4]
+                .iter()
+                .map(|&v| dofs.pressure_node[v as usize] as usize),
+        );
+    };
+    let pattern = SparsityPattern::from_elements(np, tets.len(), pdofs);
+    let scatter = Scatter::new(&pattern, tets.len(), pdofs);
+    let mut lap = vec![0.0; pattern.nnz()];
+    let mut mass = vec![0.0; np];
+    assembler.assemble_with(
+        &scatter,
+        &mut lap,
+        &mut mass,
+        ElementValues::default,
+        |e, ev, local| {
+            local.reset(4);
+            ev.reinit(reference, &mesh.tet_nodes(cells[e]))
+                .expect("a valid element");
+            for q in 0..reference.len() {
+                let l = reference.rule.points[q];
+                for i in 0..4 {
+                    local.rhs[i] += l[i] * ev.dx[q];
+                    for j in 0..4 {
+                        local.matrix[i * 4 + j] +=
+                            ev.grad_p1[q][i].dot(&ev.grad_p1[q][j]) * ev.dx[q];
+                    }
+                }
+            }
+        },
+    );
+    (pattern, lap, mass)
+}

@@ -75,6 +75,13 @@ extract CASE *SIMULATIONS: build
 test:
     cargo test --release --workspace
 
+# The fast tier (no gmsh, structured meshes): every crate's unit tests, the Poisson and
+# Navier–Stokes convergence orders, FGMRES against LU, frozen factors and a held mode.
+test-fast:
+    cargo test --release --workspace --lib
+    cargo test --release -p fem --test poisson_mms
+    cargo test --release -p solver --test navier_stokes_mms
+
 # Formatting, lints and the API docs, as CI runs them.
 lint:
     cargo fmt --all -- --check

@@ -187,6 +187,7 @@ impl LinearSolver for BlockPreconditioned {
 /// wall is linear, the mesh moves by a fraction of a percent), so the factors of one matrix
 /// precondition the next ones to a few iterations each, and the factorisation is paid once
 /// every few solves.
+#[derive(Default)]
 pub struct FrozenFactors {
     kept: Option<Fgmres<FrozenLu>>,
     tol: f64,

@@ -54,7 +54,7 @@ fn write_fields(mesh: &TaggedMesh, sim_dir: &Path, steps: usize) {
         grid.write(&sim_dir.join(&file)).unwrap();
         entries.push((t, file));
     }
-    solver::output::write_pvd(&sim_dir.join("flow.pvd"), &entries).unwrap();
+    pipeline::vtu::write_pvd(&sim_dir.join("flow.pvd"), &entries).unwrap();
 }
 
 fn extract(case: &Path, out: &Path) -> common::Stage {

@@ -1,7 +1,7 @@
-"""Cross-check of `tubewave` (docs/fsi.md, "The tube wave"): the same axisymmetric wall (Q1
+"""Cross-check of `analytic::tube_wave` (docs/fsi.md, "The tube wave"): the same axisymmetric wall (Q1
 linear elastodynamics in displacement, weight r, both rings clamped, the outer surface free),
 but the fluid's pressure Laplacian discretised with Q1 elements on the lumen instead of
-tubewave's exact sine series: ∇²p = 0, p = P at x = 0, p = 0 at x = L, ∂p/∂r = −ρ ü_r on the
+tube_wave's exact sine series: ∇²p = 0, p = P at x = 0, p = 0 at x = L, ∂p/∂r = −ρ ü_r on the
 lumen. Newmark average acceleration; a pressure step at t = 0. Prints the outer wall's
 half-peak arrival at 1–4 cm and the fitted speed.
 

@@ -1,7 +1,7 @@
 """The tube wave's half-peak speed in a 1D model with dispersion (docs/fsi.md, "The tube wave").
 
 Not the reference: its slices of wall, each in Lamé equilibrium on its own, miss the thick
-wall's two-dimensional dynamics, which slow the front from 8.65 to 7.31 m/s (tubewave).
+wall's two-dimensional dynamics, which slow the front from 8.65 to 7.31 m/s (analytic::tube_wave).
 
 Linear, inviscid, long-wave model of the paper's tube (a = 0.01 m, b = 0.012 m, E = 1e6 Pa,
 ν = 0.3, ρ_f = 1000 kg/m³) under a pressure step P at x = 0, the wall clamped there:

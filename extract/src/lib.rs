@@ -20,6 +20,7 @@ pub mod sites;
 pub mod surface;
 pub mod table;
 pub mod tube;
+pub mod wss;
 
 use fields::{output_steps, OutputStep, Snapshot};
 use locate::{Location, Locator};
@@ -30,7 +31,9 @@ use pipeline::sidecar::Sidecar;
 use pipeline::vtu::Field;
 use rayon::prelude::*;
 use sample::Frame;
-use solver::signal::TimeSignal;
+use analytic::womersley::Womersley;
+use analytic::{poiseuille, tube_wave};
+use pipeline::signal::TimeSignal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use surface::{Recovery, WallShearRecovery};
@@ -143,7 +146,7 @@ struct TubeSampling<'a> {
     generator: &'a [(u32, f64)],
     stations: &'a [(f64, u32)],
     /// The reference's outer radial displacement at the generator's nodes (same order).
-    reference: Option<&'a tubewave::Response>,
+    reference: Option<&'a tube_wave::Response>,
 }
 
 impl Plan {
@@ -425,21 +428,21 @@ pub fn extract_simulation(
         .map(|&n| (n, SurfaceTag::from_name(n).expect("an opening tag")))
         .collect();
 
-    // The axisymmetric linear solution of the same tube (tubewave), where there is one, at the
+    // The axisymmetric linear solution of the same tube (`tube_wave`), where there is one, at the
     // generator's nodes (the wave's stations are among them): the wall's motion and the
     // front's arrival are compared with it (a step's front is not the long-wave speed).
     let reference = match (&tube_axis, tube::wave_reference(case, sim)) {
         (Some(_), Some((tube, pressure))) if !generator.is_empty() => {
             let field = format!("simulation.{name}.boundary.inlet.pressure");
             let p = TimeSignal::new(pressure, &paths.case_file_dir, &field)
-                .map_err(ExtractError::Other)?;
+                .map_err(|e| ExtractError::Other(e.to_string()))?;
             let zs: Vec<f64> = generator
                 .iter()
                 .map(|g| g.1.clamp(0.0, tube.length))
                 .collect();
             let t_end = sim.time.as_ref().map_or(0.0, |t| t.end);
-            let res = tubewave::Resolution::DEFAULT;
-            let r = tubewave::response(&tube, &|t| p.value(t), &zs, t_end, 1, res)
+            let res = tube_wave::Resolution::DEFAULT;
+            let r = tube_wave::response(&tube, &|t| p.value(t), &zs, t_end, 1, res)
                 .map_err(|e| ExtractError::Other(format!("the tube-wave reference: {e}")))?;
             Some(r)
         }
@@ -522,7 +525,7 @@ pub fn extract_simulation(
             .map(|o| (o.time, format!("wall_shear/step_{:06}.vtu", o.step)))
             .collect();
         let pvd = tmp.join("wall_shear.pvd");
-        solver::output::write_pvd(&pvd, &entries).map_err(|e| ExtractError::output(&pvd, e))?;
+        pipeline::vtu::write_pvd(&pvd, &entries).map_err(|e| ExtractError::output(&pvd, e))?;
 
         // Indices over the last cycle.
         let times: Vec<f64> = outputs.iter().map(|o| o.time).collect();
@@ -619,14 +622,14 @@ pub fn extract_simulation(
             ]);
             let (mut pairs, mut reference_pairs) = (Vec::new(), Vec::new());
             for (k, ((z, node), u)) in stations.iter().zip(&station_histories).enumerate() {
-                let arrival = tubewave::half_peak_arrival(&times, u);
+                let arrival = tube_wave::half_peak_arrival(&times, u);
                 if let Some(a) = arrival {
                     pairs.push((a, *z));
                 }
                 // A station is a generator node: the reference's history of that node.
                 let reference_arrival = reference.as_ref().and_then(|r| {
                     let g = generator.iter().position(|(n, _)| n == node)?;
-                    tubewave::half_peak_arrival(&r.time, &r.outer[g])
+                    tube_wave::half_peak_arrival(&r.time, &r.outer[g])
                 });
                 if let Some(a) = reference_arrival {
                     reference_pairs.push((a, *z));
@@ -640,8 +643,8 @@ pub fn extract_simulation(
                     F(f64::NAN),
                 ]);
             }
-            let speed = tubewave::fitted_speed(&pairs).unwrap_or(f64::NAN);
-            let reference_speed = tubewave::fitted_speed(&reference_pairs).unwrap_or(f64::NAN);
+            let speed = tube_wave::fitted_speed(&pairs).unwrap_or(f64::NAN);
+            let reference_speed = tube_wave::fitted_speed(&reference_pairs).unwrap_or(f64::NAN);
             t.push(&[
                 S("fit"),
                 F(f64::NAN),
@@ -903,7 +906,7 @@ fn validation(
     let Some(flow) = case.simulation[name].analytic_flow() else {
         return Ok(None);
     };
-    let fluid = solver::fluid::Fluid::from(case.fluid.expect("validated"));
+    let fluid = case.fluid.expect("validated");
     let radius = match case.geometry_kind() {
         GeometryKind::Tube(t) => 0.5 * t.diameter,
         GeometryKind::Carotid(_) => unreachable!("tube only"),
@@ -926,12 +929,11 @@ fn validation(
     let mut row = |q: &str, measured: f64, analytic: f64, error: f64| {
         t.push(&[S(q), F(measured), F(analytic), F(error)]);
     };
-    let pi = std::f64::consts::PI;
     let mut history = None;
     match flow {
         AnalyticFlow::Poiseuille(q) => {
             let last = wss.len() - 1;
-            let tau = 4.0 * viscosity * q / (pi * radius.powi(3));
+            let tau = poiseuille::wall_shear_stress(viscosity, q, radius);
             let mean = mean_axial(&wss[last]);
             row("wss_mean_middle_third", mean, tau, (mean - tau).abs() / tau);
             let in_middle: std::collections::HashSet<u32> = lumen
@@ -952,7 +954,7 @@ fn validation(
             }
             row("wss_worst_node_middle_third", at, tau, worst / tau);
             let dp = openings[last][0].1 - openings[last][1].1;
-            let dp_exact = 8.0 * viscosity * axis.length * q / (pi * radius.powi(4));
+            let dp_exact = poiseuille::pressure_drop(viscosity, axis.length, q, radius);
             row(
                 "pressure_drop",
                 dp,
@@ -963,7 +965,11 @@ fn validation(
         AnalyticFlow::Womersley(flow) => {
             let field = format!("simulation.{name}.boundary.inlet.velocity.flow");
             let exact = TimeSignal::new(flow, &paths.case_file_dir, &field)
-                .and_then(|s| s.womersley(radius, &fluid))
+                .map_err(|e| e.to_string())
+                .and_then(|s| {
+                    Womersley::of_signal(&s, radius, fluid.density, fluid.viscosity)
+                        .map_err(|e| e.to_string())
+                })
                 .map_err(|e| {
                     ExtractError::Other(format!("{}: {e}", paths.case_file_dir.display()))
                 })?;

@@ -1,7 +1,7 @@
 //! The lumen surface and the wall shear stress recovered to its P2 nodes.
 //!
 //! τ_w is evaluated from the fluid element's P2 velocity gradient at points of each lumen face
-//! ([`solver::wss::WallShear`]); the face values are discontinuous from face to face, and two
+//! ([`crate::wss::WallShear`]); the face values are discontinuous from face to face, and two
 //! recoveries to the nodes are offered:
 //! - [`Recovery::Projection`]: the L2 projection on the curved P2 surface, M w = b with
 //!   M_ij = ∫ N_i N_j dA and b_i = ∫ N_i τ_w dA (degree-6 face rule), solved by conjugate
@@ -11,11 +11,11 @@
 //!
 //! The projection is the default: it is the more accurate in Poiseuille flow (docs/extract.md).
 
+use crate::wss::WallShear;
 use nalgebra::Vector3;
 use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag, TaggedMesh};
 use pipeline::quadrature::QuadratureRule;
 use pipeline::vtu::{Field, Grid, VTK_QUADRATIC_TRIANGLE};
-use solver::wss::WallShear;
 
 /// Relative residual of the projection's CG solves.
 const PROJECTION_TOLERANCE: f64 = 1e-12;

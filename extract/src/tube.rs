@@ -2,6 +2,7 @@
 //! line, the pressure wave's speed from the arrival of the wall's motion, and the errors against
 //! Poiseuille's and Womersley's solutions.
 
+use analytic::tube_wave;
 use nalgebra::Vector3;
 use pipeline::case::{BoundaryCondition, Case, GeometryKind, Signal, Simulation, Start, WallEnds};
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
@@ -79,14 +80,14 @@ pub fn generator_nodes(mesh: &TaggedMesh, axis: &TubeAxis) -> Vec<(u32, f64)> {
     out
 }
 
-/// The axisymmetric reference (`tubewave`) of a tube simulation, where it solves the same
+/// The axisymmetric reference (`tube_wave`) of a tube simulation, where it solves the same
 /// problem: an elastic wall with clamped end rings, free outside (no external pressure, no
 /// tissue support), starting at rest; a bare pressure at the inlet (no profile, no resistance);
 /// the outlet traction-free. Returns the reference tube and the inlet's pressure.
 pub fn wave_reference<'a>(
     case: &Case,
     sim: &'a Simulation,
-) -> Option<(tubewave::Tube, &'a Signal)> {
+) -> Option<(tube_wave::Tube, &'a Signal)> {
     let GeometryKind::Tube(geometry) = case.geometry_kind() else {
         return None;
     };
@@ -109,7 +110,7 @@ pub fn wave_reference<'a>(
         return None;
     }
     Some((
-        tubewave::Tube {
+        tube_wave::Tube {
             radius: 0.5 * geometry.diameter,
             thickness: geometry.wall_thickness,
             length: geometry.length,

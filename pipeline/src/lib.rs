@@ -1,6 +1,8 @@
-//! What the stages of the pipeline share, and nothing else: the case-file schema ([`case`]), the
-//! geometry sidecar ([`sidecar`]), the tagged mesh model ([`mesh`]), and the file formats the
-//! stages talk through — VTU for meshes and fields ([`vtu`]), Parquet for tables ([`table`]).
+//! What the stages of the pipeline share, and nothing else: the case-file schema ([`case`]) and
+//! the inputs it names — periodic waveform files ([`waveform`]) and the boundary signals built
+//! from them ([`signal`]) —, the geometry sidecar ([`sidecar`]), the tagged mesh model
+//! ([`mesh`]), and the file formats the stages talk through — VTU and PVD for meshes and fields
+//! ([`vtu`]), Parquet for tables ([`table`]).
 //!
 //! Every output is written to a temporary file in the destination folder and renamed into place
 //! ([`atomic`]), so a failed stage never leaves a half-written file behind; each stage records a
@@ -12,9 +14,11 @@ pub mod gmsh;
 pub mod mesh;
 pub mod quadrature;
 pub mod sidecar;
+pub mod signal;
 pub mod stamp;
 pub mod table;
 pub mod vtu;
+pub mod waveform;
 
 pub use case::{Case, CaseError};
 pub use mesh::{Region, SurfaceTag, TaggedMesh};

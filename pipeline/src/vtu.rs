@@ -1,7 +1,8 @@
 //! VTU (VTK XML unstructured grid) files through `vtkio`: the generic grid, and the tagged
 //! mesh's two files — the volume (`mesh.vtu`: quadratic tetrahedra, cell array `region`) and
 //! the boundary (`boundary.vtu`: quadratic triangles, cell arrays `tag` and `cell`, over the same
-//! points, so node numbers agree between the two files).
+//! points, so node numbers agree between the two files); and the PVD collections that list a
+//! series of VTU files by time ([`write_pvd`]).
 
 use crate::mesh::{Region, SurfaceTag, TaggedMesh};
 use std::path::Path;
@@ -332,6 +333,27 @@ impl TaggedMesh {
     }
 }
 
+/// A PVD collection: one VTU file per output time, paths relative to the PVD's folder.
+/// Written atomically; the times with 13 significant digits, enough to order any run's steps.
+pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> std::io::Result<()> {
+    crate::atomic::write_with(path, |w| {
+        writeln!(w, "<?xml version=\"1.0\"?>")?;
+        writeln!(
+            w,
+            "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">"
+        )?;
+        writeln!(w, "  <Collection>")?;
+        for (t, file) in entries {
+            writeln!(
+                w,
+                "    <DataSet timestep=\"{t:.12e}\" group=\"\" part=\"0\" file=\"{file}\"/>"
+            )?;
+        }
+        writeln!(w, "  </Collection>")?;
+        writeln!(w, "</VTKFile>")
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -353,6 +375,28 @@ mod tests {
         g.write(&path).unwrap();
         let back = Grid::read(&path).unwrap();
         assert_eq!(back, g);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn pvd_lists_the_files_by_time() {
+        let dir = std::env::temp_dir().join(format!("pvd-test-{}", std::process::id()));
+        let path = dir.join("flow.pvd");
+        let entries = [
+            (0.0, "fields/step_000000.vtu".to_string()),
+            (2.5e-3, "a.vtu".into()),
+        ];
+        write_pvd(&path, &entries).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "<?xml version=\"1.0\"?>\n\
+             <VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  \
+             <Collection>\n    \
+             <DataSet timestep=\"0.000000000000e0\" group=\"\" part=\"0\" file=\"fields/step_000000.vtu\"/>\n    \
+             <DataSet timestep=\"2.500000000000e-3\" group=\"\" part=\"0\" file=\"a.vtu\"/>\n  \
+             </Collection>\n\
+             </VTKFile>\n"
+        );
         std::fs::remove_dir_all(dir).unwrap();
     }
 }

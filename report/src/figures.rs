@@ -4,7 +4,7 @@ use crate::plot::{self, Field, FieldPanel, LinePanel, Lines, Mark, Scale, Series
 use crate::table::{ReportError, Table};
 use crate::{files, html, validation, Contents, FigureOut, Study, StudyCase, FLEXIBLE, RIGID};
 use pipeline::case::{AnalyticFlow, GeometryKind};
-use solver::signal::TimeSignal;
+use pipeline::signal::TimeSignal;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -213,7 +213,7 @@ fn wave_speed(
     for name in flexible_simulations(c) {
         let wall = c.case.simulation[name].wall.elastic().expect("flexible");
         let (e, nu) = (wall.youngs_modulus, wall.poisson_ratio);
-        let analytic = validation::wave_speeds(d, h, e, nu, rho);
+        let analytic = analytic::wave_speed::wave_speeds(d, h, e, nu, rho);
         let path = study.simulation_dir(&c.case, name).join(files::WAVE_SPEED);
         let columns = [
             "station",

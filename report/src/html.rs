@@ -12,7 +12,8 @@ pub struct WaveSpeedRow {
     pub station: String,
     pub z: f64,
     pub arrival_time: f64,
-    /// The axisymmetric reference's arrival at the same station (`tubewave`), NaN if none.
+    /// The axisymmetric reference's arrival at the same station (`analytic::tube_wave`), NaN if
+    /// none.
     pub reference_arrival_time: f64,
     pub speed: f64,
     pub reference_speed: f64,

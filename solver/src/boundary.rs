@@ -10,13 +10,14 @@
 //! its flow rate in this measure therefore makes an all-velocity rigid problem consistent, and
 //! makes "mass is conserved" a statement checkable to the linear solver's tolerance.
 
-use crate::signal::TimeSignal;
+use analytic::womersley::Womersley;
 use fem::dofmap::DofMap;
 use fem::quadrature::QuadratureRule;
 use nalgebra::Vector3;
 use pipeline::case::{Case, ElasticWall, Simulation, VelocityProfile, WallEnds, WallModel};
 use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag, TaggedMesh};
 use pipeline::sidecar::Sidecar;
+use pipeline::signal::TimeSignal;
 use std::collections::BTreeSet;
 use std::path::Path;
 
@@ -33,7 +34,7 @@ pub struct VelocityOpening {
     base: Vec<f64>,
     base_flux: f64,
     /// The fully developed pulsatile profile, for a Womersley condition.
-    womersley: Option<crate::womersley::Womersley>,
+    womersley: Option<Womersley>,
     /// Unit vector of downstream flow: into the domain at the inlet, out of it at outlets.
     pub direction: Vector3<f64>,
     /// −1 at the inlet, +1 at outlets: downstream flux = sign × outward flux.
@@ -400,7 +401,7 @@ impl VelocityOpening {
         };
         let womersley = match profile {
             VelocityProfile::Womersley => Some(
-                flow.womersley(opening.lumen_radius, fluid)
+                Womersley::of_signal(&flow, opening.lumen_radius, fluid.density, fluid.viscosity)
                     .map_err(|e| format!("{field}: {e}"))?,
             ),
             _ => None,

@@ -4,7 +4,7 @@
 //! - The pressure wave: a step of 1333.2 Pa at the inlet at t = 0 travels down the tube; its
 //!   speed, from the times at which the outer wall's radial displacement reaches half its
 //!   peak at stations along the tube, is compared with the axisymmetric linear solution of the
-//!   same tube (`tubewave`) and with the thick-wall long-wave speed
+//!   same tube (`tube_wave`) and with the thick-wall long-wave speed
 //!   c = √(a / (2ρ_f ∂u_a/∂p)), ∂u_a/∂p the Lamé compliance of the lumen radius a with the
 //!   wall axially unloaded (σ_z = 0; docs/fsi.md says why).
 //! - The rigid limit: with E × 1e4 the flow driven by a pressure difference is the rigid
@@ -12,6 +12,8 @@
 
 mod common;
 
+use analytic::tube_wave;
+use analytic::wave_speed::{self, Axial};
 use common::build_tube;
 use pipeline::mesh::SurfaceTag;
 use solver::output::State;
@@ -30,8 +32,8 @@ fn paths(dir: &Path, name: &str) -> RunPaths {
 const P_STEP: f64 = 1333.2;
 
 /// The paper's tube, `length` long (the reference's parameters).
-fn paper_tube(length: f64) -> tubewave::Tube {
-    tubewave::Tube {
+fn paper_tube(length: f64) -> tube_wave::Tube {
+    tube_wave::Tube {
         radius: 0.01,
         thickness: 0.002,
         length,
@@ -42,15 +44,9 @@ fn paper_tube(length: f64) -> tubewave::Tube {
     }
 }
 
-/// The thick-wall wave speed of the tube, with σ_z = 0 (`free`) or ε_z = 0.
-fn thick_wall_speed(free: bool) -> f64 {
-    let (a, b, e, nu, rho): (f64, f64, f64, f64, f64) = (0.01, 0.012, 1e6, 0.3, 1000.0);
-    let compliance = if free {
-        a / (e * (b * b - a * a)) * ((1.0 - nu) * a * a + (1.0 + nu) * b * b)
-    } else {
-        a * (1.0 + nu) / (e * (b * b - a * a)) * ((1.0 - 2.0 * nu) * a * a + b * b)
-    };
-    (a / (2.0 * rho * compliance)).sqrt()
+/// The thick-wall wave speed of the tube, axially unloaded (σ_z = 0) or in plane strain.
+fn thick_wall_speed(axial: Axial) -> f64 {
+    wave_speed::thick_wall(0.02, 0.002, 1e6, 0.3, 1000.0, axial)
 }
 
 /// The measured wave and the axisymmetric reference's at the same stations: fitted speeds,
@@ -80,13 +76,13 @@ fn arrivals_and_peaks(series: &[Vec<(f64, f64)>]) -> (Vec<f64>, Vec<f64>) {
                 peak_at + 1 < u.len(),
                 "station {z} peaks at the end of the run"
             );
-            (tubewave::half_peak_arrival(&t, &u).unwrap(), u[peak_at])
+            (tube_wave::half_peak_arrival(&t, &u).unwrap(), u[peak_at])
         })
         .unzip()
 }
 
 /// Run the wave in a 0.07 m tube with gmsh size `size` × D and step `dt` to 7 ms, and the
-/// reference (`tubewave`, the axisymmetric linear solution of the same tube) at the same
+/// reference (`tube_wave`, the axisymmetric linear solution of the same tube) at the same
 /// stations.
 fn wave(size: f64, dt: f64) -> Wave {
     let length = 0.07;
@@ -144,13 +140,13 @@ fn wave(size: f64, dt: f64) -> Wave {
         .iter()
         .map(|r| r.min_jacobian)
         .fold(1.0, f64::min);
-    let r = tubewave::response(
+    let r = tube_wave::response(
         &paper_tube(length),
         &|_| P_STEP,
         &STATIONS,
         7e-3,
         1,
-        tubewave::Resolution::DEFAULT,
+        tube_wave::Resolution::DEFAULT,
     )
     .unwrap();
     let reference: Vec<Vec<(f64, f64)>> = r
@@ -162,7 +158,7 @@ fn wave(size: f64, dt: f64) -> Wave {
     let (ref_arrivals, ref_peaks) = arrivals_and_peaks(&reference);
     let fit = |a: &[f64]| {
         let pairs: Vec<(f64, f64)> = a.iter().cloned().zip(STATIONS).collect();
-        tubewave::fitted_speed(&pairs).unwrap()
+        tube_wave::fitted_speed(&pairs).unwrap()
     };
     let (speed, reference_speed) = (fit(&arrivals), fit(&ref_arrivals));
     for k in 0..STATIONS.len() {
@@ -176,7 +172,10 @@ fn wave(size: f64, dt: f64) -> Wave {
             1e6 * ref_peaks[k],
         );
     }
-    let (free, tethered) = (thick_wall_speed(true), thick_wall_speed(false));
+    let (free, tethered) = (
+        thick_wall_speed(Axial::Unloaded),
+        thick_wall_speed(Axial::PlaneStrain),
+    );
     let mk = 10.0 / (1.0f64 - 0.09).sqrt();
     println!(
         "size {size} D, dt {dt:e} s: {} unknowns, wave speed {speed:.3} m/s: axisymmetric reference {reference_speed:.3} m/s ({:+.2}%), thick wall (σ_z = 0) {free:.3} m/s ({:+.2}%), thick wall (ε_z = 0) {tethered:.3} m/s ({:+.2}%), Moens–Korteweg 10.000 m/s ({:+.2}%), with 1/(1 − ν²) {mk:.3} m/s ({:+.2}%); min det J/J₀ {min_jacobian:.5}, {:.0} s",
@@ -204,7 +203,7 @@ fn coarse_wave() -> &'static Wave {
 }
 
 /// The coarse tube's front against the exact linear behaviour of the same tube
-/// (`tubewave`): the half-peak speed over 1–4 cm within 3% of the reference's, each station's
+/// (`tube_wave`): the half-peak speed over 1–4 cm within 3% of the reference's, each station's
 /// arrival within 3% and its peak within 5% of the reference's. Run with `-- --ignored`
 /// (about 4 minutes).
 #[test]
@@ -233,7 +232,7 @@ fn pressure_wave_front_matches_the_axisymmetric_reference() {
 }
 
 /// The target: the front's half-peak speed within 3% of the thick-wall long-wave speed
-/// 9.249 m/s. Misses, and must: the exact linear solution of this tube (`tubewave`) has its
+/// 9.249 m/s. Misses, and must: the exact linear solution of this tube (`tube_wave`) has its
 /// front at 7.30 m/s over these stations (−21%), because a step's front is made of short
 /// waves, which the fluid's and the wall's radial inertia slow down; the solver's 7.25 m/s is
 /// within 1% of that (the test above), and its long waves travel at the thick-wall speed
@@ -243,7 +242,7 @@ fn pressure_wave_front_matches_the_axisymmetric_reference() {
 #[ignore]
 fn pressure_wave_travels_at_the_thick_wall_speed() {
     let w = coarse_wave();
-    let free = thick_wall_speed(true);
+    let free = thick_wall_speed(Axial::Unloaded);
     assert!(
         (w.speed / free - 1.0).abs() < 0.03,
         "wave speed {:.3} m/s against {free:.3} m/s",

@@ -145,7 +145,7 @@ fn poiseuille_in_the_coarse_tube() {
     };
     let dp = mean_p(SurfaceTag::Inlet) - mean_p(SurfaceTag::Outlet);
     let q = u_mean * std::f64::consts::PI * r * r;
-    let dp_exact = 8.0 * fluid.viscosity * l * q / (std::f64::consts::PI * r.powi(4));
+    let dp_exact = analytic::poiseuille::pressure_drop(fluid.viscosity, l, q, r);
     let dp_err = (dp - dp_exact).abs() / dp_exact;
     println!("velocity: worst nodal error {:.3}% of the peak; pressure drop {dp:.5} Pa vs {dp_exact:.5} Pa ({:.3}%)", 100.0 * worst, 100.0 * dp_err);
     assert!(
@@ -157,8 +157,8 @@ fn poiseuille_in_the_coarse_tube() {
 
     // Wall shear stress on the lumen away from the ends (a tube length's fifth), against
     // 4μQ/(πR³), at every face quadrature point and on average.
-    let shear = solver::wss::WallShear::default();
-    let tau_exact = 4.0 * fluid.viscosity * q / (std::f64::consts::PI * r.powi(3));
+    let shear = extract::wss::WallShear::default();
+    let tau_exact = analytic::poiseuille::wall_shear_stress(fluid.viscosity, q, r);
     let (mut worst_tau, mut sum, mut area): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for f in 0..mesh.faces.len() {
         let c = mesh.face_nodes(f)[0][0];

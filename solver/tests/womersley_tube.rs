@@ -10,12 +10,12 @@
 
 mod common;
 
+use analytic::womersley::Womersley;
 use common::{build_tube, evaluate_at};
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
+use pipeline::signal::TimeSignal;
 use solver::output::State;
 use solver::run::{Run, RunPaths};
-use solver::signal::TimeSignal;
-use solver::womersley::Womersley;
 use std::f64::consts::PI;
 use std::fmt::Write;
 use std::sync::OnceLock;
@@ -104,16 +104,7 @@ fn run_womersley() -> Errors {
     let exact = {
         let inlet = &case.simulation["womersley"].boundary["inlet"];
         let flow = &inlet.velocity.as_ref().unwrap().flow;
-        TimeSignal::new(flow, &dir, "flow")
-            .unwrap()
-            .womersley(
-                r,
-                &solver::fluid::Fluid {
-                    density: rho,
-                    viscosity: mu,
-                },
-            )
-            .unwrap()
+        Womersley::of_signal(&TimeSignal::new(flow, &dir, "flow").unwrap(), r, rho, mu).unwrap()
     };
     assert!((exact.womersley_number() - alpha).abs() < 1e-12);
 
@@ -165,7 +156,7 @@ fn run_sampled(
     mu: f64,
     steps_per_period: usize,
 ) -> (f64, f64, f64, f64) {
-    let shear = solver::wss::WallShear::default();
+    let shear = extract::wss::WallShear::default();
     let middle: Vec<usize> = (0..mesh.faces.len())
         .filter(|&f| {
             mesh.face_tags[f] == SurfaceTag::Lumen && {

@@ -67,7 +67,7 @@ pub fn write_fields(
         grid.write(&sim_dir.join(&file)).unwrap();
         entries.push((time, file));
     }
-    solver::output::write_pvd(&sim_dir.join("flow.pvd"), &entries).unwrap();
+    pipeline::vtu::write_pvd(&sim_dir.join("flow.pvd"), &entries).unwrap();
 }
 
 pub fn read(dir: &Path, sim: &str, file: &str) -> DataFrame {

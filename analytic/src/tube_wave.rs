@@ -3,7 +3,7 @@
 //! A pressure step at the inlet of a fluid-filled thick-walled elastic tube does not travel as
 //! one wave at the long-wave (Moens–Korteweg or Lamé) speed: its front holds short waves, which
 //! the fluid's and the wall's radial inertia slow down, so the time at which the wall reaches
-//! half its peak at a station near the inlet lags far behind z/c₀. This crate computes that
+//! half its peak at a station near the inlet lags far behind z/c₀. This module computes that
 //! front from the linear equations of the same tube with none of the solver's machinery, so the
 //! finite-element wave can be compared with the exact behaviour of its own problem:
 //!
@@ -24,6 +24,7 @@
 //! Viscosity is left out: its Stokes layer (√(2ν/ω) ≈ 50 µm at the front's frequencies) changes
 //! the flow rate by well under 1%.
 
+use crate::wave_speed::{self, Axial};
 use nalgebra::{DMatrix, DVector};
 
 /// The tube: lumen radius a, wall thickness h, length L, the wall's Young's modulus E,
@@ -41,13 +42,17 @@ pub struct Tube {
 
 impl Tube {
     /// The long-wave speed with the wall axially unloaded (σ_z = 0):
-    /// c₀ = √(a / (2ρ ∂a/∂p)), ∂a/∂p = a ((1 − ν)a² + (1 + ν)b²) / (E (b² − a²)) (Lamé).
+    /// c₀ = √(a / (2ρ ∂a/∂p)), ∂a/∂p = a ((1 − ν)a² + (1 + ν)b²) / (E (b² − a²)) (Lamé), which
+    /// is [`wave_speed::thick_wall`] with [`Axial::Unloaded`].
     pub fn long_wave_speed(&self) -> f64 {
-        let (a, b) = (self.radius, self.radius + self.thickness);
-        let nu = self.poisson_ratio;
-        let compliance =
-            a / (self.youngs_modulus * (b * b - a * a)) * ((1.0 - nu) * a * a + (1.0 + nu) * b * b);
-        (a / (2.0 * self.fluid_density * compliance)).sqrt()
+        wave_speed::thick_wall(
+            2.0 * self.radius,
+            self.thickness,
+            self.youngs_modulus,
+            self.poisson_ratio,
+            self.fluid_density,
+            Axial::Unloaded,
+        )
     }
 }
 

@@ -9,7 +9,7 @@
 //! `ρ ∂u/∂t = G(t) + μ (∂²u/∂r² + (1/r) ∂u/∂r)`,  u(R, t) = 0.
 //!
 //! The flow rate is given as a Fourier series (the convention of
-//! [`Waveform::fourier`](crate::waveform::Waveform::fourier)):
+//! [`Waveform::fourier`](pipeline::waveform::Waveform::fourier)):
 //!
 //! `Q(t) = Re Σ_{k=0}^{n} Q_k e^{i k ω t}`,  ω = 2π/T,  Q_0 real.
 //!
@@ -45,7 +45,9 @@ use std::f64::consts::{FRAC_PI_4, PI};
 
 use nalgebra::Complex;
 
-use crate::waveform::Waveform;
+use crate::poiseuille;
+use pipeline::signal::TimeSignal;
+use pipeline::waveform::Waveform;
 
 type C64 = Complex<f64>;
 
@@ -53,6 +55,11 @@ type C64 = Complex<f64>;
 /// I0(17) ≈ 2e6 against |J0| ≈ 1.6e4, so at most ~2 digits are lost to cancellation, and the
 /// smallest asymptotic term is ≈ e^{−2|z|} ≈ 2e-15: both sides are good to ~1e-14 here.
 pub const SERIES_LIMIT: f64 = 17.0;
+
+/// Harmonics kept when a waveform drives a Womersley profile: well past the content of a
+/// cardiac waveform (the ICA flow's spectrum is below 1e-3 of its mean past ~25), and the
+/// additive flux correction of the boundary profile absorbs the truncation.
+const SIGNAL_HARMONICS: usize = 40;
 
 /// Why a Womersley solution could not be set up.
 #[derive(Debug, thiserror::Error)]
@@ -348,6 +355,33 @@ impl Womersley {
         )
     }
 
+    /// The solution in a pipe of `radius` whose flow rate is the case signal `flow`: a
+    /// constant Q is the mean alone (period 1 s); a waveform s(t) = scale × w(t) + offset has
+    /// the coefficients scale × w_k, plus the offset in the mean, up to
+    /// min(40, n/2 − 1) harmonics of its n samples.
+    pub fn of_signal(
+        flow: &TimeSignal,
+        radius: f64,
+        density: f64,
+        viscosity: f64,
+    ) -> Result<Self, WomersleyError> {
+        let (period, coefficients) = match flow {
+            TimeSignal::Constant(q) => (1.0, vec![Complex::new(*q, 0.0)]),
+            TimeSignal::Waveform {
+                waveform,
+                scale,
+                offset,
+            } => {
+                let n = SIGNAL_HARMONICS.min(waveform.values().len() / 2 - 1);
+                let mut c: Vec<Complex<f64>> =
+                    waveform.fourier(n).iter().map(|c| c * *scale).collect();
+                c[0] += offset;
+                (waveform.period(), c)
+            }
+        };
+        Self::new(radius, density, viscosity, period, &coefficients)
+    }
+
     /// The Womersley number of the fundamental, α = R √(ωρ/μ) (real).
     pub fn womersley_number(&self) -> f64 {
         self.radius * (self.omega * self.density / self.viscosity).sqrt()
@@ -396,13 +430,15 @@ impl Womersley {
 
     /// τ(t) = −μ ∂u/∂r at r = R \[Pa\]: positive when the flow at the wall goes forward.
     pub fn wall_shear_stress(&self, t: f64) -> f64 {
-        let poiseuille = 4.0 * self.viscosity * self.mean_flow / (PI * self.radius.powi(3));
+        let poiseuille = poiseuille::wall_shear_stress(self.viscosity, self.mean_flow, self.radius);
         self.sum(t, poiseuille, |m| m.wall_shear_stress)
     }
 
     /// G(t) = −∂p/∂z \[Pa/m\], positive when it pushes fluid forward.
     pub fn pressure_gradient(&self, t: f64) -> f64 {
-        let poiseuille = 8.0 * self.viscosity * self.mean_flow / (PI * self.radius.powi(4));
+        // The drop over a unit length: 8μ × 1 is 8μ exactly.
+        let poiseuille =
+            poiseuille::pressure_drop(self.viscosity, 1.0, self.mean_flow, self.radius);
         self.sum(t, poiseuille, |m| m.pressure_gradient)
     }
 }

@@ -28,6 +28,7 @@ use nalgebra::Vector3;
 use pipeline::case::{AnalyticFlow, Case, GeometryKind, Signal};
 use pipeline::mesh::{Point, Region, SurfaceTag, TaggedMesh};
 use pipeline::sidecar::Sidecar;
+use pipeline::tables;
 use pipeline::vtu::Field;
 use rayon::prelude::*;
 use sample::Frame;
@@ -264,65 +265,6 @@ struct StepOutput {
     opening_values: Vec<(f64, f64)>,
 }
 
-fn profile_table() -> Table {
-    Table::new(&[
-        "section",
-        "line",
-        "step",
-        "time",
-        "s",
-        "s_over_r",
-        "x",
-        "y",
-        "z",
-        "axial_velocity",
-        "inside",
-    ])
-}
-
-fn secondary_table() -> Table {
-    Table::new(&[
-        "section",
-        "step",
-        "time",
-        "i",
-        "j",
-        "a",
-        "b",
-        "x",
-        "y",
-        "z",
-        "axial_velocity",
-        "secondary_a",
-        "secondary_b",
-        "inside",
-    ])
-}
-
-fn midplane_table() -> Table {
-    Table::new(&[
-        "step", "time", "i", "j", "a", "b", "x", "y", "z", "pressure", "inside",
-    ])
-}
-
-fn openings_table() -> Table {
-    Table::new(&["step", "time", "opening", "flow", "mean_pressure"])
-}
-
-fn history_table() -> Table {
-    Table::new(&["site", "step", "time", "wss_magnitude", "wss_axial"])
-}
-
-fn radial_table() -> Table {
-    Table::new(&[
-        "step",
-        "time",
-        "z",
-        "radial_displacement",
-        "reference_radial_displacement",
-    ])
-}
-
 /// The period of the simulation's first waveform-driven condition, if any.
 fn waveform_period(
     case: &Case,
@@ -453,7 +395,7 @@ pub fn extract_simulation(
     let fixed = (!moving).then(|| plan.place(first.current_mesh(&mesh)));
     drop(first);
 
-    let out_dir = paths.sim_dir.join("extract");
+    let out_dir = paths.sim_dir.join(tables::EXTRACT_DIR);
     let tmp = paths
         .sim_dir
         .join(format!(".extract.partial-{}", std::process::id()));
@@ -552,7 +494,7 @@ pub fn extract_simulation(
         let path = tmp.join("indices.vtu");
         grid.write(&path)
             .map_err(|e| ExtractError::output(&path, e))?;
-        let mut t = Table::new(&["node", "x", "y", "z", "tawss", "osi", "rrt", "ecap"]);
+        let mut t = Table::new(tables::indices::COLUMNS);
         for (k, &n) in lumen.nodes.iter().enumerate() {
             let p = mesh.points[n as usize];
             t.push(&[
@@ -566,9 +508,9 @@ pub fn extract_simulation(
                 F(idx.ecap[k]),
             ]);
         }
-        write_table(&tmp, "indices.parquet", &t)?;
+        write_table(&tmp, tables::indices::FILE, &t)?;
 
-        let mut site_table = Table::new(&["site", "node", "x", "y", "z"]);
+        let mut site_table = Table::new(tables::sites::COLUMNS);
         for s in &sites {
             site_table.push(&[
                 S(&s.name),
@@ -578,15 +520,15 @@ pub fn extract_simulation(
                 F(s.position[2]),
             ]);
         }
-        write_table(&tmp, "sites.parquet", &site_table)?;
+        write_table(&tmp, tables::sites::FILE, &site_table)?;
 
         let mut tables = [
-            ("profiles.parquet", profile_table()),
-            ("secondary.parquet", secondary_table()),
-            ("midplane_pressure.parquet", midplane_table()),
-            ("openings.parquet", openings_table()),
-            ("wss_history.parquet", history_table()),
-            ("wall_radial.parquet", radial_table()),
+            (tables::profiles::FILE, Table::new(tables::profiles::COLUMNS)),
+            (tables::secondary::FILE, Table::new(tables::secondary::COLUMNS)),
+            (tables::midplane_pressure::FILE, Table::new(tables::midplane_pressure::COLUMNS)),
+            (tables::openings::FILE, Table::new(tables::openings::COLUMNS)),
+            (tables::wss_history::FILE, Table::new(tables::wss_history::COLUMNS)),
+            (tables::wall_radial::FILE, Table::new(tables::wall_radial::COLUMNS)),
         ];
         let mut station_histories = vec![Vec::new(); stations.len()];
         for o in &outputs {
@@ -606,20 +548,13 @@ pub fn extract_simulation(
             tables[5].1.append(o.radial);
         }
         for (file, t) in &tables {
-            if *file == "wall_radial.parquet" && !(is_tube && moving) {
+            if *file == tables::wall_radial::FILE && !(is_tube && moving) {
                 continue;
             }
             write_table(&tmp, file, t)?;
         }
         if is_tube && moving {
-            let mut t = Table::new(&[
-                "station",
-                "z",
-                "arrival_time",
-                "speed",
-                "reference_arrival_time",
-                "reference_speed",
-            ]);
+            let mut t = Table::new(tables::wave_speed::COLUMNS);
             let (mut pairs, mut reference_pairs) = (Vec::new(), Vec::new());
             for (k, ((z, node), u)) in stations.iter().zip(&station_histories).enumerate() {
                 let arrival = tube_wave::half_peak_arrival(&times, u);
@@ -646,14 +581,14 @@ pub fn extract_simulation(
             let speed = tube_wave::fitted_speed(&pairs).unwrap_or(f64::NAN);
             let reference_speed = tube_wave::fitted_speed(&reference_pairs).unwrap_or(f64::NAN);
             t.push(&[
-                S("fit"),
+                S(tables::wave_speed::FIT),
                 F(f64::NAN),
                 F(f64::NAN),
                 F(speed),
                 F(f64::NAN),
                 F(reference_speed),
             ]);
-            write_table(&tmp, "wave_speed.parquet", &t)?;
+            write_table(&tmp, tables::wave_speed::FILE, &t)?;
         }
         if let Some(axis) = &tube_axis {
             let validation = validation(
@@ -669,9 +604,9 @@ pub fn extract_simulation(
                 &opening_values,
             )?;
             if let Some((t, history)) = validation {
-                write_table(&tmp, "validation.parquet", &t)?;
+                write_table(&tmp, tables::validation::FILE, &t)?;
                 if let Some(h) = history {
-                    write_table(&tmp, "womersley_wss.parquet", &h)?;
+                    write_table(&tmp, tables::womersley_wss::FILE, &h)?;
                 }
             }
         }
@@ -762,7 +697,7 @@ fn step_output(
     let wss = recovery.recover(mesh, &snap.velocity, viscosity);
     let (profile_inside, secondary_inside) = plan.masks(placed);
 
-    let mut profiles = profile_table();
+    let mut profiles = Table::new(tables::profiles::COLUMNS);
     for (k, p) in plan.profiles.iter().enumerate() {
         let v = match (profile_inside[k], placed.profiles[k]) {
             (true, Some(l)) => l.p2(mesh, &snap.velocity),
@@ -782,7 +717,7 @@ fn step_output(
             B(profile_inside[k]),
         ]);
     }
-    let mut secondary = secondary_table();
+    let mut secondary = Table::new(tables::secondary::COLUMNS);
     for (k, p) in plan.secondary.iter().enumerate() {
         let v = match (secondary_inside[k], placed.secondary[k]) {
             (true, Some(l)) => l.p2(mesh, &snap.velocity),
@@ -805,7 +740,7 @@ fn step_output(
             B(secondary_inside[k]),
         ]);
     }
-    let mut midplane = midplane_table();
+    let mut midplane = Table::new(tables::midplane_pressure::COLUMNS);
     for (k, q) in plan.midplane.iter().enumerate() {
         let (i, j, a, b, p) = (q.i, q.j, q.a, q.b, q.point);
         let pressure = placed.midplane[k].map_or(f64::NAN, |l| l.p1(mesh, &snap.pressure));
@@ -823,14 +758,14 @@ fn step_output(
             B(placed.midplane[k].is_some()),
         ]);
     }
-    let mut opening_table = openings_table();
+    let mut opening_table = Table::new(tables::openings::COLUMNS);
     let mut opening_values = Vec::new();
     for &(name, tag) in openings {
         let (q, p) = openings::opening_flow(mesh, tag, &snap.velocity, &snap.pressure);
         opening_table.push(&[U(step as u64), F(time), S(name), F(q), F(p)]);
         opening_values.push((q, p));
     }
-    let mut history = history_table();
+    let mut history = Table::new(tables::wss_history::COLUMNS);
     for s in sites {
         let w = wss[s.surface_index];
         history.push(&[
@@ -841,7 +776,7 @@ fn step_output(
             F(w.dot(&s.axis)),
         ]);
     }
-    let mut radial = radial_table();
+    let mut radial = Table::new(tables::wall_radial::COLUMNS);
     let mut stations = Vec::new();
     if let (Some(tube), Some(d)) = (tube, &snap.displacement) {
         let axis = tube.axis;
@@ -925,7 +860,7 @@ fn validation(
         let (integral, area) = lumen.integrate(mesh, &axial, middle);
         integral / area
     };
-    let mut t = Table::new(&["quantity", "measured", "analytic", "relative_error"]);
+    let mut t = Table::new(tables::validation::COLUMNS);
     let mut row = |q: &str, measured: f64, analytic: f64, error: f64| {
         t.push(&[S(q), F(measured), F(analytic), F(error)]);
     };
@@ -935,7 +870,7 @@ fn validation(
             let last = wss.len() - 1;
             let tau = poiseuille::wall_shear_stress(viscosity, q, radius);
             let mean = mean_axial(&wss[last]);
-            row("wss_mean_middle_third", mean, tau, (mean - tau).abs() / tau);
+            row(tables::validation::WSS_MEAN_MIDDLE_THIRD, mean, tau, (mean - tau).abs() / tau);
             let in_middle: std::collections::HashSet<u32> = lumen
                 .faces
                 .iter()
@@ -952,11 +887,11 @@ fn validation(
                     }
                 }
             }
-            row("wss_worst_node_middle_third", at, tau, worst / tau);
+            row(tables::validation::WSS_WORST_NODE_MIDDLE_THIRD, at, tau, worst / tau);
             let dp = openings[last][0].1 - openings[last][1].1;
             let dp_exact = poiseuille::pressure_drop(viscosity, axis.length, q, radius);
             row(
-                "pressure_drop",
+                tables::validation::PRESSURE_DROP,
                 dp,
                 dp_exact,
                 (dp - dp_exact).abs() / dp_exact,
@@ -975,7 +910,7 @@ fn validation(
                 })?;
             let cycle = indices::last_cycle(times, Some(exact.period()));
             let (mut worst, mut peak, mut peak_measured) = (0.0f64, 0.0f64, 0.0f64);
-            let mut h = Table::new(&["time", "measured", "analytic"]);
+            let mut h = Table::new(tables::womersley_wss::COLUMNS);
             for k in cycle {
                 let measured = mean_axial(&wss[k]);
                 let analytic = exact.wall_shear_stress(times[k]);
@@ -985,12 +920,12 @@ fn validation(
                 peak_measured = peak_measured.max(measured.abs());
             }
             row(
-                "wss_history_peak",
+                tables::validation::WSS_HISTORY_PEAK,
                 peak_measured,
                 peak,
                 (peak_measured - peak).abs() / peak,
             );
-            row("wss_history_worst_error", worst, peak, worst / peak);
+            row(tables::validation::WSS_HISTORY_WORST_ERROR, worst, peak, worst / peak);
             history = Some(h);
         }
     }

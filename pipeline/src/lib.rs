@@ -2,7 +2,7 @@
 //! the inputs it names — periodic waveform files ([`waveform`]) and the boundary signals built
 //! from them ([`signal`]) —, the geometry sidecar ([`sidecar`]), the tagged mesh model
 //! ([`mesh`]), and the file formats the stages talk through — VTU and PVD for meshes and fields
-//! ([`vtu`]), Parquet for tables ([`table`]).
+//! ([`vtu`]), Parquet for tables ([`table`]) and their schemas ([`tables`]).
 //!
 //! Every output is written to a temporary file in the destination folder and renamed into place
 //! ([`atomic`]), so a failed stage never leaves a half-written file behind; each stage records a
@@ -17,6 +17,7 @@ pub mod sidecar;
 pub mod signal;
 pub mod stamp;
 pub mod table;
+pub mod tables;
 pub mod vtu;
 pub mod waveform;
 

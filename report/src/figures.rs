@@ -2,7 +2,7 @@
 
 use crate::plot::{self, Field, FieldPanel, LinePanel, Lines, Mark, Scale, Series};
 use crate::table::{ReportError, Table};
-use crate::{files, html, validation, Contents, FigureOut, Study, StudyCase, FLEXIBLE, RIGID};
+use crate::{html, validation, Contents, FigureOut, Study, StudyCase, FLEXIBLE, RIGID};
 use pipeline::case::{AnalyticFlow, GeometryKind};
 use pipeline::signal::TimeSignal;
 use std::collections::BTreeMap;
@@ -122,25 +122,26 @@ fn tube_wall(
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
+    use pipeline::tables::wall_radial;
     let mut series = Vec::new();
     for name in flexible_simulations(c) {
-        let path = study.simulation_dir(&c.case, name).join(files::WALL_RADIAL);
+        let path = study.simulation_dir(&c.case, name).join(wall_radial::PATH);
         let cols = [
-            "step",
-            "time",
-            "z",
-            "radial_displacement",
-            "reference_radial_displacement",
+            wall_radial::STEP,
+            wall_radial::TIME,
+            wall_radial::Z,
+            wall_radial::RADIAL_DISPLACEMENT,
+            wall_radial::REFERENCE_RADIAL_DISPLACEMENT,
         ];
         let Some(t) = Table::read(&path, &cols)? else {
             missing(out, &format!("Fig. 3, {} {name}", c.case.name), &path);
             continue;
         };
-        let (steps, times) = (t.i64("step")?, t.f64("time")?);
+        let (steps, times) = (t.i64(wall_radial::STEP)?, t.f64(wall_radial::TIME)?);
         let Some((step, time)) = step_near(&steps, &times, Some(TUBE_INSTANT)) else {
             continue;
         };
-        let z = t.f64("z")?;
+        let z = t.f64(wall_radial::Z)?;
         let curve = |u: &[f64]| -> Vec<(f64, f64)> {
             let mut points: Vec<(f64, f64)> = (0..t.len())
                 .filter(|&i| steps[i] == step && u[i].is_finite())
@@ -149,8 +150,8 @@ fn tube_wall(
             points.sort_by(|a, b| a.0.total_cmp(&b.0));
             points
         };
-        let measured = curve(&t.f64("radial_displacement")?);
-        let reference = curve(&t.f64("reference_radial_displacement")?);
+        let measured = curve(&t.f64(wall_radial::RADIAL_DISPLACEMENT)?);
+        let reference = curve(&t.f64(wall_radial::REFERENCE_RADIAL_DISPLACEMENT)?);
         series.push(Series {
             label: format!("{name}, t = {:.2} ms", time * 1e3),
             points: measured,
@@ -202,6 +203,7 @@ fn wave_speed(
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
+    use pipeline::tables::wave_speed;
     let Some((d, h, _)) = crate::tube_dimensions(&c.case) else {
         return Ok(());
     };
@@ -214,27 +216,34 @@ fn wave_speed(
         let wall = c.case.simulation[name].wall.elastic().expect("flexible");
         let (e, nu) = (wall.youngs_modulus, wall.poisson_ratio);
         let analytic = analytic::wave_speed::wave_speeds(d, h, e, nu, rho);
-        let path = study.simulation_dir(&c.case, name).join(files::WAVE_SPEED);
+        let path = study.simulation_dir(&c.case, name).join(wave_speed::PATH);
         let columns = [
-            "station",
-            "z",
-            "arrival_time",
-            "speed",
-            "reference_arrival_time",
-            "reference_speed",
+            wave_speed::STATION,
+            wave_speed::Z,
+            wave_speed::ARRIVAL_TIME,
+            wave_speed::SPEED,
+            wave_speed::REFERENCE_ARRIVAL_TIME,
+            wave_speed::REFERENCE_SPEED,
         ];
         let Some(t) = Table::read(&path, &columns)? else {
             missing(out, &format!("wave speed, {} {name}", c.case.name), &path);
             continue;
         };
-        let (z, ta, speed) = (t.f64("z")?, t.f64("arrival_time")?, t.f64("speed")?);
-        let (ref_ta, ref_speed) = (t.f64("reference_arrival_time")?, t.f64("reference_speed")?);
+        let (z, ta, speed) = (
+            t.f64(wave_speed::Z)?,
+            t.f64(wave_speed::ARRIVAL_TIME)?,
+            t.f64(wave_speed::SPEED)?,
+        );
+        let (ref_ta, ref_speed) = (
+            t.f64(wave_speed::REFERENCE_ARRIVAL_TIME)?,
+            t.f64(wave_speed::REFERENCE_SPEED)?,
+        );
         let stations = t
-            .i64("station")
+            .i64(wave_speed::STATION)
             .map(|s| s.iter().map(|v| v.to_string()).collect());
-        let stations: Vec<String> = stations.or_else(|_| t.str("station"))?;
+        let stations: Vec<String> = stations.or_else(|_| t.str(wave_speed::STATION))?;
         // The extract stage's least-squares fits are its row "fit".
-        let fit_row = stations.iter().position(|s| s == "fit");
+        let fit_row = stations.iter().position(|s| s == wave_speed::FIT);
         let fitted = fit_row.map(|i| speed[i]).filter(|v| v.is_finite());
         let reference = fit_row.map(|i| ref_speed[i]).filter(|v| v.is_finite());
         let at_stations = |a: &[f64]| -> Vec<(f64, f64)> {
@@ -366,27 +375,32 @@ fn steady_profiles(
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
+    use pipeline::tables::profiles;
     for name in steady(c) {
-        let path = study.simulation_dir(&c.case, name).join(files::PROFILES);
+        let path = study.simulation_dir(&c.case, name).join(profiles::PATH);
         let cols = [
-            "section",
-            "line",
-            "step",
-            "time",
-            "s",
-            "s_over_r",
-            "axial_velocity",
-            "inside",
+            profiles::SECTION,
+            profiles::LINE,
+            profiles::STEP,
+            profiles::TIME,
+            profiles::S,
+            profiles::S_OVER_R,
+            profiles::AXIAL_VELOCITY,
+            profiles::INSIDE,
         ];
         let Some(t) = Table::read(&path, &cols)? else {
             missing(out, &format!("Fig. 5, {} {name}", c.case.name), &path);
             continue;
         };
-        let (section, line, steps) = (t.str("section")?, t.str("line")?, t.i64("step")?);
+        let (section, line, steps) = (
+            t.str(profiles::SECTION)?,
+            t.str(profiles::LINE)?,
+            t.i64(profiles::STEP)?,
+        );
         let (sr, u, inside) = (
-            t.f64("s_over_r")?,
-            t.f64("axial_velocity")?,
-            t.flag("inside")?,
+            t.f64(profiles::S_OVER_R)?,
+            t.f64(profiles::AXIAL_VELOCITY)?,
+            t.flag(profiles::INSIDE)?,
         );
         let last = steps.iter().copied().max().unwrap_or(0);
         let mut panels = Vec::new();
@@ -476,21 +490,31 @@ fn midplane_pressure(
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
+    use pipeline::tables::midplane_pressure;
     for name in steady(c) {
         let path = study
             .simulation_dir(&c.case, name)
-            .join(files::MIDPLANE_PRESSURE);
-        let cols = ["step", "time", "i", "j", "a", "b", "pressure", "inside"];
+            .join(midplane_pressure::PATH);
+        let cols = [
+            midplane_pressure::STEP,
+            midplane_pressure::TIME,
+            midplane_pressure::I,
+            midplane_pressure::J,
+            midplane_pressure::A,
+            midplane_pressure::B,
+            midplane_pressure::PRESSURE,
+            midplane_pressure::INSIDE,
+        ];
         let Some(t) = Table::read(&path, &cols)? else {
             missing(out, &format!("Fig. 6, {} {name}", c.case.name), &path);
             continue;
         };
-        let steps = t.i64("step")?;
+        let steps = t.i64(midplane_pressure::STEP)?;
         let (a, b, p, inside) = (
-            t.f64("a")?,
-            t.f64("b")?,
-            t.f64("pressure")?,
-            t.flag("inside")?,
+            t.f64(midplane_pressure::A)?,
+            t.f64(midplane_pressure::B)?,
+            t.f64(midplane_pressure::PRESSURE)?,
+            t.flag(midplane_pressure::INSIDE)?,
         );
         let last = steps.iter().copied().max().unwrap_or(0);
         let rows: Vec<usize> = (0..t.len())
@@ -686,16 +710,27 @@ fn wss_histories(
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
+    use pipeline::tables::wss_history;
     let mut per_site: BTreeMap<&str, Vec<Series>> = BTreeMap::new();
     let mut x_label = String::from("t [s]");
     for (k, name) in compared(c).into_iter().enumerate() {
-        let path = study.simulation_dir(&c.case, name).join(files::WSS_HISTORY);
-        let cols = ["site", "step", "time", "wss_magnitude", "wss_axial"];
+        let path = study.simulation_dir(&c.case, name).join(wss_history::PATH);
+        let cols = [
+            wss_history::SITE,
+            wss_history::STEP,
+            wss_history::TIME,
+            wss_history::WSS_MAGNITUDE,
+            wss_history::WSS_AXIAL,
+        ];
         let Some(t) = Table::read(&path, &cols)? else {
             missing(out, &format!("Figs. 8–9, {} {name}", c.case.name), &path);
             continue;
         };
-        let (site, time, wss) = (t.str("site")?, t.f64("time")?, t.f64("wss_axial")?);
+        let (site, time, wss) = (
+            t.str(wss_history::SITE)?,
+            t.f64(wss_history::TIME)?,
+            t.f64(wss_history::WSS_AXIAL)?,
+        );
         let (x, start, label) = cycle_axis(&time, period(c, name));
         x_label = label;
         let groups = group(&site);
@@ -793,36 +828,41 @@ fn section_a(
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
+    use pipeline::tables::secondary;
     let mut panels = Vec::new();
     let mut cell = (0.0, 0.0);
     let mut phase_text = String::new();
     for name in compared(c) {
-        let path = study.simulation_dir(&c.case, name).join(files::SECONDARY);
+        let path = study.simulation_dir(&c.case, name).join(secondary::PATH);
         let cols = [
-            "section",
-            "step",
-            "time",
-            "i",
-            "j",
-            "a",
-            "b",
-            "axial_velocity",
-            "secondary_a",
-            "secondary_b",
-            "inside",
+            secondary::SECTION,
+            secondary::STEP,
+            secondary::TIME,
+            secondary::I,
+            secondary::J,
+            secondary::A,
+            secondary::B,
+            secondary::AXIAL_VELOCITY,
+            secondary::SECONDARY_A,
+            secondary::SECONDARY_B,
+            secondary::INSIDE,
         ];
         let Some(t) = Table::read(&path, &cols)? else {
             missing(out, &format!("Fig. 10, {} {name}", c.case.name), &path);
             continue;
         };
-        let (section, steps, time) = (t.str("section")?, t.i64("step")?, t.f64("time")?);
-        let (i_idx, j_idx) = (t.i64("i")?, t.i64("j")?);
-        let (a, b) = (t.f64("a")?, t.f64("b")?);
+        let (section, steps, time) = (
+            t.str(secondary::SECTION)?,
+            t.i64(secondary::STEP)?,
+            t.f64(secondary::TIME)?,
+        );
+        let (i_idx, j_idx) = (t.i64(secondary::I)?, t.i64(secondary::J)?);
+        let (a, b) = (t.f64(secondary::A)?, t.f64(secondary::B)?);
         let (u, va, vb, inside) = (
-            t.f64("axial_velocity")?,
-            t.f64("secondary_a")?,
-            t.f64("secondary_b")?,
-            t.flag("inside")?,
+            t.f64(secondary::AXIAL_VELOCITY)?,
+            t.f64(secondary::SECONDARY_A)?,
+            t.f64(secondary::SECONDARY_B)?,
+            t.flag(secondary::INSIDE)?,
         );
         let rows: Vec<usize> = (0..t.len()).filter(|&i| section[i] == "A").collect();
         if rows.is_empty() {
@@ -923,6 +963,7 @@ fn indices(
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
+    use pipeline::tables::indices;
     let names: Vec<&String> = c
         .case
         .simulation
@@ -932,8 +973,17 @@ fn indices(
         .collect();
     let mut tables = Vec::new();
     for name in names {
-        let path = study.simulation_dir(&c.case, name).join(files::INDICES);
-        let cols = ["node", "x", "y", "z", "tawss", "osi", "rrt", "ecap"];
+        let path = study.simulation_dir(&c.case, name).join(indices::PATH);
+        let cols = [
+            indices::NODE,
+            indices::X,
+            indices::Y,
+            indices::Z,
+            indices::TAWSS,
+            indices::OSI,
+            indices::RRT,
+            indices::ECAP,
+        ];
         match Table::read(&path, &cols)? {
             Some(t) => tables.push((name.clone(), t)),
             None => missing(
@@ -947,12 +997,17 @@ fn indices(
         return Ok(());
     }
     for (column, label, scale) in [
-        ("tawss", "TAWSS [Pa]", Scale::Sequential),
-        ("osi", "OSI", Scale::Sequential),
+        (indices::TAWSS, "TAWSS [Pa]", Scale::Sequential),
+        (indices::OSI, "OSI", Scale::Sequential),
     ] {
         let mut panels = Vec::new();
         for (name, t) in &tables {
-            let (x, y, z, v) = (t.f64("x")?, t.f64("y")?, t.f64("z")?, t.f64(column)?);
+            let (x, y, z, v) = (
+                t.f64(indices::X)?,
+                t.f64(indices::Y)?,
+                t.f64(indices::Z)?,
+                t.f64(column)?,
+            );
             // Front (seen from +z): nearest drawn last. Back (seen from −z): mirrored in x so
             // that it reads as seen from behind.
             let mut front: Vec<usize> = (0..t.len()).filter(|&i| z[i] >= 0.0).collect();
@@ -1011,14 +1066,23 @@ fn womersley_wss(
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
+    use pipeline::tables::womersley_wss;
     for (name, sim) in &c.case.simulation {
         let Some(AnalyticFlow::Womersley(_)) = sim.analytic_flow() else {
             continue;
         };
         let path = study
             .simulation_dir(&c.case, name)
-            .join(files::WOMERSLEY_WSS);
-        let Some(t) = Table::read(&path, &["time", "measured", "analytic"])? else {
+            .join(womersley_wss::PATH);
+        let Some(t) = Table::read(
+            &path,
+            &[
+                womersley_wss::TIME,
+                womersley_wss::MEASURED,
+                womersley_wss::ANALYTIC,
+            ],
+        )?
+        else {
             missing(
                 out,
                 &format!("Womersley WSS, {} {name}", c.case.name),
@@ -1026,7 +1090,11 @@ fn womersley_wss(
             );
             continue;
         };
-        let (time, measured, analytic) = (t.f64("time")?, t.f64("measured")?, t.f64("analytic")?);
+        let (time, measured, analytic) = (
+            t.f64(womersley_wss::TIME)?,
+            t.f64(womersley_wss::MEASURED)?,
+            t.f64(womersley_wss::ANALYTIC)?,
+        );
         let Some(&t0) = time.first() else {
             continue;
         };
@@ -1084,9 +1152,17 @@ fn womersley_wss(
 
 /// Poiseuille, Womersley and other checks the extract stage measured against analytic values.
 fn validation_table(study: &Study, c: &StudyCase, out: &mut Contents) -> Result<(), ReportError> {
+    use pipeline::tables::validation as validation_table;
     for name in c.case.simulation.keys() {
-        let path = study.simulation_dir(&c.case, name).join(files::VALIDATION);
-        let cols = ["quantity", "measured", "analytic", "relative_error"];
+        let path = study
+            .simulation_dir(&c.case, name)
+            .join(validation_table::PATH);
+        let cols = [
+            validation_table::QUANTITY,
+            validation_table::MEASURED,
+            validation_table::ANALYTIC,
+            validation_table::RELATIVE_ERROR,
+        ];
         let Some(t) = Table::read(&path, &cols)? else {
             if kind(c) == "tube" && c.case.simulation[name].analytic_flow().is_some() {
                 missing(out, &format!("validation, {} {name}", c.case.name), &path);
@@ -1094,10 +1170,10 @@ fn validation_table(study: &Study, c: &StudyCase, out: &mut Contents) -> Result<
             continue;
         };
         let (q, m, a, e) = (
-            t.str("quantity")?,
-            t.f64("measured")?,
-            t.f64("analytic")?,
-            t.f64("relative_error")?,
+            t.str(validation_table::QUANTITY)?,
+            t.f64(validation_table::MEASURED)?,
+            t.f64(validation_table::ANALYTIC)?,
+            t.f64(validation_table::RELATIVE_ERROR)?,
         );
         for i in 0..t.len() {
             out.validation.push(html::ValidationRow {

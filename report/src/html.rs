@@ -3,7 +3,7 @@
 //! validation tables and the run statistics.
 
 use crate::table::{ReportError, Table};
-use crate::{files, Contents, Study, StudyCase};
+use crate::{Contents, Study, StudyCase};
 use pipeline::case::{Case, GeometryKind, LinearMethod, Signal, Start, VelocityProfile};
 use std::fmt::Write;
 
@@ -44,19 +44,20 @@ pub struct RunRow {
 
 /// Per simulation, from its `log.parquet` (and the mesh report for the mesh's size).
 pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
+    use pipeline::tables::log;
     for c in &study.cases {
         let mesh = mesh_summary(study, &c.case);
         for name in c.case.simulation.keys() {
-            let path = study.simulation_dir(&c.case, name).join(files::LOG);
+            let path = study.simulation_dir(&c.case, name).join(log::PATH);
             let cols = [
-                "step",
-                "time",
-                "nonlinear_iterations",
-                "linear_iterations",
-                "assembly_seconds",
-                "solve_seconds",
-                "inflow",
-                "net_outflow",
+                log::STEP,
+                log::TIME,
+                log::NONLINEAR_ITERATIONS,
+                log::LINEAR_ITERATIONS,
+                log::ASSEMBLY_SECONDS,
+                log::SOLVE_SECONDS,
+                log::INFLOW,
+                log::NET_OUTFLOW,
             ];
             let Some(t) = Table::read(&path, &cols)? else {
                 out.missing.push(format!(
@@ -68,20 +69,24 @@ pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportErr
             };
             let sum = |c: &str| -> Result<f64, ReportError> { Ok(t.f64(c)?.iter().sum()) };
             let max_abs = |v: Vec<f64>| v.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
-            let inflow = max_abs(t.f64("inflow")?);
-            let defect = max_abs(t.f64("net_outflow")?);
-            let flexible = if t.has("min_jacobian") {
+            let inflow = max_abs(t.f64(log::INFLOW)?);
+            let defect = max_abs(t.f64(log::NET_OUTFLOW)?);
+            let flexible = if t.has(log::MIN_JACOBIAN) {
                 let j = t
-                    .f64("min_jacobian")?
+                    .f64(log::MIN_JACOBIAN)?
                     .into_iter()
                     .fold(f64::INFINITY, f64::min);
                 let mut s = format!("min Jacobian {j:.3}");
-                if t.has("lumen_volume") {
-                    let v = crate::plot::range(t.f64("lumen_volume")?).unwrap_or((0.0, 0.0));
+                if t.has(log::LUMEN_VOLUME) {
+                    let v = crate::plot::range(t.f64(log::LUMEN_VOLUME)?).unwrap_or((0.0, 0.0));
                     let _ = write!(s, ", lumen volume {:.4e}–{:.4e} m³", v.0, v.1);
                 }
-                if t.has("interface_iterations") {
-                    let _ = write!(s, ", {} interface iterations", sum("interface_iterations")?);
+                if t.has(log::INTERFACE_ITERATIONS) {
+                    let _ = write!(
+                        s,
+                        ", {} interface iterations",
+                        sum(log::INTERFACE_ITERATIONS)?
+                    );
                 }
                 Some(s)
             } else {
@@ -91,11 +96,11 @@ pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportErr
                 simulation: format!("{} {name}", c.case.name),
                 mesh: mesh.clone(),
                 steps: t.len(),
-                end_time: t.f64("time")?.into_iter().fold(0.0, f64::max),
-                nonlinear_iterations: sum("nonlinear_iterations")?,
-                linear_iterations: sum("linear_iterations")?,
-                assembly_seconds: sum("assembly_seconds")?,
-                solve_seconds: sum("solve_seconds")?,
+                end_time: t.f64(log::TIME)?.into_iter().fold(0.0, f64::max),
+                nonlinear_iterations: sum(log::NONLINEAR_ITERATIONS)?,
+                linear_iterations: sum(log::LINEAR_ITERATIONS)?,
+                assembly_seconds: sum(log::ASSEMBLY_SECONDS)?,
+                solve_seconds: sum(log::SOLVE_SECONDS)?,
                 mass_defect: if inflow > 0.0 {
                     defect / inflow
                 } else {

@@ -13,6 +13,7 @@ pub mod table;
 pub mod validation;
 
 use pipeline::case::{Case, GeometryKind, Signal};
+use pipeline::tables;
 use std::path::{Path, PathBuf};
 pub use table::ReportError;
 
@@ -33,36 +34,22 @@ pub struct Study {
 pub const RIGID: &str = "pulsatile-rigid";
 pub const FLEXIBLE: &str = "pulsatile-flexible";
 
-/// The extract stage's tables, by file name.
-pub mod files {
-    pub const LOG: &str = "log.parquet";
-    pub const PROFILES: &str = "extract/profiles.parquet";
-    pub const SECONDARY: &str = "extract/secondary.parquet";
-    pub const WSS_HISTORY: &str = "extract/wss_history.parquet";
-    pub const SITES: &str = "extract/sites.parquet";
-    pub const MIDPLANE_PRESSURE: &str = "extract/midplane_pressure.parquet";
-    pub const OPENINGS: &str = "extract/openings.parquet";
-    pub const INDICES: &str = "extract/indices.parquet";
-    pub const WALL_RADIAL: &str = "extract/wall_radial.parquet";
-    pub const WAVE_SPEED: &str = "extract/wave_speed.parquet";
-    pub const VALIDATION: &str = "extract/validation.parquet";
-    pub const WOMERSLEY_WSS: &str = "extract/womersley_wss.parquet";
-    /// Every table a simulation folder may hold that the report reads.
-    pub const ALL: [&str; 12] = [
-        LOG,
-        PROFILES,
-        SECONDARY,
-        WSS_HISTORY,
-        SITES,
-        MIDPLANE_PRESSURE,
-        OPENINGS,
-        INDICES,
-        WALL_RADIAL,
-        WAVE_SPEED,
-        VALIDATION,
-        WOMERSLEY_WSS,
-    ];
-}
+/// The tables the report reads, by their path in a simulation's folder (their columns:
+/// `pipeline::tables`).
+pub const TABLES: [&str; 12] = [
+    tables::log::PATH,
+    tables::profiles::PATH,
+    tables::secondary::PATH,
+    tables::wss_history::PATH,
+    tables::sites::PATH,
+    tables::midplane_pressure::PATH,
+    tables::openings::PATH,
+    tables::indices::PATH,
+    tables::wall_radial::PATH,
+    tables::wave_speed::PATH,
+    tables::validation::PATH,
+    tables::womersley_wss::PATH,
+];
 
 impl Study {
     /// Where the report goes: `out/report/<profile>/`.
@@ -93,7 +80,7 @@ impl Study {
             v.push(self.mesh_dir(&c.case).join("mesh_report.json"));
             for name in c.case.simulation.keys() {
                 let dir = self.simulation_dir(&c.case, name);
-                v.extend(files::ALL.iter().map(|f| dir.join(f)));
+                v.extend(TABLES.iter().map(|f| dir.join(f)));
             }
         }
         v

@@ -3,9 +3,12 @@
 
 use crate::sample::{bifurcation_plane, Frame};
 use crate::surface::Lumen;
+use crate::table::{Table, Value};
 use nalgebra::Vector3;
 use pipeline::mesh::{Point, TaggedMesh};
 use pipeline::sidecar::Sidecar;
+use pipeline::tables;
+use Value::{F, S, U};
 
 /// A site: the lumen node nearest to a nominal point.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,4 +101,19 @@ pub fn local_axis(sidecar: &Sidecar, p: Vector3<f64>) -> Vector3<f64> {
         }
     }
     best.1
+}
+
+/// The sites' table: name, node and position.
+pub fn table(sites: &[Site]) -> Table {
+    let mut t = Table::new(tables::sites::COLUMNS);
+    for s in sites {
+        t.push(&[
+            S(&s.name),
+            U(s.node as u64),
+            F(s.position[0]),
+            F(s.position[1]),
+            F(s.position[2]),
+        ]);
+    }
+    t
 }

@@ -1,6 +1,9 @@
-//! Row-wise building of the output tables, turned into polars frames at the end.
+//! Row-wise building of the output tables, turned into polars frames and written to Parquet
+//! at the end.
 
+use crate::ExtractError;
 use polars::prelude::*;
+use std::path::Path;
 
 /// One cell of a row.
 #[derive(Debug, Clone, Copy)]
@@ -111,5 +114,12 @@ impl Table {
                 .collect()
         };
         DataFrame::new(columns).expect("columns of equal length")
+    }
+
+    /// Write the table to `dir/file` (Parquet).
+    pub fn write(&self, dir: &Path, file: &str) -> Result<(), ExtractError> {
+        let path = dir.join(file);
+        pipeline::table::write_parquet(&path, &mut self.frame())
+            .map_err(|e| ExtractError::output(&path, e))
     }
 }

@@ -1,0 +1,153 @@
+//! Everything an extraction fixes before its first step — the mesh, the lumen's WSS recovery,
+//! the named sites, the points sampled, the openings and the tube's wall — and the work of one
+//! step over it.
+
+use crate::fields::{OutputStep, Snapshot};
+use crate::plan::{midplane_points, Placement, Plan};
+use crate::sample::Frame;
+use crate::sites::{self, Site};
+use crate::step::StepOutput;
+use crate::surface::WallShearRecovery;
+use crate::tube::TubeWall;
+use crate::{ExtractError, ExtractPaths, Options};
+use pipeline::case::{Case, GeometryKind, Simulation};
+use pipeline::mesh::{SurfaceTag, TaggedMesh};
+use pipeline::sidecar::Sidecar;
+use pipeline::vtu::Field;
+use std::path::Path;
+
+pub struct Sampling {
+    pub mesh: TaggedMesh,
+    pub viscosity: f64,
+    pub recovery: WallShearRecovery,
+    pub sites: Vec<Site>,
+    pub plan: Plan,
+    /// The case's openings and their surface tags, in the case's order.
+    pub openings: Vec<(&'static str, SurfaceTag)>,
+    /// The tube's wall, for a tube.
+    pub tube: Option<TubeWall>,
+    /// Whether the fields carry a displacement (the wall moves).
+    pub moving: bool,
+    /// Where the sample points are, when the mesh does not move.
+    fixed: Option<Placement>,
+}
+
+impl Sampling {
+    /// The sampling of simulation `name` (`sim`) of `case`, whose fluid has `viscosity` and
+    /// whose output steps are `steps` (the first one tells whether the wall moves).
+    pub fn new(
+        case: &Case,
+        name: &str,
+        sim: &Simulation,
+        viscosity: f64,
+        paths: &ExtractPaths,
+        options: &Options,
+        steps: &[OutputStep],
+    ) -> Result<Sampling, ExtractError> {
+        let (volume, boundary) = (
+            paths.mesh_dir.join("mesh.vtu"),
+            paths.mesh_dir.join("boundary.vtu"),
+        );
+        for f in [&volume, &boundary] {
+            if !f.exists() {
+                return Err(ExtractError::input(
+                    f,
+                    "no such file; run the mesh stage first",
+                ));
+            }
+        }
+        let mesh =
+            TaggedMesh::read(&volume, &boundary).map_err(|e| ExtractError::Other(e.to_string()))?;
+        let sidecar = Sidecar::read(&paths.geometry_dir.join("geometry.json"))
+            .map_err(ExtractError::Other)?;
+        let sidecar_path = paths.geometry_dir.join("geometry.json");
+        let is_tube = matches!(case.geometry_kind(), GeometryKind::Tube(_));
+        let section_names: &[&str] = if is_tube { &["mid"] } else { &["A", "B"] };
+        let frames = section_names
+            .iter()
+            .map(|&s| {
+                sidecar
+                    .section(s)
+                    .map(|sec| (s.to_string(), Frame::of(sec)))
+                    .ok_or_else(|| {
+                        ExtractError::input(&sidecar_path, format!("sections: no section '{s}'"))
+                    })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let recovery = WallShearRecovery::new(&mesh, options.recovery);
+        let sites = sites::find_sites(&sidecar, &mesh, &recovery.lumen)
+            .map_err(|e| ExtractError::input(&sidecar_path, e))?;
+        let plan = Plan::new(&frames, midplane_points(&sidecar, &mesh, &sidecar_path)?);
+        let tube = if is_tube {
+            let dir = &paths.case_file_dir;
+            Some(TubeWall::new(
+                case,
+                name,
+                sim,
+                dir,
+                &mesh,
+                &sidecar,
+                &sidecar_path,
+            )?)
+        } else {
+            None
+        };
+        let openings = case
+            .openings()
+            .iter()
+            .map(|&n| (n, SurfaceTag::from_name(n).expect("an opening tag")))
+            .collect();
+        let first = Snapshot::read(&mesh, &steps[0])?;
+        let moving = first.displacement.is_some();
+        let fixed = (!moving).then(|| plan.place(first.current_mesh(&mesh)));
+        drop(first);
+        Ok(Sampling {
+            mesh,
+            viscosity,
+            recovery,
+            sites,
+            plan,
+            openings,
+            tube,
+            moving,
+            fixed,
+        })
+    }
+
+    /// Step `s`: its fields read, the sample points placed in its geometry, and its WSS on
+    /// the lumen written to `wall_shear/step_NNNNNN.vtu` in `dir`.
+    pub fn step(&self, s: &OutputStep, dir: &Path) -> Result<StepOutput, ExtractError> {
+        let snap = Snapshot::read(&self.mesh, s)?;
+        let owned;
+        let placed = match &self.fixed {
+            Some(p) => p,
+            None => {
+                owned = self.plan.place(snap.current_mesh(&self.mesh));
+                &owned
+            }
+        };
+        let out = StepOutput::new(&snap, placed, self);
+        let surface = self.recovery.lumen.grid(
+            &snap.positions,
+            vec![
+                Field::real(
+                    "wss",
+                    3,
+                    out.wss.iter().flat_map(|w| [w.x, w.y, w.z]).collect(),
+                ),
+                Field::real(
+                    "wss_magnitude",
+                    1,
+                    out.wss.iter().map(|w| w.norm()).collect(),
+                ),
+            ],
+        );
+        let file = dir
+            .join("wall_shear")
+            .join(format!("step_{:06}.vtu", s.step));
+        surface
+            .write(&file)
+            .map_err(|e| ExtractError::output(&file, e))?;
+        Ok(out)
+    }
+}

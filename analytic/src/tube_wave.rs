@@ -83,7 +83,7 @@ pub struct Response {
     pub volume_change: Vec<f64>,
 }
 
-/// The response of the tube at rest to the inlet pressure `pressure(t)` [Pa], sampled every
+/// The response of the tube at rest to the inlet pressure `pressure(t)` \[Pa\], sampled every
 /// `every` steps up to `t_end`, the outer wall's radial displacement read at axial `stations`
 /// (linear between grid nodes).
 pub fn response(

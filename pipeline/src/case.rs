@@ -96,7 +96,7 @@ pub enum WallModel {
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ElasticWall {
-    /// E [Pa].
+    /// E \[Pa\].
     pub youngs_modulus: f64,
     /// ν, below ½.
     pub poisson_ratio: f64,
@@ -104,7 +104,7 @@ pub struct ElasticWall {
     pub density: f64,
     #[serde(default)]
     pub ends: WallEnds,
-    /// Pressure on the wall's `outer` surface [Pa], relative to the state of the mesh.
+    /// Pressure on the wall's `outer` surface \[Pa\], relative to the state of the mesh.
     #[serde(default)]
     pub external_pressure: f64,
     /// Stiffness of the tissue around the artery [Pa/m]: `outer` is held to its reference
@@ -166,9 +166,9 @@ impl WallModel {
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSettings {
-    /// Step [s].
+    /// Step \[s\].
     pub dt: f64,
-    /// Final time [s]; the run takes ⌈end/dt⌉ steps.
+    /// Final time \[s\]; the run takes ⌈end/dt⌉ steps.
     pub end: f64,
     /// Spectral radius at infinite step, ρ∞ ∈ [0, 1].
     #[serde(default = "default_rho_inf")]
@@ -197,7 +197,7 @@ pub enum Start {
 pub struct StartFrom {
     /// The simulation whose state is taken.
     pub from: String,
-    /// Its time [s], where it wrote a checkpoint; this run's steps start there.
+    /// Its time \[s\], where it wrote a checkpoint; this run's steps start there.
     pub time: f64,
 }
 
@@ -237,7 +237,7 @@ fn default_rho_inf() -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct BoundaryCondition {
     pub velocity: Option<VelocityCondition>,
-    /// Pressure [Pa] applied as the traction −p n.
+    /// Pressure \[Pa\] applied as the traction −p n.
     pub pressure: Option<Signal>,
     /// With `pressure`: the opening's velocity keeps this shape, normal to it, and carries
     /// whatever flow the pressure drives (the pressure is then imposed as the profile's mean,
@@ -281,7 +281,7 @@ pub enum Signal {
     Waveform(WaveformSignal),
 }
 
-/// `scale × w(t) + offset` for the periodic waveform w in `file` (two columns, time [s] and
+/// `scale × w(t) + offset` for the periodic waveform w in `file` (two columns, time \[s\] and
 /// value; path relative to the case file).
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -383,11 +383,11 @@ pub struct Geometry {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct Tube {
-    /// Lumen diameter [m].
+    /// Lumen diameter \[m\].
     pub diameter: f64,
-    /// Length [m].
+    /// Length \[m\].
     pub length: f64,
-    /// Wall thickness [m].
+    /// Wall thickness \[m\].
     pub wall_thickness: f64,
 }
 
@@ -407,7 +407,7 @@ impl Default for Tube {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct Carotid {
-    /// CCA diameter D [m].
+    /// CCA diameter D \[m\].
     pub cca_diameter: f64,
     /// Distal ICA diameter, × D.
     pub ica_diameter: f64,
@@ -419,9 +419,9 @@ pub struct Carotid {
     pub sinus_position: f64,
     /// Length over which the sinus tapers to the ICA diameter, × D.
     pub sinus_taper: f64,
-    /// Angle of the ICA axis from the CCA axis [degrees].
+    /// Angle of the ICA axis from the CCA axis \[degrees\].
     pub ica_angle: f64,
-    /// Angle of the ECA axis from the CCA axis, on the other side [degrees].
+    /// Angle of the ECA axis from the CCA axis, on the other side \[degrees\].
     pub eca_angle: f64,
     /// CCA length, inlet to bifurcation point, × D.
     pub cca_length: f64,

@@ -11,7 +11,7 @@ pub type Point = [f64; 3];
 pub struct Sidecar {
     /// `tube` or `carotid`.
     pub kind: String,
-    /// Diameter that mesh sizes are relative to (tube D or CCA D) [m].
+    /// Diameter that mesh sizes are relative to (tube D or CCA D) \[m\].
     pub reference_diameter: f64,
     /// Inlet first, then the outlets.
     pub openings: Vec<Opening>,

@@ -151,7 +151,7 @@ pub fn build(study: &Study) -> Result<Built, ReportError> {
     })
 }
 
-/// The tube's dimensions [m], if the case is the tube.
+/// The tube's dimensions \[m\], if the case is the tube.
 pub fn tube_dimensions(case: &Case) -> Option<(f64, f64, f64)> {
     match case.geometry_kind() {
         GeometryKind::Tube(t) => Some((t.diameter, t.wall_thickness, t.length)),

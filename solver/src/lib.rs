@@ -5,7 +5,7 @@
 //!   velocity form ([`wall`]); the fluid's weak form term by term, the fast kernel's reference
 //!   ([`weak_form`]).
 //! - The discrete problem, fixed for a run ([`system`]): DOF map, pattern, assembly and the
-//!   imposed conditions ([`boundary`], [`signal`]); the defective conditions as held modes
+//!   imposed conditions ([`boundary`]); the defective conditions as held modes
 //!   ([`defective`]); the fluid mesh's motion ([`motion`]).
 //! - Time ([`time`], [`state`]): generalized-α with the fluid's first-order and the wall's
 //!   second-order parameters, and the Newmark updates.
@@ -14,8 +14,8 @@
 //! - A simulation ([`run`]): where it starts ([`start`]), the time loop, and what it records
 //!   ([`recorder`], in the formats of [`output`]).
 //!
-//! Inlet data: periodic waveforms read from files ([`waveform`]) and the analytic Womersley
-//! profile they drive in a rigid pipe ([`womersley`]), also an exact solution to test against.
+//! Inlet data: the case's signals and waveform files (`pipeline::signal`) and the analytic
+//! Womersley profile they drive in a rigid pipe (`analytic::womersley`).
 
 // Index loops over nodes and components read like the weak form; iterator chains would not.
 #![allow(clippy::needless_range_loop)]
@@ -30,14 +30,10 @@ pub mod nonlinear;
 pub mod output;
 pub mod recorder;
 pub mod run;
-pub mod signal;
 pub mod start;
 pub mod state;
 pub mod strategy;
 pub mod system;
 pub mod time;
 pub mod wall;
-pub mod waveform;
 pub mod weak_form;
-pub mod womersley;
-pub mod wss;

@@ -8,6 +8,7 @@
 use crate::state::{IterationRecord, State, StepRecord};
 use crate::system::FlowSystem;
 use pipeline::mesh::TET10_EDGES;
+use pipeline::tables::{iterations, log};
 use pipeline::vtu::{Field, Grid, VTK_QUADRATIC_TETRA};
 use polars::prelude::*;
 use std::path::{Path, PathBuf};
@@ -104,26 +105,6 @@ impl FieldWriter {
     }
 }
 
-/// A PVD collection: one VTU file per output time, paths relative to the PVD's folder.
-pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> std::io::Result<()> {
-    pipeline::atomic::write_with(path, |w| {
-        writeln!(w, "<?xml version=\"1.0\"?>")?;
-        writeln!(
-            w,
-            "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">"
-        )?;
-        writeln!(w, "  <Collection>")?;
-        for (t, file) in entries {
-            writeln!(
-                w,
-                "    <DataSet timestep=\"{t:.12e}\" group=\"\" part=\"0\" file=\"{file}\"/>"
-            )?;
-        }
-        writeln!(w, "  </Collection>")?;
-        writeln!(w, "</VTKFile>")
-    })
-}
-
 fn column<T>(name: &str, rows: &[T], f: impl Fn(&T) -> f64) -> Column {
     Column::new(name.into(), rows.iter().map(f).collect::<Vec<f64>>())
 }
@@ -138,23 +119,25 @@ fn count<T>(name: &str, rows: &[T], f: impl Fn(&T) -> usize) -> Column {
 /// The step log as a table (columns as [`StepRecord`]'s fields).
 pub fn step_table(rows: &[StepRecord]) -> DataFrame {
     DataFrame::new(vec![
-        count("step", rows, |r| r.step),
-        column("time", rows, |r| r.time),
-        count("nonlinear_iterations", rows, |r| r.nonlinear_iterations),
-        count("linear_iterations", rows, |r| r.linear_iterations),
-        column("first_residual", rows, |r| r.first_residual),
-        column("residual", rows, |r| r.residual),
-        column("assembly_seconds", rows, |r| r.assembly_seconds),
-        column("solve_seconds", rows, |r| r.solve_seconds),
-        column("inflow", rows, |r| r.inflow),
-        column("net_outflow", rows, |r| r.net_outflow),
-        column("min_jacobian", rows, |r| r.min_jacobian),
-        count("min_jacobian_cell", rows, |r| r.min_jacobian_cell),
-        column("lumen_volume", rows, |r| r.lumen_volume),
-        count("interface_iterations", rows, |r| r.interface_iterations),
-        count("mesh_linear_iterations", rows, |r| r.mesh_linear_iterations),
+        count(log::STEP, rows, |r| r.step),
+        column(log::TIME, rows, |r| r.time),
+        count(log::NONLINEAR_ITERATIONS, rows, |r| r.nonlinear_iterations),
+        count(log::LINEAR_ITERATIONS, rows, |r| r.linear_iterations),
+        column(log::FIRST_RESIDUAL, rows, |r| r.first_residual),
+        column(log::RESIDUAL, rows, |r| r.residual),
+        column(log::ASSEMBLY_SECONDS, rows, |r| r.assembly_seconds),
+        column(log::SOLVE_SECONDS, rows, |r| r.solve_seconds),
+        column(log::INFLOW, rows, |r| r.inflow),
+        column(log::NET_OUTFLOW, rows, |r| r.net_outflow),
+        column(log::MIN_JACOBIAN, rows, |r| r.min_jacobian),
+        count(log::MIN_JACOBIAN_CELL, rows, |r| r.min_jacobian_cell),
+        column(log::LUMEN_VOLUME, rows, |r| r.lumen_volume),
+        count(log::INTERFACE_ITERATIONS, rows, |r| r.interface_iterations),
+        count(log::MESH_LINEAR_ITERATIONS, rows, |r| {
+            r.mesh_linear_iterations
+        }),
         Column::new(
-            "linear_solver".into(),
+            log::LINEAR_SOLVER.into(),
             rows.iter().map(|r| r.linear_solver).collect::<Vec<&str>>(),
         ),
     ])
@@ -163,10 +146,10 @@ pub fn step_table(rows: &[StepRecord]) -> DataFrame {
 
 pub fn iteration_table(rows: &[IterationRecord]) -> DataFrame {
     DataFrame::new(vec![
-        count("step", rows, |r| r.step),
-        count("iteration", rows, |r| r.iteration),
-        column("residual", rows, |r| r.residual),
-        count("linear_iterations", rows, |r| r.linear_iterations),
+        count(iterations::STEP, rows, |r| r.step),
+        count(iterations::ITERATION, rows, |r| r.iteration),
+        column(iterations::RESIDUAL, rows, |r| r.residual),
+        count(iterations::LINEAR_ITERATIONS, rows, |r| r.linear_iterations),
     ])
     .expect("columns of equal length")
 }
@@ -195,15 +178,15 @@ pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
             .collect())
     };
     let (step, nl, lin, ii, ml) = (
-        u("step")?,
-        u("nonlinear_iterations")?,
-        u("linear_iterations")?,
-        u("interface_iterations")?,
-        u("mesh_linear_iterations")?,
+        u(log::STEP)?,
+        u(log::NONLINEAR_ITERATIONS)?,
+        u(log::LINEAR_ITERATIONS)?,
+        u(log::INTERFACE_ITERATIONS)?,
+        u(log::MESH_LINEAR_ITERATIONS)?,
     );
-    let cell = u("min_jacobian_cell")?;
+    let cell = u(log::MIN_JACOBIAN_CELL)?;
     let linear: Vec<&'static str> = df
-        .column("linear_solver")
+        .column(log::LINEAR_SOLVER)
         .map_err(bad)?
         .str()
         .map_err(bad)?
@@ -216,15 +199,15 @@ pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
                 path.display()
             )
         })?;
-    let (jmin, vol) = (f("min_jacobian")?, f("lumen_volume")?);
+    let (jmin, vol) = (f(log::MIN_JACOBIAN)?, f(log::LUMEN_VOLUME)?);
     let (time, r0, r, ta, ts, qin, qnet) = (
-        f("time")?,
-        f("first_residual")?,
-        f("residual")?,
-        f("assembly_seconds")?,
-        f("solve_seconds")?,
-        f("inflow")?,
-        f("net_outflow")?,
+        f(log::TIME)?,
+        f(log::FIRST_RESIDUAL)?,
+        f(log::RESIDUAL)?,
+        f(log::ASSEMBLY_SECONDS)?,
+        f(log::SOLVE_SECONDS)?,
+        f(log::INFLOW)?,
+        f(log::NET_OUTFLOW)?,
     );
     Ok((0..step.len())
         .map(|i| StepRecord {

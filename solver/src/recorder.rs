@@ -5,12 +5,13 @@
 use crate::nonlinear::Diverged;
 use crate::output::{
     checkpoint_path, iteration_table, latest_checkpoint, read_checkpoint, read_step_table,
-    step_table, write_checkpoint, write_pvd, FieldWriter,
+    step_table, write_checkpoint, FieldWriter,
 };
 use crate::state::{IterationRecord, State, StepRecord};
 use crate::system::FlowSystem;
 use crate::time::TimeStep;
 use pipeline::case::OutputSettings;
+use pipeline::vtu::write_pvd;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

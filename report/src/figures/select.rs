@@ -1,7 +1,7 @@
 //! Which simulations of a case a figure shows, and which of their steps.
 
 use crate::{StudyCase, FLEXIBLE, RIGID};
-use solver::signal::TimeSignal;
+use pipeline::signal::TimeSignal;
 use std::path::Path;
 
 /// The step whose time is nearest `target` (the last step if `target` is None).

@@ -4,13 +4,21 @@
 use crate::figures::{kind, missing};
 use crate::table::{ReportError, Table};
 use crate::validation;
-use crate::{files, html, Contents, Study, StudyCase};
+use crate::{html, Contents, Study, StudyCase};
+use pipeline::tables::validation as validation_table;
 
 /// Poiseuille, Womersley and other checks the extract stage measured against analytic values.
 pub fn table(study: &Study, c: &StudyCase, out: &mut Contents) -> Result<(), ReportError> {
     for name in c.case.simulation.keys() {
-        let path = study.simulation_dir(&c.case, name).join(files::VALIDATION);
-        let cols = ["quantity", "measured", "analytic", "relative_error"];
+        let path = study
+            .simulation_dir(&c.case, name)
+            .join(validation_table::PATH);
+        let cols = [
+            validation_table::QUANTITY,
+            validation_table::MEASURED,
+            validation_table::ANALYTIC,
+            validation_table::RELATIVE_ERROR,
+        ];
         let Some(t) = Table::read(&path, &cols)? else {
             if kind(c) == "tube" && c.case.simulation[name].analytic_flow().is_some() {
                 missing(out, &format!("validation, {} {name}", c.case.name), &path);
@@ -18,10 +26,10 @@ pub fn table(study: &Study, c: &StudyCase, out: &mut Contents) -> Result<(), Rep
             continue;
         };
         let (q, m, a, e) = (
-            t.str("quantity")?,
-            t.f64("measured")?,
-            t.f64("analytic")?,
-            t.f64("relative_error")?,
+            t.str(validation_table::QUANTITY)?,
+            t.f64(validation_table::MEASURED)?,
+            t.f64(validation_table::ANALYTIC)?,
+            t.f64(validation_table::RELATIVE_ERROR)?,
         );
         for i in 0..t.len() {
             out.validation.push(html::ValidationRow {

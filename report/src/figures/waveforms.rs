@@ -5,7 +5,7 @@ use crate::figures::save;
 use crate::plot::{LinePanel, Lines, Series};
 use crate::table::ReportError;
 use crate::{Contents, StudyCase};
-use solver::signal::TimeSignal;
+use pipeline::signal::TimeSignal;
 use std::collections::BTreeMap;
 use std::path::Path;
 

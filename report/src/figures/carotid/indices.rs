@@ -4,7 +4,8 @@
 use crate::figures::{missing, save, MM};
 use crate::plot::{Field, FieldPanel, Mark, Scale};
 use crate::table::{ReportError, Table};
-use crate::{files, Contents, Study, StudyCase};
+use crate::{Contents, Study, StudyCase};
+use pipeline::tables::indices;
 use std::path::Path;
 
 /// The indices drawn, a figure each: column, label, colour scale.
@@ -55,8 +56,17 @@ fn tables(
         .collect();
     let mut tables = Vec::new();
     for name in names {
-        let path = study.simulation_dir(&c.case, name).join(files::INDICES);
-        let cols = ["node", "x", "y", "z", "tawss", "osi", "rrt", "ecap"];
+        let path = study.simulation_dir(&c.case, name).join(indices::PATH);
+        let cols = [
+            indices::NODE,
+            indices::X,
+            indices::Y,
+            indices::Z,
+            indices::TAWSS,
+            indices::OSI,
+            indices::RRT,
+            indices::ECAP,
+        ];
         match Table::read(&path, &cols)? {
             Some(t) => tables.push((name.clone(), t)),
             None => missing(
@@ -76,9 +86,9 @@ fn load(tables: &[(String, Table)], column: &str) -> Result<Vec<Index>, ReportEr
         .map(|(name, t)| {
             Ok(Index {
                 simulation: name.clone(),
-                x: t.f64("x")?,
-                y: t.f64("y")?,
-                z: t.f64("z")?,
+                x: t.f64(indices::X)?,
+                y: t.f64(indices::Y)?,
+                z: t.f64(indices::Z)?,
                 v: t.f64(column)?,
             })
         })

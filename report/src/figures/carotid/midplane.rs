@@ -5,7 +5,8 @@ use crate::figures::select::steady;
 use crate::figures::{missing, save, MM};
 use crate::plot::{Field, FieldPanel, Mark, Scale};
 use crate::table::{ReportError, Table};
-use crate::{files, Contents, Study, StudyCase};
+use crate::{Contents, Study, StudyCase};
+use pipeline::tables::midplane_pressure;
 use std::path::Path;
 
 /// A steady run's mid-plane at its last step: (a, b [mm], p [Pa]) inside the lumen, and the
@@ -40,18 +41,27 @@ fn load(
 ) -> Result<Option<Midplane>, ReportError> {
     let path = study
         .simulation_dir(&c.case, name)
-        .join(files::MIDPLANE_PRESSURE);
-    let cols = ["step", "time", "i", "j", "a", "b", "pressure", "inside"];
+        .join(midplane_pressure::PATH);
+    let cols = [
+        midplane_pressure::STEP,
+        midplane_pressure::TIME,
+        midplane_pressure::I,
+        midplane_pressure::J,
+        midplane_pressure::A,
+        midplane_pressure::B,
+        midplane_pressure::PRESSURE,
+        midplane_pressure::INSIDE,
+    ];
     let Some(t) = Table::read(&path, &cols)? else {
         missing(out, &format!("Fig. 6, {} {name}", c.case.name), &path);
         return Ok(None);
     };
-    let steps = t.i64("step")?;
+    let steps = t.i64(midplane_pressure::STEP)?;
     let (a, b, p, inside) = (
-        t.f64("a")?,
-        t.f64("b")?,
-        t.f64("pressure")?,
-        t.flag("inside")?,
+        t.f64(midplane_pressure::A)?,
+        t.f64(midplane_pressure::B)?,
+        t.f64(midplane_pressure::PRESSURE)?,
+        t.flag(midplane_pressure::INSIDE)?,
     );
     let last = steps.iter().copied().max().unwrap_or(0);
     let rows: Vec<usize> = (0..t.len())

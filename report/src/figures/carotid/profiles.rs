@@ -4,7 +4,8 @@ use crate::figures::select::steady;
 use crate::figures::{missing, save};
 use crate::plot::{LinePanel, Lines, Series};
 use crate::table::{ReportError, Table};
-use crate::{files, Contents, Study, StudyCase};
+use crate::{Contents, Study, StudyCase};
+use pipeline::tables::profiles;
 use std::path::Path;
 
 /// The sections and the lines across each, as the extract stage names them.
@@ -37,26 +38,30 @@ fn load(
     name: &str,
     out: &mut Contents,
 ) -> Result<Option<Profiles>, ReportError> {
-    let path = study.simulation_dir(&c.case, name).join(files::PROFILES);
+    let path = study.simulation_dir(&c.case, name).join(profiles::PATH);
     let cols = [
-        "section",
-        "line",
-        "step",
-        "time",
-        "s",
-        "s_over_r",
-        "axial_velocity",
-        "inside",
+        profiles::SECTION,
+        profiles::LINE,
+        profiles::STEP,
+        profiles::TIME,
+        profiles::S,
+        profiles::S_OVER_R,
+        profiles::AXIAL_VELOCITY,
+        profiles::INSIDE,
     ];
     let Some(t) = Table::read(&path, &cols)? else {
         missing(out, &format!("Fig. 5, {} {name}", c.case.name), &path);
         return Ok(None);
     };
-    let (section, line, steps) = (t.str("section")?, t.str("line")?, t.i64("step")?);
+    let (section, line, steps) = (
+        t.str(profiles::SECTION)?,
+        t.str(profiles::LINE)?,
+        t.i64(profiles::STEP)?,
+    );
     let (sr, u, inside) = (
-        t.f64("s_over_r")?,
-        t.f64("axial_velocity")?,
-        t.flag("inside")?,
+        t.f64(profiles::S_OVER_R)?,
+        t.f64(profiles::AXIAL_VELOCITY)?,
+        t.flag(profiles::INSIDE)?,
     );
     let last = steps.iter().copied().max().unwrap_or(0);
     let profile = |sec: &str, ln: &str| -> Vec<(f64, f64)> {

@@ -6,7 +6,8 @@ use crate::figures::select::{compared, period, step_near};
 use crate::figures::{missing, save, MM, SECTION_A_PHASE};
 use crate::plot::{Field, FieldPanel, Mark, Scale};
 use crate::table::{ReportError, Table};
-use crate::{files, Contents, Study, StudyCase};
+use crate::{Contents, Study, StudyCase};
+use pipeline::tables::secondary;
 use std::path::Path;
 
 /// A point of section A's grid inside the lumen: its grid indices (i, j), its position (a, b)
@@ -57,32 +58,36 @@ fn load(
     name: &'static str,
     out: &mut Contents,
 ) -> Result<Option<Section>, ReportError> {
-    let path = study.simulation_dir(&c.case, name).join(files::SECONDARY);
+    let path = study.simulation_dir(&c.case, name).join(secondary::PATH);
     let cols = [
-        "section",
-        "step",
-        "time",
-        "i",
-        "j",
-        "a",
-        "b",
-        "axial_velocity",
-        "secondary_a",
-        "secondary_b",
-        "inside",
+        secondary::SECTION,
+        secondary::STEP,
+        secondary::TIME,
+        secondary::I,
+        secondary::J,
+        secondary::A,
+        secondary::B,
+        secondary::AXIAL_VELOCITY,
+        secondary::SECONDARY_A,
+        secondary::SECONDARY_B,
+        secondary::INSIDE,
     ];
     let Some(t) = Table::read(&path, &cols)? else {
         missing(out, &format!("Fig. 10, {} {name}", c.case.name), &path);
         return Ok(None);
     };
-    let (section, steps, time) = (t.str("section")?, t.i64("step")?, t.f64("time")?);
-    let (i_idx, j_idx) = (t.i64("i")?, t.i64("j")?);
-    let (a, b) = (t.f64("a")?, t.f64("b")?);
+    let (section, steps, time) = (
+        t.str(secondary::SECTION)?,
+        t.i64(secondary::STEP)?,
+        t.f64(secondary::TIME)?,
+    );
+    let (i_idx, j_idx) = (t.i64(secondary::I)?, t.i64(secondary::J)?);
+    let (a, b) = (t.f64(secondary::A)?, t.f64(secondary::B)?);
     let (u, va, vb, inside) = (
-        t.f64("axial_velocity")?,
-        t.f64("secondary_a")?,
-        t.f64("secondary_b")?,
-        t.flag("inside")?,
+        t.f64(secondary::AXIAL_VELOCITY)?,
+        t.f64(secondary::SECONDARY_A)?,
+        t.f64(secondary::SECONDARY_B)?,
+        t.flag(secondary::INSIDE)?,
     );
     let rows: Vec<usize> = (0..t.len()).filter(|&i| section[i] == "A").collect();
     if rows.is_empty() {

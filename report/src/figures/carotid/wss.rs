@@ -5,7 +5,8 @@ use crate::figures::select::{compared, period};
 use crate::figures::{missing, save, CAROTID_SITES};
 use crate::plot::{LinePanel, Lines, Series};
 use crate::table::{ReportError, Table};
-use crate::{files, Contents, Study, StudyCase};
+use crate::{Contents, Study, StudyCase};
+use pipeline::tables::wss_history;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -41,13 +42,23 @@ fn load(
     colour: usize,
     out: &mut Contents,
 ) -> Result<Option<History>, ReportError> {
-    let path = study.simulation_dir(&c.case, name).join(files::WSS_HISTORY);
-    let cols = ["site", "step", "time", "wss_magnitude", "wss_axial"];
+    let path = study.simulation_dir(&c.case, name).join(wss_history::PATH);
+    let cols = [
+        wss_history::SITE,
+        wss_history::STEP,
+        wss_history::TIME,
+        wss_history::WSS_MAGNITUDE,
+        wss_history::WSS_AXIAL,
+    ];
     let Some(t) = Table::read(&path, &cols)? else {
         missing(out, &format!("Figs. 8–9, {} {name}", c.case.name), &path);
         return Ok(None);
     };
-    let (site, time, wss) = (t.str("site")?, t.f64("time")?, t.f64("wss_axial")?);
+    let (site, time, wss) = (
+        t.str(wss_history::SITE)?,
+        t.f64(wss_history::TIME)?,
+        t.f64(wss_history::WSS_AXIAL)?,
+    );
     let (x, start, x_label) = cycle_axis(&time, period(c, name));
     let groups = group(&site);
     let mut sites = Vec::new();

@@ -4,7 +4,8 @@ use crate::figures::select::{flexible_simulations, step_near};
 use crate::figures::{missing, save, MM, TUBE_INSTANT};
 use crate::plot::{LinePanel, Lines, Series};
 use crate::table::{ReportError, Table};
-use crate::{files, Contents, Study, StudyCase};
+use crate::{Contents, Study, StudyCase};
+use pipeline::tables::wall_radial;
 use std::path::Path;
 
 /// One flexible run's outer wall at its step nearest [`TUBE_INSTANT`]: (z [mm], u_r [µm]).
@@ -38,23 +39,23 @@ fn load(
     name: &str,
     out: &mut Contents,
 ) -> Result<Option<Wall>, ReportError> {
-    let path = study.simulation_dir(&c.case, name).join(files::WALL_RADIAL);
+    let path = study.simulation_dir(&c.case, name).join(wall_radial::PATH);
     let cols = [
-        "step",
-        "time",
-        "z",
-        "radial_displacement",
-        "reference_radial_displacement",
+        wall_radial::STEP,
+        wall_radial::TIME,
+        wall_radial::Z,
+        wall_radial::RADIAL_DISPLACEMENT,
+        wall_radial::REFERENCE_RADIAL_DISPLACEMENT,
     ];
     let Some(t) = Table::read(&path, &cols)? else {
         missing(out, &format!("Fig. 3, {} {name}", c.case.name), &path);
         return Ok(None);
     };
-    let (steps, times) = (t.i64("step")?, t.f64("time")?);
+    let (steps, times) = (t.i64(wall_radial::STEP)?, t.f64(wall_radial::TIME)?);
     let Some((step, time)) = step_near(&steps, &times, Some(TUBE_INSTANT)) else {
         return Ok(None);
     };
-    let z = t.f64("z")?;
+    let z = t.f64(wall_radial::Z)?;
     let curve = |u: &[f64]| -> Vec<(f64, f64)> {
         let mut points: Vec<(f64, f64)> = (0..t.len())
             .filter(|&i| steps[i] == step && u[i].is_finite())
@@ -63,8 +64,8 @@ fn load(
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         points
     };
-    let measured = curve(&t.f64("radial_displacement")?);
-    let reference = curve(&t.f64("reference_radial_displacement")?);
+    let measured = curve(&t.f64(wall_radial::RADIAL_DISPLACEMENT)?);
+    let reference = curve(&t.f64(wall_radial::REFERENCE_RADIAL_DISPLACEMENT)?);
     Ok(Some(Wall {
         simulation: name.to_string(),
         time,

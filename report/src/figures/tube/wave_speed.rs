@@ -6,7 +6,8 @@ use crate::figures::{missing, save, MM};
 use crate::plot::{self, LinePanel, Lines, Series};
 use crate::table::{ReportError, Table};
 use crate::validation;
-use crate::{files, html, Contents, Study, StudyCase};
+use crate::{html, Contents, Study, StudyCase};
+use pipeline::tables::wave_speed;
 use std::path::Path;
 
 /// The tube and wall the analytic speeds are of: D, h [m], E [Pa], ν, ρ [kg/m³].
@@ -76,7 +77,7 @@ pub fn figure(
         let wall = c.case.simulation[name].wall.elastic().expect("flexible");
         let (e, nu) = (wall.youngs_modulus, wall.poisson_ratio);
         let tube = Tube { d, h, e, nu, rho };
-        let analytic = validation::wave_speeds(d, h, e, nu, rho);
+        let analytic = analytic::wave_speed::wave_speeds(d, h, e, nu, rho);
         let Some(arrivals) = load(study, c, name, out)? else {
             continue;
         };
@@ -94,27 +95,34 @@ fn load(
     name: &str,
     out: &mut Contents,
 ) -> Result<Option<Arrivals>, ReportError> {
-    let path = study.simulation_dir(&c.case, name).join(files::WAVE_SPEED);
+    let path = study.simulation_dir(&c.case, name).join(wave_speed::PATH);
     let columns = [
-        "station",
-        "z",
-        "arrival_time",
-        "speed",
-        "reference_arrival_time",
-        "reference_speed",
+        wave_speed::STATION,
+        wave_speed::Z,
+        wave_speed::ARRIVAL_TIME,
+        wave_speed::SPEED,
+        wave_speed::REFERENCE_ARRIVAL_TIME,
+        wave_speed::REFERENCE_SPEED,
     ];
     let Some(t) = Table::read(&path, &columns)? else {
         missing(out, &format!("wave speed, {} {name}", c.case.name), &path);
         return Ok(None);
     };
-    let (z, ta, speed) = (t.f64("z")?, t.f64("arrival_time")?, t.f64("speed")?);
-    let (ref_ta, ref_speed) = (t.f64("reference_arrival_time")?, t.f64("reference_speed")?);
+    let (z, ta, speed) = (
+        t.f64(wave_speed::Z)?,
+        t.f64(wave_speed::ARRIVAL_TIME)?,
+        t.f64(wave_speed::SPEED)?,
+    );
+    let (ref_ta, ref_speed) = (
+        t.f64(wave_speed::REFERENCE_ARRIVAL_TIME)?,
+        t.f64(wave_speed::REFERENCE_SPEED)?,
+    );
     let stations = t
-        .i64("station")
+        .i64(wave_speed::STATION)
         .map(|s| s.iter().map(|v| v.to_string()).collect());
-    let stations: Vec<String> = stations.or_else(|_| t.str("station"))?;
+    let stations: Vec<String> = stations.or_else(|_| t.str(wave_speed::STATION))?;
     // The extract stage's least-squares fits are its row "fit".
-    let fit_row = stations.iter().position(|s| s == "fit");
+    let fit_row = stations.iter().position(|s| s == wave_speed::FIT);
     Ok(Some(Arrivals {
         stations,
         z,
@@ -128,7 +136,12 @@ fn load(
 
 /// Every row to the wave-speed table; the fit against the reference and each analytic speed
 /// to the validation table, as `source`.
-fn rows(arrivals: &Arrivals, analytic: &[validation::WaveSpeed], source: &str, out: &mut Contents) {
+fn rows(
+    arrivals: &Arrivals,
+    analytic: &[analytic::wave_speed::WaveSpeed],
+    source: &str,
+    out: &mut Contents,
+) {
     let a = arrivals;
     let (fitted, reference) = (a.fitted(), a.reference());
     for i in 0..a.z.len() {
@@ -172,7 +185,7 @@ fn rows(arrivals: &Arrivals, analytic: &[validation::WaveSpeed], source: &str, o
 /// analytic slope through the stations' centroid.
 fn draw(
     arrivals: &Arrivals,
-    analytic: &[validation::WaveSpeed],
+    analytic: &[analytic::wave_speed::WaveSpeed],
     tube: &Tube,
     c: &StudyCase,
     name: &str,

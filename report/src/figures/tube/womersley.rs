@@ -3,8 +3,9 @@
 use crate::figures::{missing, save};
 use crate::plot::{LinePanel, Lines, Series};
 use crate::table::{ReportError, Table};
-use crate::{files, Contents, Study, StudyCase};
+use crate::{Contents, Study, StudyCase};
 use pipeline::case::AnalyticFlow;
+use pipeline::tables::womersley_wss;
 use std::path::Path;
 
 /// A run's mean axial WSS [Pa] over the middle third at each step of the last period, computed
@@ -46,8 +47,16 @@ fn load(
 ) -> Result<Option<Wss>, ReportError> {
     let path = study
         .simulation_dir(&c.case, name)
-        .join(files::WOMERSLEY_WSS);
-    let Some(t) = Table::read(&path, &["time", "measured", "analytic"])? else {
+        .join(womersley_wss::PATH);
+    let Some(t) = Table::read(
+        &path,
+        &[
+            womersley_wss::TIME,
+            womersley_wss::MEASURED,
+            womersley_wss::ANALYTIC,
+        ],
+    )?
+    else {
         missing(
             out,
             &format!("Womersley WSS, {} {name}", c.case.name),
@@ -55,7 +64,11 @@ fn load(
         );
         return Ok(None);
     };
-    let (time, measured, analytic) = (t.f64("time")?, t.f64("measured")?, t.f64("analytic")?);
+    let (time, measured, analytic) = (
+        t.f64(womersley_wss::TIME)?,
+        t.f64(womersley_wss::MEASURED)?,
+        t.f64(womersley_wss::ANALYTIC)?,
+    );
     let Some(&t0) = time.first() else {
         return Ok(None);
     };

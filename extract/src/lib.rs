@@ -5,6 +5,11 @@
 //! for the tube the wall's radial motion, the wave speed and the errors against analytic flows.
 //! Outputs and columns: docs/extract.md.
 //!
+//! An extraction fixes what it samples first (`sampling`: the mesh, the points of `plan`, the
+//! sites, the tube's wall), computes each output step's contribution in parallel (`step`), and
+//! from those the run's own outputs: the indices of the last cycle, the tables, and for the
+//! tube its wave speed and `validation`.
+//!
 //! Everything is computed before anything is written, into a temporary folder renamed to
 //! `extract/` at the end: a failed extraction leaves no partial output.
 

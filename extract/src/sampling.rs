@@ -16,6 +16,7 @@ use pipeline::sidecar::Sidecar;
 use pipeline::vtu::Field;
 use std::path::Path;
 
+/// What an extraction samples, fixed before its first step.
 pub struct Sampling {
     pub mesh: TaggedMesh,
     pub viscosity: f64,

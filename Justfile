@@ -86,7 +86,7 @@ test-fast:
 lint:
     cargo fmt --all -- --check
     cargo clippy --release --workspace --all-targets -- -D warnings
-    RUSTDOCFLAGS="-D warnings" cargo doc --release --workspace --no-deps
+    RUSTDOCFLAGS="-D warnings" cargo doc --release --workspace --no-deps --lib
 
 # Mesh times and counts for both geometries and profiles (MESH_BENCH_REPEAT=n for medians).
 bench-mesh:

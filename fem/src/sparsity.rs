@@ -77,7 +77,7 @@ impl SparsityPattern {
     }
 }
 
-/// Σ a_k x[c_k] with four partial sums: a single running sum is bound by the latency of its
+/// Σ a_k x\[c_k\] with four partial sums: a single running sum is bound by the latency of its
 /// chain of additions, not by memory.
 #[inline]
 pub fn row_dot(a: &[f64], c: &[u32], x: &[f64]) -> f64 {

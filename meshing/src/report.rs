@@ -17,7 +17,7 @@ pub struct RegionReport {
     pub name: String,
     pub id: i32,
     pub tets: usize,
-    /// Volume of the curved elements [m³].
+    /// Volume of the curved elements \[m³\].
     pub volume: f64,
     /// Radius ratio 3 r_in / r_circ of the straight elements: min and mean.
     pub quality_min: f64,
@@ -31,7 +31,7 @@ pub struct SurfaceReport {
     pub name: String,
     pub id: i32,
     pub faces: usize,
-    /// Area of the curved faces [m²].
+    /// Area of the curved faces \[m²\].
     pub area: f64,
 }
 

@@ -111,7 +111,7 @@ pub fn radius_ratio(v: &[Point; 4]) -> f64 {
 pub struct TaggingStats {
     /// Edge nodes moved back to their edge's midpoint to keep curved elements valid.
     pub straightened_edges: usize,
-    /// Fluid tetrahedra with every vertex on the lumen handed to the wall (see [`wall_caps`]).
+    /// Fluid tetrahedra with every vertex on the lumen handed to the wall (see `wall_caps`).
     pub caps_to_wall: usize,
 }
 

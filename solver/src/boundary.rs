@@ -236,7 +236,7 @@ impl Conditions {
 
     /// The fluid vertices where the pressure level is set: those of the openings whose velocity
     /// is free under a traction, else one vertex of a profiled pressure opening (whose
-    /// equation sets the level through it, [`crate::system::HeldMode`]), else the pinned one.
+    /// equation sets the level through it, [`crate::defective::HeldMode`]), else the pinned one.
     pub fn pressure_level_vertices(&self, mesh: &TaggedMesh) -> Vec<u32> {
         let mut fixed: Vec<u32> = self
             .free_traction_faces()

@@ -4,7 +4,7 @@
 //! Picard's convecting velocity is the last iterate. It converges from any start at the
 //! Reynolds numbers of these studies, needs no derivative of the streamline-upwind term, and
 //! keeps the preconditioner's matrix the same kind at every iteration; Newton takes over once
-//! the residual has fallen by [`NEWTON_SWITCH`] (about 4 iterations against 10–15 to 1e-10 at
+//! the residual has fallen to `NEWTON_SWITCH` of its first (about 4 iterations against 10–15 to 1e-10 at
 //! Re ≈ 10 in the tube).
 //!
 //! A step converges (eq. 24) when the residual on the free rows (those not imposed by a condition),

@@ -86,7 +86,7 @@ pub struct StepRecord {
     pub inflow: f64,
     pub net_outflow: f64,
     /// Flexible wall: the smallest det J/det J_ref of the fluid mesh (1 at rest), the lumen's
-    /// volume [m³] (the fluid's, for a rigid wall), and the geometry updates of the step (0 for
+    /// volume \[m³\] (the fluid's, for a rigid wall), and the geometry updates of the step (0 for
     /// a rigid wall) with the mesh extension's linear iterations.
     pub min_jacobian: f64,
     /// The mesh cell (of mesh.vtu) where det J/det J_ref is smallest.

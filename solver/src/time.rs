@@ -93,7 +93,7 @@ impl GeneralizedAlpha {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeStep {
     pub step: usize,
-    /// t^{n+1} [s].
+    /// t^{n+1} \[s\].
     pub time: f64,
     /// Δt and the two families, fluid first (eq. 14) and wall second (eq. 15); `None` for a
     /// steady solve.

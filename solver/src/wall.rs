@@ -23,7 +23,7 @@ use nalgebra::Vector3;
 use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag, TaggedMesh};
 use std::collections::HashMap;
 
-/// A linear elastic solid: Lamé parameters [Pa] and density [kg/m³], and the stiffness of the
+/// A linear elastic solid: Lamé parameters \[Pa\] and density \[kg/m³\], and the stiffness of the
 /// tissue that holds its `outer` surface [Pa/m] (0: traction-free).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Solid {
@@ -62,7 +62,7 @@ pub struct WallWeights {
     pub mass: f64,
     /// c_a.
     pub history: f64,
-    /// c_k [s]: weight of the stiffness on the new velocity.
+    /// c_k \[s\]: weight of the stiffness on the new velocity.
     pub stiffness: f64,
 }
 

@@ -443,19 +443,19 @@ fn held_mode_correction_satisfies_its_equation() {
     let kept = modes.keep_rows(pattern, &assembled, &rhs, &x0);
     // The system the linear solves see: the mode's unknowns held at their start.
     let (mut values, mut b) = (assembled.clone(), rhs.clone());
-    let mut fixed = vec![false; dofs.n_dofs()];
-    for row in 0..dofs.n_dofs() {
-        let (s, e) = (pattern.row_ptr[row], pattern.row_ptr[row + 1]);
-        let identity = (s..e).all(|k| {
-            values[k]
-                == if pattern.cols[k] as usize == row {
-                    1.0
-                } else {
-                    0.0
-                }
-        });
-        fixed[row] = identity;
-    }
+    let mut fixed: Vec<bool> = (0..dofs.n_dofs())
+        .map(|row| {
+            let (s, e) = (pattern.row_ptr[row], pattern.row_ptr[row + 1]);
+            (s..e).all(|k| {
+                values[k]
+                    == if pattern.cols[k] as usize == row {
+                        1.0
+                    } else {
+                        0.0
+                    }
+            })
+        })
+        .collect();
     for &(d, _) in &vector {
         pattern.fix_row(&mut values, &mut b, d, 0.0);
         fixed[d] = true;

@@ -211,8 +211,9 @@ impl NodeIlu {
                 diag[r] = row_ptr[r]
                     + row
                         .binary_search(&((r - range.start) as u32))
-                        .map_err(|_| {
-                            LinearError::Failed(format!("ILU(0): no diagonal block at node {r}"))
+                        .map_err(|_| LinearError::Ilu {
+                            what: "no diagonal block at node",
+                            row: r,
                         })?;
             }
         }
@@ -343,8 +344,9 @@ fn factor_node_block(
             }
         }
         let d = diag[i] - s;
-        row[d] = block_inverse(&row[d]).ok_or_else(|| {
-            LinearError::Failed(format!("ILU(0): singular pivot block at node {i}"))
+        row[d] = block_inverse(&row[d]).ok_or(LinearError::Ilu {
+            what: "singular pivot block at node",
+            row: i,
         })?;
         for a in s..e {
             marker[cols[a] as usize] = sink;
@@ -399,7 +401,10 @@ impl ScalarIlu {
             diag[r] = row_ptr[r]
                 + row
                     .binary_search(&(r as u32))
-                    .map_err(|_| LinearError::Failed(format!("ILU(0): no diagonal in row {r}")))?;
+                    .map_err(|_| LinearError::Ilu {
+                        what: "no diagonal in row",
+                        row: r,
+                    })?;
         }
         let mut local_cols = cols.clone();
         for range in &ranges {
@@ -507,9 +512,10 @@ fn factor_block(
             let k = cols[kk] as usize;
             let pivot = lu[diag[k] - base];
             if pivot == 0.0 {
-                return Err(LinearError::Failed(format!(
-                    "ILU(0): zero pivot in row {k}"
-                )));
+                return Err(LinearError::Ilu {
+                    what: "zero pivot in row",
+                    row: k,
+                });
             }
             let lik = row[kk - s] / pivot;
             row[kk - s] = lik;
@@ -815,10 +821,10 @@ impl<P: Preconditioner> LinearSolver for Fgmres<P> {
                 if res <= self.tol {
                     return Ok(x);
                 }
-                return Err(LinearError::Failed(format!(
-                    "FGMRES: relative residual {res:.3e} after {} iterations",
-                    self.iterations
-                )));
+                return Err(LinearError::NotConverged {
+                    residual: res,
+                    iterations: self.iterations,
+                });
             }
         }
     }

@@ -12,7 +12,7 @@
 //! - The solves: the nonlinear iteration of a step ([`nonlinear`]) over a linear strategy
 //!   chosen once per run ([`strategy`]) from the linear solvers ([`linear`], [`krylov`]).
 //! - A simulation ([`run`]): where it starts ([`start`]), the time loop, and what it records
-//!   ([`recorder`], in the formats of [`output`]).
+//!   ([`recorder`], in the formats of [`output`]); why it could not ([`error`]).
 //!
 //! Inlet data: the case's signals and waveform files (`pipeline::signal`) and the analytic
 //! Womersley profile they drive in a rigid pipe (`analytic::womersley`).
@@ -22,6 +22,7 @@
 
 pub mod boundary;
 pub mod defective;
+pub mod error;
 pub mod fluid;
 pub mod krylov;
 pub mod linear;

@@ -4,10 +4,21 @@
 
 use fem::sparsity::SparsityPattern;
 
+/// Why a linear solve failed.
 #[derive(Debug, thiserror::Error)]
 pub enum LinearError {
+    /// The sparse LU (UMFPACK) could not factor the matrix.
     #[error("linear solve: {0}")]
-    Failed(String),
+    Factorisation(#[from] umfpack::Error),
+    /// ILU(0) met a missing or singular diagonal (`row` counts rows, or nodes for the 3 × 3
+    /// blocks).
+    #[error("linear solve: ILU(0): {what} {row}")]
+    Ilu { what: &'static str, row: usize },
+    /// FGMRES stopped at its iteration cap above its tolerance.
+    #[error(
+        "linear solve: FGMRES: relative residual {residual:.3e} after {iterations} iterations"
+    )]
+    NotConverged { residual: f64, iterations: usize },
 }
 
 /// Solves A x = b for A with the sparsity `pattern` and `values`. An iterative solver stops at
@@ -57,14 +68,12 @@ impl LuFactor {
     pub fn new(pattern: &SparsityPattern, values: &[f64]) -> Result<LuFactor, LinearError> {
         umfpack::Lu::new(pattern.n, &pattern.row_ptr, &pattern.cols, values)
             .map(LuFactor)
-            .map_err(|e| LinearError::Failed(e.to_string()))
+            .map_err(LinearError::from)
     }
 
     /// Factors new values on the same pattern, reusing the ordering.
     pub fn refactor(&mut self, values: &[f64]) -> Result<(), LinearError> {
-        self.0
-            .refactor(values)
-            .map_err(|e| LinearError::Failed(e.to_string()))
+        Ok(self.0.refactor(values)?)
     }
 
     pub fn solve(&self, rhs: &[f64]) -> Vec<f64> {

@@ -2,6 +2,7 @@
 //! checkpoints, the step log and residual history (Parquet, rewritten after every step), the
 //! console line per step, and on divergence the last good state.
 
+use crate::error::SolveError;
 use crate::nonlinear::Diverged;
 use crate::output::{
     checkpoint_path, iteration_table, latest_checkpoint, read_checkpoint, read_step_table,
@@ -72,23 +73,25 @@ impl Recorder {
         n_dofs: usize,
         n_velocity: usize,
         flexible: bool,
-    ) -> Result<State, String> {
+    ) -> Result<State, SolveError> {
         let dir = self.checkpoints_dir();
-        let ck = latest_checkpoint(&dir)
-            .ok_or_else(|| format!("--restart: no checkpoint in {}", dir.display()))?;
-        let state = read_checkpoint(&ck, n_dofs, n_velocity, flexible)?;
+        let ck = latest_checkpoint(&dir).ok_or_else(|| {
+            SolveError::Input(format!("--restart: no checkpoint in {}", dir.display()))
+        })?;
+        let state =
+            read_checkpoint(&ck, n_dofs, n_velocity, flexible).map_err(SolveError::Input)?;
         let dt = self.dt;
         if (state.time - state.step as f64 * dt).abs() > 1e-9 * dt.max(1e-300) {
-            return Err(format!(
+            return Err(SolveError::Input(format!(
                 "{}: step {} at t = {} s does not fall on this case's steps of {dt} s",
                 ck.display(),
                 state.step,
                 state.time
-            ));
+            )));
         }
         let log = self.out.join("log.parquet");
         if log.exists() {
-            self.steps = read_step_table(&log)?;
+            self.steps = read_step_table(&log).map_err(SolveError::Input)?;
             self.steps.retain(|r| r.step <= state.step);
         }
         if !self.quiet {
@@ -110,9 +113,10 @@ impl Recorder {
         state: &State,
         restart: bool,
         transient: bool,
-    ) -> Result<(), String> {
-        std::fs::create_dir_all(&self.out)
-            .map_err(|e| format!("{}: cannot create: {e}", self.out.display()))?;
+    ) -> Result<(), SolveError> {
+        std::fs::create_dir_all(&self.out).map_err(|e| {
+            SolveError::Output(format!("{}: cannot create: {e}", self.out.display()))
+        })?;
         self.pvd = (0..=state.step)
             .map(|s| (s, format!("step_{s:06}.vtu")))
             .filter(|(s, file)| self.is_output(*s) && self.fields_dir().join(file).exists())
@@ -134,7 +138,7 @@ impl Recorder {
         state: &State,
         record: StepRecord,
         history: Vec<IterationRecord>,
-    ) -> Result<(), String> {
+    ) -> Result<(), SolveError> {
         self.iterations.extend(history);
         if !self.quiet {
             println!("{}", self.console_line(system, &record));
@@ -145,12 +149,13 @@ impl Recorder {
             let file = format!("step_{step:06}.vtu");
             self.write_fields(system, state, &file)?;
             self.pvd.push((state.time, format!("fields/{file}")));
-            write_pvd(&self.out.join("flow.pvd"), &self.pvd).map_err(|e| e.to_string())?;
+            write_pvd(&self.out.join("flow.pvd"), &self.pvd)
+                .map_err(|e| SolveError::Output(e.to_string()))?;
         }
         let every = self.output.checkpoint_every;
         if every > 0 && step.is_multiple_of(every) {
             write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), step), state)
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| SolveError::Output(e.to_string()))?;
         }
         self.write_logs()
     }
@@ -163,45 +168,48 @@ impl Recorder {
         state: &State,
         step: &TimeStep,
         diverged: Diverged,
-    ) -> String {
+    ) -> SolveError {
         self.iterations.extend(diverged.history);
         let file = format!("last_good_step_{:06}.vtu", state.step);
         let saved = self
             .write_fields(system, state, &file)
             .and_then(|_| {
                 write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), state.step), state)
-                    .map_err(|e| e.to_string())
+                    .map_err(|e| SolveError::Output(e.to_string()))
             })
             .and_then(|_| self.write_logs());
         if let Err(e) = saved {
             return e;
         }
-        format!(
-            "step {} (t = {} s) diverged: {}; the last good state (step {}) is in {} and {}",
-            step.step,
-            // Rounded to 1 ns: k Δt prints as 0.080835, not 0.08083499999999999.
-            (step.time * 1e9).round() / 1e9,
-            diverged.message,
-            state.step,
-            self.fields_dir().join(&file).display(),
-            self.checkpoints_dir().display()
-        )
+        SolveError::Diverged {
+            step: step.step,
+            time: (step.time * 1e9).round() / 1e9,
+            why: diverged.message,
+            last_good: state.step,
+            fields: self.fields_dir().join(&file),
+            checkpoints: self.checkpoints_dir(),
+        }
     }
 
-    fn write_fields(&self, system: &FlowSystem, state: &State, file: &str) -> Result<(), String> {
+    fn write_fields(
+        &self,
+        system: &FlowSystem,
+        state: &State,
+        file: &str,
+    ) -> Result<(), SolveError> {
         let grid = self.writer.grid(system, state);
         grid.write(&self.fields_dir().join(file))
-            .map_err(|e| e.to_string())
+            .map_err(|e| SolveError::Output(e.to_string()))
     }
 
-    fn write_logs(&self) -> Result<(), String> {
+    fn write_logs(&self) -> Result<(), SolveError> {
         let log = self.out.join("log.parquet");
         pipeline::table::write_parquet(&log, &mut step_table(&self.steps))
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| SolveError::Output(e.to_string()))?;
         // The residual history of a restarted run starts at the restart.
         let iterations = self.out.join("iterations.parquet");
         pipeline::table::write_parquet(&iterations, &mut iteration_table(&self.iterations))
-            .map_err(|e| e.to_string())
+            .map_err(|e| SolveError::Output(e.to_string()))
     }
 
     /// The step's line: iterations, residuals, flows, the wall's geometry, times, and the

@@ -5,6 +5,7 @@
 
 use crate::boundary::{faces_of, Conditions};
 use crate::defective::HeldModes;
+use crate::error::SolveError;
 use crate::fluid::{Fluid, Weights};
 use crate::motion::MeshMotion;
 use crate::nonlinear::Nonlinear;
@@ -67,13 +68,17 @@ impl<'m> Run<'m> {
         mesh: &'m TaggedMesh,
         sidecar: &Sidecar,
         paths: &RunPaths,
-    ) -> Result<Run<'m>, String> {
-        let sim = case.simulation_named(name)?.clone();
+    ) -> Result<Run<'m>, SolveError> {
+        let sim = case
+            .simulation_named(name)
+            .map_err(|e| SolveError::Input(e.to_string()))?
+            .clone();
         let fluid = Fluid::from(
             case.fluid
                 .expect("validated: a case with simulations has [fluid]"),
         );
-        let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)?;
+        let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)
+            .map_err(SolveError::Input)?;
         let solid = sim.wall.elastic().map(|w| Solid::from(*w));
         let system = FlowSystem::new(mesh, fluid, solid);
         let modes = HeldModes::new(&system, &conditions, solid.is_none());
@@ -83,7 +88,7 @@ impl<'m> Run<'m> {
         let motion = match solid {
             Some(_) => Some(
                 MeshMotion::new(mesh, &system.dofs, &|tag| conditions.mesh_held(tag))
-                    .map_err(|e| format!("mesh motion: {e}"))?,
+                    .map_err(SolveError::MeshMotion)?,
             ),
             None => None,
         };
@@ -133,7 +138,7 @@ impl<'m> Run<'m> {
     }
 
     /// Run to the end (or resume from the latest checkpoint with `restart`).
-    pub fn run(&mut self, restart: bool) -> Result<Summary, String> {
+    pub fn run(&mut self, restart: bool) -> Result<Summary, SolveError> {
         self.run_observed(restart, &mut |_| {})
     }
 
@@ -142,7 +147,7 @@ impl<'m> Run<'m> {
         &mut self,
         restart: bool,
         observe: &mut dyn FnMut(&State),
-    ) -> Result<Summary, String> {
+    ) -> Result<Summary, SolveError> {
         let began = Instant::now();
         let system = &self.system;
         let (n, nv, flexible) = (
@@ -236,21 +241,23 @@ pub fn run_simulation(
     paths: &RunPaths,
     restart: bool,
     quiet: bool,
-) -> Result<Summary, String> {
+) -> Result<Summary, SolveError> {
     let (volume, boundary) = (
         paths.mesh_dir.join("mesh.vtu"),
         paths.mesh_dir.join("boundary.vtu"),
     );
     for f in [&volume, &boundary] {
         if !f.exists() {
-            return Err(format!(
+            return Err(SolveError::Input(format!(
                 "{}: no such file; run the mesh stage first",
                 f.display()
-            ));
+            )));
         }
     }
-    let mesh = TaggedMesh::read(&volume, &boundary).map_err(|e| e.to_string())?;
-    let sidecar = Sidecar::read(&paths.geometry_dir.join("geometry.json"))?;
+    let mesh =
+        TaggedMesh::read(&volume, &boundary).map_err(|e| SolveError::Input(e.to_string()))?;
+    let sidecar = Sidecar::read(&paths.geometry_dir.join("geometry.json"))
+        .map_err(|e| SolveError::Input(e.to_string()))?;
     let mut run = Run::new(case, name, &mesh, &sidecar, paths)?;
     run.quiet = quiet;
     if !quiet {

@@ -1,6 +1,7 @@
 //! Where a fresh run starts (the case's `start`): at rest, from the steady flow under the
 //! conditions at t = 0, or from another simulation's checkpoint, carried over node by node.
 
+use crate::error::SolveError;
 use crate::output::{checkpoint_path, read_checkpoint};
 use crate::run::{Run, RunPaths};
 use crate::state::{State, StepRecord};
@@ -19,7 +20,7 @@ impl Run<'_> {
         name: &str,
         sidecar: &Sidecar,
         paths: &RunPaths,
-    ) -> Result<Option<State>, String> {
+    ) -> Result<Option<State>, SolveError> {
         match &self.sim.start {
             Start::Rest => Ok(None),
             Start::Steady => self.steady_start(case, name, sidecar, paths).map(Some),
@@ -39,7 +40,7 @@ impl Run<'_> {
         name: &str,
         sidecar: &Sidecar,
         paths: &RunPaths,
-    ) -> Result<State, String> {
+    ) -> Result<State, SolveError> {
         let t0 = Instant::now();
         let (start, record) = if self.system.solid.is_some() {
             let mut rigid_case = case.clone();
@@ -75,15 +76,20 @@ impl Run<'_> {
 
     /// The state of simulation `from.from` at `from.time`, from its checkpoint there, carried
     /// over node by node (`start = { from, time }`); the run's steps continue from it.
-    fn start_from(&self, case: &Case, from: &StartFrom, paths: &RunPaths) -> Result<State, String> {
+    fn start_from(
+        &self,
+        case: &Case,
+        from: &StartFrom,
+        paths: &RunPaths,
+    ) -> Result<State, SolveError> {
         let source = &case.simulation[&from.from];
         let file = start_checkpoint(case, from, &paths.mesh_dir);
         if !file.exists() {
-            return Err(format!(
+            return Err(SolveError::Input(format!(
                 "{}: no such file; start.from needs simulation {} run first",
                 file.display(),
                 from.from
-            ));
+            )));
         }
         let mesh = self.system.mesh;
         let flexible = source.wall.elastic().is_some();
@@ -94,7 +100,8 @@ impl Run<'_> {
         };
         // The source's numbering: a function of the mesh and its regions alone.
         let dofs = DofMap::new(mesh.points.len(), &mesh.tets, &mesh.regions, regions);
-        let saved = read_checkpoint(&file, dofs.n_dofs(), dofs.n_velocity(), flexible)?;
+        let saved = read_checkpoint(&file, dofs.n_dofs(), dofs.n_velocity(), flexible)
+            .map_err(SolveError::Input)?;
         let mut state = carry_over(
             &dofs,
             &saved,
@@ -116,7 +123,7 @@ impl Run<'_> {
     }
 
     /// The steady solve under the conditions at t = 0, from rest, and its log row.
-    fn steady_state(&mut self) -> Result<(State, StepRecord), String> {
+    fn steady_state(&mut self) -> Result<(State, StepRecord), SolveError> {
         let system = &self.system;
         let rest = State::rest(
             system.n_dofs(),
@@ -134,10 +141,7 @@ impl Run<'_> {
                 },
                 solved.record,
             )),
-            Err(d) => Err(format!(
-                "the steady start (start = \"steady\") at t = 0: {}",
-                d.message
-            )),
+            Err(d) => Err(SolveError::SteadyStart(d.message)),
         }
     }
 }

@@ -132,7 +132,7 @@ fn a_step_that_cannot_converge_stops_the_run_and_keeps_the_last_good_state() {
     let out = dir.join("coarse").join("pulse");
     let _ = std::fs::remove_dir_all(&out);
     let e = match run_simulation(&case, "pulse", &paths(&dir, "pulse"), false, true) {
-        Err(e) => e,
+        Err(e) => e.to_string(),
         Ok(_) => panic!("a run that cannot converge finished"),
     };
     println!("{e}");

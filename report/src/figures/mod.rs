@@ -11,7 +11,7 @@ mod validation;
 mod waveforms;
 
 use crate::plot;
-use crate::table::ReportError;
+use crate::table::{ReportError, Table};
 use crate::{Contents, FigureOut, Study, StudyCase};
 use pipeline::case::GeometryKind;
 use std::path::Path;
@@ -74,6 +74,25 @@ fn save(
         svg,
     });
     Ok(())
+}
+
+/// The table `file` of simulation `name` (relative to its folder) with `columns`, or None when
+/// it is missing, with figure `what` noted on the page as left out for that reason.
+fn read_or_note(
+    study: &Study,
+    c: &StudyCase,
+    name: &str,
+    file: &str,
+    columns: &[&str],
+    what: &str,
+    out: &mut Contents,
+) -> Result<Option<Table>, ReportError> {
+    let path = study.simulation_dir(&c.case, name).join(file);
+    let table = Table::read(&path, columns)?;
+    if table.is_none() {
+        missing(out, &format!("{what}, {} {name}", c.case.name), &path);
+    }
+    Ok(table)
 }
 
 fn missing(out: &mut Contents, what: &str, path: &Path) {

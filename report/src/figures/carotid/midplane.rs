@@ -2,9 +2,9 @@
 
 use crate::figures::carotid::spacing;
 use crate::figures::select::steady;
-use crate::figures::{missing, save, MM};
+use crate::figures::{read_or_note, save, MM};
 use crate::plot::{Field, FieldPanel, Mark, Scale};
-use crate::table::{ReportError, Table};
+use crate::table::ReportError;
 use crate::{Contents, Study, StudyCase};
 use pipeline::tables::midplane_pressure;
 use std::path::Path;
@@ -39,9 +39,6 @@ fn load(
     name: &str,
     out: &mut Contents,
 ) -> Result<Option<Midplane>, ReportError> {
-    let path = study
-        .simulation_dir(&c.case, name)
-        .join(midplane_pressure::PATH);
     let cols = [
         midplane_pressure::STEP,
         midplane_pressure::TIME,
@@ -52,8 +49,16 @@ fn load(
         midplane_pressure::PRESSURE,
         midplane_pressure::INSIDE,
     ];
-    let Some(t) = Table::read(&path, &cols)? else {
-        missing(out, &format!("Fig. 6, {} {name}", c.case.name), &path);
+    let Some(t) = read_or_note(
+        study,
+        c,
+        name,
+        midplane_pressure::PATH,
+        &cols,
+        "Fig. 6",
+        out,
+    )?
+    else {
         return Ok(None);
     };
     let steps = t.i64(midplane_pressure::STEP)?;

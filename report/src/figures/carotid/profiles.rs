@@ -1,9 +1,9 @@
 //! Fig. 5: the steady flow's axial velocity across sections A and B, along both lines.
 
 use crate::figures::select::steady;
-use crate::figures::{missing, save};
+use crate::figures::{read_or_note, save};
 use crate::plot::{LinePanel, Lines, Series};
-use crate::table::{ReportError, Table};
+use crate::table::ReportError;
 use crate::{Contents, Study, StudyCase};
 use pipeline::tables::profiles;
 use std::path::Path;
@@ -38,7 +38,6 @@ fn load(
     name: &str,
     out: &mut Contents,
 ) -> Result<Option<Profiles>, ReportError> {
-    let path = study.simulation_dir(&c.case, name).join(profiles::PATH);
     let cols = [
         profiles::SECTION,
         profiles::LINE,
@@ -49,8 +48,7 @@ fn load(
         profiles::AXIAL_VELOCITY,
         profiles::INSIDE,
     ];
-    let Some(t) = Table::read(&path, &cols)? else {
-        missing(out, &format!("Fig. 5, {} {name}", c.case.name), &path);
+    let Some(t) = read_or_note(study, c, name, profiles::PATH, &cols, "Fig. 5", out)? else {
         return Ok(None);
     };
     let (section, line, steps) = (

@@ -3,9 +3,9 @@
 
 use crate::figures::carotid::spacing;
 use crate::figures::select::{compared, period, step_near};
-use crate::figures::{missing, save, MM, SECTION_A_PHASE};
+use crate::figures::{read_or_note, save, MM, SECTION_A_PHASE};
 use crate::plot::{Field, FieldPanel, Mark, Scale};
-use crate::table::{ReportError, Table};
+use crate::table::ReportError;
 use crate::{Contents, Study, StudyCase};
 use pipeline::tables::secondary;
 use std::path::Path;
@@ -58,7 +58,6 @@ fn load(
     name: &'static str,
     out: &mut Contents,
 ) -> Result<Option<Section>, ReportError> {
-    let path = study.simulation_dir(&c.case, name).join(secondary::PATH);
     let cols = [
         secondary::SECTION,
         secondary::STEP,
@@ -72,8 +71,7 @@ fn load(
         secondary::SECONDARY_B,
         secondary::INSIDE,
     ];
-    let Some(t) = Table::read(&path, &cols)? else {
-        missing(out, &format!("Fig. 10, {} {name}", c.case.name), &path);
+    let Some(t) = read_or_note(study, c, name, secondary::PATH, &cols, "Fig. 10", out)? else {
         return Ok(None);
     };
     let (section, steps, time) = (

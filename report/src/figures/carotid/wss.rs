@@ -2,9 +2,9 @@
 //! flexible; Fig. 9 is the centre of the sinus alone, with the cycle means.
 
 use crate::figures::select::{compared, period};
-use crate::figures::{missing, save, CAROTID_SITES};
+use crate::figures::{read_or_note, save, CAROTID_SITES};
 use crate::plot::{LinePanel, Lines, Series};
-use crate::table::{ReportError, Table};
+use crate::table::ReportError;
 use crate::{Contents, Study, StudyCase};
 use pipeline::tables::wss_history;
 use std::collections::BTreeMap;
@@ -42,7 +42,6 @@ fn load(
     colour: usize,
     out: &mut Contents,
 ) -> Result<Option<History>, ReportError> {
-    let path = study.simulation_dir(&c.case, name).join(wss_history::PATH);
     let cols = [
         wss_history::SITE,
         wss_history::STEP,
@@ -50,8 +49,8 @@ fn load(
         wss_history::WSS_MAGNITUDE,
         wss_history::WSS_AXIAL,
     ];
-    let Some(t) = Table::read(&path, &cols)? else {
-        missing(out, &format!("Figs. 8–9, {} {name}", c.case.name), &path);
+    let Some(t) = read_or_note(study, c, name, wss_history::PATH, &cols, "Figs. 8–9", out)?
+    else {
         return Ok(None);
     };
     let (site, time, wss) = (

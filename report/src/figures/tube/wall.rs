@@ -1,9 +1,9 @@
 //! Fig. 3: the tube's radial wall displacement along its length at t = 8 ms.
 
 use crate::figures::select::{flexible_simulations, step_near};
-use crate::figures::{missing, save, MM, TUBE_INSTANT};
+use crate::figures::{read_or_note, save, MM, TUBE_INSTANT};
 use crate::plot::{LinePanel, Lines, Series};
-use crate::table::{ReportError, Table};
+use crate::table::ReportError;
 use crate::{Contents, Study, StudyCase};
 use pipeline::tables::wall_radial;
 use std::path::Path;
@@ -39,7 +39,6 @@ fn load(
     name: &str,
     out: &mut Contents,
 ) -> Result<Option<Wall>, ReportError> {
-    let path = study.simulation_dir(&c.case, name).join(wall_radial::PATH);
     let cols = [
         wall_radial::STEP,
         wall_radial::TIME,
@@ -47,8 +46,7 @@ fn load(
         wall_radial::RADIAL_DISPLACEMENT,
         wall_radial::REFERENCE_RADIAL_DISPLACEMENT,
     ];
-    let Some(t) = Table::read(&path, &cols)? else {
-        missing(out, &format!("Fig. 3, {} {name}", c.case.name), &path);
+    let Some(t) = read_or_note(study, c, name, wall_radial::PATH, &cols, "Fig. 3", out)? else {
         return Ok(None);
     };
     let (steps, times) = (t.i64(wall_radial::STEP)?, t.f64(wall_radial::TIME)?);

@@ -2,9 +2,9 @@
 //! speeds of the tube; its rows also go to the page's wave-speed and validation tables.
 
 use crate::figures::select::flexible_simulations;
-use crate::figures::{missing, save, MM};
+use crate::figures::{read_or_note, save, MM};
 use crate::plot::{self, LinePanel, Lines, Series};
-use crate::table::{ReportError, Table};
+use crate::table::ReportError;
 use crate::validation;
 use crate::{html, Contents, Study, StudyCase};
 use pipeline::tables::wave_speed;
@@ -95,7 +95,6 @@ fn load(
     name: &str,
     out: &mut Contents,
 ) -> Result<Option<Arrivals>, ReportError> {
-    let path = study.simulation_dir(&c.case, name).join(wave_speed::PATH);
     let columns = [
         wave_speed::STATION,
         wave_speed::Z,
@@ -104,8 +103,16 @@ fn load(
         wave_speed::REFERENCE_ARRIVAL_TIME,
         wave_speed::REFERENCE_SPEED,
     ];
-    let Some(t) = Table::read(&path, &columns)? else {
-        missing(out, &format!("wave speed, {} {name}", c.case.name), &path);
+    let Some(t) = read_or_note(
+        study,
+        c,
+        name,
+        wave_speed::PATH,
+        &columns,
+        "wave speed",
+        out,
+    )?
+    else {
         return Ok(None);
     };
     let (z, ta, speed) = (

@@ -162,7 +162,7 @@ fn womersley_wall_shear_stress_history_through_the_extraction() {
          [fluid]\ndensity = {rho}\nviscosity = {mu}\n\
          [simulation.womersley]\ntime = {{ dt = {dt:e}, end = {:e} }}\n\
          output = {{ every = 1, checkpoint_every = 0 }}\n\
-         solver = {{ linear = \"iterative\", nonlinear_tolerance = 1e-5 }}\n\
+         solver = {{ linear = \"frozen-lu\", nonlinear_tolerance = 1e-5 }}\n\
          boundary.inlet = {{ {flow} }}\nboundary.outlet = {{ {flow} }}\n",
         2.0 * r,
         2.0 * period

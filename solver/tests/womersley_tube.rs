@@ -86,7 +86,7 @@ fn run_womersley() -> Errors {
          [fluid]\ndensity = {rho}\nviscosity = {mu}\n\
          [simulation.womersley]\ntime = {{ dt = {dt:e}, end = {:e} }}\n\
          output = {{ every = 1000, checkpoint_every = 0 }}\n\
-         solver = {{ linear = \"iterative\", nonlinear_tolerance = 1e-5 }}\n\
+         solver = {{ linear = \"frozen-lu\", nonlinear_tolerance = 1e-5 }}\n\
          boundary.inlet = {{ {flow} }}\nboundary.outlet = {{ {flow} }}\n",
         2.0 * r,
         2.0 * steps_per_period as f64 * dt

@@ -166,7 +166,7 @@ fn write_outputs(
     let outputs = steps
         .par_iter()
         .map(|s| {
-            let out = sampling.step(s, dir)?;
+            let out = StepOutput::extract(sampling, s, dir)?;
             let k = done.fetch_add(1, Ordering::Relaxed) + 1;
             // About ten progress lines whatever the number of steps.
             if !options.quiet && (10 * k) / n_steps != (10 * (k - 1)) / n_steps {

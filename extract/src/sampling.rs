@@ -6,15 +6,12 @@ use crate::fields::{OutputStep, Snapshot};
 use crate::plan::{midplane_points, Placement, Plan};
 use crate::sample::Frame;
 use crate::sites::{self, Site};
-use crate::step::StepOutput;
 use crate::surface::WallShearRecovery;
 use crate::tube::TubeWall;
 use crate::{ExtractError, ExtractPaths, Options};
 use pipeline::case::{Case, GeometryKind, Simulation};
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
 use pipeline::sidecar::Sidecar;
-use pipeline::vtu::Field;
-use std::path::Path;
 
 /// What an extraction samples, fixed before its first step.
 pub struct Sampling {
@@ -30,7 +27,7 @@ pub struct Sampling {
     /// Whether the fields carry a displacement (the wall moves).
     pub moving: bool,
     /// Where the sample points are, when the mesh does not move.
-    fixed: Option<Placement>,
+    pub fixed: Option<Placement>,
 }
 
 impl Sampling {
@@ -113,42 +110,5 @@ impl Sampling {
             moving,
             fixed,
         })
-    }
-
-    /// Step `s`: its fields read, the sample points placed in its geometry, and its WSS on
-    /// the lumen written to `wall_shear/step_NNNNNN.vtu` in `dir`.
-    pub fn step(&self, s: &OutputStep, dir: &Path) -> Result<StepOutput, ExtractError> {
-        let snap = Snapshot::read(&self.mesh, s)?;
-        let owned;
-        let placed = match &self.fixed {
-            Some(p) => p,
-            None => {
-                owned = self.plan.place(snap.current_mesh(&self.mesh));
-                &owned
-            }
-        };
-        let out = StepOutput::new(&snap, placed, self);
-        let surface = self.recovery.lumen.grid(
-            &snap.positions,
-            vec![
-                Field::real(
-                    "wss",
-                    3,
-                    out.wss.iter().flat_map(|w| [w.x, w.y, w.z]).collect(),
-                ),
-                Field::real(
-                    "wss_magnitude",
-                    1,
-                    out.wss.iter().map(|w| w.norm()).collect(),
-                ),
-            ],
-        );
-        let file = dir
-            .join("wall_shear")
-            .join(format!("step_{:06}.vtu", s.step));
-        surface
-            .write(&file)
-            .map_err(|e| ExtractError::output(&file, e))?;
-        Ok(out)
     }
 }

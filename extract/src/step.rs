@@ -1,7 +1,7 @@
 //! What one output step contributes: the wall shear stress on the lumen, the rows of the
 //! sampled tables, and the values the run's own tables are made of.
 
-use crate::fields::Snapshot;
+use crate::fields::{OutputStep, Snapshot};
 use crate::openings;
 use crate::plan::Placement;
 use crate::sampling::Sampling;
@@ -9,6 +9,7 @@ use crate::table::{Table, Value};
 use crate::ExtractError;
 use nalgebra::Vector3;
 use pipeline::tables;
+use pipeline::vtu::Field;
 use std::path::Path;
 use Value::{B, F, S, U};
 
@@ -73,6 +74,47 @@ pub struct StepOutput {
 }
 
 impl StepOutput {
+    /// Step `s` of `sampling`: its fields read, the sample points placed in its geometry, and its WSS on
+    /// the lumen written to `wall_shear/step_NNNNNN.vtu` in `dir`.
+    pub fn extract(
+        sampling: &Sampling,
+        s: &OutputStep,
+        dir: &Path,
+    ) -> Result<StepOutput, ExtractError> {
+        let snap = Snapshot::read(&sampling.mesh, s)?;
+        let owned;
+        let placed = match &sampling.fixed {
+            Some(p) => p,
+            None => {
+                owned = sampling.plan.place(snap.current_mesh(&sampling.mesh));
+                &owned
+            }
+        };
+        let out = StepOutput::new(&snap, placed, sampling);
+        let surface = sampling.recovery.lumen.grid(
+            &snap.positions,
+            vec![
+                Field::real(
+                    "wss",
+                    3,
+                    out.wss.iter().flat_map(|w| [w.x, w.y, w.z]).collect(),
+                ),
+                Field::real(
+                    "wss_magnitude",
+                    1,
+                    out.wss.iter().map(|w| w.norm()).collect(),
+                ),
+            ],
+        );
+        let file = dir
+            .join("wall_shear")
+            .join(format!("step_{:06}.vtu", s.step));
+        surface
+            .write(&file)
+            .map_err(|e| ExtractError::output(&file, e))?;
+        Ok(out)
+    }
+
     /// Everything step `snap` contributes, given where the sample points are in its geometry.
     pub fn new(snap: &Snapshot, placed: &Placement, sampling: &Sampling) -> StepOutput {
         let plan = &sampling.plan;

@@ -4,7 +4,7 @@
 
 use crate::table::{ReportError, Table};
 use crate::{Contents, Study, StudyCase};
-use pipeline::case::{Case, GeometryKind, LinearMethod, Signal, Start, VelocityProfile};
+use pipeline::case::{Case, GeometryKind, Signal, Start, VelocityProfile};
 use std::fmt::Write;
 
 pub struct WaveSpeedRow {
@@ -349,11 +349,7 @@ fn wall_text(s: &pipeline::case::Simulation) -> String {
 fn solver_text(v: &pipeline::case::SolverSettings) -> String {
     format!(
         "{}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, upwind {}",
-        match v.linear {
-            LinearMethod::Iterative => "iterative",
-            LinearMethod::FrozenLu => "frozen-lu",
-            LinearMethod::Direct => "direct",
-        },
+        v.linear.name(),
         v.linear_tolerance,
         v.nonlinear_tolerance,
         v.max_nonlinear,

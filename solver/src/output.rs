@@ -7,6 +7,7 @@
 
 use crate::state::{IterationRecord, State, StepRecord};
 use crate::system::FlowSystem;
+use pipeline::case::LinearMethod;
 use pipeline::mesh::TET10_EDGES;
 use pipeline::tables::{iterations, log};
 use pipeline::vtu::{Field, Grid, VTK_QUADRATIC_TETRA};
@@ -191,7 +192,7 @@ pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
         .str()
         .map_err(bad)?
         .into_no_null_iter()
-        .map(crate::strategy::named)
+        .map(|n| LinearMethod::named(n).map(LinearMethod::name))
         .collect::<Option<_>>()
         .ok_or_else(|| {
             format!(

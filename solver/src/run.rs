@@ -92,13 +92,7 @@ impl<'m> Run<'m> {
             ),
             None => None,
         };
-        let nonlinear = Nonlinear::new(
-            &system,
-            sim.solver,
-            (linear, strategy::name(method)),
-            modes,
-            motion,
-        );
+        let nonlinear = Nonlinear::new(&system, sim.solver, (linear, method.name()), modes, motion);
         let integrator = sim.time.map(|t| Integrator::new(t.dt, t.rho_inf));
         let n_steps = sim
             .time
@@ -219,7 +213,7 @@ impl<'m> Run<'m> {
         let note = match self.linear_note {
             Some(why) => format!(
                 " (linear = \"{}\" in the case: {why})",
-                strategy::name(self.sim.solver.linear)
+                self.sim.solver.linear.name()
             ),
             None => String::new(),
         };

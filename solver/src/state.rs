@@ -37,11 +37,6 @@ impl State {
         }
     }
 
-    /// Whether the state carries a flexible wall's histories.
-    pub fn is_flexible(&self) -> bool {
-        !self.wall_acceleration.is_empty()
-    }
-
     /// The state after `step` converged to `solution` with the mesh at `displacement`: each
     /// side's acceleration by eq. (10) with its own γ, from the same velocity. A steady step
     /// keeps the accelerations.

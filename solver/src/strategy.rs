@@ -42,27 +42,6 @@ pub fn choose(method: LinearMethod, flexible: bool) -> (LinearMethod, Option<&'s
     }
 }
 
-/// The name of a strategy as a case file writes it.
-pub fn name(method: LinearMethod) -> &'static str {
-    match method {
-        LinearMethod::Iterative => "iterative",
-        LinearMethod::FrozenLu => "frozen-lu",
-        LinearMethod::Direct => "direct",
-    }
-}
-
-/// The strategy a case file's `name` names.
-pub fn named(name: &str) -> Option<&'static str> {
-    [
-        LinearMethod::Iterative,
-        LinearMethod::FrozenLu,
-        LinearMethod::Direct,
-    ]
-    .map(self::name)
-    .into_iter()
-    .find(|n| *n == name)
-}
-
 /// The solver of `method` for `system`; `pressure_fixed` are the fluid vertices where the
 /// pressure level is set (the block preconditioner's Laplacian holds them).
 pub fn build(

@@ -17,6 +17,28 @@ pub enum LinearMethod {
     Direct,
 }
 
+impl LinearMethod {
+    pub const ALL: [LinearMethod; 3] = [
+        LinearMethod::Iterative,
+        LinearMethod::FrozenLu,
+        LinearMethod::Direct,
+    ];
+
+    /// The method's name as a case file writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            LinearMethod::Iterative => "iterative",
+            LinearMethod::FrozenLu => "frozen-lu",
+            LinearMethod::Direct => "direct",
+        }
+    }
+
+    /// The method a case file's `name` names.
+    pub fn named(name: &str) -> Option<LinearMethod> {
+        LinearMethod::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverSettings {

@@ -39,10 +39,10 @@ fn main() {
             }
         }
     }
-    let mut motion = MeshMotion::new(&mesh, &system.dofs, &|_| [true; 3]).expect("extension");
+    let motion = MeshMotion::new(&mesh, &system.dofs, &|_| [true; 3]).expect("extension");
     for &s in &scales {
         let mut d: Vec<f64> = wall.iter().map(|w| s * w).collect();
-        motion.extend(&mut d).expect("extension solve");
+        motion.extend(&mut d);
         let (jmin, cell) = system.min_jacobian(&d);
         println!("scale {s}: min det J/det J_ref {jmin:.4} (cell {cell})");
     }

@@ -3,7 +3,8 @@
 //! linear solves hold a mode's unknowns fixed; a scalar equation per mode moves its amplitude.
 
 use crate::boundary::Conditions;
-use crate::linear::LinearSolver;
+use crate::coupling::MeshCoupling;
+use crate::linear::{coupled_product, LinearSolver};
 use crate::system::{FlowSystem, Imposed};
 use fem::sparsity::SparsityPattern;
 
@@ -181,6 +182,7 @@ impl HeldModes {
         &self,
         pattern: &SparsityPattern,
         values: &[f64],
+        coupling: Option<&MeshCoupling>,
         fixed: &[bool],
         linear: &mut dyn LinearSolver,
     ) -> Result<(Vec<Vec<f64>>, usize), String> {
@@ -191,13 +193,18 @@ impl HeldModes {
             let mut mode = vec![0.0; n];
             m.add(&mut mode, 1.0);
             let mut b = vec![0.0; n];
-            pattern.mul(values, &mode, &mut b);
+            match coupling {
+                Some(c) => coupled_product(pattern, values, c, &mode, &mut b),
+                None => pattern.mul(values, &mode, &mut b),
+            }
             for (bi, &f) in b.iter_mut().zip(fixed) {
                 *bi = if f { 0.0 } else { -*bi };
             }
-            let mut z = linear
-                .solve(pattern, values, &b)
-                .map_err(|e| e.to_string())?;
+            let mut z = match coupling {
+                Some(c) => linear.solve_coupled(pattern, values, c, &b),
+                None => linear.solve(pattern, values, &b),
+            }
+            .map_err(|e| e.to_string())?;
             its += linear.iterations();
             for (zi, p) in z.iter_mut().zip(&mode) {
                 *zi += p;
@@ -208,16 +215,33 @@ impl HeldModes {
     }
 
     /// The amplitudes' update δa (eq. 21) that makes the held modes' equations hold for
-    /// x + dx + Σ δa_j z_j to first order: S δa = g − c, S_ij = e_i(A z_j), c_i = e_i(A dx),
-    /// e_i the equation of mode i on the rows as assembled.
+    /// x + dx + Σ δa_j z_j to first order: S δa = g − c, S_ij = e_i(J z_j), c_i = e_i(J dx),
+    /// e_i the equation of mode i on the rows as assembled, J = A plus the mesh motion's
+    /// `coupling` (eq. 27) when Newton runs on a moving mesh.
     pub fn amplitude_update(
         &self,
         pattern: &SparsityPattern,
         kept: &[ModeRows],
+        coupling: Option<&MeshCoupling>,
         responses: &[Vec<f64>],
         dx: &[f64],
     ) -> Result<Vec<f64>, String> {
         let m = self.modes.len();
+        // e_i(C E S y) for each response and dx: the coupling's rows as assembled.
+        let coupled = |y: &[f64]| -> Vec<f64> {
+            match coupling {
+                Some(c) => {
+                    let t = c.product(y);
+                    self.modes
+                        .iter()
+                        .map(|mode| mode.equation.iter().map(|&(d, w)| w * t[d]).sum())
+                        .collect()
+                }
+                None => vec![0.0; m],
+            }
+        };
+        let coupled_z: Vec<Vec<f64>> = responses.iter().map(|z| coupled(z)).collect();
+        let coupled_dx = coupled(dx);
         // A resistance's term R q² a, whose rows the held equations leave out of A, acts on
         // the mode's own amplitude: z_j has amplitude δ_ij on mode i.
         let s = nalgebra::DMatrix::from_fn(m, m, |i, j| {
@@ -227,10 +251,10 @@ impl HeldModes {
             } else {
                 0.0
             };
-            mode.product(pattern, &kept[i], &responses[j]) + series
+            mode.product(pattern, &kept[i], &responses[j]) + coupled_z[j][i] + series
         });
         let rhs = nalgebra::DVector::from_fn(m, |i, _| {
-            kept[i].residual - self.modes[i].product(pattern, &kept[i], dx)
+            kept[i].residual - self.modes[i].product(pattern, &kept[i], dx) - coupled_dx[i]
         });
         s.lu()
             .solve(&rhs)

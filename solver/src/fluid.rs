@@ -102,13 +102,24 @@ impl History {
 
 /// Streamline-upwind parameter τ = α h_e/(2|β|_e) of eq. (5) for one element.
 pub fn upwind_tau(fluid: &Fluid, volume: f64, mean_speed: f64) -> f64 {
+    upwind_tau_derivatives(fluid, volume, mean_speed).0
+}
+
+/// τ of eq. (5) and its derivatives in the element's volume V and mean speed s = |β|_e. With
+/// h = (6V/π)^⅓: τ = ρh²/(24μ) below γ_e = 3 (independent of s), τ = h/(4s) above.
+pub fn upwind_tau_derivatives(fluid: &Fluid, volume: f64, mean_speed: f64) -> (f64, f64, f64) {
     if mean_speed <= 0.0 {
-        return 0.0;
+        return (0.0, 0.0, 0.0);
     }
     let h = (6.0 * volume / std::f64::consts::PI).cbrt();
     let peclet = fluid.density * mean_speed * h / (2.0 * fluid.viscosity);
     let alpha = if peclet < 3.0 { peclet / 6.0 } else { 0.5 };
-    alpha * h / (2.0 * mean_speed)
+    let tau = alpha * h / (2.0 * mean_speed);
+    if peclet < 3.0 {
+        (tau, 2.0 * tau / (3.0 * volume), 0.0)
+    } else {
+        (tau, tau / (3.0 * volume), -tau / mean_speed)
+    }
 }
 
 /// The element's unknown of velocity component `c` at node `node`. Local dof order of a fluid
@@ -129,11 +140,12 @@ pub fn p(vertex: usize) -> usize {
 /// current, with advecting velocity `beta` at its 10 nodes, the last step's state `old` and
 /// body force `force(x)`. The caller sets `local.dofs`.
 ///
-/// With `newton = Some(v_k)` (the current iterate at the nodes) the matrix also carries the
-/// derivative of the convection term in its advected velocity, c_f ρ (w̃, δv·∇v_k), and the
-/// right-hand side the same term applied to v_k, so that b − A x_k is still the residual of
-/// the iterate while A δ = b − A x_k is a Newton step (the dependence of w̃ and τ on the
-/// velocity is not differentiated).
+/// With `newton = Some(v_k)` (the current iterate at the nodes, β = v_k − v_m) the matrix also
+/// carries the rest of the residual's derivative in v at a fixed mesh (eq. 23): convection's,
+/// new and history, in its advected velocity, ρ (w̃, δv·∇(c_f v_k + α_f vⁿ)), and the upwind
+/// weight's, ρ (δw̃, β·∇(c_f v_k + α_f vⁿ)) with δw̃ = δτ β·∇w + τ δv·∇w; the right-hand side
+/// gains the same terms applied to v_k, so that b − A x_k is still the residual of the iterate
+/// while A δ = b − A x_k is a Newton step.
 ///
 /// The velocity block is (scalar 10 × 10) ⊗ I₃ plus the transpose part of the symmetric
 /// gradient, μ c_f (∂_c w_a, ∂_a v_c); both come from per-point sums: the scalar part
@@ -164,12 +176,13 @@ pub fn fluid_element(
         }
         b
     };
-    let tau = if w.upwind {
-        let volume: f64 = ev.dx.iter().sum();
+    let volume: f64 = ev.dx.iter().sum();
+    let (tau, dtau_ds) = if w.upwind {
         let mean = (0..nq).map(|q| beta_at(q).norm() * ev.dx[q]).sum::<f64>() / volume;
-        upwind_tau(fluid, volume, mean)
+        let (tau, _, dtau_ds) = upwind_tau_derivatives(fluid, volume, mean);
+        (tau, dtau_ds)
     } else {
-        0.0
+        (0.0, 0.0)
     };
     let history = w.mass != 0.0 || w.explicit != 0.0;
     let mut scalar = [[0.0; 10]; 10];
@@ -179,8 +192,12 @@ pub fn fluid_element(
     let mut pending: Option<([f64; 30], [f64; 30])> = None;
     let mut div = [[0.0; 4]; 30]; // −(∂_a N_i, L_k)
     let mut rhs = [0.0; 30];
-    // Newton's block: K_(i,a)(j,c) = Σ_q c_f ρ dx w̃_i N_j ∂_c v_k,a.
+    // Newton's block: K_(i,a)(j,c) = Σ_q ρ dx [w̃_i N_j ∂_c ṽ_a + τ N_j ∂_c N_i (β·∇ṽ)_a], with
+    // ṽ = c_f v_k + α_f vⁿ; the mean speed's part of δτ is added after the loop, from
+    // U_(i,a) = Σ_q ρ dx (β·∇N_i)(β·∇ṽ)_a and ∂s/∂v_(j,c) = Σ_q β̂_c N_j dx / V.
     let mut newton_block = [[0.0; 30]; 30];
+    let mut upwind_sum = [[0.0; 3]; 10];
+    let mut ds_dv = [[0.0; 3]; 10];
     for q in 0..nq {
         let dx = ev.dx[q];
         let n2 = &reference.p2[q];
@@ -200,23 +217,32 @@ pub fn fluid_element(
             }
         }
         if let Some(vk) = newton {
+            // ∇ṽ, (∇ṽ)_ac = ∂_c ṽ_a, and the convection β·∇ṽ it gives.
             let mut grad = nalgebra::Matrix3::zeros();
-            let mut value = Vector3::zeros();
             for a in 0..10 {
-                grad += vk[a] * g2[a].transpose(); // (∇v_k)_ac = ∂_c v_k,a
-                value += vk[a] * n2[a];
+                grad += (w.implicit * vk[a] + w.explicit * old.velocity[a]) * g2[a].transpose();
             }
-            let conv = grad * value; // (v_k·∇)v_k
+            let conv = grad * b;
+            let rdx = rho * dx;
             for i in 0..10 {
-                let ci = cc * wt[i];
+                let ci = rdx * wt[i];
                 for a in 0..3 {
-                    rhs[v(i, a)] += ci * conv[a];
                     let row = &mut newton_block[v(i, a)];
                     for j in 0..10 {
                         let cij = ci * n2[j];
+                        let uij = rdx * tau * n2[j] * conv[a];
                         for c in 0..3 {
-                            row[v(j, c)] += cij * grad[(a, c)];
+                            row[v(j, c)] += cij * grad[(a, c)] + uij * g2[i][c];
                         }
+                    }
+                    upwind_sum[i][a] += rdx * bg[i] * conv[a];
+                }
+            }
+            let speed = b.norm();
+            if dtau_ds != 0.0 && speed > 0.0 {
+                for j in 0..10 {
+                    for c in 0..3 {
+                        ds_dv[j][c] += b[c] / speed * n2[j] * dx / volume;
                     }
                 }
             }
@@ -294,11 +320,22 @@ pub fn fluid_element(
             }
         }
     }
-    if newton.is_some() {
+    if let Some(vk) = newton {
+        for i in 0..10 {
+            for a in 0..3 {
+                for j in 0..10 {
+                    for c in 0..3 {
+                        newton_block[v(i, a)][v(j, c)] += dtau_ds * upwind_sum[i][a] * ds_dv[j][c];
+                    }
+                }
+            }
+        }
+        let xk: [f64; 30] = std::array::from_fn(|k| vk[k / 3][k % 3]);
         for r in 0..30 {
             for c in 0..30 {
                 m[r * N + c] += newton_block[r][c];
             }
+            rhs[r] += (0..30).map(|c| newton_block[r][c] * xk[c]).sum::<f64>();
         }
     }
     for r in 0..30 {
@@ -495,9 +532,10 @@ mod newton_tests {
     use super::*;
     use fem::quadrature::QuadratureRule;
 
-    /// The element residual R(x) = A(v) x − b(v) of the Picard form, advected by its own
-    /// velocity; Newton's matrix must be its derivative (upwinding off: τ and w̃ are not
-    /// differentiated). Checked against central differences in every direction.
+    /// The element residual R(x) = A(β) x − b(β) of the Picard form, advected by β = v − v_m;
+    /// Newton's matrix must be its derivative in v, with upwinding on (τ's two branches: a slow
+    /// and a fast flow), the αf history nonzero and a moving mesh. Checked against central
+    /// differences in every direction.
     #[test]
     fn newton_matrix_is_the_derivative_of_the_residual() {
         let reference = ReferenceValues::new(QuadratureRule::tet_symmetric(5));
@@ -510,25 +548,44 @@ mod newton_tests {
         };
         let w = Weights {
             mass: 50.0,
-            history: 0.0,
+            history: -0.3,
             implicit: 0.7,
-            explicit: 0.0,
-            upwind: false,
+            explicit: 0.3,
+            upwind: true,
         };
+        for speed in [1e-5, 0.3] {
+            newton_matches(&reference, &ev, &fluid, &w, speed);
+        }
+    }
+
+    fn newton_matches(
+        reference: &ReferenceValues,
+        ev: &ElementValues,
+        fluid: &Fluid,
+        w: &Weights,
+        speed: f64,
+    ) {
+        let old = History {
+            velocity: std::array::from_fn(|a| speed * Vector3::new(0.5, 0.1 * a as f64, -0.2)),
+            acceleration: std::array::from_fn(|a| Vector3::new(0.3, -0.1, 0.05 * a as f64)),
+        };
+        let vm: [Vector3<f64>; 10] =
+            std::array::from_fn(|a| speed * Vector3::new(0.05 * a as f64, -0.1, 0.02));
         let velocity = |x: &[f64]| -> [Vector3<f64>; 10] {
             std::array::from_fn(|a| Vector3::new(x[3 * a], x[3 * a + 1], x[3 * a + 2]))
         };
         let residual = |x: &[f64]| -> Vec<f64> {
             let mut local = LocalSystem::default();
             let v = velocity(x);
+            let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| v[a] - vm[a]);
             fluid_element(
-                &reference,
-                &ev,
-                &v,
-                &History::ZERO,
+                reference,
+                ev,
+                &beta,
+                &old,
                 None,
-                &fluid,
-                &w,
+                fluid,
+                w,
                 |_| Vector3::new(1.0, 2.0, 3.0),
                 &mut local,
             );
@@ -542,18 +599,19 @@ mod newton_tests {
                 .collect()
         };
         let x: Vec<f64> = (0..34)
-            .map(|k| 0.3 * ((k * 7 % 11) as f64 / 11.0 - 0.4))
+            .map(|k| speed * (0.6 + (k * 7 % 11) as f64 / 11.0 - 0.4))
             .collect();
         let v = velocity(&x);
+        let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| v[a] - vm[a]);
         let mut jac = LocalSystem::default();
         fluid_element(
-            &reference,
-            &ev,
-            &v,
-            &History::ZERO,
+            reference,
+            ev,
+            &beta,
+            &old,
             Some(&v),
-            &fluid,
-            &w,
+            fluid,
+            w,
             |_| Vector3::new(1.0, 2.0, 3.0),
             &mut jac,
         );
@@ -566,7 +624,7 @@ mod newton_tests {
         for (a, b) in r0.iter().zip(&rj) {
             assert!((a - b).abs() < 1e-10 * scale, "{a} vs {b}");
         }
-        let eps = 1e-6;
+        let eps = 1e-6 * speed;
         let mut worst: f64 = 0.0;
         let mut largest: f64 = 0.0;
         for j in 0..34 {
@@ -582,7 +640,7 @@ mod newton_tests {
         }
         assert!(
             worst < 1e-6 * largest,
-            "Jacobian off by {worst:e} (entries up to {largest:e})"
+            "speed {speed}: Jacobian off by {worst:e} (entries up to {largest:e})"
         );
     }
 }

@@ -7,7 +7,7 @@
 //! Stokes-dominated operator, S̃⁻¹ = −μ M_p⁻¹ (M_p the lumped P1 pressure mass), or for small
 //! time steps the Cahouet–Chabard combination −(μ M_p⁻¹ + ρ c_m L_p⁻¹) ([`Schur`]).
 
-use crate::linear::{LinearError, LinearSolver, LuFactor};
+use crate::linear::{coupled_product, Coupling, LinearError, LinearSolver, LuFactor};
 use fem::sparsity::{row_dot, SparsityPattern};
 use rayon::prelude::*;
 
@@ -714,12 +714,44 @@ fn gram_schmidt_pass(v: &[Vec<f64>], w: &mut [f64], h: &mut [f64]) {
 }
 
 impl<P: Preconditioner> LinearSolver for Fgmres<P> {
-    /// Orthogonalisation by classical Gram–Schmidt with one reorthogonalisation (CGS2: as
-    /// stable as modified Gram–Schmidt, two parallel sweeps instead of 2k sequential ones).
     fn solve(
         &mut self,
         pattern: &SparsityPattern,
         values: &[f64],
+        b: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
+        self.solve_operator(&|x: &[f64], y: &mut [f64]| pattern.mul(values, x, y), b)
+    }
+
+    fn solve_coupled(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        coupling: &dyn Coupling,
+        b: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
+        self.solve_operator(
+            &|x: &[f64], y: &mut [f64]| coupled_product(pattern, values, coupling, x, y),
+            b,
+        )
+    }
+
+    fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = tolerance;
+    }
+}
+
+impl<P: Preconditioner> Fgmres<P> {
+    /// Solves A x = b for the operator `apply` (y = A x). Orthogonalisation by classical
+    /// Gram–Schmidt with one reorthogonalisation (CGS2: as stable as modified Gram–Schmidt, two
+    /// parallel sweeps instead of 2k sequential ones).
+    pub fn solve_operator(
+        &mut self,
+        apply: &(dyn Fn(&[f64], &mut [f64]) + Sync),
         b: &[f64],
     ) -> Result<Vec<f64>, LinearError> {
         let n = b.len();
@@ -739,7 +771,7 @@ impl<P: Preconditioner> LinearSolver for Fgmres<P> {
         let mut hk = vec![0.0; m + 1];
         self.iterations = 0;
         loop {
-            pattern.mul(values, &x, &mut r);
+            apply(&x, &mut r);
             r.par_iter_mut()
                 .zip(b.par_iter())
                 .with_min_len(CHUNK)
@@ -764,7 +796,7 @@ impl<P: Preconditioner> LinearSolver for Fgmres<P> {
                 let mut zk = take(&mut spare);
                 self.preconditioner.apply(&v[k], &mut zk);
                 let mut w = take(&mut spare);
-                pattern.mul(values, &zk, &mut w);
+                apply(&zk, &mut w);
                 z.push(zk);
                 hk[..=k + 1].iter_mut().for_each(|h| *h = 0.0);
                 gram_schmidt_pass(&v, &mut w, &mut hk[..=k]);
@@ -810,7 +842,7 @@ impl<P: Preconditioner> LinearSolver for Fgmres<P> {
                 axpy(*yj, &z[j], &mut x);
             }
             if self.iterations >= self.max_iterations {
-                pattern.mul(values, &x, &mut r);
+                apply(&x, &mut r);
                 let res = b
                     .iter()
                     .zip(&r)
@@ -827,14 +859,6 @@ impl<P: Preconditioner> LinearSolver for Fgmres<P> {
                 });
             }
         }
-    }
-
-    fn iterations(&self) -> usize {
-        self.iterations
-    }
-
-    fn set_tolerance(&mut self, tolerance: f64) {
-        self.tol = tolerance;
     }
 }
 

@@ -21,6 +21,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod boundary;
+pub mod coupling;
 pub mod defective;
 pub mod error;
 pub mod fluid;
@@ -31,6 +32,7 @@ pub mod nonlinear;
 pub mod output;
 pub mod recorder;
 pub mod run;
+pub mod shape;
 pub mod start;
 pub mod state;
 pub mod strategy;

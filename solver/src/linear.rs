@@ -31,6 +31,17 @@ pub trait LinearSolver {
         rhs: &[f64],
     ) -> Result<Vec<f64>, LinearError>;
 
+    /// Solves (A + C) x = b, A given by `pattern` and `values` and C by `coupling`, which
+    /// only an iterative solve applies: A alone preconditions it (a direct strategy's fresh
+    /// LU of A, an iterative one's preconditioner).
+    fn solve_coupled(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        coupling: &dyn Coupling,
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError>;
+
     /// The iterations of the last solve (a direct solve counts one).
     fn iterations(&self) -> usize {
         1
@@ -44,10 +55,36 @@ pub trait LinearSolver {
     fn renew(&mut self, _mass_weight: f64) {}
 }
 
+/// A linear operator added to a sparse matrix that is not itself stored as one: the mesh
+/// motion's part of Newton's matrix (eq. 27), dense through the mesh extension.
+pub trait Coupling: Sync {
+    /// y += C x.
+    fn add_product(&self, x: &[f64], y: &mut [f64]);
+}
+
+/// y = A x + C x.
+pub fn coupled_product(
+    pattern: &SparsityPattern,
+    values: &[f64],
+    coupling: &dyn Coupling,
+    x: &[f64],
+    y: &mut [f64],
+) {
+    pattern.mul(values, x, y);
+    coupling.add_product(x, y);
+}
+
 /// Sparse LU with partial pivoting (UMFPACK): a fresh factorisation per solve, for small
 /// problems and as the reference the iterative solvers are tested against.
 #[derive(Debug, Default)]
-pub struct DirectLu;
+pub struct DirectLu {
+    tol: Option<f64>,
+    iterations: usize,
+}
+
+/// The relative residual a direct strategy's coupled solves (FGMRES on a fresh LU) stop at
+/// unless told otherwise.
+const DIRECT_COUPLED_TOLERANCE: f64 = 1e-12;
 
 impl LinearSolver for DirectLu {
     fn solve(
@@ -56,7 +93,38 @@ impl LinearSolver for DirectLu {
         values: &[f64],
         rhs: &[f64],
     ) -> Result<Vec<f64>, LinearError> {
+        self.iterations = 1;
         Ok(LuFactor::new(pattern, values)?.solve(rhs))
+    }
+
+    fn solve_coupled(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        coupling: &dyn Coupling,
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
+        let mut fgmres = crate::krylov::Fgmres {
+            preconditioner: LuFactor::new(pattern, values)?,
+            restart: 200,
+            tol: self.tol.unwrap_or(DIRECT_COUPLED_TOLERANCE),
+            max_iterations: 2000,
+            iterations: 0,
+        };
+        let x = fgmres.solve_operator(
+            &|x: &[f64], y: &mut [f64]| coupled_product(pattern, values, coupling, x, y),
+            rhs,
+        )?;
+        self.iterations = fgmres.iterations;
+        Ok(x)
+    }
+
+    fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = Some(tolerance);
     }
 }
 
@@ -87,5 +155,11 @@ impl LuFactor {
         self.0
             .solve_into(rhs, x)
             .unwrap_or_else(|e| panic!("LU solve of {} unknowns: {e}", self.0.n()));
+    }
+}
+
+impl crate::krylov::Preconditioner for LuFactor {
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        self.solve_into(r, z);
     }
 }

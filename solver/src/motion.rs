@@ -18,9 +18,12 @@
 //! The openings are held: all components with clamped wall ends, the normal component only
 //! with sliding ends (the openings' normals then lie along coordinate axes, so that is one
 //! component). Lumen nodes take the wall's displacement, which wins on the rims.
+//!
+//! The matrix is factored once per run (UMFPACK): the extension is solved at every iteration
+//! of a step, and inside every Krylov iteration of Newton's solve (eq. 27), where an
+//! iterative solve would have to be exact to keep the operator fixed.
 
-use crate::krylov::{Fgmres, Ilu0, Preconditioner};
-use crate::linear::{LinearError, LinearSolver};
+use crate::linear::{LinearError, LuFactor};
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
@@ -28,35 +31,23 @@ use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 
-/// Relative tolerance of the extension's solves: its error is a displacement of the mesh's
-/// interior, which moves where the flow is computed but not the interface, so 1e-10 of the
-/// wall's displacement is far below the discretisation error.
-const TOLERANCE: f64 = 1e-10;
-
+/// The extension on a run's fluid mesh, with its matrix factored once: each solve, the
+/// extension of an iterate's wall and Newton's product with the wall's motion (eq. 27), is
+/// then one pair of triangular sweeps.
 pub struct MeshMotion {
     /// The fluid's nodes, numbered for the extension (velocity block only).
     dofs: DofMap,
-    pattern: SparsityPattern,
-    values: Vec<f64>,
     /// Rows held, and for each whether it takes the wall's displacement (the lumen) or 0.
     held: Vec<(usize, Held)>,
     /// The system's velocity unknown of each extension unknown.
     to_system: Vec<usize>,
-    solver: Fgmres<Ilu0>,
-    /// The last extension, the start of the next solve.
-    last: Vec<f64>,
+    lu: LuFactor,
 }
 
 #[derive(Debug, Clone, Copy)]
 enum Held {
     Wall,
     Zero,
-}
-
-impl Preconditioner for Ilu0 {
-    fn apply(&self, r: &[f64], z: &mut [f64]) {
-        self.solve(r, z);
-    }
 }
 
 impl MeshMotion {
@@ -167,21 +158,11 @@ impl MeshMotion {
                 }
             }
         }
-        let preconditioner = Ilu0::block_jacobi(&pattern, &values, n, 2)?;
         Ok(MeshMotion {
             dofs,
-            pattern,
-            values,
             held,
             to_system,
-            solver: Fgmres {
-                preconditioner,
-                restart: 100,
-                tol: TOLERANCE,
-                max_iterations: 2000,
-                iterations: 0,
-            },
-            last: vec![0.0; n],
+            lu: LuFactor::new(&pattern, &values)?,
         })
     }
 
@@ -196,38 +177,33 @@ impl MeshMotion {
 
     /// Extend the wall displacement in `displacement` (per monolithic velocity unknown; read
     /// on the lumen) into the fluid: overwrites the fluid nodes' entries (the lumen's with
-    /// the same values). Returns the extension's linear iterations.
-    pub fn extend(&mut self, displacement: &mut [f64]) -> Result<usize, LinearError> {
-        let n = self.len();
-        let mut b = vec![0.0; n];
+    /// the same values).
+    pub fn extend(&self, displacement: &mut [f64]) {
+        let d = self.solve(displacement);
+        for (k, &s) in self.to_system.iter().enumerate() {
+            displacement[s] = d[k];
+        }
+    }
+
+    /// The extension of `wall` (per monolithic velocity unknown, read on the lumen) as a
+    /// vector of `n` system unknowns: the fluid nodes' velocity entries, zero elsewhere.
+    pub fn extension(&self, wall: &[f64], n: usize) -> Vec<f64> {
+        let d = self.solve(wall);
+        let mut out = vec![0.0; n];
+        for (k, &s) in self.to_system.iter().enumerate() {
+            out[s] = d[k];
+        }
+        out
+    }
+
+    fn solve(&self, wall: &[f64]) -> Vec<f64> {
+        let mut b = vec![0.0; self.len()];
         for &(d, h) in &self.held {
             b[d] = match h {
-                Held::Wall => displacement[self.to_system[d]],
+                Held::Wall => wall[self.to_system[d]],
                 Held::Zero => 0.0,
             };
         }
-        // Solve for the change from the last extension: A δ = b − A d_last.
-        let mut r = vec![0.0; n];
-        self.pattern.mul(&self.values, &self.last, &mut r);
-        for (ri, bi) in r.iter_mut().zip(&b) {
-            *ri = bi - *ri;
-        }
-        let scale = crate::krylov::dot(&b, &b).sqrt();
-        let residual = crate::krylov::dot(&r, &r).sqrt();
-        let mut iterations = 0;
-        if residual > TOLERANCE * scale && residual > 0.0 {
-            // Relative to the change's own residual, tightened so that the result is within
-            // TOLERANCE of the full displacement.
-            self.solver.tol = (TOLERANCE * scale / residual).min(0.1);
-            let delta = self.solver.solve(&self.pattern, &self.values, &r)?;
-            iterations = self.solver.iterations;
-            for (l, d) in self.last.iter_mut().zip(&delta) {
-                *l += d;
-            }
-        }
-        for (d, &s) in self.to_system.iter().enumerate() {
-            displacement[s] = self.last[d];
-        }
-        Ok(iterations)
+        self.lu.solve(&b)
     }
 }

@@ -12,15 +12,18 @@
 //! ‖b‖ on the free rows): relative to where the step started, or, for a step that starts
 //! nearly converged, to the size of the step's own terms.
 
+use crate::coupling::MeshCoupling;
 use crate::defective::{HeldModes, ModeRows};
 use crate::fluid::Weights;
-use crate::linear::LinearSolver;
+use crate::linear::{Coupling, LinearSolver};
 use crate::motion::MeshMotion;
 use crate::state::{IterationRecord, State, StepRecord};
 use crate::system::{FlowSystem, Imposed, StepData};
 use crate::time::{GeneralizedAlpha, TimeStep};
 use crate::wall::WallWeights;
+use fem::sparsity::SparsityPattern;
 use pipeline::case::SolverSettings;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Newton takes over from Picard once the residual is below this fraction of the step's
@@ -42,6 +45,8 @@ pub struct Nonlinear {
     motion: Option<MeshMotion>,
     values: Vec<f64>,
     rhs: Vec<f64>,
+    /// C of eq. (27) while Newton runs on a moving mesh (empty otherwise).
+    shape: Vec<f64>,
 }
 
 /// A converged step: the solution, the mesh displacement, its log row and residual history.
@@ -58,10 +63,50 @@ pub struct Diverged {
     pub history: Vec<IterationRecord>,
 }
 
+/// The residual at an iterate and Newton's product there with a direction
+/// ([`Nonlinear::linearisation`]).
+pub struct Linearisation {
+    pub iterate: Vec<f64>,
+    pub residual: Vec<f64>,
+    pub product: Vec<f64>,
+}
+
 /// The mesh where the iterate puts the wall, for the assembly.
 struct Geometry {
     displacement: Vec<f64>,
     mesh_velocity: Vec<f64>,
+}
+
+impl Geometry {
+    /// Where the last step left the mesh, at rest.
+    fn of(old: &State) -> Geometry {
+        Geometry {
+            displacement: old.displacement.clone(),
+            mesh_velocity: vec![0.0; old.displacement.len()],
+        }
+    }
+}
+
+/// The wall's weights and the displacement its stiffness acts on from the last step, ũⁿ
+/// (eq. 13), per velocity unknown (empty without a moving wall).
+fn wall_terms(system: &FlowSystem, old: &State, step: &TimeStep) -> (WallWeights, Vec<f64>) {
+    let moving = system.solid.is_some() && step.is_transient();
+    match (&step.integrator, moving) {
+        (Some(i), true) => (
+            WallWeights::of(step),
+            (0..system.dofs.n_velocity())
+                .map(|k| {
+                    i.wall.stiffness_history(
+                        old.displacement[k],
+                        old.solution[k],
+                        old.wall_acceleration[k],
+                        i.dt,
+                    )
+                })
+                .collect(),
+        ),
+        _ => (WallWeights::STATIC, Vec::new()),
+    }
 }
 
 impl Nonlinear {
@@ -80,6 +125,7 @@ impl Nonlinear {
             motion,
             values: vec![0.0; system.pattern.nnz()],
             rhs: vec![0.0; system.n_dofs()],
+            shape: Vec::new(),
         }
     }
 
@@ -91,35 +137,14 @@ impl Nonlinear {
         old: &State,
         step: &TimeStep,
     ) -> Result<Converged, Diverged> {
-        let nv = system.dofs.n_velocity();
         let settings = self.settings;
         let weights = Weights::of(step);
         let moving = system.solid.is_some() && step.is_transient();
         let mut x = old.solution.clone();
         let mut history: Vec<IterationRecord> = Vec::new();
         let mut record = StepRecord::new(step.step, step.time, self.linear_name);
-        // The wall's weights and the displacement its stiffness acts on from the last step, ũⁿ
-        // (eq. 13).
-        let (wall_weights, wall_history) = match (&step.integrator, moving) {
-            (Some(i), true) => (
-                WallWeights::of(step),
-                (0..nv)
-                    .map(|k| {
-                        i.wall.stiffness_history(
-                            old.displacement[k],
-                            old.solution[k],
-                            old.wall_acceleration[k],
-                            i.dt,
-                        )
-                    })
-                    .collect(),
-            ),
-            _ => (WallWeights::STATIC, Vec::new()),
-        };
-        let mut geometry = Geometry {
-            displacement: old.displacement.clone(),
-            mesh_velocity: vec![0.0; old.displacement.len()],
-        };
+        let (wall_weights, wall_history) = wall_terms(system, old, step);
+        let mut geometry = Geometry::of(old);
         // The iterate starts on the step's conditions and on the held modes.
         for &(d, v) in &imposed.values {
             x[d] = v;
@@ -156,6 +181,9 @@ impl Nonlinear {
                 mesh_velocity: &geometry.mesh_velocity,
             };
             let mut kept = self.assemble(system, &imposed, &x, &data, newton);
+            if newton && moving {
+                self.assemble_shape(system, &x, &data, step);
+            }
             record.assembly_seconds += t0.elapsed().as_secs_f64();
             let (res, b_norm) = self.residual(system, &imposed.fixed, &kept, &x, &mut r);
             if k == 0 {
@@ -198,6 +226,9 @@ impl Nonlinear {
                 newton = true;
                 let t0 = Instant::now();
                 kept = self.assemble(system, &imposed, &x, &data, true);
+                if moving {
+                    self.assemble_shape(system, &x, &data, step);
+                }
                 record.assembly_seconds += t0.elapsed().as_secs_f64();
                 responses.clear();
             }
@@ -211,8 +242,22 @@ impl Nonlinear {
             } else {
                 settings.linear_tolerance
             };
-            let correction =
-                self.correction(system, &imposed.fixed, &kept, &mut responses, &r, tolerance);
+            let coupling = (newton && moving)
+                .then(|| mesh_coupling(&self.shape, self.motion.as_ref(), system, &imposed, step));
+            let correction = correction(
+                self.linear.as_mut(),
+                &self.modes,
+                (&system.pattern, &self.values),
+                coupling.as_ref(),
+                &imposed.fixed,
+                &kept,
+                &mut responses,
+                &r,
+                tolerance,
+            );
+            if let Some(c) = &coupling {
+                record.mesh_linear_iterations += c.solves.load(Ordering::Relaxed);
+            }
             let (dx, linear_iterations) = match correction {
                 Ok(c) => c,
                 Err(why) => return fail(why, &history),
@@ -226,6 +271,51 @@ impl Nonlinear {
             }
         }
         unreachable!("the loop returns at its last iteration")
+    }
+
+    /// The residual r(x) = b − A x of `step` at the iterate `x` on the free rows (the mesh
+    /// moved to where `x` puts the wall), and Newton's product J δ with `direction` (eq. 27
+    /// with a moving wall, eq. 23 without): what a finite-difference check of Newton's matrix
+    /// compares, r(x + εδ) − r(x − εδ) ≈ −2ε J δ. The held modes' equations are left out.
+    pub fn linearisation(
+        &mut self,
+        system: &FlowSystem,
+        imposed: &Imposed,
+        old: &State,
+        step: &TimeStep,
+        x: &[f64],
+        direction: &[f64],
+    ) -> Result<Linearisation, String> {
+        let (wall_weights, wall_history) = wall_terms(system, old, step);
+        let mut geometry = Geometry::of(old);
+        let mut record = StepRecord::new(step.step, step.time, self.linear_name);
+        let moving = system.solid.is_some() && step.is_transient();
+        if let (Some(i), true) = (&step.integrator, moving) {
+            self.move_mesh(system, old, x, i, &mut geometry, &mut record)?;
+        }
+        let data = StepData {
+            old: step.is_transient().then_some(old),
+            weights: Weights::of(step),
+            wall_weights,
+            wall_history: &wall_history,
+            mesh_displacement: &geometry.displacement,
+            mesh_velocity: &geometry.mesh_velocity,
+        };
+        self.assemble(system, imposed, x, &data, true);
+        let mut r = vec![0.0; x.len()];
+        self.residual(system, &imposed.fixed, &[], x, &mut r);
+        let mut product = vec![0.0; x.len()];
+        system.pattern.mul(&self.values, direction, &mut product);
+        if moving {
+            self.assemble_shape(system, x, &data, step);
+            let coupling = mesh_coupling(&self.shape, self.motion.as_ref(), system, imposed, step);
+            coupling.add_product(direction, &mut product);
+        }
+        Ok(Linearisation {
+            iterate: x.to_vec(),
+            residual: r,
+            product,
+        })
     }
 
     /// Move the wall to where the iterate `x` puts it (eq. 11) and the fluid mesh after it
@@ -255,10 +345,9 @@ impl Nonlinear {
                 );
             }
         }
-        let motion = self.motion.as_mut().expect("a flexible run moves its mesh");
-        record.mesh_linear_iterations += motion
-            .extend(displacement)
-            .map_err(|e| format!("mesh motion: {e}"))?;
+        let motion = self.motion.as_ref().expect("a flexible run moves its mesh");
+        motion.extend(displacement);
+        record.mesh_linear_iterations += 1;
         for i in 0..displacement.len() {
             mesh_velocity[i] = if system.fluid_node[i / 3] {
                 (displacement[i] - old.displacement[i]) / dt
@@ -318,37 +407,69 @@ impl Nonlinear {
         (f64::sqrt(res), f64::sqrt(b_norm))
     }
 
-    /// The correction δx of the iterate: A δx = r to the relative residual `tolerance`, plus
-    /// the held modes' responses scaled to satisfy their equations; and the linear iterations.
-    fn correction(
-        &mut self,
-        system: &FlowSystem,
-        fixed: &[bool],
-        kept: &[ModeRows],
-        responses: &mut Vec<Vec<f64>>,
-        r: &[f64],
-        tolerance: f64,
-    ) -> Result<(Vec<f64>, usize), String> {
-        let pattern = &system.pattern;
-        self.linear.set_tolerance(tolerance);
-        let mut dx = self
-            .linear
-            .solve(pattern, &self.values, r)
-            .map_err(|e| e.to_string())?;
-        let mut iterations = self.linear.iterations();
-        if !self.modes.is_empty() {
-            if responses.is_empty() {
-                let (z, its) =
-                    self.modes
-                        .responses(pattern, &self.values, fixed, self.linear.as_mut())?;
-                *responses = z;
-                iterations += its;
-            }
-            let da = self.modes.amplitude_update(pattern, kept, responses, &dx)?;
-            HeldModes::add_responses(responses, &da, &mut dx);
-        }
-        Ok((dx, iterations))
+    /// C of eq. (27) at the iterate, where `data` puts the mesh.
+    fn assemble_shape(&mut self, system: &FlowSystem, x: &[f64], data: &StepData, step: &TimeStep) {
+        let inverse_dt = step.integrator.as_ref().map_or(0.0, |i| 1.0 / i.dt);
+        self.shape.resize(system.pattern.nnz(), 0.0);
+        system.assemble_shape(x, data, inverse_dt, &mut self.shape);
     }
+}
+
+/// J − A of eq. (27) from C (`shape`, as last assembled) and the mesh's `motion`.
+fn mesh_coupling<'a>(
+    shape: &'a [f64],
+    motion: Option<&'a MeshMotion>,
+    system: &'a FlowSystem,
+    imposed: &'a Imposed,
+    step: &TimeStep,
+) -> MeshCoupling<'a> {
+    MeshCoupling {
+        pattern: &system.pattern,
+        shape,
+        motion: motion.expect("a flexible run moves its mesh"),
+        wall_rate: step
+            .integrator
+            .as_ref()
+            .map_or(0.0, |i| i.dt * i.wall.beta / i.wall.gamma),
+        n_velocity: system.dofs.n_velocity(),
+        fixed: &imposed.fixed,
+        solves: AtomicUsize::new(0),
+    }
+}
+
+/// The correction δx of the iterate: J δx = r to the relative residual `tolerance`, J the
+/// `matrix` plus the mesh motion's `coupling` while Newton runs on a moving mesh, plus the held
+/// modes' responses scaled to satisfy their equations; and the linear iterations.
+#[allow(clippy::too_many_arguments)]
+fn correction(
+    linear: &mut dyn LinearSolver,
+    modes: &HeldModes,
+    matrix: (&SparsityPattern, &[f64]),
+    coupling: Option<&MeshCoupling>,
+    fixed: &[bool],
+    kept: &[ModeRows],
+    responses: &mut Vec<Vec<f64>>,
+    r: &[f64],
+    tolerance: f64,
+) -> Result<(Vec<f64>, usize), String> {
+    let (pattern, values) = matrix;
+    linear.set_tolerance(tolerance);
+    let mut dx = match coupling {
+        Some(c) => linear.solve_coupled(pattern, values, c, r),
+        None => linear.solve(pattern, values, r),
+    }
+    .map_err(|e| e.to_string())?;
+    let mut iterations = linear.iterations();
+    if !modes.is_empty() {
+        if responses.is_empty() {
+            let (z, its) = modes.responses(pattern, values, coupling, fixed, linear)?;
+            *responses = z;
+            iterations += its;
+        }
+        let da = modes.amplitude_update(pattern, kept, coupling, responses, &dx)?;
+        HeldModes::add_responses(responses, &da, &mut dx);
+    }
+    Ok((dx, iterations))
 }
 
 /// The linear solves' tolerance for an inexact Newton step, eq. (25) (Eisenstat & Walker, SIAM J. Sci.

@@ -8,7 +8,7 @@ use crate::defective::HeldModes;
 use crate::error::SolveError;
 use crate::fluid::{Fluid, Weights};
 use crate::motion::MeshMotion;
-use crate::nonlinear::Nonlinear;
+use crate::nonlinear::{Linearisation, Nonlinear};
 use crate::recorder::Recorder;
 use crate::state::{State, StepRecord};
 use crate::strategy;
@@ -179,6 +179,26 @@ impl<'m> Run<'m> {
             n_dofs: n,
             seconds: began.elapsed().as_secs_f64(),
         })
+    }
+
+    /// The residual of the step after `old` at the iterate `x` (its conditions imposed on it
+    /// first) and Newton's product with `direction`, for checking Newton's matrix against
+    /// differences of the residual ([`Nonlinear::linearisation`]).
+    pub fn linearisation(
+        &mut self,
+        old: &State,
+        x: &[f64],
+        direction: &[f64],
+    ) -> Result<Linearisation, String> {
+        let step = self.time_step(old.step + 1);
+        let imposed = self.system.imposed(&self.conditions, step.time);
+        let mut x = x.to_vec();
+        let mut direction = direction.to_vec();
+        for &(d, v) in &imposed.values {
+            (x[d], direction[d]) = (v, 0.0);
+        }
+        self.nonlinear
+            .linearisation(&self.system, &imposed, old, &step, &x, &direction)
     }
 
     /// The step's log row with what the converged state measures: the inflow, the net

@@ -3,7 +3,7 @@
 //! earlier matrix. Each is a [`LinearSolver`] that keeps what it built between solves.
 
 use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Preconditioner, Schur};
-use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor};
+use crate::linear::{coupled_product, Coupling, DirectLu, LinearError, LinearSolver, LuFactor};
 use crate::system::FlowSystem;
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
@@ -50,7 +50,7 @@ pub fn build(
     pressure_fixed: &[u32],
 ) -> Box<dyn LinearSolver> {
     match method {
-        LinearMethod::Direct => Box::new(DirectLu),
+        LinearMethod::Direct => Box::new(DirectLu::default()),
         LinearMethod::FrozenLu => Box::new(FrozenFactors {
             kept: None,
             tol: 0.0,
@@ -115,6 +115,46 @@ impl LinearSolver for BlockPreconditioned {
         values: &[f64],
         rhs: &[f64],
     ) -> Result<Vec<f64>, LinearError> {
+        self.solve_with(pattern, values, &|x, y| pattern.mul(values, x, y), rhs)
+    }
+
+    fn solve_coupled(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        coupling: &dyn Coupling,
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
+        let apply = |x: &[f64], y: &mut [f64]| coupled_product(pattern, values, coupling, x, y);
+        self.solve_with(pattern, values, &apply, rhs)
+    }
+
+    fn iterations(&self) -> usize {
+        self.kept.as_ref().map_or(0, |s| s.iterations)
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = tolerance;
+    }
+
+    /// The Schur approximation depends on ρ c_m: rebuilt when it changes.
+    fn renew(&mut self, mass_weight: f64) {
+        if mass_weight != self.mass_weight {
+            self.mass_weight = mass_weight;
+            self.kept = None;
+        }
+    }
+}
+
+impl BlockPreconditioned {
+    /// Solves `apply` x = b, preconditioned from the matrix (`pattern`, `values`).
+    fn solve_with(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        apply: &(dyn Fn(&[f64], &mut [f64]) + Sync),
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
         let solver = match &mut self.kept {
             Some(solver) => {
                 solver.preconditioner.refresh(values)?;
@@ -139,23 +179,7 @@ impl LinearSolver for BlockPreconditioned {
             }
         };
         solver.tol = self.tol;
-        solver.solve(pattern, values, rhs)
-    }
-
-    fn iterations(&self) -> usize {
-        self.kept.as_ref().map_or(0, |s| s.iterations)
-    }
-
-    fn set_tolerance(&mut self, tolerance: f64) {
-        self.tol = tolerance;
-    }
-
-    /// The Schur approximation depends on ρ c_m: rebuilt when it changes.
-    fn renew(&mut self, mass_weight: f64) {
-        if mass_weight != self.mass_weight {
-            self.mass_weight = mass_weight;
-            self.kept = None;
-        }
+        solver.solve_operator(apply, rhs)
     }
 }
 
@@ -179,6 +203,46 @@ impl LinearSolver for FrozenFactors {
         values: &[f64],
         rhs: &[f64],
     ) -> Result<Vec<f64>, LinearError> {
+        self.solve_with(pattern, values, &|x, y| pattern.mul(values, x, y), rhs)
+    }
+
+    fn solve_coupled(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        coupling: &dyn Coupling,
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
+        let apply = |x: &[f64], y: &mut [f64]| coupled_product(pattern, values, coupling, x, y);
+        self.solve_with(pattern, values, &apply, rhs)
+    }
+
+    fn iterations(&self) -> usize {
+        self.kept.as_ref().map_or(0, |s| s.iterations)
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = tolerance;
+    }
+
+    /// Refactor at the next solve.
+    fn renew(&mut self, _mass_weight: f64) {
+        if let Some(solver) = self.kept.as_mut() {
+            solver.preconditioner.stale = true;
+        }
+    }
+}
+
+impl FrozenFactors {
+    /// Solves `apply` x = b on the frozen factors, refactoring (`pattern`, `values`) when they
+    /// are stale or too stale to converge.
+    fn solve_with(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        apply: &(dyn Fn(&[f64], &mut [f64]) + Sync),
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
         let solver = match &mut self.kept {
             Some(solver) => {
                 if solver.preconditioner.stale {
@@ -195,32 +259,17 @@ impl LinearSolver for FrozenFactors {
             }),
         };
         solver.tol = self.tol;
-        let solution = match solver.solve(pattern, values, rhs) {
+        let solution = match solver.solve_operator(apply, rhs) {
             Ok(x) => x,
             // Too stale to converge: refactor and solve again.
             Err(_) if solver.preconditioner.solves > 0 => {
                 solver.preconditioner.refactor(values)?;
-                solver.solve(pattern, values, rhs)?
+                solver.solve_operator(apply, rhs)?
             }
             Err(e) => return Err(e),
         };
         solver.preconditioner.record(solver.iterations);
         Ok(solution)
-    }
-
-    fn iterations(&self) -> usize {
-        self.kept.as_ref().map_or(0, |s| s.iterations)
-    }
-
-    fn set_tolerance(&mut self, tolerance: f64) {
-        self.tol = tolerance;
-    }
-
-    /// Refactor at the next solve.
-    fn renew(&mut self, _mass_weight: f64) {
-        if let Some(solver) = self.kept.as_mut() {
-            solver.preconditioner.stale = true;
-        }
     }
 }
 

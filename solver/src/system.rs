@@ -11,6 +11,7 @@
 
 use crate::boundary::Conditions;
 use crate::fluid::{fluid_element, Fluid, History, Weights};
+use crate::shape::fluid_shape_derivative;
 use crate::state::State;
 use crate::wall::{add_support, support_matrices, wall_element, Solid, WallHistory, WallWeights};
 use fem::assembler::{Assembler, Scatter};
@@ -159,8 +160,8 @@ impl<'m> FlowSystem<'m> {
 
     /// Assemble the matrix and right-hand side of one nonlinear iteration at the velocity
     /// iterate `iterate` (velocity block). Fluid elements: the Oseen matrix advecting with
-    /// β = v_k − v_m on the moving mesh, or with `newton` Newton's matrix (the mesh motion's
-    /// dependence on v is not differentiated). Wall elements: eq. (13) on the reference
+    /// β = v_k − v_m on the moving mesh, or with `newton` Newton's matrix at a fixed mesh (the
+    /// mesh's part is [`FlowSystem::assemble_shape`]). Wall elements: eq. (13) on the reference
     /// configuration.
     pub fn assemble(
         &self,
@@ -230,6 +231,63 @@ impl<'m> FlowSystem<'m> {
                             add_support(support, &history, &step.wall_weights, local);
                         }
                     }
+                }
+            },
+        );
+    }
+
+    /// The fluid residual's derivative in the mesh displacement, C of eq. (27), on the
+    /// system's pattern (rows as assembled, columns the velocity unknowns that carry a node's
+    /// displacement), at the iterate `x` (velocity and pressure) where `step` puts the mesh;
+    /// `inverse_dt` is v_m's 1/Δt (17). The wall's rows are zero: its elements stay on the
+    /// reference configuration.
+    pub fn assemble_shape(&self, x: &[f64], step: &StepData, inverse_dt: f64, values: &mut [f64]) {
+        let nv = self.dofs.n_velocity();
+        let mut scratch = vec![0.0; x.len()];
+        self.assembler.assemble_with(
+            &self.scatter,
+            values,
+            &mut scratch,
+            || (ElementValues::default(), Box::new([[0.0; 30]; 34])),
+            |e, (ev, out), local| {
+                let tet = &self.tets[e];
+                if self.regions[e] != Region::Fluid {
+                    local.reset(30);
+                    return;
+                }
+                local.reset(34);
+                ev.reinit(
+                    &self.reference,
+                    &self.element_nodes(e, step.mesh_displacement),
+                )
+                .expect("elements checked before assembly");
+                let v = self.nodal(&x[..nv], tet);
+                let vm = self.nodal(step.mesh_velocity, tet);
+                let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| v[a] - vm[a]);
+                let pressure: [f64; 4] = std::array::from_fn(|k| {
+                    x[self.dofs.pressure_dof(tet[k]).expect("fluid vertex")]
+                });
+                let history = match step.old {
+                    Some(old) => History {
+                        velocity: self.nodal(&old.solution[..nv], tet),
+                        acceleration: self.nodal(&old.acceleration, tet),
+                    },
+                    None => History::ZERO,
+                };
+                fluid_shape_derivative(
+                    &self.reference,
+                    ev,
+                    &beta,
+                    &v,
+                    &pressure,
+                    &history,
+                    &self.fluid,
+                    &step.weights,
+                    inverse_dt,
+                    out,
+                );
+                for r in 0..34 {
+                    local.matrix[r * 34..r * 34 + 30].copy_from_slice(&out[r]);
                 }
             },
         );

@@ -178,7 +178,9 @@ fn solve(n: usize, upwind: bool) -> Errors {
         let (values, rhs) = problem.system(&x, upwind);
         let xk = std::mem::replace(
             &mut x,
-            DirectLu.solve(&problem.pattern, &values, &rhs).unwrap(),
+            DirectLu::default()
+                .solve(&problem.pattern, &values, &rhs)
+                .unwrap(),
         );
         let change = x
             .iter()
@@ -290,7 +292,9 @@ fn iterative_and_direct_solves_agree() {
         }
     }
     let (values, rhs) = problem.system(&xk, true);
-    let direct = DirectLu.solve(&problem.pattern, &values, &rhs).unwrap();
+    let direct = DirectLu::default()
+        .solve(&problem.pattern, &values, &rhs)
+        .unwrap();
 
     // Lumped P1 pressure mass, ∫ L_i over the fluid.
     let nv = dofs.n_velocity();
@@ -388,7 +392,9 @@ fn frozen_factors_precondition_a_later_matrix() {
     let (first, rhs) = problem.system(&xk, true);
     xk.iter_mut().for_each(|x| *x *= 1.5);
     let (later, _) = problem.system(&xk, true);
-    let exact = DirectLu.solve(&problem.pattern, &later, &rhs).unwrap();
+    let exact = DirectLu::default()
+        .solve(&problem.pattern, &later, &rhs)
+        .unwrap();
     let mut frozen = FrozenFactors::default();
     frozen.set_tolerance(1e-12);
     frozen.solve(&problem.pattern, &first, &rhs).unwrap();
@@ -465,11 +471,13 @@ fn held_mode_correction_satisfies_its_equation() {
     for d in 0..r.len() {
         r[d] = if fixed[d] { 0.0 } else { b[d] - r[d] };
     }
-    let mut lu = DirectLu;
+    let mut lu = DirectLu::default();
     let mut dx = lu.solve(pattern, &values, &r).unwrap();
-    let (responses, _) = modes.responses(pattern, &values, &fixed, &mut lu).unwrap();
+    let (responses, _) = modes
+        .responses(pattern, &values, None, &fixed, &mut lu)
+        .unwrap();
     let da = modes
-        .amplitude_update(pattern, &kept, &responses, &dx)
+        .amplitude_update(pattern, &kept, None, &responses, &dx)
         .unwrap();
     HeldModes::add_responses(&responses, &da, &mut dx);
     let x = dx;

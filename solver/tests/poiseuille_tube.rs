@@ -110,7 +110,7 @@ fn poiseuille_in_the_coarse_tube() {
         0.0,
     );
     let start = std::time::Instant::now();
-    let x = DirectLu.solve(&pattern, &values, &rhs).unwrap();
+    let x = DirectLu::default().solve(&pattern, &values, &rhs).unwrap();
     println!(
         "{} unknowns ({} nonzeros), direct solve {:.1} s",
         dofs.n_dofs(),

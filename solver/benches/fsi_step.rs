@@ -1,13 +1,15 @@
-//! Time steps of the flexible-wall solve next to the rigid one on the same mesh (prints,
-//! asserts nothing): the paper's tube (D = 0.02 m, h = 0.002 m, L = 0.07 m here, E = 1e6 Pa,
-//! ν = 0.3, a 1333.2 Pa step at the inlet, Δt = 1e-4 s) at two gmsh sizes, and the coarse
-//! carotid's pulsatile cases (`cases/carotid.toml`, three steps each; the mesh is built in
-//! target/bench-out). For each: unknowns, median seconds per step after the first (which pays
-//! the first factorisation), seconds per interface iteration (geometry update + assembly +
-//! solve), linear iterations per step, the first step's seconds, peak memory (VmHWM, reset
-//! before each run).
+//! Time steps of the flexible-wall solve (prints, asserts nothing): the paper's tube (D = 0.02 m,
+//! h = 0.002 m, L = 0.07 m here, E = 1e6 Pa, ν = 0.3, a 1333.2 Pa step at the inlet, Δt = 1e-4 s)
+//! at three gmsh sizes, rigid beside flexible, and the coarse carotid's pulsatile cases
+//! (`cases/carotid.toml`, three steps each from rest; the mesh is built in target/bench-out).
+//! Each flexible run twice: Newton with the mesh's motion in its matrix (eq. 27, the default)
+//! and `newton = false`, Picard with the geometry as a fixed point (the solver before eq. 27);
+//! both on frozen LU factors. For each: unknowns, median seconds per step after the first (which
+//! pays the first factorisation), nonlinear and linear iterations per step, the first step's
+//! seconds, peak memory (VmHWM, reset before each run); then the growth of the seconds per step
+//! and of the peak memory with the unknowns between the tube's sizes, as exponents of N.
 //!
-//! Run: `cargo bench -p solver --bench fsi_step` (about 15 minutes; `FSI_BENCH_CAROTID=0`
+//! Run: `cargo bench -p solver --bench fsi_step` (about 20 minutes; `FSI_BENCH_CAROTID=0`
 //! leaves the carotid out, `FSI_BENCH_STEPS` sets the tube's steps, default 8).
 
 use pipeline::case::{Case, Profile};
@@ -31,15 +33,24 @@ fn build(case: &Case, dir: &Path) -> (TaggedMesh, Sidecar) {
     )
 }
 
+/// What one run measured.
+struct Figures {
+    unknowns: usize,
+    seconds_per_step: f64,
+    peak_mib: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
 fn bench(
     label: &str,
     case: &Case,
     sim: &str,
+    how: &str,
     case_dir: &Path,
     dir: &Path,
     mesh: &TaggedMesh,
     sidecar: &Sidecar,
-) {
+) -> Figures {
     reset_peak_memory();
     let paths = RunPaths {
         case_file_dir: case_dir.to_path_buf(),
@@ -52,24 +63,32 @@ fn bench(
     let summary = run.run(false).unwrap();
     let steps = &summary.steps;
     let seconds = |r: &solver::state::StepRecord| r.assembly_seconds + r.solve_seconds;
-    let later: Vec<f64> = steps[1..].iter().map(seconds).collect();
-    let per_interface: Vec<f64> = steps[1..]
-        .iter()
-        .map(|r| seconds(r) / r.interface_iterations.max(r.nonlinear_iterations).max(1) as f64)
-        .collect();
-    let linear: Vec<f64> = steps[1..]
-        .iter()
-        .map(|r| r.linear_iterations as f64)
-        .collect();
+    let later = |f: &dyn Fn(&solver::state::StepRecord) -> f64| -> f64 {
+        median(steps[1..].iter().map(f).collect())
+    };
+    let figures = Figures {
+        unknowns: summary.n_dofs,
+        seconds_per_step: later(&seconds),
+        peak_mib: peak_memory_mib(),
+    };
     println!(
-        "| {label} | {sim} | {} | {:.2} | {:.2} | {:.0} | {:.1} | {:.0} |",
-        summary.n_dofs,
-        median(later),
-        median(per_interface),
-        median(linear),
+        "| {label} | {sim} | {how} | {} | {:.2} | {:.0} | {:.0} | {:.1} | {:.0} |",
+        figures.unknowns,
+        figures.seconds_per_step,
+        later(&|r| r.nonlinear_iterations as f64),
+        later(&|r| r.linear_iterations as f64),
         seconds(&steps[0]),
-        peak_memory_mib()
+        figures.peak_mib
     );
+    figures
+}
+
+/// `case` with `newton = false` in its flexible simulation's solver table.
+fn fixed_point(text: &str, sim: &str) -> String {
+    text.replace(
+        &format!("[simulation.{sim}]\n"),
+        &format!("[simulation.{sim}]\nsolver = {{ newton = false }}\n"),
+    )
 }
 
 fn main() {
@@ -79,9 +98,11 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(8);
-    println!("| mesh | simulation | unknowns | s/step | s/interface iteration | linear its/step | first step s | peak MiB |");
-    println!("|---|---|---|---|---|---|---|---|");
-    for size in [0.15, 0.1] {
+    println!("| mesh | simulation | nonlinear | unknowns | s/step | nonlinear its/step | linear its/step | first step s | peak MiB |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let mut growth: Vec<(&str, Vec<Figures>)> =
+        vec![("newton", Vec::new()), ("fixed point", Vec::new())];
+    for size in [0.2, 0.15, 0.1] {
         let dt = 1e-4;
         let text = format!(
             "[geometry.tube]\nlength = 0.07\n[mesh]\nsize = {size}\n\
@@ -97,31 +118,85 @@ fn main() {
             steps as f64 * dt
         );
         let dir = out.join(format!("tube_{}", (size * 100.0) as usize));
+        let label = format!("tube {} mm", size * 20.0);
         let case = Case::parse(&text, &dir.join("tube.toml"), "tube").unwrap();
         let (mesh, sidecar) = build(&case, &dir);
-        let label = format!("tube {} mm", size * 20.0);
-        for sim in ["rigid", "flexible"] {
-            bench(&label, &case, sim, &dir, &dir, &mesh, &sidecar);
+        bench(
+            &label, &case, "rigid", "newton", &dir, &dir, &mesh, &sidecar,
+        );
+        let f = bench(
+            &label, &case, "flexible", "newton", &dir, &dir, &mesh, &sidecar,
+        );
+        growth[0].1.push(f);
+        let case = Case::parse(
+            &fixed_point(&text, "flexible"),
+            &dir.join("tube.toml"),
+            "tube",
+        )
+        .unwrap();
+        let f = bench(
+            &label,
+            &case,
+            "flexible",
+            "fixed point",
+            &dir,
+            &dir,
+            &mesh,
+            &sidecar,
+        );
+        growth[1].1.push(f);
+    }
+    println!();
+    for (how, figures) in &growth {
+        for pair in figures.windows(2) {
+            let n = (pair[1].unknowns as f64 / pair[0].unknowns as f64).ln();
+            println!(
+                "tube, {how}: {} → {} unknowns: s/step grows as N^{:.2}, peak memory as N^{:.2}",
+                pair[0].unknowns,
+                pair[1].unknowns,
+                (pair[1].seconds_per_step / pair[0].seconds_per_step).ln() / n,
+                (pair[1].peak_mib / pair[0].peak_mib).ln() / n,
+            );
         }
     }
     if std::env::var("FSI_BENCH_CAROTID").as_deref() != Ok("0") {
+        println!();
         let file: PathBuf = repo.join("cases").join("carotid.toml");
         let text = std::fs::read_to_string(&file).unwrap();
-        // Three steps of each pulsatile case.
-        let text = text.replace("end = 1.902", "end = 0.02853");
-        let case = Case::parse(&text, &file, "carotid").unwrap();
+        // Three steps of each pulsatile case, from rest.
+        let text = text
+            .replace("end = 1.902", "end = 0.02853")
+            .replace("start = { from = \"pulsatile-rigid\", time = 0.951 }\n", "");
         let dir = out.join("carotid");
-        let (mesh, sidecar) = build(&case, &dir);
-        for sim in ["pulsatile-rigid", "pulsatile-flexible"] {
-            bench(
-                "carotid coarse",
-                &case,
-                sim,
-                &repo.join("cases"),
-                &dir,
-                &mesh,
-                &sidecar,
-            );
+        for (how, text) in [
+            ("newton", text.clone()),
+            (
+                "fixed point",
+                text.replace(
+                    "solver = { max_nonlinear = 40 }",
+                    "solver = { max_nonlinear = 40, newton = false }",
+                ),
+            ),
+        ] {
+            let case = Case::parse(&text, &file, "carotid").unwrap();
+            let (mesh, sidecar) = build(&case, &dir);
+            let sims: &[&str] = if how == "newton" {
+                &["pulsatile-rigid", "pulsatile-flexible"]
+            } else {
+                &["pulsatile-flexible"]
+            };
+            for sim in sims {
+                bench(
+                    "carotid coarse",
+                    &case,
+                    sim,
+                    how,
+                    &repo.join("cases"),
+                    &dir,
+                    &mesh,
+                    &sidecar,
+                );
+            }
         }
     }
 }

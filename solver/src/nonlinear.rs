@@ -1,11 +1,12 @@
 //! The nonlinear iteration of one step (eq. 23): Picard (Oseen), then Newton; with a flexible wall each
 //! iteration first moves the mesh to where the iterate puts the wall.
 //!
-//! Picard's convecting velocity is the last iterate. It converges from any start at the
-//! Reynolds numbers of these studies, needs no derivative of the streamline-upwind term, and
-//! keeps the preconditioner's matrix the same kind at every iteration; Newton takes over once
-//! the residual has fallen to `NEWTON_SWITCH` of its first (about 4 iterations against 10–15 to 1e-10 at
-//! Re ≈ 10 in the tube).
+//! Picard's convecting velocity is the last iterate. On a fixed mesh it converges from any
+//! start at the Reynolds numbers of these studies; Newton takes over once the residual has
+//! fallen to `NEWTON_SWITCH` of its first (about 4 iterations against 10–15 to 1e-10 at Re ≈ 10
+//! in the tube). On a moving mesh Newton's matrix carries the geometry's dependence on the wall
+//! (eq. 27) and runs from the first iteration: there Picard also iterates the geometry as a
+//! fixed point, which contracts by only ~0.5 per iteration near systole.
 //!
 //! A step converges (eq. 24) when the residual on the free rows (those not imposed by a condition),
 //! ‖b − A(x_k) x_k‖, falls below `nonlinear_tolerance` × max(first residual of the step,
@@ -164,7 +165,9 @@ impl Nonlinear {
                 history: history.to_vec(),
             })
         };
-        let mut newton = false;
+        // On a moving mesh Picard is a fixed point of the geometry too, and Newton (27) wins
+        // from the first iteration.
+        let mut newton = settings.newton && moving;
         for k in 0..=settings.max_nonlinear {
             let t0 = Instant::now();
             if let (Some(i), true) = (&step.integrator, moving) {
@@ -478,8 +481,8 @@ fn correction(
 /// iteration shows and r_target/r how far it is from the step's target. A solve more exact than
 /// a tenth of what the nonlinear iteration gains per step is wasted, and so is one that brings
 /// the residual further than a decade below the target; the step's test on the full residual
-/// still decides. Used with a wall, where every FGMRES iteration applies a frozen LU and the
-/// geometry's fixed point sets the rate. Not on rigid walls: there the continuity rows would be
+/// still decides. Used with a wall, where every FGMRES iteration applies a frozen LU and an
+/// extension solve (27). Not on rigid walls: there the continuity rows would be
 /// solved only to the step's tolerance, and the transient tube's net outflow grows from below
 /// 1e-8 of the inflow (its test's bound) to 2.4e-7.
 fn inexact(settings: &SolverSettings, contraction: f64, to_target: f64) -> f64 {

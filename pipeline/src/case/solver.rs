@@ -47,8 +47,9 @@ pub struct SolverSettings {
     pub nonlinear_tolerance: f64,
     /// Nonlinear iterations allowed per step before the run stops as diverged.
     pub max_nonlinear: usize,
-    /// Newton iterations once the residual is below 1e-1 of the step's first (Picard before
-    /// and throughout when false).
+    /// Newton iterations once the residual is below 1e-1 of the step's first, from the first
+    /// iteration with a flexible wall (Picard throughout when false, the geometry then a fixed
+    /// point).
     pub newton: bool,
     pub linear: LinearMethod,
     /// Relative residual of the linear solves.

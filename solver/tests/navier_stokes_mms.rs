@@ -420,10 +420,13 @@ fn held_mode_correction_satisfies_its_equation() {
     let dofs = &problem.dofs;
     let pattern = &problem.pattern;
     let (assembled, rhs) = problem.system(&vec![0.0; dofs.n_dofs()], true);
-    // The mode: the x-velocity of the free interior nodes with x < 0.5, shaped as the exact one.
+    // The mode: the x-velocity of the interior nodes on the plane x = 0.5, shaped as the exact
+    // one (as an opening's profile: the x-momentum rows either side still set the pressure).
     let boundary: std::collections::HashSet<u32> = problem.boundary.iter().copied().collect();
     let mut vector: Vec<(usize, f64)> = (0..problem.mesh.points.len() as u32)
-        .filter(|n| !boundary.contains(n) && problem.mesh.points[*n as usize][0] < 0.5)
+        .filter(|n| {
+            !boundary.contains(n) && (problem.mesh.points[*n as usize][0] - 0.5).abs() < 1e-9
+        })
         .filter_map(|n| {
             dofs.velocity_dof(n, 0).map(|d| {
                 (

@@ -28,6 +28,10 @@ fn newton_matrix_is_the_derivative_of_the_moving_mesh_residual() {
     let mut run = Run::new(&case, "start", &mesh, &sidecar, &paths).unwrap();
     run.quiet = true;
     let summary = run.run(false).unwrap();
+    // The steps' residual histories, for the record (the inexact solves of eq. 25 set the
+    // rate once Newton's own is faster: each linear solve stops at η = 0.1 ρ_k or looser).
+    let history = pipeline::table::read_parquet(&paths.out_dir.join("iterations.parquet")).unwrap();
+    println!("{history}");
     let old: State = summary.state;
     let n = old.solution.len();
     let nv = run.system.dofs.n_velocity();

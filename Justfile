@@ -96,8 +96,9 @@ bench-mesh:
 bench-solver:
     cargo bench -p solver --bench oseen_tube
 
-# Time steps of the flexible-wall solve beside the rigid one: the tube at two sizes and the
-# coarse carotid (prints; about 15 minutes).
+# Time steps of the flexible-wall solve beside the rigid one, Newton beside the fixed-point
+# geometry: the tube at three sizes with the growth in N, and the coarse carotid (prints; about
+# 20 minutes).
 bench-fsi:
     cargo bench -p solver --bench fsi_step
 

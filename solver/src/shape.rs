@@ -119,19 +119,27 @@ pub fn fluid_shape_derivative(
                 let col = 3 * m + k;
                 // δβ·∇ + β·δ∇ on the node's motion: −(N_m/Δt + β·∇N_m) e_k-directed.
                 let moved = inverse_dt * n[m] + bg[m];
+                let ck = c.column(k);
                 for i in 0..10 {
                     let gi = g[i];
                     let gik = gi[k];
-                    let dwt = -tau * gik * moved;
-                    let gg = gm.dot(&gi);
+                    // The terms of R_(i,a), each as a scalar times a vector in a:
+                    // δ(dx): tr G f_i; δw̃ (τ fixed): ρ δw̃_i (β·∇ṽ), δw̃_i = −τ ∂_k N_i (N_m/Δt + β·∇N_m);
+                    // δ(β·∇ṽ) and δ stress: −(ρ w̃_i (N_m/Δt + β·∇N_m) + μ ∇N_m·∇N_i) ∂_k ṽ;
+                    // −p δ(∂_a N_i) and δ stress: (p ∂_k N_i − μ (∇ṽᵀ∇N_i)_k) ∂_a N_m;
+                    // stress · δ∇N_i: −∂_k N_i (S ∇N_m).
+                    let s_f = gm[k] * dx;
+                    let s_cb = -rho * tau * gik * moved * dx;
+                    let s_c = -(rho * wt[i] * moved + mu * gm.dot(&gi)) * dx;
+                    let s_g = (p * gik - mu * ctg[i][k]) * dx;
+                    let s_s = -gik * dx;
+                    let row = 3 * i;
                     for a in 0..3 {
-                        let value = gm[k] * f[i][a] // δ(dx)
-                            + rho * cb[a] * dwt // δw̃ (τ fixed)
-                            - rho * wt[i] * c[(a, k)] * moved // δ(β·∇ṽ)
-                            - mu * (c[(a, k)] * gg + gm[a] * ctg[i][k]) // δ stress
-                            - gik * sg[m][a] // stress · δ∇N_i
-                            + p * gm[a] * gik; // −p δ(∂_a N_i)
-                        out[3 * i + a][col] += value * dx;
+                        out[row + a][col] += s_f * f[i][a]
+                            + s_cb * cb[a]
+                            + s_c * ck[a]
+                            + s_g * gm[a]
+                            + s_s * sg[m][a];
                     }
                 }
                 // Continuity −(L, ∇·v): δ = −L (tr G ∇·v − tr(∇v G)).

@@ -348,13 +348,13 @@ pub fn fluid_element(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::time::GeneralizedAlpha;
     use fem::quadrature::QuadratureRule;
 
     /// A straight-sided P2 tetrahedron: vertices, then edge midpoints in VTK order.
-    pub(super) fn element() -> [[f64; 3]; 10] {
+    pub(crate) fn element() -> [[f64; 3]; 10] {
         let v = [
             [0.0, 0.0, 0.0],
             [1.0, 0.1, 0.0],

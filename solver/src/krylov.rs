@@ -7,7 +7,7 @@
 //! Stokes-dominated operator, S̃⁻¹ = −μ M_p⁻¹ (M_p the lumped P1 pressure mass), or for small
 //! time steps the Cahouet–Chabard combination −(μ M_p⁻¹ + ρ c_m L_p⁻¹) ([`Schur`]).
 
-use crate::linear::{coupled_product, Coupling, LinearError, LinearSolver, LuFactor};
+use crate::linear::{LinearError, LinearSolver, LuFactor, Operator};
 use fem::sparsity::{row_dot, SparsityPattern};
 use rayon::prelude::*;
 
@@ -714,26 +714,16 @@ fn gram_schmidt_pass(v: &[Vec<f64>], w: &mut [f64], h: &mut [f64]) {
 }
 
 impl<P: Preconditioner> LinearSolver for Fgmres<P> {
-    fn solve(
+    /// The preconditioner is the one built; `pattern` and `values` only define the default
+    /// operators.
+    fn solve_with(
         &mut self,
-        pattern: &SparsityPattern,
-        values: &[f64],
+        _pattern: &SparsityPattern,
+        _values: &[f64],
+        operator: &Operator,
         b: &[f64],
     ) -> Result<Vec<f64>, LinearError> {
-        self.solve_operator(&|x: &[f64], y: &mut [f64]| pattern.mul(values, x, y), b)
-    }
-
-    fn solve_coupled(
-        &mut self,
-        pattern: &SparsityPattern,
-        values: &[f64],
-        coupling: &dyn Coupling,
-        b: &[f64],
-    ) -> Result<Vec<f64>, LinearError> {
-        self.solve_operator(
-            &|x: &[f64], y: &mut [f64]| coupled_product(pattern, values, coupling, x, y),
-            b,
-        )
+        self.solve_operator(operator, b)
     }
 
     fn iterations(&self) -> usize {
@@ -749,11 +739,7 @@ impl<P: Preconditioner> Fgmres<P> {
     /// Solves A x = b for the operator `apply` (y = A x). Orthogonalisation by classical
     /// Gram–Schmidt with one reorthogonalisation (CGS2: as stable as modified Gram–Schmidt, two
     /// parallel sweeps instead of 2k sequential ones).
-    pub fn solve_operator(
-        &mut self,
-        apply: &(dyn Fn(&[f64], &mut [f64]) + Sync),
-        b: &[f64],
-    ) -> Result<Vec<f64>, LinearError> {
+    pub fn solve_operator(&mut self, apply: &Operator, b: &[f64]) -> Result<Vec<f64>, LinearError> {
         let n = b.len();
         let m = self.restart;
         let mut x = vec![0.0; n];

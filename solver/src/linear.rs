@@ -21,15 +21,30 @@ pub enum LinearError {
     NotConverged { residual: f64, iterations: usize },
 }
 
+/// y = Op x, the operator a solve inverts.
+pub type Operator<'a> = dyn Fn(&[f64], &mut [f64]) + Sync + 'a;
+
 /// Solves A x = b for A with the sparsity `pattern` and `values`. An iterative solver stops at
 /// a relative residual and may keep what it built (factors, a preconditioner) between solves.
 pub trait LinearSolver {
+    /// Solves `operator` x = b, preconditioned from the matrix (`pattern`, `values`): the
+    /// matrix itself, or Newton's matrix on a moving mesh, the matrix plus a coupling (eq. 27).
+    fn solve_with(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        operator: &Operator,
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError>;
+
     fn solve(
         &mut self,
         pattern: &SparsityPattern,
         values: &[f64],
         rhs: &[f64],
-    ) -> Result<Vec<f64>, LinearError>;
+    ) -> Result<Vec<f64>, LinearError> {
+        self.solve_with(pattern, values, &|x, y| pattern.mul(values, x, y), rhs)
+    }
 
     /// Solves (A + C) x = b, A given by `pattern` and `values` and C by `coupling`, which
     /// only an iterative solve applies: A alone preconditions it (a direct strategy's fresh
@@ -40,7 +55,10 @@ pub trait LinearSolver {
         values: &[f64],
         coupling: &dyn Coupling,
         rhs: &[f64],
-    ) -> Result<Vec<f64>, LinearError>;
+    ) -> Result<Vec<f64>, LinearError> {
+        let operator = |x: &[f64], y: &mut [f64]| coupled_product(pattern, values, coupling, x, y);
+        self.solve_with(pattern, values, &operator, rhs)
+    }
 
     /// The iterations of the last solve (a direct solve counts one).
     fn iterations(&self) -> usize {
@@ -97,11 +115,12 @@ impl LinearSolver for DirectLu {
         Ok(LuFactor::new(pattern, values)?.solve(rhs))
     }
 
-    fn solve_coupled(
+    /// FGMRES on a fresh LU of the matrix, for an operator that is not the matrix itself.
+    fn solve_with(
         &mut self,
         pattern: &SparsityPattern,
         values: &[f64],
-        coupling: &dyn Coupling,
+        operator: &Operator,
         rhs: &[f64],
     ) -> Result<Vec<f64>, LinearError> {
         let mut fgmres = crate::krylov::Fgmres {
@@ -111,10 +130,7 @@ impl LinearSolver for DirectLu {
             max_iterations: 2000,
             iterations: 0,
         };
-        let x = fgmres.solve_operator(
-            &|x: &[f64], y: &mut [f64]| coupled_product(pattern, values, coupling, x, y),
-            rhs,
-        )?;
+        let x = fgmres.solve_operator(operator, rhs)?;
         self.iterations = fgmres.iterations;
         Ok(x)
     }

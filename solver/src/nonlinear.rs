@@ -228,10 +228,8 @@ impl Nonlinear {
                 // Reassemble Newton's matrix at this iterate (the residual is the same).
                 newton = true;
                 let t0 = Instant::now();
+                // (Only on a fixed mesh: a moving one starts on Newton.)
                 kept = self.assemble(system, &imposed, &x, &data, true);
-                if moving {
-                    self.assemble_shape(system, &x, &data, step);
-                }
                 record.assembly_seconds += t0.elapsed().as_secs_f64();
                 responses.clear();
             }

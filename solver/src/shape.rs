@@ -168,22 +168,9 @@ mod tests {
     use fem::assembler::LocalSystem;
     use fem::quadrature::QuadratureRule;
 
-    /// A curved P2 tetrahedron.
+    /// The kernels' straight test element with two edges curved.
     fn nodes() -> [[f64; 3]; 10] {
-        let v = [
-            [0.0, 0.0, 0.0],
-            [1.0, 0.1, 0.0],
-            [0.2, 0.9, 0.1],
-            [0.1, 0.2, 1.1],
-        ];
-        let mut x: [[f64; 3]; 10] = std::array::from_fn(|a| {
-            if a < 4 {
-                v[a]
-            } else {
-                let (i, j) = pipeline::mesh::TET10_EDGES[a - 4];
-                std::array::from_fn(|c| 0.5 * (v[i][c] + v[j][c]))
-            }
-        });
+        let mut x = crate::fluid::tests::element();
         x[5][0] += 0.04;
         x[8][2] -= 0.03;
         x

@@ -3,7 +3,7 @@
 //! earlier matrix. Each is a [`LinearSolver`] that keeps what it built between solves.
 
 use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Preconditioner, Schur};
-use crate::linear::{coupled_product, Coupling, DirectLu, LinearError, LinearSolver, LuFactor};
+use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor, Operator};
 use crate::system::FlowSystem;
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
@@ -109,50 +109,12 @@ impl BlockPreconditioned {
 }
 
 impl LinearSolver for BlockPreconditioned {
-    fn solve(
-        &mut self,
-        pattern: &SparsityPattern,
-        values: &[f64],
-        rhs: &[f64],
-    ) -> Result<Vec<f64>, LinearError> {
-        self.solve_with(pattern, values, &|x, y| pattern.mul(values, x, y), rhs)
-    }
-
-    fn solve_coupled(
-        &mut self,
-        pattern: &SparsityPattern,
-        values: &[f64],
-        coupling: &dyn Coupling,
-        rhs: &[f64],
-    ) -> Result<Vec<f64>, LinearError> {
-        let apply = |x: &[f64], y: &mut [f64]| coupled_product(pattern, values, coupling, x, y);
-        self.solve_with(pattern, values, &apply, rhs)
-    }
-
-    fn iterations(&self) -> usize {
-        self.kept.as_ref().map_or(0, |s| s.iterations)
-    }
-
-    fn set_tolerance(&mut self, tolerance: f64) {
-        self.tol = tolerance;
-    }
-
-    /// The Schur approximation depends on ρ c_m: rebuilt when it changes.
-    fn renew(&mut self, mass_weight: f64) {
-        if mass_weight != self.mass_weight {
-            self.mass_weight = mass_weight;
-            self.kept = None;
-        }
-    }
-}
-
-impl BlockPreconditioned {
-    /// Solves `apply` x = b, preconditioned from the matrix (`pattern`, `values`).
+    /// Preconditioned from the matrix (`pattern`, `values`).
     fn solve_with(
         &mut self,
         pattern: &SparsityPattern,
         values: &[f64],
-        apply: &(dyn Fn(&[f64], &mut [f64]) + Sync),
+        apply: &Operator,
         rhs: &[f64],
     ) -> Result<Vec<f64>, LinearError> {
         let solver = match &mut self.kept {
@@ -181,6 +143,22 @@ impl BlockPreconditioned {
         solver.tol = self.tol;
         solver.solve_operator(apply, rhs)
     }
+
+    fn iterations(&self) -> usize {
+        self.kept.as_ref().map_or(0, |s| s.iterations)
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = tolerance;
+    }
+
+    /// The Schur approximation depends on ρ c_m: rebuilt when it changes.
+    fn renew(&mut self, mass_weight: f64) {
+        if mass_weight != self.mass_weight {
+            self.mass_weight = mass_weight;
+            self.kept = None;
+        }
+    }
 }
 
 /// FGMRES preconditioned by the LU factors of an earlier matrix of the run, refactored only
@@ -197,50 +175,13 @@ pub struct FrozenFactors {
 }
 
 impl LinearSolver for FrozenFactors {
-    fn solve(
-        &mut self,
-        pattern: &SparsityPattern,
-        values: &[f64],
-        rhs: &[f64],
-    ) -> Result<Vec<f64>, LinearError> {
-        self.solve_with(pattern, values, &|x, y| pattern.mul(values, x, y), rhs)
-    }
-
-    fn solve_coupled(
-        &mut self,
-        pattern: &SparsityPattern,
-        values: &[f64],
-        coupling: &dyn Coupling,
-        rhs: &[f64],
-    ) -> Result<Vec<f64>, LinearError> {
-        let apply = |x: &[f64], y: &mut [f64]| coupled_product(pattern, values, coupling, x, y);
-        self.solve_with(pattern, values, &apply, rhs)
-    }
-
-    fn iterations(&self) -> usize {
-        self.kept.as_ref().map_or(0, |s| s.iterations)
-    }
-
-    fn set_tolerance(&mut self, tolerance: f64) {
-        self.tol = tolerance;
-    }
-
-    /// Refactor at the next solve.
-    fn renew(&mut self, _mass_weight: f64) {
-        if let Some(solver) = self.kept.as_mut() {
-            solver.preconditioner.stale = true;
-        }
-    }
-}
-
-impl FrozenFactors {
-    /// Solves `apply` x = b on the frozen factors, refactoring (`pattern`, `values`) when they
-    /// are stale or too stale to converge.
+    /// On the frozen factors, refactoring (`pattern`, `values`) when they are stale or too
+    /// stale to converge.
     fn solve_with(
         &mut self,
         pattern: &SparsityPattern,
         values: &[f64],
-        apply: &(dyn Fn(&[f64], &mut [f64]) + Sync),
+        apply: &Operator,
         rhs: &[f64],
     ) -> Result<Vec<f64>, LinearError> {
         let solver = match &mut self.kept {
@@ -270,6 +211,21 @@ impl FrozenFactors {
         };
         solver.preconditioner.record(solver.iterations);
         Ok(solution)
+    }
+
+    fn iterations(&self) -> usize {
+        self.kept.as_ref().map_or(0, |s| s.iterations)
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = tolerance;
+    }
+
+    /// Refactor at the next solve.
+    fn renew(&mut self, _mass_weight: f64) {
+        if let Some(solver) = self.kept.as_mut() {
+            solver.preconditioner.stale = true;
+        }
     }
 }
 

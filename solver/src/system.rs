@@ -158,6 +158,35 @@ impl<'m> FlowSystem<'m> {
         x
     }
 
+    /// Fluid element `e`'s values where `step` puts the mesh (into `ev`), its velocity
+    /// iterate, advecting velocity β = v − v_m and the last step's state at its nodes.
+    fn fluid_inputs(
+        &self,
+        e: usize,
+        iterate: &[f64],
+        step: &StepData,
+        ev: &mut ElementValues,
+    ) -> ([Vector3<f64>; 10], [Vector3<f64>; 10], History) {
+        let tet = &self.tets[e];
+        let nv = self.dofs.n_velocity();
+        ev.reinit(
+            &self.reference,
+            &self.element_nodes(e, step.mesh_displacement),
+        )
+        .expect("elements checked before assembly");
+        let v = self.nodal(iterate, tet);
+        let vm = self.nodal(step.mesh_velocity, tet);
+        let beta = std::array::from_fn(|a| v[a] - vm[a]);
+        let history = match step.old {
+            Some(old) => History {
+                velocity: self.nodal(&old.solution[..nv], tet),
+                acceleration: self.nodal(&old.acceleration, tet),
+            },
+            None => History::ZERO,
+        };
+        (v, beta, history)
+    }
+
     /// Assemble the matrix and right-hand side of one nonlinear iteration at the velocity
     /// iterate `iterate` (velocity block). Fluid elements: the Oseen matrix advecting with
     /// β = v_k − v_m on the moving mesh, or with `newton` Newton's matrix at a fixed mesh (the
@@ -181,21 +210,7 @@ impl<'m> FlowSystem<'m> {
                 let tet = &self.tets[e];
                 match self.regions[e] {
                     Region::Fluid => {
-                        ev.reinit(
-                            &self.reference,
-                            &self.element_nodes(e, step.mesh_displacement),
-                        )
-                        .expect("elements checked before assembly");
-                        let v = self.nodal(iterate, tet);
-                        let vm = self.nodal(step.mesh_velocity, tet);
-                        let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| v[a] - vm[a]);
-                        let history = match step.old {
-                            Some(old) => History {
-                                velocity: self.nodal(&old.solution[..nv], tet),
-                                acceleration: self.nodal(&old.acceleration, tet),
-                            },
-                            None => History::ZERO,
-                        };
+                        let (v, beta, history) = self.fluid_inputs(e, iterate, step, ev);
                         fluid_element(
                             &self.reference,
                             ev,
@@ -256,24 +271,10 @@ impl<'m> FlowSystem<'m> {
                     return;
                 }
                 local.reset(34);
-                ev.reinit(
-                    &self.reference,
-                    &self.element_nodes(e, step.mesh_displacement),
-                )
-                .expect("elements checked before assembly");
-                let v = self.nodal(&x[..nv], tet);
-                let vm = self.nodal(step.mesh_velocity, tet);
-                let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| v[a] - vm[a]);
+                let (v, beta, history) = self.fluid_inputs(e, &x[..nv], step, ev);
                 let pressure: [f64; 4] = std::array::from_fn(|k| {
                     x[self.dofs.pressure_dof(tet[k]).expect("fluid vertex")]
                 });
-                let history = match step.old {
-                    Some(old) => History {
-                        velocity: self.nodal(&old.solution[..nv], tet),
-                        acceleration: self.nodal(&old.acceleration, tet),
-                    },
-                    None => History::ZERO,
-                };
                 fluid_shape_derivative(
                     &self.reference,
                     ev,

@@ -14,20 +14,10 @@ mod common;
 
 use analytic::tube_wave;
 use analytic::wave_speed::{self, Axial};
-use common::build_tube;
+use common::{build_tube, coarse_paths};
 use pipeline::mesh::SurfaceTag;
-use solver::run::{Run, RunPaths};
+use solver::run::Run;
 use solver::state::State;
-use std::path::Path;
-
-fn paths(dir: &Path, name: &str) -> RunPaths {
-    RunPaths {
-        case_file_dir: dir.to_path_buf(),
-        geometry_dir: dir.to_path_buf(),
-        mesh_dir: dir.join("coarse"),
-        out_dir: dir.join("coarse").join(name),
-    }
-}
 
 const P_STEP: f64 = 1333.2;
 
@@ -100,7 +90,7 @@ fn wave(size: f64, dt: f64) -> Wave {
     );
     let name = format!("fsi_wave_{size}_{dt:e}").replace(['.', '-'], "_");
     let (case, dir, mesh, sidecar) = build_tube(&name, &text);
-    let mut run = Run::new(&case, "wave", &mesh, &sidecar, &paths(&dir, "wave")).unwrap();
+    let mut run = Run::new(&case, "wave", &mesh, &sidecar, &coarse_paths(&dir, "wave")).unwrap();
     run.quiet = true;
     // Outer-wall nodes within 1 mm of each station, and their radial unit vectors.
     let outer: std::collections::BTreeSet<u32> = (0..mesh.faces.len())
@@ -204,10 +194,9 @@ fn coarse_wave() -> &'static Wave {
 
 /// The coarse tube's front against the exact linear behaviour of the same tube
 /// (`tube_wave`): the half-peak speed over 1–4 cm within 3% of the reference's, each station's
-/// arrival within 3% and its peak within 5% of the reference's. Run with `-- --ignored`
-/// (about 4 minutes).
+/// arrival within 3% and its peak within 5% of the reference's (about a minute). The fast
+/// sibling of the ignored wave tests below: the same run.
 #[test]
-#[ignore]
 fn pressure_wave_front_matches_the_axisymmetric_reference() {
     let w = coarse_wave();
     assert!(w.min_jacobian > 0.9, "min det J/J₀ {}", w.min_jacobian);
@@ -279,7 +268,7 @@ fn a_very_stiff_wall_gives_the_rigid_flow() {
     };
     let outflow = |name: &str, wall: &str| -> Vec<f64> {
         let (case, dir, mesh, sidecar) = build_tube(name, &case_text(wall));
-        let mut run = Run::new(&case, "s", &mesh, &sidecar, &paths(&dir, "s")).unwrap();
+        let mut run = Run::new(&case, "s", &mesh, &sidecar, &coarse_paths(&dir, "s")).unwrap();
         run.quiet = true;
         let summary = run.run(false).unwrap();
         summary.steps.iter().map(|r| r.inflow).collect()

@@ -4,8 +4,8 @@
 
 mod common;
 
-use common::build_tube;
-use solver::run::{Run, RunPaths};
+use common::{build_tube, coarse_paths};
+use solver::run::Run;
 use solver::state::State;
 
 #[test]
@@ -19,12 +19,7 @@ fn newton_matrix_is_the_derivative_of_the_moving_mesh_residual() {
          output = { every = 100000, checkpoint_every = 0 }\n\
          boundary.inlet = { pressure = 1333.2 }\n";
     let (case, dir, mesh, sidecar) = build_tube("newton_fsi", text);
-    let paths = RunPaths {
-        case_file_dir: dir.clone(),
-        geometry_dir: dir.clone(),
-        mesh_dir: dir.join("coarse"),
-        out_dir: dir.join("coarse").join("start"),
-    };
+    let paths = coarse_paths(&dir, "start");
     let mut run = Run::new(&case, "start", &mesh, &sidecar, &paths).unwrap();
     run.quiet = true;
     let summary = run.run(false).unwrap();

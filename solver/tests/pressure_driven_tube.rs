@@ -8,10 +8,10 @@
 
 mod common;
 
-use common::{build_tube, evaluate_at};
+use common::{build_tube, coarse_paths, evaluate_at};
 use fem::dofmap::DofMap;
 use pipeline::mesh::Region;
-use solver::run::{run_simulation, RunPaths};
+use solver::run::run_simulation;
 
 const CASE: &str = "[geometry.tube]\ndiameter = 0.02\nlength = 0.04\nwall_thickness = 0.002\n\
      [fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\
@@ -22,12 +22,7 @@ const CASE: &str = "[geometry.tube]\ndiameter = 0.02\nlength = 0.04\nwall_thickn
 #[test]
 fn a_pressure_drop_drives_poiseuille_flow_through_profiled_openings() {
     let (case, dir, mesh, _) = build_tube("pressure_driven", CASE);
-    let paths = RunPaths {
-        case_file_dir: dir.clone(),
-        geometry_dir: dir.clone(),
-        mesh_dir: dir.join("coarse"),
-        out_dir: dir.join("coarse").join("driven"),
-    };
+    let paths = coarse_paths(&dir, "driven");
     let _ = std::fs::remove_dir_all(&paths.out_dir);
     let run = run_simulation(&case, "driven", &paths, false, true).unwrap();
     let (radius, length, dp, mu) = (0.01_f64, 0.04, 0.1, 4e-3);
@@ -74,15 +69,6 @@ fn a_pressure_drop_drives_poiseuille_flow_through_profiled_openings() {
     );
 }
 
-fn paths_of(dir: &std::path::Path, sim: &str) -> RunPaths {
-    RunPaths {
-        case_file_dir: dir.to_path_buf(),
-        geometry_dir: dir.to_path_buf(),
-        mesh_dir: dir.join("coarse"),
-        out_dir: dir.join("coarse").join(sim),
-    }
-}
-
 /// A resistance R in series with the inlet's pressure: the tube's Poiseuille resistance
 /// R_P = 8μL/(πR⁴) and R share the drop, so Q = Δp/(R_P + R). With R = R_P the flow halves.
 #[test]
@@ -96,7 +82,7 @@ fn a_series_resistance_shares_the_pressure_drop() {
         ),
     );
     let (case, dir, _, _) = build_tube("pressure_resistance", &text);
-    let paths = paths_of(&dir, "driven");
+    let paths = coarse_paths(&dir, "driven");
     let _ = std::fs::remove_dir_all(&paths.out_dir);
     let run = run_simulation(&case, "driven", &paths, false, true).unwrap();
     let last = run.steps.last().unwrap();
@@ -122,9 +108,16 @@ fn a_steady_start_starts_on_the_steady_flow() {
          boundary.outlet = {{ pressure = 0.0, profile = \"parabolic\" }}\n"
     );
     let (case, dir, _, _) = build_tube("pressure_started", &text);
-    let steady = run_simulation(&case, "driven", &paths_of(&dir, "driven"), false, true).unwrap();
-    let started =
-        run_simulation(&case, "started", &paths_of(&dir, "started"), false, true).unwrap();
+    let steady =
+        run_simulation(&case, "driven", &coarse_paths(&dir, "driven"), false, true).unwrap();
+    let started = run_simulation(
+        &case,
+        "started",
+        &coarse_paths(&dir, "started"),
+        false,
+        true,
+    )
+    .unwrap();
     let q = steady.steps.last().unwrap().inflow;
     for step in &started.steps {
         let err = (step.inflow - q).abs() / q;
@@ -160,10 +153,11 @@ fn a_start_from_another_run_continues_it() {
     );
     let (case, dir, _, _) = build_tube("pressure_from", &text);
     for sim in ["first", "second"] {
-        let _ = std::fs::remove_dir_all(paths_of(&dir, sim).out_dir);
+        let _ = std::fs::remove_dir_all(coarse_paths(&dir, sim).out_dir);
     }
-    let first = run_simulation(&case, "first", &paths_of(&dir, "first"), false, true).unwrap();
-    let second = run_simulation(&case, "second", &paths_of(&dir, "second"), false, true).unwrap();
+    let first = run_simulation(&case, "first", &coarse_paths(&dir, "first"), false, true).unwrap();
+    let second =
+        run_simulation(&case, "second", &coarse_paths(&dir, "second"), false, true).unwrap();
     assert_eq!(second.steps.len(), 1, "the second run takes step 2 only");
     assert_eq!(second.state.step, 2);
     assert!(

@@ -10,11 +10,10 @@
 
 mod common;
 
-use common::build_tube;
+use common::{build_tube, coarse_paths};
 use pipeline::case::Case;
 use solver::output::{read_checkpoint, read_step_table};
-use solver::run::{run_simulation, RunPaths};
-use std::path::Path;
+use solver::run::run_simulation;
 
 const STEPS: usize = 6;
 
@@ -31,15 +30,6 @@ fn case_text(end_steps: usize, solver: &str) -> String {
     )
 }
 
-fn paths(dir: &Path, name: &str) -> RunPaths {
-    RunPaths {
-        case_file_dir: dir.to_path_buf(),
-        geometry_dir: dir.to_path_buf(),
-        mesh_dir: dir.join("coarse"),
-        out_dir: dir.join("coarse").join(name),
-    }
-}
-
 #[test]
 fn transient_run_conserves_mass_writes_its_outputs_and_restarts_exactly() {
     let iterative = "{ linear = \"iterative\", nonlinear_tolerance = 1e-8 }";
@@ -50,7 +40,7 @@ fn transient_run_conserves_mass_writes_its_outputs_and_restarts_exactly() {
         let _ = std::fs::remove_dir_all(dir.join("coarse").join(sub));
     }
 
-    let full = run_simulation(&case, "pulse", &paths(&dir, "full"), false, true).unwrap();
+    let full = run_simulation(&case, "pulse", &coarse_paths(&dir, "full"), false, true).unwrap();
     assert_eq!(full.steps.len(), STEPS);
     let mut worst: f64 = 0.0;
     for r in &full.steps {
@@ -91,8 +81,8 @@ fn transient_run_conserves_mass_writes_its_outputs_and_restarts_exactly() {
         "transient",
     )
     .unwrap();
-    run_simulation(&short, "pulse", &paths(&dir, "part"), false, true).unwrap();
-    let resumed = run_simulation(&case, "pulse", &paths(&dir, "part"), true, true).unwrap();
+    run_simulation(&short, "pulse", &coarse_paths(&dir, "part"), false, true).unwrap();
+    let resumed = run_simulation(&case, "pulse", &coarse_paths(&dir, "part"), true, true).unwrap();
     assert_eq!(resumed.state.step, STEPS);
     let same = resumed
         .state
@@ -131,7 +121,7 @@ fn a_step_that_cannot_converge_stops_the_run_and_keeps_the_last_good_state() {
     std::fs::write(dir.join("pulse.txt"), "0 0.2\n0.01 1.0\n0.02 0.2\n").unwrap();
     let out = dir.join("coarse").join("pulse");
     let _ = std::fs::remove_dir_all(&out);
-    let e = match run_simulation(&case, "pulse", &paths(&dir, "pulse"), false, true) {
+    let e = match run_simulation(&case, "pulse", &coarse_paths(&dir, "pulse"), false, true) {
         Err(e) => e.to_string(),
         Ok(_) => panic!("a run that cannot converge finished"),
     };
@@ -164,7 +154,7 @@ fn frozen_factors_give_the_block_preconditioners_flow() {
         let (case, dir, _, _) = build_tube(&format!("transient-{linear}"), &text(linear));
         std::fs::write(dir.join("pulse.txt"), "0 0.2\n0.01 1.0\n0.02 0.2\n").unwrap();
         let _ = std::fs::remove_dir_all(dir.join("coarse").join(linear));
-        let run = run_simulation(&case, "pulse", &paths(&dir, linear), false, true).unwrap();
+        let run = run_simulation(&case, "pulse", &coarse_paths(&dir, linear), false, true).unwrap();
         assert_eq!(run.steps.len(), STEPS);
         for r in &run.steps {
             assert!(

@@ -11,10 +11,10 @@
 mod common;
 
 use analytic::womersley::Womersley;
-use common::{build_tube, evaluate_at};
+use common::{build_tube, coarse_paths, evaluate_at};
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
 use pipeline::signal::TimeSignal;
-use solver::run::{Run, RunPaths};
+use solver::run::Run;
 use solver::state::State;
 use std::f64::consts::PI;
 use std::fmt::Write;
@@ -93,12 +93,7 @@ fn run_womersley() -> Errors {
     );
     let (case, dir, mesh, sidecar) = build_tube("womersley", &text);
     std::fs::write(dir.join("pulse.txt"), waveform).unwrap();
-    let paths = RunPaths {
-        case_file_dir: dir.clone(),
-        geometry_dir: dir.clone(),
-        mesh_dir: dir.join("coarse"),
-        out_dir: dir.join("coarse").join("womersley"),
-    };
+    let paths = coarse_paths(&dir, "womersley");
     let mut run = Run::new(&case, "womersley", &mesh, &sidecar, &paths).unwrap();
     run.quiet = std::env::var_os("WOMERSLEY_VERBOSE").is_none();
     let exact = {

@@ -8,6 +8,7 @@ use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::{tet10_values, Region, TaggedMesh};
 use pipeline::sidecar::Sidecar;
+use solver::run::RunPaths;
 use std::path::{Path, PathBuf};
 
 /// Geometry and coarse mesh of the tube case `text`, in `target/test-out/<name>`.
@@ -21,6 +22,17 @@ pub fn build_tube(name: &str, text: &str) -> (Case, PathBuf, TaggedMesh, Sidecar
     let mesh = TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap();
     let sidecar = Sidecar::read(&dir.join("geometry.json")).unwrap();
     (case, dir, mesh, sidecar)
+}
+
+/// Where simulation `name` of a case built by [`build_tube`] in `dir` reads and writes: the
+/// case's folder for its inputs, `dir/coarse` for the mesh, `dir/coarse/<name>` for its outputs.
+pub fn coarse_paths(dir: &Path, name: &str) -> RunPaths {
+    RunPaths {
+        case_file_dir: dir.to_path_buf(),
+        geometry_dir: dir.to_path_buf(),
+        mesh_dir: dir.join("coarse"),
+        out_dir: dir.join("coarse").join(name),
+    }
 }
 
 /// The velocity of `x` (velocity block first) at point `p`, located in a fluid tetrahedron by

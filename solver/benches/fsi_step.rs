@@ -1,10 +1,10 @@
 //! Time steps of the flexible-wall solve (prints, asserts nothing): the paper's tube (D = 0.02 m,
 //! h = 0.002 m, L = 0.07 m here, E = 1e6 Pa, ν = 0.3, a 1333.2 Pa step at the inlet, Δt = 1e-4 s)
-//! at three gmsh sizes, rigid beside flexible, and the coarse carotid's pulsatile cases
+//! at four gmsh sizes, rigid beside flexible, and the coarse carotid's pulsatile cases
 //! (`cases/carotid.toml`, three steps each from rest; the mesh is built in target/bench-out).
-//! Each flexible run twice: Newton with the mesh's motion in its matrix (eq. 27, the default)
-//! and `newton = false`, Picard with the geometry as a fixed point (the solver before eq. 27);
-//! both on frozen LU factors. For each: unknowns, median seconds per step after the first (which
+//! Each flexible run twice, both by Newton with the mesh's motion in its matrix (eq. 27): on
+//! frozen LU factors of the whole system (the default) and on the split preconditioner
+//! (eq. 28, `linear = "split"`). For each: unknowns, median seconds per step after the first (which
 //! pays the first factorisation), nonlinear and linear iterations per step, the first step's
 //! seconds, peak memory (VmHWM, reset before each run); then the growth of the seconds per step
 //! and of the peak memory with the unknowns between the tube's sizes, as exponents of N.
@@ -83,11 +83,11 @@ fn bench(
     figures
 }
 
-/// `case` with `newton = false` in its flexible simulation's solver table.
-fn fixed_point(text: &str, sim: &str) -> String {
+/// `case` with `linear = "split"` in its flexible simulation's solver table.
+fn split(text: &str, sim: &str) -> String {
     text.replace(
         &format!("[simulation.{sim}]\n"),
-        &format!("[simulation.{sim}]\nsolver = {{ newton = false }}\n"),
+        &format!("[simulation.{sim}]\nsolver = {{ linear = \"split\" }}\n"),
     )
 }
 
@@ -98,11 +98,11 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(8);
-    println!("| mesh | simulation | nonlinear | unknowns | s/step | nonlinear its/step | linear its/step | first step s | peak MiB |");
+    println!("| mesh | simulation | linear solve | unknowns | s/step | nonlinear its/step | linear its/step | first step s | peak MiB |");
     println!("|---|---|---|---|---|---|---|---|---|");
     let mut growth: Vec<(&str, Vec<Figures>)> =
-        vec![("newton", Vec::new()), ("fixed point", Vec::new())];
-    for size in [0.2, 0.15, 0.1] {
+        vec![("frozen LU", Vec::new()), ("split", Vec::new())];
+    for size in [0.2, 0.15, 0.1, 0.07] {
         let dt = 1e-4;
         let text = format!(
             "[geometry.tube]\nlength = 0.07\n[mesh]\nsize = {size}\n\
@@ -122,27 +122,29 @@ fn main() {
         let case = Case::parse(&text, &dir.join("tube.toml"), "tube").unwrap();
         let (mesh, sidecar) = build(&case, &dir);
         bench(
-            &label, &case, "rigid", "newton", &dir, &dir, &mesh, &sidecar,
-        );
-        let f = bench(
-            &label, &case, "flexible", "newton", &dir, &dir, &mesh, &sidecar,
-        );
-        growth[0].1.push(f);
-        let case = Case::parse(
-            &fixed_point(&text, "flexible"),
-            &dir.join("tube.toml"),
-            "tube",
-        )
-        .unwrap();
-        let f = bench(
             &label,
             &case,
-            "flexible",
-            "fixed point",
+            "rigid",
+            "iterative",
             &dir,
             &dir,
             &mesh,
             &sidecar,
+        );
+        let f = bench(
+            &label,
+            &case,
+            "flexible",
+            "frozen LU",
+            &dir,
+            &dir,
+            &mesh,
+            &sidecar,
+        );
+        growth[0].1.push(f);
+        let case = Case::parse(&split(&text, "flexible"), &dir.join("tube.toml"), "tube").unwrap();
+        let f = bench(
+            &label, &case, "flexible", "split", &dir, &dir, &mesh, &sidecar,
         );
         growth[1].1.push(f);
     }
@@ -169,18 +171,18 @@ fn main() {
             .replace("start = { from = \"pulsatile-rigid\", time = 0.951 }\n", "");
         let dir = out.join("carotid");
         for (how, text) in [
-            ("newton", text.clone()),
+            ("frozen LU", text.clone()),
             (
-                "fixed point",
+                "split",
                 text.replace(
                     "solver = { max_nonlinear = 40 }",
-                    "solver = { max_nonlinear = 40, newton = false }",
+                    "solver = { max_nonlinear = 40, linear = \"split\" }",
                 ),
             ),
         ] {
             let case = Case::parse(&text, &file, "carotid").unwrap();
             let (mesh, sidecar) = build(&case, &dir);
-            let sims: &[&str] = if how == "newton" {
+            let sims: &[&str] = if how == "frozen LU" {
                 &["pulsatile-rigid", "pulsatile-flexible"]
             } else {
                 &["pulsatile-flexible"]

@@ -33,6 +33,7 @@ pub mod output;
 pub mod recorder;
 pub mod run;
 pub mod shape;
+pub mod split;
 pub mod start;
 pub mod state;
 pub mod strategy;

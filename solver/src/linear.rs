@@ -10,6 +10,9 @@ pub enum LinearError {
     /// The sparse LU (UMFPACK) could not factor the matrix.
     #[error("linear solve: {0}")]
     Factorisation(#[from] umfpack::Error),
+    /// The Cholesky factorisation (CHOLMOD) of the wall's block failed.
+    #[error("linear solve: {0}")]
+    Cholesky(#[from] cholmod::Error),
     /// ILU(0) met a missing or singular diagonal (`row` counts rows, or nodes for the 3 × 3
     /// blocks).
     #[error("linear solve: ILU(0): {what} {row}")]

@@ -48,6 +48,8 @@ pub struct Nonlinear {
     rhs: Vec<f64>,
     /// C of eq. (27) while Newton runs on a moving mesh (empty otherwise).
     shape: Vec<f64>,
+    /// The held modes' responses of the last converged step: the next step's guesses.
+    responses: Vec<Vec<f64>>,
 }
 
 /// A converged step: the solution, the mesh displacement, its log row and residual history.
@@ -127,6 +129,7 @@ impl Nonlinear {
             values: vec![0.0; system.pattern.nnz()],
             rhs: vec![0.0; system.n_dofs()],
             shape: Vec::new(),
+            responses: Vec::new(),
         }
     }
 
@@ -204,6 +207,7 @@ impl Nonlinear {
             }
             let target = settings.nonlinear_tolerance * record.first_residual.max(b_norm);
             if res <= target {
+                self.responses = std::mem::take(&mut responses);
                 return Ok(Converged {
                     solution: x,
                     displacement: geometry.displacement,
@@ -243,6 +247,10 @@ impl Nonlinear {
             } else {
                 settings.linear_tolerance
             };
+            let response_tolerance = match system.solid {
+                Some(_) => ETA_MAX.max(settings.linear_tolerance),
+                None => settings.linear_tolerance,
+            };
             let coupling = (newton && moving)
                 .then(|| mesh_coupling(&self.shape, self.motion.as_ref(), system, &imposed, step));
             let correction = correction(
@@ -253,8 +261,9 @@ impl Nonlinear {
                 &imposed.fixed,
                 &kept,
                 &mut responses,
+                &self.responses,
                 &r,
-                tolerance,
+                (tolerance, response_tolerance),
             );
             if let Some(c) = &coupling {
                 record.mesh_linear_iterations += c.solves.load(Ordering::Relaxed);
@@ -438,9 +447,11 @@ fn mesh_coupling<'a>(
     }
 }
 
-/// The correction δx of the iterate: J δx = r to the relative residual `tolerance`, J the
+/// The correction δx of the iterate: J δx = r to the relative residual `tolerance.0`, J the
 /// `matrix` plus the mesh motion's `coupling` while Newton runs on a moving mesh, plus the held
-/// modes' responses scaled to satisfy their equations; and the linear iterations.
+/// modes' responses scaled to satisfy their equations; and the linear iterations. The
+/// responses are solved to `tolerance.1`: they are kept for the step's later iterations, whose
+/// held amplitudes they set, so an error in them would bound Newton's convergence.
 #[allow(clippy::too_many_arguments)]
 fn correction(
     linear: &mut dyn LinearSolver,
@@ -450,11 +461,12 @@ fn correction(
     fixed: &[bool],
     kept: &[ModeRows],
     responses: &mut Vec<Vec<f64>>,
+    guesses: &[Vec<f64>],
     r: &[f64],
-    tolerance: f64,
+    tolerance: (f64, f64),
 ) -> Result<(Vec<f64>, usize), String> {
     let (pattern, values) = matrix;
-    linear.set_tolerance(tolerance);
+    linear.set_tolerance(tolerance.0);
     let mut dx = match coupling {
         Some(c) => linear.solve_coupled(pattern, values, c, r),
         None => linear.solve(pattern, values, r),
@@ -463,7 +475,15 @@ fn correction(
     let mut iterations = linear.iterations();
     if !modes.is_empty() {
         if responses.is_empty() {
-            let (z, its) = modes.responses(pattern, values, coupling, fixed, linear)?;
+            let (z, its) = modes.responses(
+                pattern,
+                values,
+                coupling,
+                fixed,
+                linear,
+                guesses,
+                tolerance.1,
+            )?;
             *responses = z;
             iterations += its;
         }
@@ -473,17 +493,24 @@ fn correction(
     Ok((dx, iterations))
 }
 
+/// The loosest relative residual of a flexible step's linear solves (η_max of eq. 25), and the
+/// one its held modes' responses are solved to. Not 10⁻²: the residual's norm hardly sees an
+/// error in the volume mode (the pressure level, which the wall's compliance turns into
+/// displacement), and the geometry's nonlinearity brings it back: on the coarse carotid's first
+/// steps 10⁻² took 7 Newton iterations a step, 10⁻⁴ 3–4 (docs/fsi.md).
+const ETA_MAX: f64 = 1e-4;
+
 /// The linear solves' tolerance for an inexact Newton step, eq. (25) (Eisenstat & Walker, SIAM J. Sci.
 /// Comput. 17, 1996): A δx = r is solved only to the relative residual
-/// η = clamp(0.1 max(ρ, r_target/r), η_min, 10⁻²), with ρ = r_k/r_{k−1} the contraction the
+/// η = clamp(0.1 max(ρ, r_target/r), η_min, η_max), with ρ = r_k/r_{k−1} the contraction the
 /// iteration shows and r_target/r how far it is from the step's target. A solve more exact than
 /// a tenth of what the nonlinear iteration gains per step is wasted, and so is one that brings
 /// the residual further than a decade below the target; the step's test on the full residual
-/// still decides. Used with a wall, where every FGMRES iteration applies a frozen LU and an
-/// extension solve (27). Not on rigid walls: there the continuity rows would be
+/// still decides. Used with a wall, where every FGMRES iteration applies the wall's factors and
+/// an extension solve (27). Not on rigid walls: there the continuity rows would be
 /// solved only to the step's tolerance, and the transient tube's net outflow grows from below
 /// 1e-8 of the inflow (its test's bound) to 2.4e-7.
 fn inexact(settings: &SolverSettings, contraction: f64, to_target: f64) -> f64 {
     let eta = 0.1 * contraction.max(to_target);
-    eta.min(1e-2).max(settings.linear_tolerance)
+    eta.min(ETA_MAX).max(settings.linear_tolerance)
 }

@@ -4,6 +4,7 @@
 
 use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Preconditioner, Schur};
 use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor, Operator};
+use crate::split::{Partition, WallSplit};
 use crate::system::FlowSystem;
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
@@ -28,15 +29,19 @@ const ILU_BLOCKS: usize = 2;
 const FACTOR_COST: f64 = 25.0;
 
 /// The strategy a run uses for `method` as its case names it, and why it differs when it
-/// does: with a flexible wall, `iterative` runs on frozen factors, since the block
-/// preconditioner's Schur approximation (Cahouet–Chabard, with the wall's inertia as a Robin
-/// term, tried) leaves FGMRES at 100–250 iterations on the tube wave, where the velocity block
-/// alone takes 27 with ILU(0): the pressure waves the wall carries are what it misses.
+/// does. With a flexible wall, `iterative` runs on frozen factors: the rigid wall's block
+/// preconditioner alone leaves FGMRES at 100–250 iterations on the tube wave, and the split of
+/// eq. 28 (`split`), which converges, is slower than the frozen factors on the study's meshes
+/// (docs/fsi.md). `split` on a rigid wall has no wall to split.
 pub fn choose(method: LinearMethod, flexible: bool) -> (LinearMethod, Option<&'static str>) {
     match method {
         LinearMethod::Iterative if flexible => (
             LinearMethod::FrozenLu,
-            Some("the block preconditioner does not converge with a flexible wall"),
+            Some("with a flexible wall, frozen factors; linear = \"split\" avoids factoring the whole system"),
+        ),
+        LinearMethod::Split if !flexible => (
+            LinearMethod::Iterative,
+            Some("a rigid wall has no wall block to split"),
         ),
         m => (m, None),
     }
@@ -55,28 +60,21 @@ pub fn build(
             kept: None,
             tol: 0.0,
         }),
+        LinearMethod::Split => Box::new(WallPreconditioned::new(system, pressure_fixed)),
         LinearMethod::Iterative => Box::new(BlockPreconditioned::new(system, pressure_fixed)),
     }
 }
 
-/// FGMRES with the block-triangular preconditioner: ILU(0) on the velocity block, the
-/// Cahouet–Chabard Schur approximation on the pressure. The Laplacian's factor and the
-/// preconditioner's structures are built once per kind of matrix, the ILU refactored for each.
-pub struct BlockPreconditioned {
-    n_velocity: usize,
-    /// μ / (M_p)_ii, the lumped P1 pressure mass's part of the Schur approximation.
+/// The Cahouet–Chabard Schur approximation's operators, built once per mesh: μ/(M_p)_ii of the
+/// lumped P1 pressure mass, and the P1 pressure Laplacian with p = 0 where the pressure level
+/// is set (traction openings or the pinned vertex).
+struct PressureParts {
     viscosity_over_mass: Vec<f64>,
-    /// The P1 pressure Laplacian with p = 0 where the pressure level is set (traction openings
-    /// or the pinned vertex).
     laplacian: (SparsityPattern, Vec<f64>),
-    /// ρ c_m of the matrices solved now.
-    mass_weight: f64,
-    kept: Option<Fgmres<BlockTriangular>>,
-    tol: f64,
 }
 
-impl BlockPreconditioned {
-    fn new(system: &FlowSystem, pressure_fixed: &[u32]) -> BlockPreconditioned {
+impl PressureParts {
+    fn new(system: &FlowSystem, pressure_fixed: &[u32]) -> PressureParts {
         let (mesh, dofs) = (system.mesh, &system.dofs);
         let n_fluid = system
             .regions
@@ -97,10 +95,40 @@ impl BlockPreconditioned {
             let k = dofs.pressure_node[v as usize] as usize;
             ppattern.fix_row(&mut lap, &mut scratch, k, 0.0);
         }
-        BlockPreconditioned {
-            n_velocity: dofs.n_velocity(),
+        PressureParts {
             viscosity_over_mass: mass.iter().map(|m| system.fluid.viscosity / m).collect(),
             laplacian: (ppattern, lap),
+        }
+    }
+
+    /// The Schur approximation for matrices whose mass term is weighted by ρ c_m = `rho_cm`.
+    fn schur(&self, rho_cm: f64) -> Result<Schur, LinearError> {
+        let (lp, lv) = &self.laplacian;
+        Ok(Schur::CahouetChabard {
+            mass: self.viscosity_over_mass.clone(),
+            laplacian: Box::new(LuFactor::new(lp, lv)?),
+            rho_cm,
+        })
+    }
+}
+
+/// FGMRES with the block-triangular preconditioner: ILU(0) on the velocity block, the
+/// Cahouet–Chabard Schur approximation on the pressure. The Laplacian's factor and the
+/// preconditioner's structures are built once per kind of matrix, the ILU refactored for each.
+pub struct BlockPreconditioned {
+    n_velocity: usize,
+    pressure: PressureParts,
+    /// ρ c_m of the matrices solved now.
+    mass_weight: f64,
+    kept: Option<Fgmres<BlockTriangular>>,
+    tol: f64,
+}
+
+impl BlockPreconditioned {
+    fn new(system: &FlowSystem, pressure_fixed: &[u32]) -> BlockPreconditioned {
+        BlockPreconditioned {
+            n_velocity: system.dofs.n_velocity(),
+            pressure: PressureParts::new(system, pressure_fixed),
             mass_weight: 0.0,
             kept: None,
             tol: 0.0,
@@ -123,12 +151,7 @@ impl LinearSolver for BlockPreconditioned {
                 solver
             }
             None => {
-                let (lp, lv) = &self.laplacian;
-                let schur = Schur::CahouetChabard {
-                    mass: self.viscosity_over_mass.clone(),
-                    laplacian: Box::new(LuFactor::new(lp, lv)?),
-                    rho_cm: self.mass_weight,
-                };
+                let schur = self.pressure.schur(self.mass_weight)?;
                 let nv = self.n_velocity;
                 let velocity = Ilu0::block_jacobi(pattern, values, nv, ILU_BLOCKS)?;
                 self.kept.insert(Fgmres {
@@ -153,6 +176,85 @@ impl LinearSolver for BlockPreconditioned {
     }
 
     /// The Schur approximation depends on ρ c_m: rebuilt when it changes.
+    fn renew(&mut self, mass_weight: f64) {
+        if mass_weight != self.mass_weight {
+            self.mass_weight = mass_weight;
+            self.kept = None;
+        }
+    }
+}
+
+/// FGMRES with the flexible wall's split preconditioner (eq. 28, [`WallSplit`]): the fluid by
+/// the block preconditioner above with the lumen held, the wall by factors of its block kept
+/// for the run, and the volume mode between them.
+pub struct WallPreconditioned {
+    /// Velocity nodes in a wall element.
+    wall_node: Vec<bool>,
+    pressure: PressureParts,
+    mass_weight: f64,
+    kept: Option<Fgmres<WallSplit>>,
+    tol: f64,
+}
+
+impl WallPreconditioned {
+    fn new(system: &FlowSystem, pressure_fixed: &[u32]) -> WallPreconditioned {
+        WallPreconditioned {
+            wall_node: system.wall_node.clone(),
+            pressure: PressureParts::new(system, pressure_fixed),
+            mass_weight: 0.0,
+            kept: None,
+            tol: 0.0,
+        }
+    }
+}
+
+impl LinearSolver for WallPreconditioned {
+    /// Preconditioned from the matrix (`pattern`, `values`); when FGMRES stalls on the
+    /// wall's kept factors, they are renewed from these values and the solve repeated.
+    fn solve_with(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        apply: &Operator,
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
+        let fresh = self.kept.is_none();
+        let solver = match &mut self.kept {
+            Some(solver) => {
+                solver.preconditioner.refresh(pattern, values)?;
+                solver
+            }
+            None => {
+                let partition = Partition::new(&self.wall_node, pattern.n);
+                let schur = self.pressure.schur(self.mass_weight)?;
+                self.kept.insert(Fgmres {
+                    preconditioner: WallSplit::new(pattern, values, partition, schur, ILU_BLOCKS)?,
+                    restart: RESTART,
+                    tol: self.tol,
+                    max_iterations: MAX_LINEAR,
+                    iterations: 0,
+                })
+            }
+        };
+        solver.tol = self.tol;
+        match solver.solve_operator(apply, rhs) {
+            Err(_) if !fresh => {
+                solver.preconditioner.refactor_wall(pattern, values)?;
+                solver.solve_operator(apply, rhs)
+            }
+            result => result,
+        }
+    }
+
+    fn iterations(&self) -> usize {
+        self.kept.as_ref().map_or(0, |s| s.iterations)
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = tolerance;
+    }
+
+    /// The wall's block and the Schur approximation depend on ρ c_m: rebuilt when it changes.
     fn renew(&mut self, mass_weight: f64) {
         if mass_weight != self.mass_weight {
             self.mass_weight = mass_weight;

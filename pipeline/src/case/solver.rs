@@ -13,14 +13,20 @@ pub enum LinearMethod {
     /// they stop paying: what `iterative` does with a wall; on a rigid wall it is faster where
     /// the factors fit in memory (the coarse carotid: 2× per step, 0.56 GB).
     FrozenLu,
+    /// With a flexible wall, FGMRES on the fluid–wall split (docs/method.md eq. 28): the fluid by
+    /// the block preconditioner, the wall by a Cholesky factor of its block, no factorisation
+    /// of the whole system. Half the frozen LU's memory at the carotid's paper profile, but
+    /// slower per step on the study's meshes (docs/fsi.md); on a rigid wall it is `iterative`.
+    Split,
     /// Sparse LU: the reference, for small problems.
     Direct,
 }
 
 impl LinearMethod {
-    pub const ALL: [LinearMethod; 3] = [
+    pub const ALL: [LinearMethod; 4] = [
         LinearMethod::Iterative,
         LinearMethod::FrozenLu,
+        LinearMethod::Split,
         LinearMethod::Direct,
     ];
 
@@ -29,6 +35,7 @@ impl LinearMethod {
         match self {
             LinearMethod::Iterative => "iterative",
             LinearMethod::FrozenLu => "frozen-lu",
+            LinearMethod::Split => "split",
             LinearMethod::Direct => "direct",
         }
     }

@@ -96,9 +96,9 @@ bench-mesh:
 bench-solver:
     cargo bench -p solver --bench oseen_tube
 
-# Time steps of the flexible-wall solve beside the rigid one, Newton beside the fixed-point
-# geometry: the tube at three sizes with the growth in N, and the coarse carotid (prints; about
-# 20 minutes).
+# Time steps of the flexible-wall solve beside the rigid one, frozen LU factors beside the
+# split preconditioner (eq. 28): the tube at four sizes with the growth in N, and the coarse
+# carotid (prints; about 40 minutes).
 bench-fsi:
     cargo bench -p solver --bench fsi_step
 

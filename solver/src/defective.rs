@@ -177,10 +177,7 @@ impl HeldModes {
 
     /// The response (eq. 21) z_j = m_j + y_j of the imposed system D to a unit amplitude of held mode
     /// j (vector m_j): D y_j = −D m_j on the free rows, 0 on the held ones, to the relative
-    /// residual `tolerance`; and the linear iterations spent. `guesses` are earlier responses
-    /// (the last step's), where there are any: each solve is then for the change from its guess,
-    /// which the step's small change of D keeps small, so FGMRES needs few iterations.
-    #[allow(clippy::too_many_arguments)]
+    /// residual `tolerance`; and the linear iterations spent.
     pub fn responses(
         &self,
         pattern: &SparsityPattern,
@@ -188,53 +185,29 @@ impl HeldModes {
         coupling: Option<&MeshCoupling>,
         fixed: &[bool],
         linear: &mut dyn LinearSolver,
-        guesses: &[Vec<f64>],
         tolerance: f64,
     ) -> Result<(Vec<Vec<f64>>, usize), String> {
         let n = fixed.len();
-        let product = |x: &[f64], y: &mut [f64]| match coupling {
-            Some(c) => coupled_product(pattern, values, c, x, y),
-            None => pattern.mul(values, x, y),
-        };
+        linear.set_tolerance(tolerance);
         let mut its = 0;
         let mut out = Vec::new();
-        for (j, m) in self.modes.iter().enumerate() {
+        for m in &self.modes {
             let mut mode = vec![0.0; n];
             m.add(&mut mode, 1.0);
             let mut b = vec![0.0; n];
-            product(&mode, &mut b);
+            match coupling {
+                Some(c) => coupled_product(pattern, values, c, &mode, &mut b),
+                None => pattern.mul(values, &mode, &mut b),
+            }
             for (bi, &f) in b.iter_mut().zip(fixed) {
                 *bi = if f { 0.0 } else { -*bi };
             }
-            // y = y₀ + δ, D δ = b − D y₀ (y₀ = 0 on the held rows, as y is).
-            let mut y0: Vec<f64> = match guesses.get(j) {
-                Some(g) if g.len() == n => g.iter().zip(&mode).map(|(g, p)| g - p).collect(),
-                _ => vec![0.0; n],
-            };
-            for (y, &f) in y0.iter_mut().zip(fixed) {
-                if f {
-                    *y = 0.0;
-                }
+            let mut z = match coupling {
+                Some(c) => linear.solve_coupled(pattern, values, c, &b),
+                None => linear.solve(pattern, values, &b),
             }
-            let mut rhs = vec![0.0; n];
-            product(&y0, &mut rhs);
-            for ((r, bi), &f) in rhs.iter_mut().zip(&b).zip(fixed) {
-                *r = if f { 0.0 } else { bi - *r };
-            }
-            let (b_norm, r_norm) = (norm(&b), norm(&rhs));
-            let mut z = y0;
-            if r_norm > tolerance * b_norm {
-                linear.set_tolerance((tolerance * b_norm / r_norm).min(0.5));
-                let delta = match coupling {
-                    Some(c) => linear.solve_coupled(pattern, values, c, &rhs),
-                    None => linear.solve(pattern, values, &rhs),
-                }
-                .map_err(|e| e.to_string())?;
-                its += linear.iterations();
-                for (zi, d) in z.iter_mut().zip(&delta) {
-                    *zi += d;
-                }
-            }
+            .map_err(|e| e.to_string())?;
+            its += linear.iterations();
             for (zi, p) in z.iter_mut().zip(&mode) {
                 *zi += p;
             }
@@ -302,8 +275,4 @@ impl HeldModes {
             }
         }
     }
-}
-
-fn norm(x: &[f64]) -> f64 {
-    x.iter().map(|v| v * v).sum::<f64>().sqrt()
 }

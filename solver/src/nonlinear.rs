@@ -48,8 +48,6 @@ pub struct Nonlinear {
     rhs: Vec<f64>,
     /// C of eq. (27) while Newton runs on a moving mesh (empty otherwise).
     shape: Vec<f64>,
-    /// The held modes' responses of the last converged step: the next step's guesses.
-    responses: Vec<Vec<f64>>,
 }
 
 /// A converged step: the solution, the mesh displacement, its log row and residual history.
@@ -129,7 +127,6 @@ impl Nonlinear {
             values: vec![0.0; system.pattern.nnz()],
             rhs: vec![0.0; system.n_dofs()],
             shape: Vec::new(),
-            responses: Vec::new(),
         }
     }
 
@@ -207,7 +204,6 @@ impl Nonlinear {
             }
             let target = settings.nonlinear_tolerance * record.first_residual.max(b_norm);
             if res <= target {
-                self.responses = std::mem::take(&mut responses);
                 return Ok(Converged {
                     solution: x,
                     displacement: geometry.displacement,
@@ -261,7 +257,6 @@ impl Nonlinear {
                 &imposed.fixed,
                 &kept,
                 &mut responses,
-                &self.responses,
                 &r,
                 (tolerance, response_tolerance),
             );
@@ -461,7 +456,6 @@ fn correction(
     fixed: &[bool],
     kept: &[ModeRows],
     responses: &mut Vec<Vec<f64>>,
-    guesses: &[Vec<f64>],
     r: &[f64],
     tolerance: (f64, f64),
 ) -> Result<(Vec<f64>, usize), String> {
@@ -475,15 +469,8 @@ fn correction(
     let mut iterations = linear.iterations();
     if !modes.is_empty() {
         if responses.is_empty() {
-            let (z, its) = modes.responses(
-                pattern,
-                values,
-                coupling,
-                fixed,
-                linear,
-                guesses,
-                tolerance.1,
-            )?;
+            let (z, its) =
+                modes.responses(pattern, values, coupling, fixed, linear, tolerance.1)?;
             *responses = z;
             iterations += its;
         }
@@ -494,10 +481,9 @@ fn correction(
 }
 
 /// The loosest relative residual of a flexible step's linear solves (η_max of eq. 25), and the
-/// one its held modes' responses are solved to. Not 10⁻²: the residual's norm hardly sees an
-/// error in the volume mode (the pressure level, which the wall's compliance turns into
-/// displacement), and the geometry's nonlinearity brings it back: on the coarse carotid's first
-/// steps 10⁻² took 7 Newton iterations a step, 10⁻⁴ 3–4 (docs/fsi.md).
+/// one its held modes' responses are solved to. Not 10⁻²: on the split (eq. 28), which stops
+/// where it is told to, the coarse carotid's first steps took 4–8 Newton iterations at 10⁻²,
+/// 3–5 at 10⁻⁴ (docs/fsi.md).
 const ETA_MAX: f64 = 1e-4;
 
 /// The linear solves' tolerance for an inexact Newton step, eq. (25) (Eisenstat & Walker, SIAM J. Sci.

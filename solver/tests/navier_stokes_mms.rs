@@ -477,7 +477,7 @@ fn held_mode_correction_satisfies_its_equation() {
     let mut lu = DirectLu::default();
     let mut dx = lu.solve(pattern, &values, &r).unwrap();
     let (responses, _) = modes
-        .responses(pattern, &values, None, &fixed, &mut lu, &[], 1e-12)
+        .responses(pattern, &values, None, &fixed, &mut lu, 1e-12)
         .unwrap();
     let da = modes
         .amplitude_update(pattern, &kept, None, &responses, &dx)

@@ -6,8 +6,9 @@
 //! with both cores, where UMFPACK's solves are memory-bound on the LU's fronts (docs/fsi.md).
 //!
 //! Why a binding of our own: as for UMFPACK (`umfpack/`), the crates that wrap CHOLMOD build
-//! SuiteSparse from its sources or bring a matrix library; the six C functions below are all
-//! we call.
+//! SuiteSparse from its sources or bring a matrix library; the seven C functions below are all
+//! we call. CHOLMOD comes in the same Debian package as UMFPACK, whose build script says what
+//! to install when it is missing.
 
 use std::ffi::c_void;
 use std::ptr;

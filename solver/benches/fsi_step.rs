@@ -118,7 +118,7 @@ fn main() {
             steps as f64 * dt
         );
         let dir = out.join(format!("tube_{}", (size * 100.0) as usize));
-        let label = format!("tube {} mm", size * 20.0);
+        let label = format!("tube {:.1} mm", size * 20.0);
         let case = Case::parse(&text, &dir.join("tube.toml"), "tube").unwrap();
         let (mesh, sidecar) = build(&case, &dir);
         bench(

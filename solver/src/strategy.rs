@@ -60,8 +60,8 @@ pub fn build(
             kept: None,
             tol: 0.0,
         }),
-        LinearMethod::Split => Box::new(WallPreconditioned::new(system, pressure_fixed)),
-        LinearMethod::Iterative => Box::new(BlockPreconditioned::new(system, pressure_fixed)),
+        LinearMethod::Split => Box::new(split(system, pressure_fixed)),
+        LinearMethod::Iterative => Box::new(rigid(system, pressure_fixed)),
     }
 }
 
@@ -112,23 +112,42 @@ impl PressureParts {
     }
 }
 
-/// FGMRES with the block-triangular preconditioner: ILU(0) on the velocity block, the
-/// Cahouet–Chabard Schur approximation on the pressure. The Laplacian's factor and the
-/// preconditioner's structures are built once per kind of matrix, the ILU refactored for each.
-pub struct BlockPreconditioned {
-    n_velocity: usize,
-    pressure: PressureParts,
+/// A preconditioner kept between solves: refreshed for new values on its pattern, and, after
+/// a solve that did not converge, perhaps renewed so that a second try may.
+pub trait Refreshed: Preconditioner + Sized {
+    fn follow(&mut self, pattern: &SparsityPattern, values: &[f64]) -> Result<(), LinearError>;
+
+    /// After a failed solve: renew from `values` and say whether to try again.
+    fn recover(
+        &mut self,
+        _pattern: &SparsityPattern,
+        _values: &[f64],
+    ) -> Result<bool, LinearError> {
+        Ok(false)
+    }
+}
+
+/// Builds a preconditioner for a matrix whose mass term is weighted by ρ c_m (the last
+/// argument).
+type Builder<P> = Box<dyn Fn(&SparsityPattern, &[f64], f64) -> Result<P, LinearError>>;
+
+/// FGMRES with a block preconditioner: on rigid walls ILU(0) on the velocity block and the
+/// Cahouet–Chabard Schur approximation on the pressure ([`BlockTriangular`]); with a wall and
+/// `split`, the fluid–wall split of eq. 28 ([`WallSplit`]). What is built once per mesh (the
+/// Laplacian, the partition) lives in the builder; the preconditioner is built once per kind
+/// of matrix and refreshed for each.
+pub struct BlockPreconditioned<P> {
+    build: Builder<P>,
     /// ρ c_m of the matrices solved now.
     mass_weight: f64,
-    kept: Option<Fgmres<BlockTriangular>>,
+    kept: Option<Fgmres<P>>,
     tol: f64,
 }
 
-impl BlockPreconditioned {
-    fn new(system: &FlowSystem, pressure_fixed: &[u32]) -> BlockPreconditioned {
+impl<P: Refreshed> BlockPreconditioned<P> {
+    fn new(build: Builder<P>) -> BlockPreconditioned<P> {
         BlockPreconditioned {
-            n_velocity: system.dofs.n_velocity(),
-            pressure: PressureParts::new(system, pressure_fixed),
+            build,
             mass_weight: 0.0,
             kept: None,
             tol: 0.0,
@@ -136,81 +155,53 @@ impl BlockPreconditioned {
     }
 }
 
-impl LinearSolver for BlockPreconditioned {
+impl Refreshed for BlockTriangular {
+    fn follow(&mut self, _pattern: &SparsityPattern, values: &[f64]) -> Result<(), LinearError> {
+        self.refresh(values)
+    }
+}
+
+impl Refreshed for WallSplit {
+    fn follow(&mut self, pattern: &SparsityPattern, values: &[f64]) -> Result<(), LinearError> {
+        self.refresh(pattern, values)
+    }
+
+    /// The wall's factor, kept for the run, is made again from these values.
+    fn recover(&mut self, pattern: &SparsityPattern, values: &[f64]) -> Result<bool, LinearError> {
+        self.refactor_wall(pattern, values)?;
+        Ok(true)
+    }
+}
+
+/// The rigid wall's preconditioner for `system`.
+fn rigid(system: &FlowSystem, pressure_fixed: &[u32]) -> BlockPreconditioned<BlockTriangular> {
+    let nv = system.dofs.n_velocity();
+    let pressure = PressureParts::new(system, pressure_fixed);
+    BlockPreconditioned::new(Box::new(move |pattern, values, rho_cm| {
+        let velocity = Ilu0::block_jacobi(pattern, values, nv, ILU_BLOCKS)?;
+        let schur = pressure.schur(rho_cm)?;
+        Ok(BlockTriangular::new(pattern, values, nv, velocity, schur))
+    }))
+}
+
+/// The flexible wall's split preconditioner (eq. 28) for `system`.
+fn split(system: &FlowSystem, pressure_fixed: &[u32]) -> BlockPreconditioned<WallSplit> {
+    let wall_node = system.wall_node.clone();
+    let pressure = PressureParts::new(system, pressure_fixed);
+    BlockPreconditioned::new(Box::new(move |pattern, values, rho_cm| {
+        let partition = Partition::new(&wall_node, pattern.n);
+        WallSplit::new(
+            pattern,
+            values,
+            partition,
+            pressure.schur(rho_cm)?,
+            ILU_BLOCKS,
+        )
+    }))
+}
+
+impl<P: Refreshed> LinearSolver for BlockPreconditioned<P> {
     /// Preconditioned from the matrix (`pattern`, `values`).
-    fn solve_with(
-        &mut self,
-        pattern: &SparsityPattern,
-        values: &[f64],
-        apply: &Operator,
-        rhs: &[f64],
-    ) -> Result<Vec<f64>, LinearError> {
-        let solver = match &mut self.kept {
-            Some(solver) => {
-                solver.preconditioner.refresh(values)?;
-                solver
-            }
-            None => {
-                let schur = self.pressure.schur(self.mass_weight)?;
-                let nv = self.n_velocity;
-                let velocity = Ilu0::block_jacobi(pattern, values, nv, ILU_BLOCKS)?;
-                self.kept.insert(Fgmres {
-                    preconditioner: BlockTriangular::new(pattern, values, nv, velocity, schur),
-                    restart: RESTART,
-                    tol: self.tol,
-                    max_iterations: MAX_LINEAR,
-                    iterations: 0,
-                })
-            }
-        };
-        solver.tol = self.tol;
-        solver.solve_operator(apply, rhs)
-    }
-
-    fn iterations(&self) -> usize {
-        self.kept.as_ref().map_or(0, |s| s.iterations)
-    }
-
-    fn set_tolerance(&mut self, tolerance: f64) {
-        self.tol = tolerance;
-    }
-
-    /// The Schur approximation depends on ρ c_m: rebuilt when it changes.
-    fn renew(&mut self, mass_weight: f64) {
-        if mass_weight != self.mass_weight {
-            self.mass_weight = mass_weight;
-            self.kept = None;
-        }
-    }
-}
-
-/// FGMRES with the flexible wall's split preconditioner (eq. 28, [`WallSplit`]): the fluid by
-/// the block preconditioner above with the lumen held, the wall by factors of its block kept
-/// for the run, and the volume mode between them.
-pub struct WallPreconditioned {
-    /// Velocity nodes in a wall element.
-    wall_node: Vec<bool>,
-    pressure: PressureParts,
-    mass_weight: f64,
-    kept: Option<Fgmres<WallSplit>>,
-    tol: f64,
-}
-
-impl WallPreconditioned {
-    fn new(system: &FlowSystem, pressure_fixed: &[u32]) -> WallPreconditioned {
-        WallPreconditioned {
-            wall_node: system.wall_node.clone(),
-            pressure: PressureParts::new(system, pressure_fixed),
-            mass_weight: 0.0,
-            kept: None,
-            tol: 0.0,
-        }
-    }
-}
-
-impl LinearSolver for WallPreconditioned {
-    /// Preconditioned from the matrix (`pattern`, `values`); when FGMRES stalls on the
-    /// wall's kept factors, they are renewed from these values and the solve repeated.
     fn solve_with(
         &mut self,
         pattern: &SparsityPattern,
@@ -221,27 +212,23 @@ impl LinearSolver for WallPreconditioned {
         let fresh = self.kept.is_none();
         let solver = match &mut self.kept {
             Some(solver) => {
-                solver.preconditioner.refresh(pattern, values)?;
+                solver.preconditioner.follow(pattern, values)?;
                 solver
             }
-            None => {
-                let partition = Partition::new(&self.wall_node, pattern.n);
-                let schur = self.pressure.schur(self.mass_weight)?;
-                self.kept.insert(Fgmres {
-                    preconditioner: WallSplit::new(pattern, values, partition, schur, ILU_BLOCKS)?,
-                    restart: RESTART,
-                    tol: self.tol,
-                    max_iterations: MAX_LINEAR,
-                    iterations: 0,
-                })
-            }
+            None => self.kept.insert(Fgmres {
+                preconditioner: (self.build)(pattern, values, self.mass_weight)?,
+                restart: RESTART,
+                tol: self.tol,
+                max_iterations: MAX_LINEAR,
+                iterations: 0,
+            }),
         };
         solver.tol = self.tol;
         match solver.solve_operator(apply, rhs) {
-            Err(_) if !fresh => {
-                solver.preconditioner.refactor_wall(pattern, values)?;
-                solver.solve_operator(apply, rhs)
-            }
+            Err(e) if !fresh => match solver.preconditioner.recover(pattern, values)? {
+                true => solver.solve_operator(apply, rhs),
+                false => Err(e),
+            },
             result => result,
         }
     }
@@ -254,7 +241,7 @@ impl LinearSolver for WallPreconditioned {
         self.tol = tolerance;
     }
 
-    /// The wall's block and the Schur approximation depend on ρ c_m: rebuilt when it changes.
+    /// What is built depends on ρ c_m: rebuilt when it changes.
     fn renew(&mut self, mass_weight: f64) {
         if mass_weight != self.mass_weight {
             self.mass_weight = mass_weight;

@@ -77,6 +77,70 @@ impl SparsityPattern {
     }
 }
 
+/// Rows `rows` and columns `cols` (both ascending) of a CSR matrix as a CSR block of its own,
+/// columns renumbered in `cols`' order, with where each entry comes from.
+pub struct SubMatrix {
+    pub pattern: SparsityPattern,
+    pub values: Vec<f64>,
+    source: Vec<usize>,
+}
+
+impl SubMatrix {
+    /// The block of (`pattern`, `values`) on `rows` × `cols`.
+    pub fn new(
+        pattern: &SparsityPattern,
+        values: &[f64],
+        rows: &[usize],
+        cols: &[usize],
+    ) -> SubMatrix {
+        let mut local = vec![u32::MAX; pattern.n];
+        for (k, &c) in cols.iter().enumerate() {
+            local[c] = k as u32;
+        }
+        let mut row_ptr = Vec::with_capacity(rows.len() + 1);
+        row_ptr.push(0);
+        let (mut block_cols, mut source) = (Vec::new(), Vec::new());
+        for &r in rows {
+            for k in pattern.row_ptr[r]..pattern.row_ptr[r + 1] {
+                let c = local[pattern.cols[k] as usize];
+                if c != u32::MAX {
+                    block_cols.push(c);
+                    source.push(k);
+                }
+            }
+            row_ptr.push(block_cols.len());
+        }
+        let pattern = SparsityPattern {
+            n: rows.len(),
+            row_ptr,
+            cols: block_cols,
+        };
+        let values = source.iter().map(|&k| values[k]).collect();
+        SubMatrix {
+            pattern,
+            values,
+            source,
+        }
+    }
+
+    /// The block's entries of new `values` on the same pattern.
+    pub fn refresh(&mut self, values: &[f64]) {
+        let source = &self.source;
+        self.values
+            .par_iter_mut()
+            .with_min_len(4096)
+            .zip(source.par_iter().with_min_len(4096))
+            .for_each(|(v, &k)| *v = values[k]);
+    }
+
+    /// y = B x (x on the block's columns, y on its rows).
+    pub fn mul(&self, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; self.pattern.n];
+        self.pattern.mul(&self.values, x, &mut y);
+        y
+    }
+}
+
 /// Σ a_k x\[c_k\] with four partial sums: a single running sum is bound by the latency of its
 /// chain of additions, not by memory.
 #[inline]

@@ -8,7 +8,7 @@
 //! time steps the Cahouet–Chabard combination −(μ M_p⁻¹ + ρ c_m L_p⁻¹) ([`Schur`]).
 
 use crate::linear::{LinearError, LinearSolver, LuFactor, Operator};
-use fem::sparsity::{row_dot, SparsityPattern};
+use fem::sparsity::{row_dot, SparsityPattern, SubMatrix};
 use rayon::prelude::*;
 
 /// The consecutive pieces of `z` that hold the rows of each block of `blocks` (ranges of
@@ -578,13 +578,9 @@ pub struct BlockTriangular {
     pub n_velocity: usize,
     pub velocity: Ilu0,
     pub schur: Schur,
-    /// Bᵀ (the velocity rows' pressure columns) in CSR, columns relative to the pressure block:
-    /// read on its own it costs a quarter of a pass over the velocity rows.
-    bt_ptr: Vec<usize>,
-    bt_cols: Vec<u32>,
-    bt_values: Vec<f64>,
-    /// Position of each Bᵀ entry in the full matrix's values.
-    bt_source: Vec<usize>,
+    /// Bᵀ (the velocity rows' pressure columns), columns relative to the pressure block: read
+    /// on its own it costs a quarter of a pass over the velocity rows.
+    bt: SubMatrix,
 }
 
 impl BlockTriangular {
@@ -597,29 +593,13 @@ impl BlockTriangular {
         velocity: Ilu0,
         schur: Schur,
     ) -> BlockTriangular {
-        let nv = n_velocity;
-        let mut bt_ptr = Vec::with_capacity(nv + 1);
-        bt_ptr.push(0);
-        let (mut bt_cols, mut bt_source) = (Vec::new(), Vec::new());
-        for row in 0..nv {
-            let (s, e) = (pattern.row_ptr[row], pattern.row_ptr[row + 1]);
-            for k in s..e {
-                if pattern.cols[k] as usize >= nv {
-                    bt_cols.push(pattern.cols[k] - nv as u32);
-                    bt_source.push(k);
-                }
-            }
-            bt_ptr.push(bt_cols.len());
-        }
-        let bt_values = bt_source.iter().map(|&k| values[k]).collect();
+        let rows: Vec<usize> = (0..n_velocity).collect();
+        let cols: Vec<usize> = (n_velocity..pattern.n).collect();
         BlockTriangular {
             n_velocity,
             velocity,
             schur,
-            bt_ptr,
-            bt_cols,
-            bt_values,
-            bt_source,
+            bt: SubMatrix::new(pattern, values, &rows, &cols),
         }
     }
 
@@ -627,12 +607,7 @@ impl BlockTriangular {
     /// velocity block and copy Bᵀ; the Schur approximation is kept.
     pub fn refresh(&mut self, values: &[f64]) -> Result<(), LinearError> {
         self.velocity.refactor(values)?;
-        let source = &self.bt_source;
-        self.bt_values
-            .par_iter_mut()
-            .with_min_len(CHUNK)
-            .zip(source.par_iter().with_min_len(CHUNK))
-            .for_each(|(v, &k)| *v = values[k]);
+        self.bt.refresh(values);
         Ok(())
     }
 }
@@ -644,14 +619,11 @@ impl Preconditioner for BlockTriangular {
         self.schur.apply(&r[nv..], zp);
         let z_p = &*zp;
         // r_u − Bᵀ z_p.
-        let mut ru = vec![0.0; nv];
+        let mut ru = self.bt.mul(z_p);
         ru.par_iter_mut()
             .with_min_len(CHUNK)
-            .enumerate()
-            .for_each(|(row, x)| {
-                let (s, e) = (self.bt_ptr[row], self.bt_ptr[row + 1]);
-                *x = r[row] - row_dot(&self.bt_values[s..e], &self.bt_cols[s..e], z_p);
-            });
+            .zip(&r[..nv])
+            .for_each(|(x, r)| *x = r - *x);
         self.velocity.solve(&ru, zu);
     }
 }

@@ -154,6 +154,10 @@ impl Nonlinear {
         // Per held mode, the response z_j of the linear system to a unit amplitude, with the
         // other unknowns free: refreshed when the matrix changes kind.
         let mut responses: Vec<Vec<f64>> = Vec::new();
+        let response_tolerance = match system.solid {
+            Some(_) => ETA_MAX.max(settings.linear_tolerance),
+            None => settings.linear_tolerance,
+        };
         let mut r = vec![0.0; x.len()];
         let fail = |why: String, history: &[IterationRecord]| {
             let trail: Vec<String> = history
@@ -242,10 +246,6 @@ impl Nonlinear {
                 inexact(&settings, contraction, target / res)
             } else {
                 settings.linear_tolerance
-            };
-            let response_tolerance = match system.solid {
-                Some(_) => ETA_MAX.max(settings.linear_tolerance),
-                None => settings.linear_tolerance,
             };
             let coupling = (newton && moving)
                 .then(|| mesh_coupling(&self.shape, self.motion.as_ref(), system, &imposed, step));

@@ -26,66 +26,7 @@
 use crate::krylov::{dot, BlockTriangular, Ilu0, Preconditioner, Schur};
 use crate::linear::LinearError;
 use cholmod::Cholesky;
-use fem::sparsity::SparsityPattern;
-use rayon::prelude::*;
-
-/// Rows `rows` and columns `cols` (both ascending) of a CSR matrix as a CSR block of its own,
-/// columns renumbered in `cols`' order, with where each entry comes from.
-pub struct Block {
-    pub pattern: SparsityPattern,
-    pub values: Vec<f64>,
-    source: Vec<usize>,
-}
-
-impl Block {
-    pub fn new(pattern: &SparsityPattern, values: &[f64], rows: &[usize], cols: &[usize]) -> Block {
-        let mut local = vec![u32::MAX; pattern.n];
-        for (k, &c) in cols.iter().enumerate() {
-            local[c] = k as u32;
-        }
-        let mut row_ptr = Vec::with_capacity(rows.len() + 1);
-        row_ptr.push(0);
-        let (mut block_cols, mut source) = (Vec::new(), Vec::new());
-        for &r in rows {
-            for k in pattern.row_ptr[r]..pattern.row_ptr[r + 1] {
-                let c = local[pattern.cols[k] as usize];
-                if c != u32::MAX {
-                    block_cols.push(c);
-                    source.push(k);
-                }
-            }
-            row_ptr.push(block_cols.len());
-        }
-        let pattern = SparsityPattern {
-            n: rows.len(),
-            row_ptr,
-            cols: block_cols,
-        };
-        let values = source.iter().map(|&k| values[k]).collect();
-        Block {
-            pattern,
-            values,
-            source,
-        }
-    }
-
-    /// The block's entries of new `values` on the same pattern.
-    pub fn refresh(&mut self, values: &[f64]) {
-        let source = &self.source;
-        self.values
-            .par_iter_mut()
-            .with_min_len(4096)
-            .zip(source.par_iter().with_min_len(4096))
-            .for_each(|(v, &k)| *v = values[k]);
-    }
-
-    /// y = B x (x on the block's columns, y on its rows).
-    pub fn mul(&self, x: &[f64]) -> Vec<f64> {
-        let mut y = vec![0.0; self.pattern.n];
-        self.pattern.mul(&self.values, x, &mut y);
-        y
-    }
-}
+use fem::sparsity::{SparsityPattern, SubMatrix};
 
 /// Which unknowns are the fluid's (F) and which the wall's (W), ascending.
 pub struct Partition {
@@ -122,10 +63,10 @@ impl Partition {
 pub struct WallSplit {
     partition: Partition,
     /// A_FF, and its preconditioner P_F.
-    fluid_block: Block,
+    fluid_block: SubMatrix,
     fluid: BlockTriangular,
     /// A_WF.
-    wall_from_fluid: Block,
+    wall_from_fluid: SubMatrix,
     /// The Cholesky factor of A_WW's symmetric part, from the matrix it was made for.
     wall: Cholesky,
     /// The volume mode z, A z and zᵀ A z.
@@ -145,13 +86,13 @@ impl WallSplit {
         ilu_blocks: usize,
     ) -> Result<WallSplit, LinearError> {
         let (f, w) = (&partition.fluid, &partition.wall);
-        let fluid_block = Block::new(pattern, values, f, f);
+        let fluid_block = SubMatrix::new(pattern, values, f, f);
         let nv = partition.fluid_velocity;
         let (fp, fv) = (&fluid_block.pattern, &fluid_block.values);
         let velocity = Ilu0::block_jacobi(fp, fv, nv, ilu_blocks)?;
         let fluid = BlockTriangular::new(fp, fv, nv, velocity, schur);
-        let wall_from_fluid = Block::new(pattern, values, w, f);
-        let wall = wall_factor(&Block::new(pattern, values, w, w))?;
+        let wall_from_fluid = SubMatrix::new(pattern, values, w, f);
+        let wall = wall_factor(&SubMatrix::new(pattern, values, w, w))?;
         let mut split = WallSplit {
             partition,
             fluid_block,
@@ -187,7 +128,7 @@ impl WallSplit {
         values: &[f64],
     ) -> Result<(), LinearError> {
         let p = &self.partition;
-        self.wall = wall_factor(&Block::new(pattern, values, &p.wall, &p.wall))?;
+        self.wall = wall_factor(&SubMatrix::new(pattern, values, &p.wall, &p.wall))?;
         Ok(())
     }
 
@@ -223,7 +164,7 @@ impl WallSplit {
 /// unsymmetric part, is ~10⁻⁵ of them. Why the columns may go: every vector FGMRES gives the
 /// preconditioner is zero on the imposed rows (its right-hand sides are, and J is the
 /// identity there).
-fn wall_factor(block: &Block) -> Result<Cholesky, LinearError> {
+fn wall_factor(block: &SubMatrix) -> Result<Cholesky, LinearError> {
     let (pattern, a) = (&block.pattern, &block.values);
     let n = pattern.n;
     let identity: Vec<bool> = (0..n)

@@ -358,9 +358,21 @@ fn solver_text(v: &pipeline::case::SolverSettings) -> String {
     )
 }
 
-/// What is imposed on an opening: velocity (profile, flow), pressure (profile, resistance), or
-/// nothing.
+/// What is imposed on an opening: velocity (profile, flow), pressure (profile, resistance), a
+/// Windkessel, or nothing.
 fn boundary_text(bc: &pipeline::case::BoundaryCondition) -> String {
+    if let Some(w) = &bc.windkessel {
+        return format!(
+            "Windkessel (RCR): R_p {:.3e} Pa·s/m³, C {:.3e} m³/Pa, R_d {:.3e} Pa·s/m³, P_d {} Pa{}",
+            w.proximal_resistance,
+            w.capacitance,
+            w.distal_resistance,
+            num(w.distal_pressure),
+            bc.profile
+                .map(|v| format!(", {} profile", profile_name(v)))
+                .unwrap_or_default(),
+        );
+    }
     match (&bc.velocity, &bc.pressure) {
         (Some(vel), _) => format!(
             "velocity, {} profile, flow {}",

@@ -10,6 +10,7 @@
 //! its flow rate in this measure therefore makes an all-velocity rigid problem consistent, and
 //! makes "mass is conserved" a statement checkable to the linear solver's tolerance.
 
+use crate::windkessel::Rcr;
 use analytic::womersley::Womersley;
 use fem::dofmap::DofMap;
 use fem::quadrature::QuadratureRule;
@@ -50,8 +51,11 @@ pub struct PressureOpening {
     /// The velocity's shape there when the case gives one (its flow signal is unused: the
     /// flow is an unknown).
     pub profile: Option<VelocityOpening>,
-    /// The resistance R in series [Pa·s/m³] (0: none): the opening sees p + R Q_out.
+    /// The resistance R in series [Pa·s/m³] (0: none): the opening sees p + R Q_out. For a
+    /// Windkessel, its R_eff (eq. 29).
     pub resistance: f64,
+    /// A Windkessel downstream: `pressure` is then unused, the step's load being its p₀.
+    pub windkessel: Option<Rcr>,
 }
 
 /// Every condition of a simulation on its mesh.
@@ -133,7 +137,7 @@ impl Conditions {
                 conditions.traction_free.extend(faces);
                 continue;
             };
-            if let Some(p) = &bc.pressure {
+            if bc.pressure.is_some() || bc.windkessel.is_some() {
                 let profile = match bc.profile {
                     Some(profile) => Some(VelocityOpening::new(
                         name,
@@ -145,12 +149,22 @@ impl Conditions {
                     )?),
                     None => None,
                 };
+                let windkessel = bc
+                    .windkessel
+                    .as_ref()
+                    .map(|w| Rcr::new(w, sim.time.map(|t| t.dt)));
+                let pressure = match &bc.pressure {
+                    Some(p) => TimeSignal::new(p, case_dir, &format!("{field}.pressure"))?,
+                    None => TimeSignal::Constant(0.0),
+                };
                 conditions.pressure.push(PressureOpening {
                     name: name.to_string(),
                     faces,
-                    pressure: TimeSignal::new(p, case_dir, &format!("{field}.pressure"))?,
+                    pressure,
                     profile,
-                    resistance: bc.resistance.unwrap_or(0.0),
+                    resistance: windkessel
+                        .map_or(bc.resistance.unwrap_or(0.0), |w| w.effective_resistance()),
+                    windkessel,
                 });
                 continue;
             }
@@ -304,15 +318,46 @@ impl Conditions {
         out
     }
 
-    /// Add the openings' tractions −p(t) n to the momentum right-hand side:
-    /// rhs_(a,c) −= p ∫ N_a n_c dA.
+    /// The Windkessels of the pressure openings, in their order.
+    pub fn windkessels(&self) -> impl Iterator<Item = (&PressureOpening, &Rcr)> {
+        self.pressure
+            .iter()
+            .filter_map(|o| o.windkessel.as_ref().map(|w| (o, w)))
+    }
+
+    /// Each pressure opening's load over the step to `t`: its signal at t, or for a
+    /// Windkessel p₀ of eq. (29) from its capacitor's pressure and outflow at the step's start
+    /// (`capacitors`, `outflows`: one per Windkessel, in order).
+    pub fn opening_pressures(&self, t: f64, capacitors: &[f64], outflows: &[f64]) -> Vec<f64> {
+        let mut k = 0;
+        self.pressure
+            .iter()
+            .map(|o| match &o.windkessel {
+                Some(w) => {
+                    k += 1;
+                    w.step_pressure(capacitors[k - 1], outflows[k - 1])
+                }
+                None => o.pressure.value(t),
+            })
+            .collect()
+    }
+
+    /// Add the openings' tractions −p n to the momentum right-hand side, p from `pressures`
+    /// (one per pressure opening): rhs_(a,c) −= p ∫ N_a n_c dA.
     /// The wall's outer pressure, if any, is applied the same way on `outer` (its normal
     /// points out of the wall).
-    pub fn add_tractions(&self, mesh: &TaggedMesh, dofs: &DofMap, t: f64, rhs: &mut [f64]) {
+    pub fn add_tractions(
+        &self,
+        mesh: &TaggedMesh,
+        dofs: &DofMap,
+        pressures: &[f64],
+        rhs: &mut [f64],
+    ) {
         let loads = self
             .pressure
             .iter()
-            .map(|o| (&o.faces, o.pressure.value(t)))
+            .zip(pressures)
+            .map(|(o, &p)| (&o.faces, p))
             .chain(self.outer_pressure.iter().map(|(f, p)| (f, *p)));
         for (faces, p) in loads {
             if p == 0.0 {

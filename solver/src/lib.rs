@@ -6,7 +6,7 @@
 //!   ([`weak_form`]).
 //! - The discrete problem, fixed for a run ([`system`]): DOF map, pattern, assembly and the
 //!   imposed conditions ([`boundary`]); the defective conditions as held modes
-//!   ([`defective`]); the fluid mesh's motion ([`motion`]).
+//!   ([`defective`]), Windkessel outlets among them ([`windkessel`]); the fluid mesh's motion ([`motion`]).
 //! - Time ([`time`], [`state`]): generalized-α with the fluid's first-order and the wall's
 //!   second-order parameters, and the Newmark updates.
 //! - The solves: the nonlinear iteration of a step ([`nonlinear`]) over a linear strategy
@@ -41,3 +41,4 @@ pub mod system;
 pub mod time;
 pub mod wall;
 pub mod weak_form;
+pub mod windkessel;

@@ -232,7 +232,7 @@ pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
         .collect())
 }
 
-const CHECKPOINT_MAGIC: &[u8; 8] = b"HEMOCK02";
+const CHECKPOINT_MAGIC: &[u8; 8] = b"HEMOCK03";
 
 /// `dir/checkpoint_<step>.bin`.
 pub fn checkpoint_path(dir: &Path, step: usize) -> PathBuf {
@@ -250,6 +250,7 @@ pub fn write_checkpoint(path: &Path, state: &State) -> std::io::Result<()> {
             &state.acceleration,
             &state.wall_acceleration,
             &state.displacement,
+            &state.windkessel,
         ] {
             w.write_all(&(v.len() as u64).to_le_bytes())?;
             for x in v.iter() {
@@ -261,7 +262,8 @@ pub fn write_checkpoint(path: &Path, state: &State) -> std::io::Result<()> {
 }
 
 /// Read a checkpoint, checking it belongs to a system of `n_dofs` unknowns (`n_velocity` of
-/// them velocities, with the wall's arrays when `flexible`).
+/// them velocities, with the wall's arrays when `flexible`); its Windkessel pressures are
+/// whatever it holds (the caller checks their number).
 pub fn read_checkpoint(
     path: &Path,
     n_dofs: usize,
@@ -284,10 +286,14 @@ pub fn read_checkpoint(
     let mut at = 24;
     let mut arrays = Vec::new();
     let wall = if flexible { n_velocity } else { 0 };
-    for expected in [n_dofs, n_velocity, wall, wall] {
+    for expected in [Some(n_dofs), Some(n_velocity), Some(wall), Some(wall), None] {
         let n = u64::from_le_bytes(word(at)?) as usize;
-        if n != expected {
-            return Err(bad(&format!("{n} values where the mesh has {expected}")));
+        match expected {
+            Some(e) if n != e => {
+                return Err(bad(&format!("{n} values where the mesh has {e}")));
+            }
+            None if n > bytes.len() / 8 => return Err(bad("truncated")),
+            _ => {}
         }
         at += 8;
         let mut v = Vec::with_capacity(n);
@@ -297,8 +303,11 @@ pub fn read_checkpoint(
         }
         arrays.push(v);
     }
-    let [solution, acceleration, wall_acceleration, displacement]: [Vec<f64>; 4] =
-        arrays.try_into().expect("four arrays");
+    if at != bytes.len() {
+        return Err(bad("trailing bytes"));
+    }
+    let [solution, acceleration, wall_acceleration, displacement, windkessel]: [Vec<f64>; 5] =
+        arrays.try_into().expect("five arrays");
     Ok(State {
         step,
         time,
@@ -306,6 +315,7 @@ pub fn read_checkpoint(
         acceleration,
         wall_acceleration,
         displacement,
+        windkessel,
     })
 }
 

@@ -155,6 +155,20 @@ impl<'m> Run<'m> {
             (false, Some(initial)) => initial.clone(),
             (false, None) => State::rest(n, nv, flexible),
         };
+        let capacitors: Vec<f64> = self
+            .conditions
+            .windkessels()
+            .map(|(_, w)| w.initial_pressure)
+            .collect();
+        if !restart {
+            state.windkessel = capacitors;
+        } else if state.windkessel.len() != capacitors.len() {
+            return Err(SolveError::Input(format!(
+                "--restart: the checkpoint has {} Windkessel pressures where the case has {} Windkessel outlets",
+                state.windkessel.len(),
+                capacitors.len()
+            )));
+        }
         self.recorder
             .begin(system, &state, restart, self.integrator.is_some())?;
         let first = self.time_step(state.step + 1);
@@ -162,12 +176,17 @@ impl<'m> Run<'m> {
         self.nonlinear.linear.renew(mass_weight);
         while state.step < self.n_steps {
             let step = self.time_step(state.step + 1);
-            let imposed = self.system.imposed(&self.conditions, step.time);
+            let outflows = self.windkessel_outflows(&state.solution);
+            let pressures =
+                self.conditions
+                    .opening_pressures(step.time, &state.windkessel, &outflows);
+            let imposed = self.system.imposed(&self.conditions, step.time, &pressures);
             let solved = match self.nonlinear.solve(&self.system, imposed, &state, &step) {
                 Ok(solved) => solved,
                 Err(d) => return Err(self.recorder.diverged(&self.system, &state, &step, d)),
             };
-            state = state.advance(&step, solved.solution, solved.displacement);
+            let capacitors = self.capacitors(&state.windkessel, &outflows, &solved.solution);
+            state = state.advance(&step, solved.solution, solved.displacement, capacitors);
             observe(&state);
             let record = self.measured(&state, solved.record);
             self.recorder
@@ -191,7 +210,11 @@ impl<'m> Run<'m> {
         direction: &[f64],
     ) -> Result<Linearisation, String> {
         let step = self.time_step(old.step + 1);
-        let imposed = self.system.imposed(&self.conditions, step.time);
+        let outflows = self.windkessel_outflows(&old.solution);
+        let pressures = self
+            .conditions
+            .opening_pressures(step.time, &old.windkessel, &outflows);
+        let imposed = self.system.imposed(&self.conditions, step.time, &pressures);
         let mut x = x.to_vec();
         let mut direction = direction.to_vec();
         for &(d, v) in &imposed.values {
@@ -213,17 +236,37 @@ impl<'m> Run<'m> {
 
     /// Flux of the state's velocity out through each opening.
     pub fn opening_fluxes(&self, state: &State) -> Vec<(String, f64)> {
-        let x = &state.solution;
-        let dofs = &self.system.dofs;
         self.openings
             .iter()
-            .map(|(name, faces)| {
-                let q = self.conditions.flux(self.system.mesh, faces, |n| {
-                    let d = dofs.velocity_dof(n, 0).expect("fluid node");
-                    Vector3::new(x[d], x[d + 1], x[d + 2])
-                });
-                (name.clone(), q)
-            })
+            .map(|(name, faces)| (name.clone(), self.outflow(faces, &state.solution)))
+            .collect()
+    }
+
+    /// Flux of the velocity of `x` out through `faces`.
+    fn outflow(&self, faces: &[usize], x: &[f64]) -> f64 {
+        let dofs = &self.system.dofs;
+        self.conditions.flux(self.system.mesh, faces, |n| {
+            let d = dofs.velocity_dof(n, 0).expect("fluid node");
+            Vector3::new(x[d], x[d + 1], x[d + 2])
+        })
+    }
+
+    /// The outflow of `x` through each Windkessel outlet.
+    fn windkessel_outflows(&self, x: &[f64]) -> Vec<f64> {
+        self.conditions
+            .windkessels()
+            .map(|(o, _)| self.outflow(&o.faces, x))
+            .collect()
+    }
+
+    /// The capacitors' pressures after a step (eq. 29) from theirs and the outflows
+    /// `outflows` at its start, and the step's converged `solution`.
+    fn capacitors(&self, old: &[f64], outflows: &[f64], solution: &[f64]) -> Vec<f64> {
+        let new = self.windkessel_outflows(solution);
+        self.conditions
+            .windkessels()
+            .enumerate()
+            .map(|(k, (_, w))| w.advance(old[k], outflows[k], new[k]))
             .collect()
     }
 

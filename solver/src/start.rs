@@ -131,7 +131,11 @@ impl Run<'_> {
             system.solid.is_some(),
         );
         let step = crate::time::TimeStep::steady(0, self.sim.solver.upwind);
-        let imposed = system.imposed(&self.conditions, step.time);
+        let n = self.conditions.windkessels().count();
+        let pressures = self
+            .conditions
+            .opening_pressures(step.time, &vec![0.0; n], &vec![0.0; n]);
+        let imposed = system.imposed(&self.conditions, step.time, &pressures);
         self.nonlinear.linear.renew(0.0);
         match self.nonlinear.solve(&self.system, imposed, &rest, &step) {
             Ok(solved) => Ok((

@@ -20,6 +20,9 @@ pub struct State {
     /// Displacement per velocity unknown: the wall's (eq. 11) on wall nodes, the mesh's
     /// (the extension of the lumen's) on fluid nodes; empty for a rigid wall.
     pub displacement: Vec<f64>,
+    /// The Windkessel outlets' capacitor pressures P_c (eq. 29), one per outlet in the
+    /// conditions' order.
+    pub windkessel: Vec<f64>,
 }
 
 impl State {
@@ -34,13 +37,20 @@ impl State {
             acceleration: vec![0.0; n_velocity],
             wall_acceleration: vec![0.0; wall],
             displacement: vec![0.0; wall],
+            windkessel: Vec::new(),
         }
     }
 
-    /// The state after `step` converged to `solution` with the mesh at `displacement`: each
-    /// side's acceleration by eq. (10) with its own γ, from the same velocity. A steady step
-    /// keeps the accelerations.
-    pub fn advance(self, step: &TimeStep, solution: Vec<f64>, displacement: Vec<f64>) -> State {
+    /// The state after `step` converged to `solution` with the mesh at `displacement` and the
+    /// capacitors at `windkessel`: each side's acceleration by eq. (10) with its own γ, from
+    /// the same velocity. A steady step keeps the accelerations.
+    pub fn advance(
+        self,
+        step: &TimeStep,
+        solution: Vec<f64>,
+        displacement: Vec<f64>,
+        windkessel: Vec<f64>,
+    ) -> State {
         let (acceleration, wall_acceleration) = match &step.integrator {
             Some(i) => {
                 let newmark = |ga: &crate::time::GeneralizedAlpha, a: &[f64]| -> Vec<f64> {
@@ -61,6 +71,7 @@ impl State {
             acceleration,
             wall_acceleration,
             displacement,
+            windkessel,
         }
     }
 }

@@ -342,12 +342,12 @@ impl<'m> FlowSystem<'m> {
     }
 
     /// The conditions at time `t` resolved to unknowns: the openings' (and the wall's outer)
-    /// tractions as loads, the imposed velocities, the wall's held end rings and the pinned
+    /// tractions as loads (the pressure openings' from `pressures`, one each), the imposed velocities, the wall's held end rings and the pinned
     /// pressure as values (in order: no-slip wins on the rims). Computed once per step;
     /// [`FlowSystem::add_loads`] and [`FlowSystem::fix_rows`] apply it after each assembly.
-    pub fn imposed(&self, conditions: &Conditions, t: f64) -> Imposed {
+    pub fn imposed(&self, conditions: &Conditions, t: f64, pressures: &[f64]) -> Imposed {
         let mut load = vec![0.0; self.n_dofs()];
-        conditions.add_tractions(self.mesh, &self.dofs, t, &mut load);
+        conditions.add_tractions(self.mesh, &self.dofs, pressures, &mut load);
         let traction = load
             .iter()
             .enumerate()

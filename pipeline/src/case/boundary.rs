@@ -4,8 +4,8 @@
 use serde::Deserialize;
 use std::path::PathBuf;
 
-/// What is imposed on one opening: a velocity profile carrying a flow rate, or a traction
-/// −p n (a pressure).
+/// What is imposed on one opening: a velocity profile carrying a flow rate, a traction −p n
+/// (a pressure), or a Windkessel downstream whose pressure follows the flow.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BoundaryCondition {
@@ -21,6 +21,28 @@ pub struct BoundaryCondition {
     /// characteristic impedance, absorbs the pressure waves that reach the opening instead of
     /// reflecting them back.
     pub resistance: Option<f64>,
+    /// With `profile`: the opening's pressure is a three-element Windkessel's (RCR) under the
+    /// flow out through it (method.md eq. 29).
+    pub windkessel: Option<Windkessel>,
+}
+
+/// A three-element Windkessel: a proximal resistance R_p in series with a capacitor C that
+/// drains through a distal resistance R_d to the distal pressure P_d, so the opening sees
+/// p = R_p Q + P_c with C dP_c/dt = Q − (P_c − P_d)/R_d (svMultiPhysics' RCR, same names).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Windkessel {
+    /// R_p [Pa·s/m³].
+    pub proximal_resistance: f64,
+    /// C [m³/Pa].
+    pub capacitance: f64,
+    /// R_d [Pa·s/m³].
+    pub distal_resistance: f64,
+    /// P_d \[Pa\], default 0.
+    #[serde(default)]
+    pub distal_pressure: f64,
+    /// P_c at the start of a fresh run \[Pa\] (default: P_d); a restart takes the checkpoint's.
+    pub initial_pressure: Option<f64>,
 }
 
 /// A velocity profile normal to the opening, scaled to carry `flow`.

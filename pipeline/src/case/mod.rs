@@ -18,7 +18,9 @@ mod solver;
 mod validate;
 mod wall;
 
-pub use boundary::{BoundaryCondition, Signal, VelocityCondition, VelocityProfile, WaveformSignal};
+pub use boundary::{
+    BoundaryCondition, Signal, VelocityCondition, VelocityProfile, WaveformSignal, Windkessel,
+};
 pub use error::CaseError;
 pub use fluid::FluidProperties;
 pub use geometry::{Carotid, Geometry, GeometryKind, Tube};

@@ -164,6 +164,22 @@ fn simulation_errors_name_the_field() {
             "simulation.s.boundary.inlet.resistance",
         ),
         (
+            format!("{TUBE_FLOW}[simulation.s.boundary.outlet]\nwindkessel = {{ proximal_resistance = 1e7, capacitance = 1e-9, distal_resistance = 1e8 }}\n"),
+            "simulation.s.boundary.outlet.profile",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.boundary.outlet]\nprofile = \"parabolic\"\nwindkessel = {{ proximal_resistance = 1e7, capacitance = -1e-9, distal_resistance = 1e8 }}\n"),
+            "simulation.s.boundary.outlet.windkessel.capacitance",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.boundary.outlet]\npressure = 0.0\nprofile = \"parabolic\"\nwindkessel = {{ proximal_resistance = 1e7, capacitance = 1e-9, distal_resistance = 1e8 }}\n"),
+            "simulation.s.boundary.outlet",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.boundary.outlet]\nprofile = \"plug\"\nwindkessel = {{ proximal_resistance = 1e7, capacitance = 1e-9, resistance = 1e8 }}\n"),
+            "simulation.s.boundary.outlet",
+        ),
+        (
             format!("{TUBE_FLOW}[simulation.s]\nstart = \"steady\"\n"),
             "simulation.s.start",
         ),

@@ -2,7 +2,7 @@
 //! together, finite signals, and flow rates that balance where they fix every opening.
 
 use super::{field, in_range, Fault};
-use crate::case::{BoundaryCondition, Signal, Simulation, VelocityProfile, WallModel};
+use crate::case::{BoundaryCondition, Signal, Simulation, VelocityProfile, WallModel, Windkessel};
 
 /// Every opening's condition, then the balance of the flow rates (`p`: `simulation.NAME`).
 pub(super) fn boundary(p: &str, sim: &Simulation, openings: &[&str]) -> Result<(), Fault> {
@@ -18,22 +18,28 @@ pub(super) fn boundary(p: &str, sim: &Simulation, openings: &[&str]) -> Result<(
                 ),
             ));
         }
-        let (name, signal) = condition(&f, bc, sim)?;
+        if let Some((name, signal)) = condition(&f, bc, sim)? {
+            finite(&name, signal, sim)?;
+        }
         if let Some(v) = &bc.velocity {
             velocity_flows.push(v.flow.constant());
         }
-        finite(&name, signal, sim)?;
     }
     balance(p, &velocity_flows, openings.len(), sim.wall)
 }
 
-/// One opening's keys: exactly one of velocity and pressure, a resistance only with pressure
-/// and profile, no Womersley profile where it cannot apply. The signal given, and its field.
+/// One opening's keys: exactly one of velocity, pressure and windkessel, a resistance only
+/// with pressure and profile, no Womersley profile where it cannot apply. The signal given,
+/// and its field (none for a Windkessel).
 fn condition<'a>(
     f: &str,
     bc: &'a BoundaryCondition,
     sim: &Simulation,
-) -> Result<(String, &'a Signal), Fault> {
+) -> Result<Option<(String, &'a Signal)>, Fault> {
+    if let Some(w) = &bc.windkessel {
+        windkessel(f, w, bc)?;
+        return Ok(None);
+    }
     if let Some(r) = bc.resistance {
         if bc.profile.is_none() || bc.pressure.is_none() {
             return Err(field(
@@ -46,7 +52,7 @@ fn condition<'a>(
     if bc.profile.is_some() && bc.pressure.is_none() {
         return Err(field(
             &format!("{f}.profile"),
-            "a profile goes with pressure = ...; a velocity condition has its own velocity.profile"
+            "a profile goes with pressure = ... or windkessel = ...; a velocity condition has its own velocity.profile"
                 .into(),
         ));
     }
@@ -59,7 +65,7 @@ fn condition<'a>(
                         .into(),
                 ));
             }
-            Ok((format!("{f}.velocity.flow"), &v.flow))
+            Ok(Some((format!("{f}.velocity.flow"), &v.flow)))
         }
         (None, Some(pr)) => {
             if bc.profile == Some(VelocityProfile::Womersley) {
@@ -68,13 +74,67 @@ fn condition<'a>(
                     "a pressure-driven opening keeps a parabolic or plug profile; a Womersley profile needs the flow's history".into(),
                 ));
             }
-            Ok((format!("{f}.pressure"), pr))
+            Ok(Some((format!("{f}.pressure"), pr)))
         }
         _ => Err(field(
             f,
-            "expected exactly one of velocity = { ... } or pressure = ...".into(),
+            "expected exactly one of velocity = { ... }, pressure = ... and windkessel = { ... }"
+                .into(),
         )),
     }
+}
+
+/// A Windkessel stands alone with a parabolic or plug profile, and its elements are positive
+/// (R_p may be 0) and finite.
+fn windkessel(f: &str, w: &Windkessel, bc: &BoundaryCondition) -> Result<(), Fault> {
+    if bc.velocity.is_some() || bc.pressure.is_some() || bc.resistance.is_some() {
+        return Err(field(
+            f,
+            "expected exactly one of velocity = { ... }, pressure = ... and windkessel = { ... } (a Windkessel has its own proximal_resistance)".into(),
+        ));
+    }
+    match bc.profile {
+        Some(VelocityProfile::Parabolic | VelocityProfile::Plug) => {}
+        _ => {
+            return Err(field(
+                &format!("{f}.profile"),
+                "a windkessel outlet keeps profile = \"parabolic\" or \"plug\"".into(),
+            ))
+        }
+    }
+    let w_f = format!("{f}.windkessel");
+    in_range(
+        &format!("{w_f}.proximal_resistance"),
+        w.proximal_resistance,
+        0.0,
+        1e15,
+        "Pa·s/m³",
+    )?;
+    in_range(
+        &format!("{w_f}.capacitance"),
+        w.capacitance,
+        1e-20,
+        1e-3,
+        "m³/Pa",
+    )?;
+    in_range(
+        &format!("{w_f}.distal_resistance"),
+        w.distal_resistance,
+        1.0,
+        1e15,
+        "Pa·s/m³",
+    )?;
+    in_range(
+        &format!("{w_f}.distal_pressure"),
+        w.distal_pressure,
+        -1e6,
+        1e6,
+        "Pa",
+    )?;
+    if let Some(p) = w.initial_pressure {
+        in_range(&format!("{w_f}.initial_pressure"), p, -1e6, 1e6, "Pa")?;
+    }
+    Ok(())
 }
 
 /// A signal's numbers are finite, and a waveform has time to run in.

@@ -53,6 +53,12 @@ fn start(case: &Case, name: &str, sim: &Simulation) -> Result<(), Fault> {
             )),
         };
     };
+    if sim.start == Start::Steady && sim.boundary.values().any(|bc| bc.windkessel.is_some()) {
+        return Err(field(
+            &f,
+            "a Windkessel outlet starts from its initial_pressure; start from rest or from another run".into(),
+        ));
+    }
     let Start::From(from) = &sim.start else {
         return Ok(());
     };

@@ -67,14 +67,6 @@ impl Rcr {
             None => self.distal_pressure + self.distal * q_new,
         }
     }
-
-    /// The impedance Z(ω) = R_p + R_d/(1 + iωR_dC) as (real, imaginary) parts: the periodic
-    /// pressure of a flow Q̂ e^{iωt} is Z Q̂ e^{iωt}.
-    pub fn impedance(&self, omega: f64) -> (f64, f64) {
-        let wrc = omega * self.distal * self.capacitance;
-        let den = 1.0 + wrc * wrc;
-        (self.proximal + self.distal / den, -self.distal * wrc / den)
-    }
 }
 
 #[cfg(test)]

@@ -15,7 +15,7 @@ use extract::openings::opening_flow;
 use nalgebra::Vector3;
 use pipeline::mesh::SurfaceTag;
 use solver::run::Run;
-use solver::windkessel::Rcr;
+use analytic::windkessel::Rcr;
 use std::f64::consts::PI;
 
 const RADIUS: f64 = 0.01;
@@ -128,16 +128,11 @@ fn an_rcr_outlet_gives_the_windkessel_impedance_and_newton_keeps_its_pace() {
     let (r_p, c, r_d, p_d) = RCR;
     let q0 = PI * RADIUS * RADIUS * 0.05;
     let omega = 2.0 * PI / PERIOD;
-    let rcr = Rcr::new(
-        &pipeline::case::Windkessel {
-            proximal_resistance: r_p,
-            capacitance: c,
-            distal_resistance: r_d,
-            distal_pressure: p_d,
-            initial_pressure: None,
-        },
-        None,
-    );
+    let rcr = Rcr {
+        proximal: r_p,
+        capacitance: c,
+        distal: r_d,
+    };
     // The capacitor's periodic pressure at t = 0: P_d + R_d Q₀ + the cosine part of
     // Im(R_d/(1 + iωτ) ½Q₀ e^{iωt}).
     let tau = r_d * c;
@@ -154,7 +149,8 @@ fn an_rcr_outlet_gives_the_windkessel_impedance_and_newton_keeps_its_pace() {
     let (pa, pb) = first_harmonic(&rcr_run.time, &rcr_run.pressure);
     // Q̂ = qa − i qb for Q = qa sin ωt + qb cos ωt = Im((qa + i qb) e^{iωt}); likewise p.
     let q_hat = (qa, qb);
-    let (zr, zi) = rcr.impedance(omega);
+    let z = rcr.impedance(omega);
+    let (zr, zi) = (z.re, z.im);
     let expected = (zr * q_hat.0 - zi * q_hat.1, zr * q_hat.1 + zi * q_hat.0);
     let error = ((pa - expected.0).powi(2) + (pb - expected.1).powi(2)).sqrt()
         / expected.0.hypot(expected.1);

@@ -11,7 +11,9 @@ use pipeline::waveform::Waveform;
 use std::f64::consts::PI;
 
 fn main() {
-    let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap();
     let w = Waveform::read(repo.join("cases/waveforms/ica_flow_normalized.txt")).unwrap();
     let (q_ica, q_eca) = (1.9190452145651697e-6, 1.5701279028260477e-6);
     let inflow = w.scaled((q_ica + q_eca) / w.mean());
@@ -23,7 +25,14 @@ fn main() {
     let c = (e * 0.1 / rho).sqrt();
     let impedance = |diameter: f64| rho * c / (PI * diameter * diameter / 4.0);
     let proximal = [impedance(0.70 * d), impedance(0.58 * d)];
-    let outlets = tune(&flow, w.period(), &[q_ica, q_eca], &proximal, diastolic, pulse);
+    let outlets = tune(
+        &flow,
+        w.period(),
+        &[q_ica, q_eca],
+        &proximal,
+        diastolic,
+        pulse,
+    );
     let (lo, hi) = pressure_range(&outlets, &flow, w.period(), 4000);
     println!(
         "c = {c:.3} m/s; 0D inlet pressure {:.2}–{:.2} mmHg; τ = {:.4} s",

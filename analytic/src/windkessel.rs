@@ -148,7 +148,11 @@ mod tests {
         let mean = 1.1e9 * 2e-6;
         assert!(((hi + lo) / 2.0 - mean).abs() < 1e-3 * mean);
         let amp = z.norm() * flow[1].norm();
-        assert!(((hi - lo) / 2.0 - amp).abs() < 1e-4 * amp, "{} {amp}", (hi - lo) / 2.0);
+        assert!(
+            ((hi - lo) / 2.0 - amp).abs() < 1e-4 * amp,
+            "{} {amp}",
+            (hi - lo) / 2.0
+        );
     }
 
     /// The tuned pair meets its targets, splits the mean flow as asked and keeps R_p.
@@ -159,10 +163,21 @@ mod tests {
             Complex::new(1.0e-6, -2.0e-6),
             Complex::new(-0.5e-6, 0.6e-6),
         ];
-        let o = tune(&flow, 0.951, &[1.925e-6, 1.575e-6], &[2.6e8, 3.8e8], 10666.0, 5333.0);
+        let o = tune(
+            &flow,
+            0.951,
+            &[1.925e-6, 1.575e-6],
+            &[2.6e8, 3.8e8],
+            10666.0,
+            5333.0,
+        );
         let (lo, hi) = pressure_range(&o, &flow, 0.951, 2000);
         assert!((lo - 10666.0).abs() < 1e-6 * 10666.0, "diastole {lo}");
-        assert!((hi - lo - 5333.0).abs() < 1e-6 * 5333.0, "pulse {}", hi - lo);
+        assert!(
+            (hi - lo - 5333.0).abs() < 1e-6 * 5333.0,
+            "pulse {}",
+            hi - lo
+        );
         let g: Vec<f64> = o.iter().map(|o| 1.0 / (o.proximal + o.distal)).collect();
         assert!((g[1] / (g[0] + g[1]) - 0.45).abs() < 1e-12);
         assert_eq!(o[0].proximal, 2.6e8);

@@ -10,12 +10,12 @@
 
 mod common;
 
+use analytic::windkessel::Rcr;
 use common::{build_tube, coarse_paths};
 use extract::openings::opening_flow;
 use nalgebra::Vector3;
 use pipeline::mesh::SurfaceTag;
 use solver::run::Run;
-use analytic::windkessel::Rcr;
 use std::f64::consts::PI;
 
 const RADIUS: f64 = 0.01;

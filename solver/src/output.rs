@@ -333,3 +333,38 @@ pub fn latest_checkpoint(dir: &Path) -> Option<PathBuf> {
     found.sort();
     found.pop()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A checkpoint reads back bit for bit, Windkessel pressures included; one cut short or
+    /// of another mesh is refused with its file named.
+    #[test]
+    fn a_checkpoint_reads_back_exactly_and_refuses_what_is_not_one() {
+        let dir = std::env::temp_dir().join(format!("checkpoint-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let state = State {
+            step: 7,
+            time: 0.07,
+            solution: vec![1.0, -2.5, 3.25e-300, f64::MIN_POSITIVE, 5.0],
+            acceleration: vec![0.1, 0.2, 0.3],
+            wall_acceleration: vec![0.4, 0.5, 0.6],
+            displacement: vec![1e-7, 2e-7, 3e-7],
+            windkessel: vec![-147.54, 1.0 / 3.0],
+        };
+        let path = checkpoint_path(&dir, 7);
+        write_checkpoint(&path, &state).unwrap();
+        assert_eq!(read_checkpoint(&path, 5, 3, true).unwrap(), state);
+        let e = read_checkpoint(&path, 6, 3, true).unwrap_err();
+        assert!(
+            e.contains("checkpoint_000007.bin") && e.contains("5 values where the mesh has 6"),
+            "{e}"
+        );
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 4]).unwrap();
+        let e = read_checkpoint(&path, 5, 3, true).unwrap_err();
+        assert!(e.contains("truncated"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

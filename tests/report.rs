@@ -1,7 +1,10 @@
 //! The report stage on a synthetic study (tests/report_fixture): every figure is drawn and is
-//! a decodable, non-blank PNG and a well-formed SVG; headless Chromium loads the page and every
-//! image in it decodes; a missing table leaves its figure out and says so; a table without a
-//! column it needs fails in one line naming the file and the column.
+//! a decodable, non-blank PNG and a well-formed SVG; the page opens with the findings (the three
+//! transient runs' numbers at the sites, section A, periodicity) and ends with the parameters
+//! and run statistics, whose cells are each run's own log's; headless Chromium loads the page,
+//! every image in it decodes and each surface view is mostly artery; a missing table leaves its
+//! figure out and says so; a table without a column it needs fails in one line naming the file
+//! and the column.
 
 mod common;
 mod report_fixture;
@@ -13,7 +16,7 @@ use std::process::Command;
 const REPORT: &str = env!("CARGO_BIN_EXE_report");
 
 /// The figures the fixture's study must produce: every figure of the paper the report echoes.
-const FIGURES: [&str; 12] = [
+const FIGURES: [&str; 16] = [
     "validation_tube_wave_wave_speed",
     "validation_tube-flow_womersley_womersley_wss",
     "fig3_tube_wall_displacement",
@@ -24,9 +27,25 @@ const FIGURES: [&str; 12] = [
     "fig8_carotid_wss_histories",
     "fig9_carotid_wss_sinus",
     "fig10_carotid_section_A",
-    "indices_carotid_tawss",
-    "indices_carotid_osi",
+    "surface_carotid_wss_peak",
+    "surface_carotid_tawss",
+    "surface_carotid_osi",
+    "spectrum_carotid_pulsatile-rigid",
+    "spectrum_carotid_pulsatile-flexible",
+    "spectrum_carotid_pulsatile-windkessel",
 ];
+
+/// The surface figures: a row per transient run (three in the fixture), two views a row.
+const SURFACES: [&str; 3] = [
+    "surface_carotid_wss_peak",
+    "surface_carotid_tawss",
+    "surface_carotid_osi",
+];
+
+/// The share of each surface view's image the artery must cover. The fixture's bifurcation,
+/// zoomed on the bulb, covers 0.36–0.42 of each view (the test prints them); a view of the whole
+/// carotid at the same size, or one missing its branches, falls below this.
+const MIN_COVERAGE: f64 = 0.25;
 
 fn build(name: &str) -> (PathBuf, report_fixture::Fixture, Stage) {
     let root = scratch(name);
@@ -145,6 +164,39 @@ fn chromium() -> &'static str {
     panic!("chromium is not installed: run tools/setup.sh");
 }
 
+/// The DOM of `html` after headless Chromium ran its scripts.
+fn dump_dom(html: &Path) -> String {
+    let url = format!("file://{}", html.canonicalize().unwrap().display());
+    let out = Command::new(chromium())
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--virtual-time-budget=20000",
+            "--dump-dom",
+            &url,
+        ])
+        .output()
+        .expect("chromium runs");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The `data-coverage` shares the page's script wrote on figure `id`.
+fn coverage(dom: &str, id: &str) -> Vec<f64> {
+    let tag = format!("<figure id=\"{id}\"");
+    let start = dom.find(&tag).unwrap_or_else(|| panic!("no figure {id}")) + tag.len();
+    let head = &dom[start..start + dom[start..].find('>').unwrap()];
+    let key = "data-coverage=\"";
+    let at = head
+        .find(key)
+        .unwrap_or_else(|| panic!("{id}: the coverage script left no mark: {head}"))
+        + key.len();
+    head[at..at + head[at..].find('"').unwrap()]
+        .split_whitespace()
+        .map(|v| v.parse().unwrap_or_else(|_| panic!("{id}: coverage '{v}'")))
+        .collect()
+}
+
 /// Load `html` in headless Chromium and return the `data-images` mark its script leaves:
 /// "decoded/total".
 fn images_decoded(html: &Path) -> String {
@@ -178,6 +230,29 @@ fn headless_chromium_loads_the_page_with_every_image_decoded() {
     let html = report_dir(&fx).join("index.html");
     let n = FIGURES.len();
     assert_eq!(images_decoded(&html), format!("{n}/{n}"));
+    let dom = dump_dom(&html);
+    for name in SURFACES {
+        let shares = coverage(&dom, name);
+        println!("{name}: artery coverage of each view {shares:?}");
+        assert_eq!(shares.len(), 6, "{name}: three runs, two views each");
+        for (k, c) in shares.iter().enumerate() {
+            assert!(
+                *c >= MIN_COVERAGE,
+                "{name}: view {k} covers {:.1}% of its image with the artery",
+                100.0 * c
+            );
+        }
+    }
+    // The measure can fail: a view rectangle on the figure's blank corner covers nothing.
+    let text = std::fs::read_to_string(&html).unwrap();
+    let key = "data-views=\"";
+    let at = text.find(key).unwrap() + key.len();
+    let end = at + text[at..].find('"').unwrap();
+    let blank = format!("{}0,0,8,8{}", &text[..at], &text[end..]);
+    let blank_path = report_dir(&fx).join("blank.html");
+    std::fs::write(&blank_path, blank).unwrap();
+    let first = SURFACES[0];
+    assert_eq!(coverage(&dump_dom(&blank_path), first), vec![0.0]);
 
     // The check can fail: the same page with one figure's data corrupted reports it.
     let text = std::fs::read_to_string(&html).unwrap();
@@ -297,5 +372,115 @@ fn an_unchanged_report_is_skipped_and_a_changed_table_rebuilds_it() {
         forced.stdout.contains("running (--force)"),
         "{}",
         forced.stdout
+    );
+}
+
+/// The cells of the table row whose first cell is `first`, in the part of `html` after
+/// `section` (an element id).
+fn row(html: &str, section: &str, first: &str) -> Vec<String> {
+    let from = html
+        .find(&format!("id=\"{section}\""))
+        .unwrap_or_else(|| panic!("no section {section}"));
+    let cell = format!("<td>{first}</td>");
+    let start = from
+        + html[from..]
+            .find(&cell)
+            .unwrap_or_else(|| panic!("{section}: no row '{first}'"));
+    let end = start + html[start..].find("</tr>").unwrap();
+    html[start..end]
+        .split("<td")
+        .skip(1)
+        .map(|c| {
+            let c = &c[c.find('>').unwrap() + 1..];
+            c[..c.find("</td>").unwrap()].to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn the_page_leads_with_the_findings_and_ends_with_parameters_and_run_statistics() {
+    let (_root, fx, stage) = build("report-order");
+    assert_eq!(stage.status, 0, "{}{}", stage.stdout, stage.stderr);
+    let html = std::fs::read_to_string(report_dir(&fx).join("index.html")).unwrap();
+    let at = |s: &str| html.find(s).unwrap_or_else(|| panic!("no '{s}'"));
+    let order = [
+        at("id=\"findings\""),
+        at("<h2>Figures</h2>"),
+        at("<h2>Validation</h2>"),
+        at("id=\"parameters\""),
+        at("id=\"run-statistics\""),
+    ];
+    assert!(order.windows(2).all(|w| w[0] < w[1]), "{order:?}");
+    // The findings: a column per transient run, measured numbers from the fixture's tables.
+    let head = row(&html, "findings", "cycles covered");
+    assert_eq!(head, ["cycles covered", "2.00", "2.00", "2.00"]);
+    // τ = c (−0.3 + 0.6 sin φ) at the outer wall: negative while sin φ < 1/2, 2/3 of the cycle.
+    let negative = row(
+        &html,
+        "findings",
+        "ICA outer (non-divider) wall, section A: share of the cycle with negative axial WSS",
+    );
+    for cell in &negative[1..] {
+        let v: f64 = cell.trim_end_matches('%').parse().unwrap();
+        assert!((v - 66.7).abs() < 0.5, "{negative:?}");
+    }
+    // The fixture's histories repeat exactly, cycle to cycle.
+    let periodic = row(
+        &html,
+        "findings",
+        "periodicity: max over sites of |last − previous cycle| / site's peak",
+    );
+    assert!(periodic[1..].iter().all(|c| c.starts_with("0.0%")), "{periodic:?}");
+    let section_a = row(
+        &html,
+        "findings",
+        "section A: peak axial velocity at t/T ≈ 0.03 [m/s]",
+    );
+    assert_eq!(section_a[1..], ["0.300", "0.320", "0.340"]);
+    let volume = row(&html, "findings", "lumen volume, over the run");
+    assert_eq!(volume[1], "6.1414e-6 m³ (constant)");
+    assert!(
+        html.contains("negative for 67% in pulsatile-rigid, 67% in pulsatile-flexible, 67% in pulsatile-windkessel of the last cycle"),
+        "the sentence drawn from the shares"
+    );
+}
+
+#[test]
+fn run_statistics_are_each_runs_own_log() {
+    let root = scratch("report-run-statistics");
+    let fx = report_fixture::study(&root, &repo());
+    // The rigid run's log: one constant lumen volume, and a solver other than the case's
+    // `frozen-lu` (as a run-time override would leave it).
+    report_fixture::log_with(
+        &fx.out.join("carotid/coarse/pulsatile-rigid/log.parquet"),
+        200,
+        report_fixture::DT,
+        report_fixture::Volume::Constant(report_fixture::RIGID_VOLUME),
+        "direct",
+    );
+    let stage = run_report(&fx, &[]);
+    assert_eq!(stage.status, 0, "{}{}", stage.stdout, stage.stderr);
+    let html = std::fs::read_to_string(report_dir(&fx).join("index.html")).unwrap();
+    let rigid = row(&html, "run-statistics", "carotid pulsatile-rigid");
+    assert_eq!(rigid[2], "direct", "{rigid:?}");
+    assert_eq!(rigid[3], "6.1414e-6 m³ (constant)", "{rigid:?}");
+    assert_eq!(rigid[4], "—", "a rigid run has no wall statistics: {rigid:?}");
+    let flexible = row(&html, "run-statistics", "carotid pulsatile-flexible");
+    assert_eq!(flexible[2], "frozen-lu", "{flexible:?}");
+    assert!(
+        flexible[3].starts_with("6.1000e-6–6.2000e-6 m³"),
+        "{flexible:?}"
+    );
+    assert!(flexible[4].starts_with("min Jacobian 0.420"), "{flexible:?}");
+    // The parameters say what the run ran on beside the case's setting.
+    let solver = row(&html, "parameters", "simulation pulsatile-rigid: solver");
+    assert!(
+        solver[1].starts_with("ran on direct (case setting: frozen-lu)"),
+        "{solver:?}"
+    );
+    let solver = row(&html, "parameters", "simulation pulsatile-flexible: solver");
+    assert!(
+        solver[1].starts_with("ran on frozen-lu (case setting: iterative)"),
+        "{solver:?}"
     );
 }

@@ -28,6 +28,8 @@ pub struct ValidationRow {
 }
 
 pub struct RunRow {
+    pub case: String,
+    pub name: String,
     pub simulation: String,
     pub mesh: String,
     pub steps: usize,
@@ -38,7 +40,12 @@ pub struct RunRow {
     pub solve_seconds: f64,
     /// max |net outflow| / max |inflow| over the steps: how well mass is conserved.
     pub mass_defect: f64,
-    /// Flexible runs: smallest element Jacobian, lumen volume range, interface iterations.
+    /// The linear solvers the log says the steps ran on (`linear_solver`), in first-use order;
+    /// empty for a log without the column.
+    pub linear_solvers: Vec<String>,
+    /// The lumen volume's smallest and largest value over the steps \[m³\], if logged.
+    pub lumen_volume: Option<(f64, f64)>,
+    /// Flexible runs: smallest element Jacobian, interface iterations.
     pub flexible: Option<String>,
 }
 
@@ -47,7 +54,7 @@ pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportErr
     use pipeline::tables::log;
     for c in &study.cases {
         let mesh = mesh_summary(study, &c.case);
-        for name in c.case.simulation.keys() {
+        for (name, sim) in &c.case.simulation {
             let path = study.simulation_dir(&c.case, name).join(log::PATH);
             let cols = [
                 log::STEP,
@@ -71,16 +78,14 @@ pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportErr
             let max_abs = |v: Vec<f64>| v.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
             let inflow = max_abs(t.f64(log::INFLOW)?);
             let defect = max_abs(t.f64(log::NET_OUTFLOW)?);
-            let flexible = if t.has(log::MIN_JACOBIAN) {
+            // Every run logs the Jacobian and the interface iterations; they say something only
+            // where the wall moves.
+            let flexible = if sim.wall.elastic().is_some() && t.has(log::MIN_JACOBIAN) {
                 let j = t
                     .f64(log::MIN_JACOBIAN)?
                     .into_iter()
                     .fold(f64::INFINITY, f64::min);
                 let mut s = format!("min Jacobian {j:.3}");
-                if t.has(log::LUMEN_VOLUME) {
-                    let v = crate::plot::range(t.f64(log::LUMEN_VOLUME)?).unwrap_or((0.0, 0.0));
-                    let _ = write!(s, ", lumen volume {:.4e}–{:.4e} m³", v.0, v.1);
-                }
                 if t.has(log::INTERFACE_ITERATIONS) {
                     let _ = write!(
                         s,
@@ -92,7 +97,19 @@ pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportErr
             } else {
                 None
             };
+            let lumen_volume = if t.has(log::LUMEN_VOLUME) {
+                extremes(&t.f64(log::LUMEN_VOLUME)?)
+            } else {
+                None
+            };
+            let linear_solvers = if t.has(log::LINEAR_SOLVER) {
+                first_seen(t.str(log::LINEAR_SOLVER)?)
+            } else {
+                Vec::new()
+            };
             out.runs.push(RunRow {
+                case: c.case.name.clone(),
+                name: name.clone(),
                 simulation: format!("{} {name}", c.case.name),
                 mesh: mesh.clone(),
                 steps: t.len(),
@@ -106,11 +123,55 @@ pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportErr
                 } else {
                     f64::NAN
                 },
+                linear_solvers,
+                lumen_volume,
                 flexible,
             });
         }
     }
     Ok(())
+}
+
+/// The smallest and largest finite value, as they are (no widening: a constant stays one
+/// value); None without any.
+pub fn extremes(values: &[f64]) -> Option<(f64, f64)> {
+    values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(None, |r, &v| match r {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((f64::min(lo, v), f64::max(hi, v))),
+        })
+}
+
+/// The distinct values in the order they first appear.
+fn first_seen(values: Vec<String>) -> Vec<String> {
+    let mut seen: Vec<String> = Vec::new();
+    for v in values {
+        if !seen.contains(&v) {
+            seen.push(v);
+        }
+    }
+    seen
+}
+
+/// "6.1414e-6 m³ (constant)" or "6.1e-6–6.2e-6 m³ (+1.6%)": a range as it was logged.
+pub fn volume_text((lo, hi): (f64, f64)) -> String {
+    if hi - lo <= 1e-12 * hi.abs() {
+        format!("{} m³ (constant)", sci(lo))
+    } else {
+        format!(
+            "{}–{} m³ ({:+.2}%)",
+            sci(lo),
+            sci(hi),
+            100.0 * (hi - lo) / lo.abs()
+        )
+    }
+}
+
+/// Five significant digits in scientific notation without a padded exponent: 6.1414e-6.
+fn sci(v: f64) -> String {
+    format!("{v:.4e}")
 }
 
 /// "n nodes, fluid k tets, wall m tets" from `mesh_report.json`, or "—".
@@ -165,7 +226,7 @@ pub fn base64(bytes: &[u8]) -> String {
     s
 }
 
-fn num(v: f64) -> String {
+pub(crate) fn num(v: f64) -> String {
     if !v.is_finite() {
         "—".into()
     } else if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) {
@@ -198,14 +259,18 @@ fn profile_name(p: VelocityProfile) -> &'static str {
 
 /// The parameters of a case, as the solver understands them (defaults filled in): the file,
 /// then the rows of each table of it.
-fn parameters(c: &StudyCase) -> Vec<(String, String)> {
+fn parameters(c: &StudyCase, runs: &[RunRow]) -> Vec<(String, String)> {
     let case = &c.case;
     let mut rows: Vec<(String, String)> = vec![("case file".into(), c.file.display().to_string())];
     geometry_parameters(case, &mut rows);
     mesh_parameters(case, &mut rows);
     fluid_parameters(case, &mut rows);
     for (name, s) in &case.simulation {
-        simulation_parameters(name, s, &mut rows);
+        let ran = runs
+            .iter()
+            .find(|r| r.case == case.name && &r.name == name)
+            .map(|r| r.linear_solvers.as_slice());
+        simulation_parameters(name, s, ran, &mut rows);
     }
     rows
 }
@@ -286,6 +351,7 @@ fn fluid_parameters(case: &Case, rows: &mut Vec<(String, String)>) {
 fn simulation_parameters(
     name: &str,
     s: &pipeline::case::Simulation,
+    ran: Option<&[String]>,
     rows: &mut Vec<(String, String)>,
 ) {
     let mut push = |k: &str, v: String| rows.push((k.to_string(), v));
@@ -313,7 +379,7 @@ fn simulation_parameters(
             },
         );
     }
-    push(&format!("{p}: solver"), solver_text(&s.solver));
+    push(&format!("{p}: solver"), solver_text(&s.solver, ran));
     for (opening, bc) in &s.boundary {
         push(&format!("{p}: {opening}"), boundary_text(bc));
     }
@@ -345,11 +411,19 @@ fn wall_text(s: &pipeline::case::Simulation) -> String {
     }
 }
 
-/// The linear method and the solvers' tolerances and options.
-fn solver_text(v: &pipeline::case::SolverSettings) -> String {
+/// The linear method and the solvers' tolerances and options. The method is the one the run's
+/// log says it ran on (`ran`, the solver may replace the case's choice, `strategy::choose`),
+/// with the case's setting beside it when they differ.
+fn solver_text(v: &pipeline::case::SolverSettings, ran: Option<&[String]>) -> String {
+    let set = v.linear.name();
+    let linear = match ran {
+        Some(r) if !r.is_empty() && r.iter().any(|m| m != set) => {
+            format!("ran on {} (case setting: {set})", r.join(", "))
+        }
+        _ => set.to_string(),
+    };
     format!(
-        "{}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, upwind {}",
-        v.linear.name(),
+        "{linear}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, upwind {}",
         v.linear_tolerance,
         v.nonlinear_tolerance,
         v.max_nonlinear,
@@ -403,12 +477,22 @@ border:1px solid #eee}figcaption{font-size:.9em;color:#444}.missing{color:#8a4b0
 
 /// Marks the page with how many images decoded (`<html data-images="k/n">`) and flags any
 /// that did not, so a broken figure is visible to a reader and checkable by a headless browser.
-const IMAGE_CHECK: &str = "window.addEventListener('load',function(){var m=document.images,\
-k=0;for(var i=0;i<m.length;i++){if(m[i].complete&&m[i].naturalWidth>0){k++}else{\
+/// An image with surface views (`data-views="x,y,w,h;…"`, pixels) is drawn to a canvas and
+/// each view's share of pixels that are not the white background (a channel below 250) is
+/// written on its figure: `<figure data-coverage="0.412 0.398 …">`.
+const IMAGE_CHECK: &str = "function cover(im,views){var out=[];try{var c=document.createElement(\
+'canvas');c.width=im.naturalWidth;c.height=im.naturalHeight;var g=c.getContext('2d');\
+g.drawImage(im,0,0);views.split(';').forEach(function(r){var q=r.split(',').map(Number),\
+d=g.getImageData(q[0],q[1],q[2],q[3]).data,n=0;for(var j=0;j<d.length;j+=4){if(d[j]<250||\
+d[j+1]<250||d[j+2]<250){n++}}out.push((n/(q[2]*q[3])).toFixed(3))})}catch(e){out=['error']}\
+im.parentNode.setAttribute('data-coverage',out.join(' '))}\
+window.addEventListener('load',function(){var m=document.images,\
+k=0;for(var i=0;i<m.length;i++){if(m[i].complete&&m[i].naturalWidth>0){k++;\
+var v=m[i].getAttribute('data-views');if(v){cover(m[i],v)}}else{\
 m[i].insertAdjacentHTML('afterend','<p class=\"broken\">This figure did not load.</p>')}}\
 document.documentElement.setAttribute('data-images',k+'/'+m.length)});";
 
-fn table(out: &mut String, head: &[&str], rows: &[Vec<String>], numeric_from: usize) {
+pub(crate) fn table(out: &mut String, head: &[&str], rows: &[Vec<String>], numeric_from: usize) {
     out.push_str("<table><tr>");
     for h in head {
         let _ = write!(out, "<th>{}</th>", escape(h));
@@ -438,7 +522,7 @@ fn figure(out: &mut String, f: &crate::FigureOut) -> Result<(), ReportError> {
         .unwrap_or_default();
     let _ = writeln!(
         out,
-        "<figure id=\"{id}\"><img src=\"data:image/png;base64,{data}\" alt=\"{title}\">\
+        "<figure id=\"{id}\"><img src=\"data:image/png;base64,{data}\" alt=\"{title}\"{views}>\
          <figcaption><b>{title}.</b> {caption} <a href=\"figures/{svg}\">SVG</a></figcaption>\
          </figure>",
         id = escape(&f.name),
@@ -446,19 +530,31 @@ fn figure(out: &mut String, f: &crate::FigureOut) -> Result<(), ReportError> {
         title = escape(&f.title),
         caption = escape(&f.caption),
         svg = escape(&svg),
+        views = if f.views.is_empty() {
+            String::new()
+        } else {
+            let rects: Vec<String> = f
+                .views
+                .iter()
+                .map(|r| format!("{},{},{},{}", r[0], r[1], r[2], r[3]))
+                .collect();
+            format!(" data-views=\"{}\"", rects.join(";"))
+        },
     );
     Ok(())
 }
 
-/// The page: a heading, what was left out, the case parameters, the validation (its figures
-/// and tables), the other figures and the run statistics.
+/// The page, as a study reads: a heading, the findings (the transient runs compared at the
+/// sites and sections, with their periodicity), the figures and what was left out of them, the
+/// validation (its figures and tables), then the case parameters and the run statistics.
 pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
     let mut s = String::new();
     heading(&mut s, study);
-    left_out(&mut s, &c.missing);
-    case_parameters(&mut s, study);
-    validation(&mut s, c)?;
+    crate::findings::section(&mut s, &c.findings);
     figures(&mut s, c)?;
+    left_out(&mut s, &c.missing);
+    validation(&mut s, c)?;
+    case_parameters(&mut s, study, &c.runs);
     run_table(&mut s, &c.runs);
     s.push_str("</body></html>\n");
     Ok(s)
@@ -493,11 +589,11 @@ fn left_out(s: &mut String, missing: &[String]) {
 }
 
 /// A table of each case's parameters.
-fn case_parameters(s: &mut String, study: &Study) {
-    s.push_str("<h2>Case parameters</h2>\n");
+fn case_parameters(s: &mut String, study: &Study, runs: &[RunRow]) {
+    s.push_str("<h2 id=\"parameters\">Case parameters</h2>\n");
     for case in &study.cases {
         let _ = writeln!(s, "<h3>{}</h3>", escape(&case.case.name));
-        let rows: Vec<Vec<String>> = parameters(case)
+        let rows: Vec<Vec<String>> = parameters(case, runs)
             .into_iter()
             .map(|(k, v)| vec![k, v])
             .collect();
@@ -607,7 +703,7 @@ fn figures(s: &mut String, c: &Contents) -> Result<(), ReportError> {
 
 /// The run statistics, a row per simulation with a log.
 fn run_table(s: &mut String, runs: &[RunRow]) {
-    s.push_str("<h2>Run statistics</h2>\n");
+    s.push_str("<h2 id=\"run-statistics\">Run statistics</h2>\n");
     if runs.is_empty() {
         s.push_str("<p>No solver logs.</p>\n");
     } else {
@@ -617,6 +713,12 @@ fn run_table(s: &mut String, runs: &[RunRow]) {
                 vec![
                     r.simulation.clone(),
                     r.mesh.clone(),
+                    if r.linear_solvers.is_empty() {
+                        "—".into()
+                    } else {
+                        r.linear_solvers.join(", ")
+                    },
+                    r.lumen_volume.map(volume_text).unwrap_or_else(|| "—".into()),
                     r.flexible.clone().unwrap_or_else(|| "—".into()),
                     r.steps.to_string(),
                     num(r.end_time),
@@ -633,6 +735,8 @@ fn run_table(s: &mut String, runs: &[RunRow]) {
             &[
                 "simulation",
                 "mesh",
+                "linear solver (log)",
+                "lumen volume",
                 "wall",
                 "steps",
                 "end [s]",
@@ -643,7 +747,7 @@ fn run_table(s: &mut String, runs: &[RunRow]) {
                 "max |net outflow| / max |inflow|",
             ],
             &rows,
-            3,
+            5,
         );
     }
 }

@@ -7,8 +7,10 @@
 //! lacks a column is an error. Figures are drawn by [`plot`]; the page is [`html`].
 
 pub mod figures;
+pub mod findings;
 pub mod html;
 pub mod plot;
+pub mod surface;
 pub mod table;
 pub mod validation;
 
@@ -30,9 +32,14 @@ pub struct Study {
     pub cases: Vec<StudyCase>,
 }
 
-/// The names the report gives the paper's rigid and flexible pulsatile runs (Figs. 8–10).
+/// The names the report gives the paper's rigid and flexible pulsatile runs (Figs. 8–10), and
+/// the Windkessel run beside them.
 pub const RIGID: &str = "pulsatile-rigid";
 pub const FLEXIBLE: &str = "pulsatile-flexible";
+/// The flexible run driven by the inlet's flow with RCR (Windkessel) outlets.
+pub const WINDKESSEL: &str = "pulsatile-windkessel";
+/// The transient carotid runs the report compares, in the order of its columns and colours.
+pub const TRANSIENT: [&str; 3] = [RIGID, FLEXIBLE, WINDKESSEL];
 
 /// The tables the report reads, by their path in a simulation's folder (their columns:
 /// `pipeline::tables`).
@@ -114,6 +121,9 @@ pub struct FigureOut {
     pub caption: String,
     pub png: PathBuf,
     pub svg: PathBuf,
+    /// The surface views in the PNG, (x, y, width, height) \[px\]: the page's script measures
+    /// how much of each the artery covers.
+    pub views: Vec<[u32; 4]>,
 }
 
 /// What the figures and tables of the page are made of.
@@ -125,6 +135,7 @@ pub struct Contents {
     pub wave_speeds: Vec<html::WaveSpeedRow>,
     pub validation: Vec<html::ValidationRow>,
     pub runs: Vec<html::RunRow>,
+    pub findings: Vec<findings::Findings>,
 }
 
 /// What a build wrote.
@@ -141,6 +152,7 @@ pub fn build(study: &Study) -> Result<Built, ReportError> {
     let mut contents = Contents::default();
     figures::all(study, &figure_dir, &mut contents)?;
     html::run_statistics(study, &mut contents)?;
+    findings::all(study, &mut contents)?;
     let page = html::page(study, &contents)?;
     let path = dir.join("index.html");
     pipeline::atomic::write(&path, page.as_bytes()).map_err(|e| ReportError::file(&path, e))?;

@@ -262,7 +262,7 @@ fn emptiest_corner<'a>(
 }
 
 /// Viridis at five stops, linearly interpolated.
-fn viridis(t: f64) -> RGBColor {
+pub(crate) fn viridis(t: f64) -> RGBColor {
     const STOPS: [(f64, f64, f64); 5] = [
         (68.0, 1.0, 84.0),
         (59.0, 82.0, 139.0),
@@ -458,41 +458,131 @@ impl Field {
         Ok(())
     }
 
-    /// The colour bar: 64 bands from the bottom of `vr` to its top, with ticks.
+    /// The colour bar of the panels' scale.
     fn draw_bar<DB: DrawingBackend>(
         &self,
         bar: &DrawingArea<DB, Shift>,
         vr: (f64, f64),
     ) -> Result<(), String> {
-        let mut chart = ChartBuilder::on(bar)
-            .margin_top(40)
-            .margin_bottom(50)
-            .margin_right(10)
-            .y_label_area_size(100)
-            .build_cartesian_2d(0.0..1.0, vr.0..vr.1)
-            .map_err(err)?;
-        let format = ticks(vr);
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .y_label_formatter(&format)
-            .y_desc(&self.value_label)
-            .label_style((FAMILY, 12))
-            .draw()
-            .map_err(err)?;
-        let n = 64;
-        chart
-            .draw_series((0..n).map(|k| {
-                let a = vr.0 + (vr.1 - vr.0) * k as f64 / n as f64;
-                let b = vr.0 + (vr.1 - vr.0) * (k + 1) as f64 / n as f64;
-                Rectangle::new(
-                    [(0.0, a), (1.0, b)],
-                    self.colour_of(0.5 * (a + b), vr).filled(),
-                )
-            }))
-            .map_err(err)?;
-        Ok(())
+        colour_bar(bar, vr, &self.value_label, &|v| self.colour_of(v, vr))
+    }
+}
+
+/// A colour bar: 64 bands from the bottom of `vr` to its top, with ticks and `label`.
+fn colour_bar<DB: DrawingBackend>(
+    bar: &DrawingArea<DB, Shift>,
+    vr: (f64, f64),
+    label: &str,
+    colour: &dyn Fn(f64) -> RGBColor,
+) -> Result<(), String> {
+    let mut chart = ChartBuilder::on(bar)
+        .margin_top(40)
+        .margin_bottom(50)
+        .margin_right(10)
+        .y_label_area_size(100)
+        .build_cartesian_2d(0.0..1.0, vr.0..vr.1)
+        .map_err(err)?;
+    let format = ticks(vr);
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_label_formatter(&format)
+        .y_desc(label)
+        .label_style((FAMILY, 12))
+        .draw()
+        .map_err(err)?;
+    let n = 64;
+    chart
+        .draw_series((0..n).map(|k| {
+            let a = vr.0 + (vr.1 - vr.0) * k as f64 / n as f64;
+            let b = vr.0 + (vr.1 - vr.0) * (k + 1) as f64 / n as f64;
+            Rectangle::new([(0.0, a), (1.0, b)], colour(0.5 * (a + b)).filled())
+        }))
+        .map_err(err)?;
+    Ok(())
+}
+
+/// A rendered image with its title (a surface view).
+pub struct ViewImage {
+    pub title: String,
+    /// RGB, row-major, `Views::size`.
+    pub pixels: Vec<u8>,
+}
+
+/// Rendered views two to a row, a title above each and a 5 mm bar below, with a viridis colour
+/// bar over `limits`. The images are bitmaps in both files (the SVG embeds them as PNG).
+pub struct Views {
+    pub images: Vec<ViewImage>,
+    pub size: (u32, u32),
+    pub value_label: String,
+    pub limits: (f64, f64),
+    /// The length of 5 mm in the images \[px\].
+    pub scale_bar: f64,
+}
+
+const VIEW_MARGIN: u32 = 10;
+const VIEW_TITLE: u32 = 30;
+const VIEW_FOOT: u32 = 26;
+
+impl Views {
+    /// Each image's place in the figure: (x, y, width, height) \[px\].
+    pub fn rects(&self) -> Vec<[u32; 4]> {
+        let (w, h) = self.size;
+        (0..self.images.len() as u32)
+            .map(|i| {
+                let (row, col) = (i / 2, i % 2);
+                [
+                    VIEW_MARGIN + col * (w + 2 * VIEW_MARGIN),
+                    VIEW_TITLE + row * (h + VIEW_TITLE + VIEW_FOOT),
+                    w,
+                    h,
+                ]
+            })
+            .collect()
+    }
+}
+
+impl Figure for Views {
+    fn size(&self) -> (u32, u32) {
+        let rows = self.images.len().div_ceil(2) as u32;
+        (
+            2 * (self.size.0 + 2 * VIEW_MARGIN) + BAR_WIDTH,
+            rows * (self.size.1 + VIEW_TITLE + VIEW_FOOT),
+        )
+    }
+
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let (w, _) = self.size();
+        let (plots, bar) = area.split_horizontally(w - BAR_WIDTH);
+        let title = TextStyle::from((FAMILY, 16).into_font()).color(&BLACK);
+        for (image, [x, y, iw, ih]) in self.images.iter().zip(self.rects()) {
+            let (x, y) = (x as i32, y as i32);
+            plots
+                .draw_text(&image.title, &title, (x, y - 22))
+                .map_err(err)?;
+            let element = BitMapElement::<_, plotters::backend::RGBPixel>::with_ref(
+                (x, y),
+                (iw, ih),
+                &image.pixels,
+            )
+            .ok_or("a view's pixels do not match its size")?;
+            plots.draw(&element).map_err(err)?;
+            let foot = y + ih as i32 + 14;
+            let len = self.scale_bar.round() as i32;
+            plots
+                .draw(&PathElement::new(
+                    vec![(x + 10, foot), (x + 10 + len, foot)],
+                    BLACK.stroke_width(3),
+                ))
+                .map_err(err)?;
+            plots
+                .draw_text("5 mm", &title, (x + 18 + len, foot - 9))
+                .map_err(err)?;
+        }
+        colour_bar(&bar, self.limits, &self.value_label, &|v| {
+            viridis((v - self.limits.0) / (self.limits.1 - self.limits.0))
+        })
     }
 }
 

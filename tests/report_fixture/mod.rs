@@ -5,6 +5,8 @@
 
 #![allow(dead_code)]
 
+mod surface;
+
 use polars::prelude::*;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -13,6 +15,31 @@ use std::path::{Path, PathBuf};
 /// pulsatile runs' step: two cycles of 100 steps.
 pub const PERIOD: f64 = 0.951;
 pub const DT: f64 = 0.00951;
+
+/// The fixture's third transient run, appended to the copied carotid case: the flexible wall
+/// driven by the inlet's flow, RCR outlets (report::WINDKESSEL).
+const WINDKESSEL_CASE: &str = r#"
+[simulation.pulsatile-windkessel]
+start = { from = "pulsatile-rigid", time = 0.951 }
+solver = { max_nonlinear = 40 }
+wall = { youngs_modulus = 3e5, poisson_ratio = 0.49, density = 1000.0, ends = "clamped", support_stiffness = 3e6 }
+time = { dt = 0.00951, end = 1.902, rho_inf = 0.5 }
+output = { every = 1, checkpoint_every = 50 }
+boundary.inlet = { velocity = { profile = "womersley", flow = { waveform = "waveforms/ica_flow_normalized.txt", scale = 3.4891731173912174e-6 } } }
+boundary.outlet_ica = { windkessel = { proximal_resistance = 1.2e8, capacitance = 8e-11, distal_resistance = 1.1e9 }, profile = "parabolic" }
+boundary.outlet_eca = { windkessel = { proximal_resistance = 1.5e8, capacitance = 6e-11, distal_resistance = 1.4e9 }, profile = "parabolic" }
+"#;
+
+/// The transient carotid runs of the fixture: name, whether the wall moves, the linear solver
+/// its log says it ran on.
+pub const TRANSIENT: [(&str, bool, &str); 3] = [
+    ("pulsatile-rigid", false, "frozen-lu"),
+    ("pulsatile-flexible", true, "frozen-lu"),
+    ("pulsatile-windkessel", true, "split"),
+];
+
+/// The rigid runs' lumen volume [m³], constant as a rigid run logs it.
+pub const RIGID_VOLUME: f64 = 6.1414e-6;
 
 pub struct Fixture {
     pub cases: PathBuf,
@@ -58,6 +85,9 @@ pub fn study(root: &Path, repo: &Path) -> Fixture {
         )
         .unwrap();
     }
+    let carotid = cases.join("carotid.toml");
+    let text = std::fs::read_to_string(&carotid).unwrap();
+    std::fs::write(&carotid, text + WINDKESSEL_CASE).unwrap();
 
     let p = "coarse";
     tube_tables(&out.join("tube").join(p).join("wave"));
@@ -79,12 +109,20 @@ pub fn study(root: &Path, repo: &Path) -> Fixture {
         profiles(&d.join("profiles.parquet"));
         midplane(&d.join("midplane_pressure.parquet"));
     }
-    for (name, flexible) in [("pulsatile-rigid", false), ("pulsatile-flexible", true)] {
+    for (k, (name, flexible, solver)) in TRANSIENT.into_iter().enumerate() {
         let d = carotid_dir.join(name);
-        log(&d.join("log.parquet"), 200, DT, flexible);
+        let volume = if flexible {
+            Volume::Pulsing
+        } else {
+            Volume::Constant(RIGID_VOLUME)
+        };
+        log_with(&d.join("log.parquet"), 200, DT, volume, solver);
         wss(&d.join("extract/wss_history.parquet"), flexible);
         secondary(&d.join("extract/secondary.parquet"), flexible);
         indices(&d.join("extract/indices.parquet"), flexible);
+        transient_profiles(&d.join("extract/profiles.parquet"), k);
+        openings(&d.join("extract/openings.parquet"), k);
+        surface::write(&d.join("extract"), k);
     }
     std::fs::write(
         carotid_dir.join("mesh_report.json"),
@@ -94,11 +132,36 @@ pub fn study(root: &Path, repo: &Path) -> Fixture {
     Fixture { cases, out }
 }
 
+/// The lumen volume a log holds.
+#[derive(Clone, Copy)]
+pub enum Volume {
+    Constant(f64),
+    /// 6.10e-6 to 6.20e-6 m³ with the cycle.
+    Pulsing,
+}
+
+/// A log with every column the solver writes (docs/solve.md): a rigid run's constant lumen
+/// volume or a flexible one's pulsing, and the linear solver `direct`.
 pub fn log(path: &Path, steps: usize, dt: f64, flexible: bool) {
+    let volume = if flexible {
+        Volume::Pulsing
+    } else {
+        Volume::Constant(RIGID_VOLUME)
+    };
+    log_with(path, steps, dt, volume, "direct");
+}
+
+/// A log whose lumen volume is `volume` and whose steps ran on `solver`.
+pub fn log_with(path: &Path, steps: usize, dt: f64, volume: Volume, solver: &str) {
     let n = steps as i64;
     let step: Vec<i64> = (1..=n).collect();
     let time: Vec<f64> = step.iter().map(|&s| s as f64 * dt).collect();
     let f = |v: f64| vec![v; steps];
+    let inflow = |time: &[f64]| -> Vec<f64> {
+        time.iter()
+            .map(|&t| 3.49e-6 * (1.0 + 0.5 * inflow_shape(t)))
+            .collect()
+    };
     let mut cols = vec![
         col_i("step", step),
         col_f("time", time),
@@ -108,15 +171,103 @@ pub fn log(path: &Path, steps: usize, dt: f64, flexible: bool) {
         col_f("residual", f(1e-10)),
         col_f("assembly_seconds", f(0.4)),
         col_f("solve_seconds", f(1.1)),
-        col_f("inflow", f(3.49e-6)),
+        col_f("inflow", inflow(&time)),
         col_f("net_outflow", f(1e-21)),
     ];
-    if flexible {
-        cols.push(col_f("min_jacobian", f(0.42)));
-        cols.push(col_f("lumen_volume", f(2.1e-6)));
-        cols.push(col_i("interface_iterations", vec![3; steps]));
-    }
+    let pulsing = matches!(volume, Volume::Pulsing);
+    cols.push(col_f("min_jacobian", f(if pulsing { 0.42 } else { 1.0 })));
+    cols.push(col_i("min_jacobian_cell", vec![7; steps]));
+    cols.push(col_f(
+        "lumen_volume",
+        time.iter()
+            .map(|&t| match volume {
+                Volume::Constant(v) => v,
+                Volume::Pulsing => 6.15e-6 + 0.05e-6 * (2.0 * PI * t / PERIOD).sin(),
+            })
+            .collect(),
+    ));
+    cols.push(col_i(
+        "interface_iterations",
+        vec![if pulsing { 3 } else { 0 }; steps],
+    ));
+    cols.push(col_i("mesh_linear_iterations", vec![0; steps]));
+    cols.push(col_s("linear_solver", vec![solver.to_string(); steps]));
     write(path, cols);
+}
+
+/// The shape of the fixture's inflow over a cycle: a systolic peak at t/T = 0.2.
+pub fn inflow_shape(t: f64) -> f64 {
+    let phase = (t / PERIOD).fract();
+    (-((phase - 0.2) / 0.08).powi(2)).exp() - 0.2
+}
+
+/// Section A's and B's profiles at two steps of each cycle (t/T ≈ 0.03 and 0.5), peak axial
+/// velocity 0.30 + 0.02 k m/s at the first for the run numbered k.
+fn transient_profiles(path: &Path, k: usize) {
+    let steps = [3i64, 50, 103, 150, 200];
+    let mut cols: (Vec<String>, Vec<String>, Vec<i64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<bool>) =
+        Default::default();
+    for &n in &steps {
+        let peak = if n % 100 == 3 { 0.30 + 0.02 * k as f64 } else { 0.1 };
+        for sec in ["A", "B"] {
+            for m in 0..=20 {
+                let s = -1.0 + 2.0 * m as f64 / 20.0;
+                cols.0.push(sec.into());
+                cols.1.push("bifurcation".into());
+                cols.2.push(n);
+                cols.3.push(n as f64 * DT);
+                cols.4.push(s);
+                // Peak at s = −0.5: 1 − ((s + 0.5)/1.5)² is 1 there.
+                cols.5.push(peak * (1.0 - ((s + 0.5) / 1.5).powi(2)));
+                cols.6.push(true);
+            }
+        }
+    }
+    let n = cols.2.len();
+    write(
+        path,
+        vec![
+            col_s("section", cols.0),
+            col_s("line", cols.1),
+            col_i("step", cols.2),
+            col_f("time", cols.3),
+            col_f("s", cols.4.iter().map(|s| s * 0.004).collect()),
+            col_f("s_over_r", cols.4),
+            col_f("x", vec![0.0; n]),
+            col_f("y", vec![0.0; n]),
+            col_f("z", vec![0.0; n]),
+            col_f("axial_velocity", cols.5),
+            col_b("inside", cols.6),
+        ],
+    );
+}
+
+/// Flow and mean pressure at the three openings, every step of two cycles: the fixture's
+/// inflow split 55/45, the pressure following the flow; the run numbered k damps it by 10% k.
+fn openings(path: &Path, k: usize) {
+    let (mut step, mut time, mut opening, mut flow, mut pressure) =
+        (vec![], vec![], vec![], vec![], vec![]);
+    for n in 1..=200i64 {
+        let t = n as f64 * DT;
+        let q = 3.49e-6 * (1.0 + 0.5 * (1.0 - 0.1 * k as f64) * inflow_shape(t));
+        for (name, share, p0) in [("inlet", 1.0, 1.2e4), ("outlet_ica", 0.55, 1.1e4), ("outlet_eca", 0.45, 1.1e4)] {
+            step.push(n);
+            time.push(t);
+            opening.push(name.to_string());
+            flow.push(share * q);
+            pressure.push(p0 * q / 3.49e-6);
+        }
+    }
+    write(
+        path,
+        vec![
+            col_i("step", step),
+            col_f("time", time),
+            col_s("opening", opening),
+            col_f("flow", flow),
+            col_f("mean_pressure", pressure),
+        ],
+    );
 }
 
 fn tube_tables(dir: &Path) {

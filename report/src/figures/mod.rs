@@ -5,7 +5,7 @@
 //! simulations and steps a figure shows; `validation` fills the page's validation table.
 
 mod carotid;
-mod select;
+pub(crate) mod select;
 mod tube;
 mod validation;
 mod waveforms;
@@ -24,6 +24,18 @@ pub const SECTION_A_PHASE: f64 = 0.03;
 pub const CAROTID_SITES: [&str; 5] = ["ica_outer_A", "ica_inner_A", "sinus_center", "apex", "cca"];
 
 const MM: f64 = 1e3;
+
+/// A site's name on the page and in the panels' titles.
+pub fn site_title(s: &str) -> &'static str {
+    match s {
+        "ica_outer_A" => "ICA outer (non-divider) wall, section A",
+        "ica_inner_A" => "ICA inner (divider) wall, section A",
+        "sinus_center" => "Centre of the sinus",
+        "apex" => "Apex",
+        "cca" => "CCA",
+        _ => "",
+    }
+}
 
 fn kind(c: &StudyCase) -> &'static str {
     match c.case.geometry_kind() {
@@ -51,6 +63,7 @@ pub fn all(study: &Study, dir: &Path, out: &mut Contents) -> Result<(), ReportEr
             carotid::wss::figure(study, c, dir, out)?;
             carotid::section_a::figure(study, c, dir, out)?;
             carotid::indices::figure(study, c, dir, out)?;
+            carotid::spectrum::figure(study, c, dir, out)?;
         }
         validation::table(study, c, out)?;
     }
@@ -72,6 +85,7 @@ fn save(
         caption,
         png,
         svg,
+        views: Vec::new(),
     });
     Ok(())
 }

@@ -1,11 +1,11 @@
 //! Which simulations of a case a figure shows, and which of their steps.
 
-use crate::{StudyCase, FLEXIBLE, RIGID};
+use crate::{StudyCase, TRANSIENT};
 use pipeline::signal::TimeSignal;
 use std::path::Path;
 
 /// The step whose time is nearest `target` (the last step if `target` is None).
-pub(super) fn step_near(steps: &[i64], times: &[f64], target: Option<f64>) -> Option<(i64, f64)> {
+pub(crate) fn step_near(steps: &[i64], times: &[f64], target: Option<f64>) -> Option<(i64, f64)> {
     let pairs = steps.iter().copied().zip(times.iter().copied());
     match target {
         None => pairs.max_by_key(|p| p.0),
@@ -14,7 +14,7 @@ pub(super) fn step_near(steps: &[i64], times: &[f64], target: Option<f64>) -> Op
 }
 
 /// The period of a simulation's waveforms: the longest, or None for constant conditions.
-pub(super) fn period(c: &StudyCase, simulation: &str) -> Option<f64> {
+pub(crate) fn period(c: &StudyCase, simulation: &str) -> Option<f64> {
     let sim = c.case.simulation.get(simulation)?;
     let dir = c.file.parent().unwrap_or(Path::new(""));
     sim.boundary
@@ -47,9 +47,10 @@ pub(super) fn steady(c: &StudyCase) -> Vec<&String> {
         .collect()
 }
 
-/// The pulsatile runs the paper compares: rigid and flexible, whichever exist in the case.
-pub(super) fn compared(c: &StudyCase) -> Vec<&'static str> {
-    [RIGID, FLEXIBLE]
+/// The transient runs the report compares ([`TRANSIENT`]: rigid, flexible, Windkessel),
+/// whichever the case has.
+pub(crate) fn compared(c: &StudyCase) -> Vec<&'static str> {
+    TRANSIENT
         .into_iter()
         .filter(|n| c.case.simulation.contains_key(*n))
         .collect()

@@ -1,155 +1,345 @@
-//! The wall indices over the last cycle, TAWSS and OSI, projected on the bifurcation plane
-//! from both sides.
+//! Surface views of the wall's shear: the WSS magnitude at peak systole, TAWSS and OSI over the
+//! last cycle, each a figure with a row per transient run and the bifurcation seen from both
+//! sides of its plane, zoomed on the bulb (crate::surface renders them).
 
-use crate::figures::{missing, save, MM};
-use crate::plot::{Field, FieldPanel, Mark, Scale};
+use crate::figures::select::{compared, period};
+use crate::figures::{missing, save};
+use crate::html::extremes;
+use crate::plot::{Views, ViewImage};
+use crate::surface::{percentile, principal_axes, render, Surface, View};
 use crate::table::{ReportError, Table};
 use crate::{Contents, Study, StudyCase};
-use pipeline::tables::indices;
-use std::path::Path;
+use pipeline::tables::{log, sites};
+use pipeline::vtu::Grid;
+use std::path::{Path, PathBuf};
 
-/// The indices drawn, a figure each: column, label, colour scale.
-const INDICES: [(&str, &str, Scale); 2] = [
-    ("tawss", "TAWSS [Pa]", Scale::Sequential),
-    ("osi", "OSI", Scale::Sequential),
-];
+/// Each view's image \[px\].
+const VIEW_SIZE: (u32, u32) = (540, 400);
+/// The colour scale's limits of WSS and TAWSS: these percentiles of the values in view, so one
+/// bright spot (the apex) does not leave the rest of the wall in one dark colour.
+const CLIP: (f64, f64) = (0.02, 0.98);
+/// OSI's scale, fixed over its whole range.
+const OSI_LIMITS: (f64, f64) = (0.0, 0.5);
 
-/// A transient run's wall nodes (x, y, z) [m] with an index's value there.
-struct Index {
-    simulation: String,
-    x: Vec<f64>,
-    y: Vec<f64>,
-    z: Vec<f64>,
-    v: Vec<f64>,
+/// A field of the figures: its name in the files, its label with units, fixed limits if any.
+struct Quantity {
+    name: &'static str,
+    label: &'static str,
+    title: &'static str,
+    limits: Option<(f64, f64)>,
 }
 
-/// TAWSS and OSI on the wall, projected on the bifurcation plane from both sides.
+const QUANTITIES: [Quantity; 3] = [
+    Quantity {
+        name: "wss_peak",
+        label: "|WSS| [Pa]",
+        title: "WSS magnitude at peak systole",
+        limits: None,
+    },
+    Quantity {
+        name: "tawss",
+        label: "TAWSS [Pa]",
+        title: "TAWSS over the last cycle",
+        limits: None,
+    },
+    Quantity {
+        name: "osi",
+        label: "OSI [–]",
+        title: "OSI over the last cycle",
+        limits: Some(OSI_LIMITS),
+    },
+];
+
+/// A run's lumen surface with a field on it.
+struct Run {
+    simulation: &'static str,
+    surface: Surface,
+    /// What the row's title adds (the step drawn).
+    note: String,
+}
+
+/// The three surface figures of a carotid case: a row per transient run with its tables.
 pub fn figure(
     study: &Study,
     c: &StudyCase,
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
-    let tables = tables(study, c, out)?;
-    if tables.is_empty() {
-        return Ok(());
-    }
-    for (column, label, scale) in INDICES {
-        let runs = load(&tables, column)?;
-        draw(&runs, (column, label, scale), c, dir, out)?;
+    for q in &QUANTITIES {
+        let mut runs = Vec::new();
+        let mut site_positions = None;
+        for name in compared(c) {
+            let extract = study.simulation_dir(&c.case, name).join("extract");
+            let Some(run) = load(study, c, name, q, &extract, out)? else {
+                continue;
+            };
+            if site_positions.is_none() {
+                site_positions = read_sites(&extract.join(sites::FILE))?;
+            }
+            runs.push(run);
+        }
+        if runs.is_empty() {
+            continue;
+        }
+        draw(&runs, q, site_positions.as_deref(), c, dir, out)?;
     }
     Ok(())
 }
 
-/// The `indices` table of each transient run, noting the missing ones.
-fn tables(
+/// A run's surface with quantity `q`: `indices.vtu` for TAWSS and OSI; for the peak WSS the
+/// `wall_shear` step nearest the largest inflow of the last cycle (`log.parquet`). None, noted,
+/// when a file is missing.
+fn load(
     study: &Study,
     c: &StudyCase,
+    name: &'static str,
+    q: &Quantity,
+    extract: &Path,
     out: &mut Contents,
-) -> Result<Vec<(String, Table)>, ReportError> {
-    let names: Vec<&String> = c
-        .case
-        .simulation
-        .iter()
-        .filter(|(_, s)| s.time.is_some())
-        .map(|(n, _)| n)
-        .collect();
-    let mut tables = Vec::new();
-    for name in names {
-        let path = study.simulation_dir(&c.case, name).join(indices::PATH);
-        let cols = [
-            indices::NODE,
-            indices::X,
-            indices::Y,
-            indices::Z,
-            indices::TAWSS,
-            indices::OSI,
-            indices::RRT,
-            indices::ECAP,
-        ];
-        match Table::read(&path, &cols)? {
-            Some(t) => tables.push((name.clone(), t)),
-            None => missing(
-                out,
-                &format!("TAWSS/OSI map, {} {name}", c.case.name),
-                &path,
-            ),
+) -> Result<Option<Run>, ReportError> {
+    let what = format!("surface view of {}, {} {name}", q.title, c.case.name);
+    let (path, field, note) = if q.name == "wss_peak" {
+        let log_path = study.simulation_dir(&c.case, name).join(log::PATH);
+        let Some(t) = Table::read(&log_path, &[log::TIME, log::INFLOW])? else {
+            missing(out, &what, &log_path);
+            return Ok(None);
+        };
+        let Some(peak) = peak_inflow_time(&t.f64(log::TIME)?, &t.f64(log::INFLOW)?, period(c, name))
+        else {
+            return Ok(None);
+        };
+        let pvd = extract.join("wall_shear.pvd");
+        let Some((time, file)) = nearest_entry(&pvd, peak) else {
+            missing(out, &what, &pvd);
+            return Ok(None);
+        };
+        (
+            extract.join(file),
+            "wss_magnitude",
+            format!(", t = {time:.3} s (inflow peak {peak:.3} s)"),
+        )
+    } else {
+        (extract.join("indices.vtu"), q.name, String::new())
+    };
+    if !path.exists() {
+        missing(out, &what, &path);
+        return Ok(None);
+    }
+    let grid = Grid::read(&path).map_err(|e| ReportError::file(&path, e))?;
+    let Some(values) = grid.point_field(field) else {
+        return Err(ReportError::file(
+            &path,
+            format!("no point array '{field}'"),
+        ));
+    };
+    let values = values.values.clone();
+    Ok(Some(Run {
+        simulation: name,
+        surface: Surface::from_tri6(grid.points, &grid.connectivity, values),
+        note,
+    }))
+}
+
+/// The time of the largest inflow in the last cycle (the whole run without a period).
+fn peak_inflow_time(time: &[f64], inflow: &[f64], period: Option<f64>) -> Option<f64> {
+    let end = time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let start = period.map_or(f64::NEG_INFINITY, |p| end - p);
+    (0..time.len())
+        .filter(|&i| time[i] >= start - 1e-12 && inflow[i].is_finite())
+        .max_by(|&i, &j| inflow[i].total_cmp(&inflow[j]))
+        .map(|i| time[i])
+}
+
+/// The entry of a PVD collection nearest time `t`: (its time, its file relative to the PVD's
+/// folder); None when the file is missing or lists nothing.
+fn nearest_entry(pvd: &Path, t: f64) -> Option<(f64, PathBuf)> {
+    let text = std::fs::read_to_string(pvd).ok()?;
+    let attr = |tag: &str, key: &str| -> Option<String> {
+        let k = format!("{key}=\"");
+        let s = tag.find(&k)? + k.len();
+        Some(tag[s..s + tag[s..].find('"')?].to_string())
+    };
+    text.split("<DataSet")
+        .skip(1)
+        .filter_map(|tag| {
+            let time: f64 = attr(tag, "timestep")?.parse().ok()?;
+            Some((time, PathBuf::from(attr(tag, "file")?)))
+        })
+        .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+}
+
+/// The named sites' positions \[m\] from the `sites` table, None when it is missing.
+fn read_sites(path: &Path) -> Result<Option<Vec<(String, [f64; 3])>>, ReportError> {
+    let Some(t) = Table::read(path, &[sites::SITE, sites::X, sites::Y, sites::Z])? else {
+        return Ok(None);
+    };
+    let (name, x, y, z) = (
+        t.str(sites::SITE)?,
+        t.f64(sites::X)?,
+        t.f64(sites::Y)?,
+        t.f64(sites::Z)?,
+    );
+    Ok(Some(
+        (0..name.len())
+            .map(|i| (name[i].clone(), [x[i], y[i], z[i]]))
+            .collect(),
+    ))
+}
+
+/// The front view of the bifurcation: the plane's normal (the points' smallest principal
+/// axis) towards the viewer, the CCA's axis (the largest) to the right with the flow, the ICA
+/// up; the window around the bulb (see [`bulb_window`]), or the whole surface without sites.
+fn front_view(points: &[[f64; 3]], sites: Option<&[(String, [f64; 3])]>) -> View {
+    let [mut right, _, mut normal] = principal_axes(points);
+    let site = |n: &str| sites.and_then(|s| s.iter().find(|x| x.0 == n)).map(|x| x.1);
+    let d = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let neg = |a: [f64; 3]| [-a[0], -a[1], -a[2]];
+    if let (Some(cca), Some(apex)) = (site("cca"), site("apex")) {
+        if dot(d(apex, cca), right) < 0.0 {
+            right = neg(right);
         }
     }
-    Ok(tables)
+    let up_of = |r: [f64; 3], n: [f64; 3]| {
+        [
+            n[1] * r[2] - n[2] * r[1],
+            n[2] * r[0] - n[0] * r[2],
+            n[0] * r[1] - n[1] * r[0],
+        ]
+    };
+    let mut up = up_of(right, normal);
+    if let (Some(sinus), Some(apex)) = (site("sinus_center"), site("apex")) {
+        if dot(d(sinus, apex), up) < 0.0 {
+            normal = neg(normal);
+            up = up_of(right, normal);
+        }
+    }
+    let mut view = View {
+        right,
+        up,
+        centre: [0.0, 0.0],
+        extent: [1.0, 1.0],
+    };
+    let screen = |p: [f64; 3]| [dot(p, right), dot(p, up)];
+    let window = match sites {
+        Some(s) => bulb_window(s, &screen),
+        None => None,
+    };
+    let (lo, hi) = window.unwrap_or_else(|| {
+        let xs: Vec<f64> = points.iter().map(|&p| screen(p)[0]).collect();
+        let ys: Vec<f64> = points.iter().map(|&p| screen(p)[1]).collect();
+        let (x, y) = (
+            extremes(&xs).unwrap_or((0.0, 1.0)),
+            extremes(&ys).unwrap_or((0.0, 1.0)),
+        );
+        ([x.0, y.0], [x.1, y.1])
+    });
+    // The window widened to the image's aspect ratio, so that the scale is equal in x and y.
+    let aspect = VIEW_SIZE.0 as f64 / VIEW_SIZE.1 as f64;
+    let (mut w, mut h) = (hi[0] - lo[0], hi[1] - lo[1]);
+    if w / h < aspect {
+        w = h * aspect;
+    } else {
+        h = w / aspect;
+    }
+    view.centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+    view.extent = [w, h];
+    view
 }
 
-/// Each run's nodes with the index `column`.
-fn load(tables: &[(String, Table)], column: &str) -> Result<Vec<Index>, ReportError> {
-    tables
-        .iter()
-        .map(|(name, t)| {
-            Ok(Index {
-                simulation: name.clone(),
-                x: t.f64(indices::X)?,
-                y: t.f64(indices::Y)?,
-                z: t.f64(indices::Z)?,
-                v: t.f64(column)?,
-            })
-        })
-        .collect()
+/// The bulb's window on the screen: the box around the apex, the centre of the sinus, section
+/// A's two sites and the point halfway from the CCA's site to the apex, widened by section A's
+/// diameter (the distance between its sites) on every side. None without those sites.
+fn bulb_window(
+    sites: &[(String, [f64; 3])],
+    screen: &dyn Fn([f64; 3]) -> [f64; 2],
+) -> Option<([f64; 2], [f64; 2])> {
+    let site = |n: &str| sites.iter().find(|x| x.0 == n).map(|x| screen(x.1));
+    let (apex, sinus, outer, inner, cca) = (
+        site("apex")?,
+        site("sinus_center")?,
+        site("ica_outer_A")?,
+        site("ica_inner_A")?,
+        site("cca")?,
+    );
+    let mid = [0.5 * (cca[0] + apex[0]), 0.5 * (cca[1] + apex[1])];
+    let pad = f64::hypot(outer[0] - inner[0], outer[1] - inner[1]);
+    let pts = [apex, sinus, outer, inner, mid];
+    let (x, y) = (
+        extremes(&pts.map(|p| p[0]))?,
+        extremes(&pts.map(|p| p[1]))?,
+    );
+    Some(([x.0 - pad, y.0 - pad], [x.1 + pad, y.1 + pad]))
 }
 
-/// An index's figure, two panels per run: the front half (z ≥ 0) and the back, mirrored.
+/// The figure of quantity `q`: a row per run, its front and back views.
 fn draw(
-    runs: &[Index],
-    (column, label, scale): (&str, &str, Scale),
+    runs: &[Run],
+    q: &Quantity,
+    sites: Option<&[(String, [f64; 3])]>,
     c: &StudyCase,
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
-    let mut panels = Vec::new();
+    let front = front_view(&runs[0].surface.points, sites);
+    let back = front.behind();
+    // The clipped scale over every run's values in the window: the runs compare on one scale.
+    let limits = q.limits.unwrap_or_else(|| {
+        let shown: Vec<f64> = runs
+            .iter()
+            .flat_map(|r| {
+                let s = &r.surface;
+                (0..s.points.len())
+                    .filter(|&i| front.shows(s.points[i]))
+                    .map(|i| s.values[i])
+            })
+            .collect();
+        match (percentile(&shown, CLIP.0), percentile(&shown, CLIP.1)) {
+            (Some(lo), Some(hi)) if hi > lo => (lo, hi),
+            _ => (0.0, 1.0),
+        }
+    });
+    let mut images = Vec::new();
     for run in runs {
-        let (name, x, y, z, v) = (&run.simulation, &run.x, &run.y, &run.z, &run.v);
-        // Front (seen from +z): nearest drawn last. Back (seen from −z): mirrored in x so
-        // that it reads as seen from behind.
-        let mut front: Vec<usize> = (0..z.len()).filter(|&i| z[i] >= 0.0).collect();
-        front.sort_by(|&p, &q| z[p].total_cmp(&z[q]));
-        let mut back: Vec<usize> = (0..z.len()).filter(|&i| z[i] < 0.0).collect();
-        back.sort_by(|&p, &q| z[q].total_cmp(&z[p]));
-        panels.push(FieldPanel {
-            title: format!("{name}, front (z ≥ 0)"),
-            points: front
-                .iter()
-                .map(|&i| (x[i] * MM, y[i] * MM, v[i]))
-                .collect(),
-            arrows: vec![],
-        });
-        panels.push(FieldPanel {
-            title: format!("{name}, back (z < 0, mirrored)"),
-            points: back
-                .iter()
-                .map(|&i| (-x[i] * MM, y[i] * MM, v[i]))
-                .collect(),
-            arrows: vec![],
-        });
+        for (view, side) in [(&front, "front"), (&back, "back")] {
+            images.push(ViewImage {
+                title: format!("{}, {side}{}", run.simulation, run.note),
+                pixels: render(&run.surface, view, limits, VIEW_SIZE),
+            });
+        }
     }
-    save(
-        &Field {
-            panels,
-            columns: 2,
-            panel_size: (560, 480),
-            x_label: "x [mm]".into(),
-            y_label: "y [mm]".into(),
-            value_label: label.into(),
-            mark: Mark::Dot(2),
-            scale,
-        },
-        dir,
-        format!("indices_{}_{column}", c.case.name),
-        format!(
-            "{} — {}: {label} on the wall",
-            column.to_uppercase(),
-            c.case.name
+    let figure = Views {
+        images,
+        size: VIEW_SIZE,
+        value_label: q.label.into(),
+        limits,
+        scale_bar: 0.005 * VIEW_SIZE.0 as f64 / front.extent[0],
+    };
+    let limits_text = match q.limits {
+        Some((lo, hi)) => format!("colour scale fixed at {lo}–{hi}"),
+        None => format!(
+            "colour scale from the {:.0}th to the {:.0}th percentile of the values in view \
+             ({:.3}–{:.3} Pa; values beyond take the end colours)",
+            100.0 * CLIP.0,
+            100.0 * CLIP.1,
+            limits.0,
+            limits.1
         ),
-        "The wall's nodes projected on the bifurcation plane (z = 0), front and back halves \
-         side by side, coloured by the index over the last cycle."
-            .into(),
+    };
+    save(
+        &figure,
+        dir,
+        format!("surface_{}_{}", c.case.name, q.name),
+        format!("{} — {}: {}", q.title, c.case.name, q.label),
+        format!(
+            "The lumen around the bulb, orthographic views from both sides of the bifurcation \
+             plane (front: the ICA up, the flow to the right; back: the same seen from \
+             behind), shaded; the bar at the lower left is 5 mm; {limits_text}."
+        ),
         out,
-    )
+    )?;
+    if let Some(f) = out.figures.last_mut() {
+        f.views = figure.rects();
+    }
+    Ok(())
 }

@@ -1,11 +1,12 @@
 //! The carotid bifurcation's figures, in the paper's order: the steady flow's profiles
 //! (Fig. 5) and mid-plane pressure (Fig. 6), the pulsatile runs' WSS histories (Figs. 8–9) and
-//! section A (Fig. 10), and the wall indices.
+//! section A (Fig. 10), the wall's shear as surface views and the spectra at the openings.
 
 pub(super) mod indices;
 pub(super) mod midplane;
 pub(super) mod profiles;
 pub(super) mod section_a;
+pub(super) mod spectrum;
 pub(super) mod wss;
 
 /// The spacing of a regular grid's coordinate over `rows` (one grid: sections A and B each

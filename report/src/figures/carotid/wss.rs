@@ -2,7 +2,7 @@
 //! flexible; Fig. 9 is the centre of the sinus alone, with the cycle means.
 
 use crate::figures::select::{compared, period};
-use crate::figures::{read_or_note, save, CAROTID_SITES};
+use crate::figures::{read_or_note, save, site_title as title, CAROTID_SITES};
 use crate::plot::{LinePanel, Lines, Series};
 use crate::table::ReportError;
 use crate::{Contents, Study, StudyCase};
@@ -166,18 +166,6 @@ fn site_panels(histories: Vec<History>) -> Vec<LinePanel> {
             })
         })
         .collect()
-}
-
-/// A site's panel title.
-fn title(s: &str) -> &'static str {
-    match s {
-        "ica_outer_A" => "ICA outer (non-divider) wall, section A",
-        "ica_inner_A" => "ICA inner (divider) wall, section A",
-        "sinus_center" => "Centre of the sinus",
-        "apex" => "Apex",
-        "cca" => "CCA",
-        _ => "",
-    }
 }
 
 /// A simulation's time axis over its last cycle as t/T, or its times when it has no period.

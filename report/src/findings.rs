@@ -1,0 +1,425 @@
+//! The findings the page opens with: per carotid case, its transient runs side by side at the
+//! named WSS sites (over each run's last cycle), at section A, in their periodicity and in
+//! their logs' inflow and lumen volume. Only measured numbers; the sentences are generated
+//! from them.
+
+use crate::figures::select::{compared, period, step_near};
+use crate::figures::{site_title, CAROTID_SITES, SECTION_A_PHASE};
+use crate::html::{escape, extremes, num, table, volume_text, RunRow};
+use crate::table::{ReportError, Table};
+use crate::{Contents, Study, StudyCase};
+use pipeline::tables::{log, profiles, wss_history};
+use std::fmt::Write;
+
+/// A runs-by-quantities table of one case, with the sentences drawn from it.
+pub struct Findings {
+    pub case: String,
+    /// The compared runs with a `wss_history` table or a log, in [`compared`]'s order.
+    pub runs: Vec<String>,
+    /// (quantity, a cell per run).
+    pub rows: Vec<(String, Vec<String>)>,
+    pub sentences: Vec<String>,
+}
+
+/// The axial WSS of one site over one cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SiteCycle {
+    /// (1/T) ∫ τ dt, trapezoidal \[Pa\].
+    pub mean: f64,
+    pub peak: f64,
+    pub min: f64,
+    /// The share of the cycle with τ < 0, τ linear between samples.
+    pub negative: f64,
+}
+
+/// [`SiteCycle`] of samples (t, τ) sorted by t spanning one cycle; None under two samples.
+pub fn site_cycle(points: &[(f64, f64)]) -> Option<SiteCycle> {
+    let (first, last) = (points.first()?, points.last()?);
+    let span = last.0 - first.0;
+    if points.len() < 2 || span <= 0.0 {
+        return None;
+    }
+    let (mut area, mut negative) = (0.0, 0.0);
+    for w in points.windows(2) {
+        let ((t0, a), (t1, b)) = (w[0], w[1]);
+        let dt = t1 - t0;
+        area += 0.5 * (a + b) * dt;
+        // The part of [t0, t1] where the linear interpolant is negative.
+        negative += if a < 0.0 && b < 0.0 {
+            dt
+        } else if a < 0.0 || b < 0.0 {
+            dt * a.min(b).abs() / (a - b).abs()
+        } else {
+            0.0
+        };
+    }
+    let (min, peak) = extremes(&points.iter().map(|p| p.1).collect::<Vec<_>>())?;
+    Some(SiteCycle {
+        mean: area / span,
+        peak,
+        min,
+        negative: negative / span,
+    })
+}
+
+/// max_t |τ(t) − τ(t − T)| / max_t |τ(t)| over the last cycle's samples t (`points` sorted by
+/// time, covering two cycles or more; τ(t − T) interpolated linearly): how far the run is from
+/// periodic. None when the samples do not reach back a full cycle.
+pub fn cycle_difference(points: &[(f64, f64)], period: f64) -> Option<f64> {
+    let (t0, end) = (points.first()?.0, points.last()?.0);
+    let start = end - period;
+    // Half a step of slack: the first sample sits at t = Δt, not at 0.
+    let dt = points.get(1).map_or(0.0, |p| p.0 - t0);
+    if start - period < t0 - 0.5 * dt {
+        return None;
+    }
+    let at = |t: f64| -> f64 {
+        let k = points.partition_point(|p| p.0 < t).clamp(1, points.len() - 1);
+        let ((ta, a), (tb, b)) = (points[k - 1], points[k]);
+        if tb > ta {
+            a + (b - a) * ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+        } else {
+            b
+        }
+    };
+    let last: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|p| p.0 >= start - 1e-12)
+        .collect();
+    let peak = last.iter().map(|p| p.1.abs()).fold(0.0f64, f64::max);
+    if peak <= 0.0 {
+        return None;
+    }
+    let diff = last
+        .iter()
+        .map(|&(t, v)| (v - at((t - period).max(t0))).abs())
+        .fold(0.0f64, f64::max);
+    Some(diff / peak)
+}
+
+/// What one run contributes: its sites over the last cycle, periodicity, section A, log.
+struct RunFindings {
+    name: String,
+    cycles: Option<f64>,
+    sites: Vec<(&'static str, SiteCycle)>,
+    /// (relative difference, site) of the worst site.
+    periodicity: Option<(f64, &'static str)>,
+    /// (peak axial velocity [m/s], the phase t/T it was sampled at).
+    section_a: Option<(f64, f64)>,
+    inflow: Option<(f64, f64)>,
+    lumen_volume: Option<(f64, f64)>,
+}
+
+/// The findings of every carotid case with transient runs, into `out.findings`.
+pub fn all(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
+    for c in &study.cases {
+        let names = compared(c);
+        if names.is_empty() {
+            continue;
+        }
+        let mut runs = Vec::new();
+        for name in names {
+            if let Some(r) = run(study, c, name, &out.runs)? {
+                runs.push(r);
+            }
+        }
+        if !runs.is_empty() {
+            out.findings.push(tabulate(&c.case.name, &runs));
+        }
+    }
+    Ok(())
+}
+
+/// A run's findings from its tables; None when it has neither WSS histories nor a log.
+fn run(
+    study: &Study,
+    c: &StudyCase,
+    name: &str,
+    logs: &[RunRow],
+) -> Result<Option<RunFindings>, ReportError> {
+    let dir = study.simulation_dir(&c.case, name);
+    let t_period = period(c, name);
+    let mut r = RunFindings {
+        name: name.into(),
+        cycles: None,
+        sites: Vec::new(),
+        periodicity: None,
+        section_a: None,
+        inflow: None,
+        lumen_volume: None,
+    };
+    let cols = [wss_history::SITE, wss_history::TIME, wss_history::WSS_AXIAL];
+    if let Some(t) = Table::read(&dir.join(wss_history::PATH), &cols)? {
+        let (site, time, wss) = (
+            t.str(wss_history::SITE)?,
+            t.f64(wss_history::TIME)?,
+            t.f64(wss_history::WSS_AXIAL)?,
+        );
+        let end = time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let first = time.iter().copied().fold(f64::INFINITY, f64::min);
+        for s in CAROTID_SITES {
+            let mut points: Vec<(f64, f64)> = (0..site.len())
+                .filter(|&i| site[i] == s)
+                .map(|i| (time[i], wss[i]))
+                .collect();
+            if points.is_empty() {
+                continue;
+            }
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let start = t_period.map_or(f64::NEG_INFINITY, |p| end - p);
+            let last: Vec<(f64, f64)> = points
+                .iter()
+                .copied()
+                .filter(|p| p.0 >= start - 1e-12)
+                .collect();
+            if let Some(sc) = site_cycle(&last) {
+                r.sites.push((s, sc));
+            }
+            if let Some(d) = t_period.and_then(|p| cycle_difference(&points, p)) {
+                if r.periodicity.is_none_or(|(w, _)| d > w) {
+                    r.periodicity = Some((d, s));
+                }
+            }
+        }
+        // The first sample is a step after the run's start: count that step in.
+        let second = time
+            .iter()
+            .copied()
+            .filter(|&t| t > first)
+            .fold(f64::INFINITY, f64::min);
+        let dt = if second.is_finite() { second - first } else { 0.0 };
+        r.cycles = t_period.map(|p| (end - first + dt) / p);
+    }
+    let pcols = [
+        profiles::SECTION,
+        profiles::STEP,
+        profiles::TIME,
+        profiles::AXIAL_VELOCITY,
+        profiles::INSIDE,
+    ];
+    if let (Some(t), Some(p)) = (Table::read(&dir.join(profiles::PATH), &pcols)?, t_period) {
+        let (section, step, time, u, inside) = (
+            t.str(profiles::SECTION)?,
+            t.i64(profiles::STEP)?,
+            t.f64(profiles::TIME)?,
+            t.f64(profiles::AXIAL_VELOCITY)?,
+            t.flag(profiles::INSIDE)?,
+        );
+        let end = time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if end >= p {
+            let start = end - p;
+            if let Some((s, ts)) = step_near(&step, &time, Some(start + SECTION_A_PHASE * p)) {
+                let peak = (0..step.len())
+                    .filter(|&i| step[i] == s && section[i] == "A" && inside[i])
+                    .map(|i| u[i])
+                    .filter(|v| v.is_finite())
+                    .fold(f64::NEG_INFINITY, f64::max);
+                if peak.is_finite() {
+                    r.section_a = Some((peak, (ts - start) / p));
+                }
+            }
+        }
+    }
+    let log_path = dir.join(log::PATH);
+    if let Some(t) = Table::read(&log_path, &[log::INFLOW])? {
+        r.inflow = extremes(&t.f64(log::INFLOW)?);
+    }
+    r.lumen_volume = logs
+        .iter()
+        .find(|l| l.case == c.case.name && l.name == name)
+        .and_then(|l| l.lumen_volume);
+    let has_any = !r.sites.is_empty() || r.inflow.is_some() || r.section_a.is_some();
+    Ok(has_any.then_some(r))
+}
+
+/// The table (a row per quantity, a column per run) and the sentences of one case.
+fn tabulate(case: &str, runs: &[RunFindings]) -> Findings {
+    let mut rows: Vec<(String, Vec<String>)> = Vec::new();
+    let mut row = |label: String, cell: &dyn Fn(&RunFindings) -> Option<String>| {
+        let cells: Vec<String> = runs
+            .iter()
+            .map(|r| cell(r).unwrap_or_else(|| "—".into()))
+            .collect();
+        rows.push((label, cells));
+    };
+    row("cycles covered".into(), &|r| {
+        r.cycles.map(|c| format!("{c:.2}"))
+    });
+    let site = |r: &RunFindings, s: &str| r.sites.iter().find(|x| x.0 == s).map(|x| x.1);
+    for s in CAROTID_SITES {
+        if !runs.iter().any(|r| site(r, s).is_some()) {
+            continue;
+        }
+        let t = site_title(s);
+        row(format!("{t}: cycle-mean axial WSS [Pa]"), &|r| {
+            site(r, s).map(|x| format!("{:.3}", x.mean))
+        });
+        row(format!("{t}: peak axial WSS [Pa]"), &|r| {
+            site(r, s).map(|x| format!("{:.3}", x.peak))
+        });
+        row(format!("{t}: minimum axial WSS [Pa]"), &|r| {
+            site(r, s).map(|x| format!("{:.3}", x.min))
+        });
+        row(format!("{t}: share of the cycle with negative axial WSS"), &|r| {
+            site(r, s).map(|x| format!("{:.1}%", 100.0 * x.negative))
+        });
+    }
+    row(
+        "periodicity: max over sites of |last − previous cycle| / site's peak".into(),
+        &|r| {
+            r.periodicity
+                .map(|(d, s)| format!("{:.1}% ({})", 100.0 * d, site_title(s)))
+        },
+    );
+    row(
+        format!("section A: peak axial velocity at t/T ≈ {SECTION_A_PHASE} [m/s]"),
+        &|r| {
+            r.section_a.map(|(u, phase)| {
+                if (phase - SECTION_A_PHASE).abs() > 0.01 {
+                    format!("{u:.3} (t/T = {phase:.3})")
+                } else {
+                    format!("{u:.3}")
+                }
+            })
+        },
+    );
+    row("inflow [m³/s], over the run".into(), &|r| {
+        r.inflow.map(|(lo, hi)| format!("{}–{}", num(lo), num(hi)))
+    });
+    row("lumen volume, over the run".into(), &|r| {
+        r.lumen_volume.map(volume_text)
+    });
+    Findings {
+        case: case.into(),
+        runs: runs.iter().map(|r| r.name.clone()).collect(),
+        rows,
+        sentences: sentences(runs),
+    }
+}
+
+/// Sentences read off the numbers: where each run's axial WSS reverses and for how long, the
+/// cycle means at the sinus against the first run's, and how periodic each run is.
+fn sentences(runs: &[RunFindings]) -> Vec<String> {
+    let mut out = Vec::new();
+    for s in CAROTID_SITES {
+        let negative: Vec<String> = runs
+            .iter()
+            .filter_map(|r| {
+                let x = r.sites.iter().find(|x| x.0 == s)?.1;
+                (x.negative >= 0.005).then(|| format!("{:.0}% in {}", 100.0 * x.negative, r.name))
+            })
+            .collect();
+        if !negative.is_empty() {
+            out.push(format!(
+                "{}: the axial WSS is negative for {} of the last cycle.",
+                site_title(s),
+                negative.join(", ")
+            ));
+        }
+    }
+    let sinus: Vec<(&str, f64)> = runs
+        .iter()
+        .filter_map(|r| {
+            let x = r.sites.iter().find(|x| x.0 == "sinus_center")?.1;
+            Some((r.name.as_str(), x.mean))
+        })
+        .collect();
+    if let [(first, m0), rest @ ..] = sinus.as_slice() {
+        let mut text = format!(
+            "{}: cycle-mean axial WSS {m0:.3} Pa in {first}",
+            site_title("sinus_center")
+        );
+        for (name, m) in rest {
+            let _ = write!(text, ", {m:.3} Pa in {name}");
+            if *m0 != 0.0 {
+                let _ = write!(text, " ({:+.0}%)", 100.0 * (m - m0) / m0.abs());
+            }
+        }
+        text.push('.');
+        out.push(text);
+    }
+    for r in runs {
+        match (r.periodicity, r.cycles) {
+            (Some((d, s)), _) => out.push(format!(
+                "{}: its last two cycles differ by up to {:.1}% of the site's peak ({}).",
+                r.name,
+                100.0 * d,
+                site_title(s)
+            )),
+            (None, Some(c)) if c < 1.9 => out.push(format!(
+                "{}: {c:.2} cycles, so its periodicity is not measured.",
+                r.name
+            )),
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The findings section: a table and its sentences per case.
+pub fn section(s: &mut String, findings: &[Findings]) {
+    s.push_str("<h2 id=\"findings\">Findings</h2>\n");
+    if findings.is_empty() {
+        s.push_str("<p>No transient carotid run has tables to compare.</p>\n");
+    }
+    for f in findings {
+        let _ = writeln!(s, "<h3>{}: the transient runs</h3>", escape(&f.case));
+        if !f.sentences.is_empty() {
+            s.push_str("<ul>\n");
+            for line in &f.sentences {
+                let _ = writeln!(s, "<li>{}</li>", escape(line));
+            }
+            s.push_str("</ul>\n");
+        }
+        let mut head = vec!["quantity (axial WSS over each run's last cycle)"];
+        head.extend(f.runs.iter().map(String::as_str));
+        let rows: Vec<Vec<String>> = f
+            .rows
+            .iter()
+            .map(|(k, cells)| std::iter::once(k.clone()).chain(cells.clone()).collect())
+            .collect();
+        s.push_str("<div id=\"findings-table\">");
+        table(s, &head, &rows, 1);
+        s.push_str("</div>\n");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sine_is_negative_for_half_its_cycle_with_zero_mean() {
+        let n = 200;
+        let p: Vec<(f64, f64)> = (0..=n)
+            .map(|k| {
+                let t = k as f64 / n as f64;
+                (t, (2.0 * std::f64::consts::PI * t).sin())
+            })
+            .collect();
+        let c = site_cycle(&p).unwrap();
+        assert!(c.mean.abs() < 1e-12, "{}", c.mean);
+        assert!((c.negative - 0.5).abs() < 1e-9, "{}", c.negative);
+        assert!((c.peak - 1.0).abs() < 1e-3 && (c.min + 1.0).abs() < 1e-3);
+        // A crossing inside a step counts the part below zero: −1 → 3 is negative a quarter.
+        let ramp = site_cycle(&[(0.0, -1.0), (1.0, 3.0)]).unwrap();
+        assert!((ramp.negative - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_periodic_signal_repeats_and_a_growing_one_does_not() {
+        let samples = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+            (1..=200).map(|k| (k as f64 * 0.01, f(k as f64 * 0.01))).collect()
+        };
+        let w = std::f64::consts::TAU;
+        let periodic = samples(&|t| 1.0 + (w * t).sin());
+        assert!(cycle_difference(&periodic, 1.0).unwrap() < 1e-9);
+        // Growing by 10% of the peak (2.2) a cycle.
+        let growing = samples(&|t| 1.0 + (w * t).sin() + 0.2 * t);
+        let d = cycle_difference(&growing, 1.0).unwrap();
+        assert!((d - 0.2 / 2.4).abs() < 0.01, "{d}");
+        // One cycle only: nothing to compare with.
+        assert_eq!(cycle_difference(&periodic[100..], 1.0), None);
+    }
+}

@@ -430,7 +430,10 @@ fn the_page_leads_with_the_findings_and_ends_with_parameters_and_run_statistics(
         "findings",
         "periodicity: max over sites of |last − previous cycle| / site's peak",
     );
-    assert!(periodic[1..].iter().all(|c| c.starts_with("0.0%")), "{periodic:?}");
+    assert!(
+        periodic[1..].iter().all(|c| c.starts_with("0.0%")),
+        "{periodic:?}"
+    );
     let section_a = row(
         &html,
         "findings",
@@ -464,14 +467,20 @@ fn run_statistics_are_each_runs_own_log() {
     let rigid = row(&html, "run-statistics", "carotid pulsatile-rigid");
     assert_eq!(rigid[2], "direct", "{rigid:?}");
     assert_eq!(rigid[3], "6.1414e-6 m³ (constant)", "{rigid:?}");
-    assert_eq!(rigid[4], "—", "a rigid run has no wall statistics: {rigid:?}");
+    assert_eq!(
+        rigid[4], "—",
+        "a rigid run has no wall statistics: {rigid:?}"
+    );
     let flexible = row(&html, "run-statistics", "carotid pulsatile-flexible");
     assert_eq!(flexible[2], "frozen-lu", "{flexible:?}");
     assert!(
         flexible[3].starts_with("6.1000e-6–6.2000e-6 m³"),
         "{flexible:?}"
     );
-    assert!(flexible[4].starts_with("min Jacobian 0.420"), "{flexible:?}");
+    assert!(
+        flexible[4].starts_with("min Jacobian 0.420"),
+        "{flexible:?}"
+    );
     // The parameters say what the run ran on beside the case's setting.
     let solver = row(&html, "parameters", "simulation pulsatile-rigid: solver");
     assert!(

@@ -68,13 +68,15 @@ pub fn site_cycle(points: &[(f64, f64)]) -> Option<SiteCycle> {
 pub fn cycle_difference(points: &[(f64, f64)], period: f64) -> Option<f64> {
     let (t0, end) = (points.first()?.0, points.last()?.0);
     let start = end - period;
-    // Half a step of slack: the first sample sits at t = Δt, not at 0.
+    // A step of slack: the first sample sits at t = Δt, not at the run's start.
     let dt = points.get(1).map_or(0.0, |p| p.0 - t0);
-    if start - period < t0 - 0.5 * dt {
+    if start - period < t0 - dt * (1.0 + 1e-9) {
         return None;
     }
     let at = |t: f64| -> f64 {
-        let k = points.partition_point(|p| p.0 < t).clamp(1, points.len() - 1);
+        let k = points
+            .partition_point(|p| p.0 < t)
+            .clamp(1, points.len() - 1);
         let ((ta, a), (tb, b)) = (points[k - 1], points[k]);
         if tb > ta {
             a + (b - a) * ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
@@ -91,9 +93,11 @@ pub fn cycle_difference(points: &[(f64, f64)], period: f64) -> Option<f64> {
     if peak <= 0.0 {
         return None;
     }
+    // The samples whose instant a cycle earlier was sampled.
     let diff = last
         .iter()
-        .map(|&(t, v)| (v - at((t - period).max(t0))).abs())
+        .filter(|p| p.0 - period >= t0 - 1e-9 * period)
+        .map(|&(t, v)| (v - at(t - period)).abs())
         .fold(0.0f64, f64::max);
     Some(diff / peak)
 }
@@ -188,7 +192,11 @@ fn run(
             .copied()
             .filter(|&t| t > first)
             .fold(f64::INFINITY, f64::min);
-        let dt = if second.is_finite() { second - first } else { 0.0 };
+        let dt = if second.is_finite() {
+            second - first
+        } else {
+            0.0
+        };
         r.cycles = t_period.map(|p| (end - first + dt) / p);
     }
     let pcols = [
@@ -261,9 +269,10 @@ fn tabulate(case: &str, runs: &[RunFindings]) -> Findings {
         row(format!("{t}: minimum axial WSS [Pa]"), &|r| {
             site(r, s).map(|x| format!("{:.3}", x.min))
         });
-        row(format!("{t}: share of the cycle with negative axial WSS"), &|r| {
-            site(r, s).map(|x| format!("{:.1}%", 100.0 * x.negative))
-        });
+        row(
+            format!("{t}: share of the cycle with negative axial WSS"),
+            &|r| site(r, s).map(|x| format!("{:.1}%", 100.0 * x.negative)),
+        );
     }
     row(
         "periodicity: max over sites of |last − previous cycle| / site's peak".into(),
@@ -410,15 +419,17 @@ mod tests {
     #[test]
     fn a_periodic_signal_repeats_and_a_growing_one_does_not() {
         let samples = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
-            (1..=200).map(|k| (k as f64 * 0.01, f(k as f64 * 0.01))).collect()
+            (1..=200)
+                .map(|k| (k as f64 * 0.01, f(k as f64 * 0.01)))
+                .collect()
         };
         let w = std::f64::consts::TAU;
         let periodic = samples(&|t| 1.0 + (w * t).sin());
         assert!(cycle_difference(&periodic, 1.0).unwrap() < 1e-9);
-        // Growing by 10% of the peak (2.2) a cycle.
+        // Growing by 0.2 a cycle, its last cycle's peak 2.25 (t ≈ 1.25).
         let growing = samples(&|t| 1.0 + (w * t).sin() + 0.2 * t);
         let d = cycle_difference(&growing, 1.0).unwrap();
-        assert!((d - 0.2 / 2.4).abs() < 0.01, "{d}");
+        assert!((d - 0.2 / 2.25).abs() < 0.002, "{d}");
         // One cycle only: nothing to compare with.
         assert_eq!(cycle_difference(&periodic[100..], 1.0), None);
     }

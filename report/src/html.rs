@@ -424,11 +424,7 @@ fn solver_text(v: &pipeline::case::SolverSettings, ran: Option<&[String]>) -> St
     };
     format!(
         "{linear}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, upwind {}",
-        v.linear_tolerance,
-        v.nonlinear_tolerance,
-        v.max_nonlinear,
-        v.newton,
-        v.upwind
+        v.linear_tolerance, v.nonlinear_tolerance, v.max_nonlinear, v.newton, v.upwind
     )
 }
 
@@ -718,7 +714,9 @@ fn run_table(s: &mut String, runs: &[RunRow]) {
                     } else {
                         r.linear_solvers.join(", ")
                     },
-                    r.lumen_volume.map(volume_text).unwrap_or_else(|| "—".into()),
+                    r.lumen_volume
+                        .map(volume_text)
+                        .unwrap_or_else(|| "—".into()),
                     r.flexible.clone().unwrap_or_else(|| "—".into()),
                     r.steps.to_string(),
                     num(r.end_time),

@@ -72,16 +72,16 @@ pub fn principal_axes(points: &[[f64; 3]]) -> [[f64; 3]; 3] {
     let n = points.len().max(1) as f64;
     let mut mean = [0.0; 3];
     for p in points {
-        for k in 0..3 {
-            mean[k] += p[k] / n;
+        for (m, x) in mean.iter_mut().zip(p) {
+            *m += x / n;
         }
     }
     let mut a = [[0.0; 3]; 3];
     for p in points {
         let d = sub(*p, mean);
-        for i in 0..3 {
-            for j in 0..3 {
-                a[i][j] += d[i] * d[j] / n;
+        for (row, di) in a.iter_mut().zip(d) {
+            for (x, dj) in row.iter_mut().zip(d) {
+                *x += di * dj / n;
             }
         }
     }
@@ -101,16 +101,15 @@ pub fn principal_axes(points: &[[f64; 3]]) -> [[f64; 3]; 3] {
             let t = if theta == 0.0 { 1.0 } else { t };
             let c = 1.0 / (t * t + 1.0).sqrt();
             let s = t * c;
-            for k in 0..3 {
-                let (akp, akq) = (a[k][p], a[k][q]);
-                a[k][p] = c * akp - s * akq;
-                a[k][q] = s * akp + c * akq;
+            // A ← Jᵀ A J: the columns p and q, then the rows.
+            for row in a.iter_mut() {
+                let (akp, akq) = (row[p], row[q]);
+                row[p] = c * akp - s * akq;
+                row[q] = s * akp + c * akq;
             }
-            for k in 0..3 {
-                let (apk, aqk) = (a[p][k], a[q][k]);
-                a[p][k] = c * apk - s * aqk;
-                a[q][k] = s * apk + c * aqk;
-            }
+            let (rp, rq) = (a[p], a[q]);
+            a[p] = std::array::from_fn(|k| c * rp[k] - s * rq[k]);
+            a[q] = std::array::from_fn(|k| s * rp[k] + c * rq[k]);
             for row in v.iter_mut() {
                 let (vp, vq) = (row[p], row[q]);
                 row[p] = c * vp - s * vq;
@@ -203,9 +202,8 @@ pub fn render(
             ]
         })
         .collect();
-    let light = unit(
-        [0usize, 1, 2].map(|k| view.toward()[k] + 0.35 * view.up[k] - 0.25 * view.right[k]),
-    );
+    let light =
+        unit([0usize, 1, 2].map(|k| view.toward()[k] + 0.35 * view.up[k] - 0.25 * view.right[k]));
     let span = (limits.1 - limits.0).max(1e-300);
     for t in &surface.triangles {
         let [a, b, c] = t.map(|i| i as usize);
@@ -288,7 +286,10 @@ mod tests {
                 [x0 + 1.0, 1.0, z],
                 [x0, 1.0, z],
             ];
-            (p, vec![[base, base + 1, base + 2], [base, base + 2, base + 3]])
+            (
+                p,
+                vec![[base, base + 1, base + 2], [base, base + 2, base + 3]],
+            )
         };
         let (mut points, mut triangles) = square(-1.0, 0.0, 0);
         let (p2, t2) = square(-1.0, -1.0, 4);
@@ -306,7 +307,11 @@ mod tests {
             extent: [2.0, 2.0],
         };
         let image = render(&surface, &view, (0.0, 1.0), (100, 100));
-        assert!((coverage(&image) - 0.5).abs() < 0.02, "{}", coverage(&image));
+        assert!(
+            (coverage(&image) - 0.5).abs() < 0.02,
+            "{}",
+            coverage(&image)
+        );
         // The nearer square's value (0: viridis' dark purple, shaded) is what shows.
         let p = &image[3 * (50 * 100 + 25)..][..3];
         assert!(p[0] < 100 && p[1] < 20 && p[2] > 20, "{p:?}");

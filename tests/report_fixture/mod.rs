@@ -205,10 +205,21 @@ pub fn inflow_shape(t: f64) -> f64 {
 /// velocity 0.30 + 0.02 k m/s at the first for the run numbered k.
 fn transient_profiles(path: &Path, k: usize) {
     let steps = [3i64, 50, 103, 150, 200];
-    let mut cols: (Vec<String>, Vec<String>, Vec<i64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<bool>) =
-        Default::default();
+    let mut cols: (
+        Vec<String>,
+        Vec<String>,
+        Vec<i64>,
+        Vec<f64>,
+        Vec<f64>,
+        Vec<f64>,
+        Vec<bool>,
+    ) = Default::default();
     for &n in &steps {
-        let peak = if n % 100 == 3 { 0.30 + 0.02 * k as f64 } else { 0.1 };
+        let peak = if n % 100 == 3 {
+            0.30 + 0.02 * k as f64
+        } else {
+            0.1
+        };
         for sec in ["A", "B"] {
             for m in 0..=20 {
                 let s = -1.0 + 2.0 * m as f64 / 20.0;
@@ -250,7 +261,11 @@ fn openings(path: &Path, k: usize) {
     for n in 1..=200i64 {
         let t = n as f64 * DT;
         let q = 3.49e-6 * (1.0 + 0.5 * (1.0 - 0.1 * k as f64) * inflow_shape(t));
-        for (name, share, p0) in [("inlet", 1.0, 1.2e4), ("outlet_ica", 0.55, 1.1e4), ("outlet_eca", 0.45, 1.1e4)] {
+        for (name, share, p0) in [
+            ("inlet", 1.0, 1.2e4),
+            ("outlet_ica", 0.55, 1.1e4),
+            ("outlet_eca", 0.45, 1.1e4),
+        ] {
             step.push(n);
             time.push(t);
             opening.push(name.to_string());

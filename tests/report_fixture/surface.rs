@@ -152,10 +152,7 @@ pub fn write(dir: &Path, k: usize) {
     let mut entries = Vec::new();
     for n in wall_shear_steps() {
         let t = n as f64 * DT;
-        let m: Vec<f64> = tawss
-            .iter()
-            .map(|v| v * (1.0 + inflow_shape(t)))
-            .collect();
+        let m: Vec<f64> = tawss.iter().map(|v| v * (1.0 + inflow_shape(t))).collect();
         let file = format!("wall_shear/step_{n:06}.vtu");
         grid(vec![
             Field::real("wss", 3, m.iter().flat_map(|v| [*v, 0.0, 0.0]).collect()),

@@ -5,7 +5,7 @@
 use crate::figures::select::{compared, period};
 use crate::figures::{missing, save};
 use crate::html::extremes;
-use crate::plot::{Views, ViewImage};
+use crate::plot::{ViewImage, Views};
 use crate::surface::{percentile, principal_axes, render, Surface, View};
 use crate::table::{ReportError, Table};
 use crate::{Contents, Study, StudyCase};
@@ -104,7 +104,8 @@ fn load(
             missing(out, &what, &log_path);
             return Ok(None);
         };
-        let Some(peak) = peak_inflow_time(&t.f64(log::TIME)?, &t.f64(log::INFLOW)?, period(c, name))
+        let Some(peak) =
+            peak_inflow_time(&t.f64(log::TIME)?, &t.f64(log::INFLOW)?, period(c, name))
         else {
             return Ok(None);
         };
@@ -265,10 +266,7 @@ fn bulb_window(
     let mid = [0.5 * (cca[0] + apex[0]), 0.5 * (cca[1] + apex[1])];
     let pad = f64::hypot(outer[0] - inner[0], outer[1] - inner[1]);
     let pts = [apex, sinus, outer, inner, mid];
-    let (x, y) = (
-        extremes(&pts.map(|p| p[0]))?,
-        extremes(&pts.map(|p| p[1]))?,
-    );
+    let (x, y) = (extremes(&pts.map(|p| p[0]))?, extremes(&pts.map(|p| p[1]))?);
     Some(([x.0 - pad, y.0 - pad], [x.1 + pad, y.1 + pad]))
 }
 

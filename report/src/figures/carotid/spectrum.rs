@@ -130,7 +130,10 @@ pub fn figure(
             },
             dir,
             format!("spectrum_{}_{name}", c.case.name),
-            format!("Harmonics — {} {name}: flow and mean pressure at the openings", c.case.name),
+            format!(
+                "Harmonics — {} {name}: flow and mean pressure at the openings",
+                c.case.name
+            ),
             format!(
                 "Amplitudes |c_k| of the Fourier series over the last cycle (k = 0…{HARMONICS}, \
                  up to half the cycle's {samples_per_cycle} samples), divided by the \
@@ -177,7 +180,10 @@ mod tests {
             .map(|j| {
                 let t = 1.3 + period * j as f64 / n as f64;
                 let w = 2.0 * PI / period;
-                (t, 2.0 + 1.5 * (w * t + 0.3).cos() + 0.25 * (3.0 * w * t).sin())
+                (
+                    t,
+                    2.0 + 1.5 * (w * t + 0.3).cos() + 0.25 * (3.0 * w * t).sin(),
+                )
             })
             .collect();
         let a = amplitudes(&s, period, 30);

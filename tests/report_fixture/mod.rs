@@ -122,7 +122,7 @@ pub fn study(root: &Path, repo: &Path) -> Fixture {
         indices(&d.join("extract/indices.parquet"), flexible);
         transient_profiles(&d.join("extract/profiles.parquet"), k);
         openings(&d.join("extract/openings.parquet"), k);
-        surface::write(&d.join("extract"), k);
+        surface::files(&d.join("extract"), k);
     }
     std::fs::write(
         carotid_dir.join("mesh_report.json"),
@@ -164,7 +164,7 @@ pub fn log_with(path: &Path, steps: usize, dt: f64, volume: Volume, solver: &str
     };
     let mut cols = vec![
         col_i("step", step),
-        col_f("time", time),
+        col_f("time", time.clone()),
         col_i("nonlinear_iterations", vec![4; steps]),
         col_i("linear_iterations", vec![60; steps]),
         col_f("first_residual", f(1e-3)),

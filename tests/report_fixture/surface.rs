@@ -121,7 +121,7 @@ fn wall_shear_steps() -> Vec<i64> {
 }
 
 /// `indices.vtu`, `wall_shear.pvd` with its step files and `sites.parquet` in `dir`.
-pub fn write(dir: &Path, k: usize) {
+pub fn files(dir: &Path, k: usize) {
     let (points, connectivity) = lumen();
     let ids: Vec<i64> = (0..points.len() as i64).collect();
     let (tawss, osi): (Vec<f64>, Vec<f64>) = points.iter().map(|p| indices_at(p, k)).unzip();

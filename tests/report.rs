@@ -43,7 +43,7 @@ const SURFACES: [&str; 3] = [
 ];
 
 /// The share of each surface view's image the artery must cover. The fixture's bifurcation,
-/// zoomed on the bulb, covers 0.36–0.42 of each view (the test prints them); a view of the whole
+/// zoomed on the bulb, covers 0.357 of each view (the test prints them); a view of the whole
 /// carotid at the same size, or one missing its branches, falls below this.
 const MIN_COVERAGE: f64 = 0.25;
 

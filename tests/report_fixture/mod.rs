@@ -205,15 +205,8 @@ pub fn inflow_shape(t: f64) -> f64 {
 /// velocity 0.30 + 0.02 k m/s at the first for the run numbered k.
 fn transient_profiles(path: &Path, k: usize) {
     let steps = [3i64, 50, 103, 150, 200];
-    let mut cols: (
-        Vec<String>,
-        Vec<String>,
-        Vec<i64>,
-        Vec<f64>,
-        Vec<f64>,
-        Vec<f64>,
-        Vec<bool>,
-    ) = Default::default();
+    let (mut section, mut line, mut step, mut time, mut s_over_r, mut axial, mut inside) =
+        (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
     for &n in &steps {
         let peak = if n % 100 == 3 {
             0.30 + 0.02 * k as f64
@@ -223,32 +216,32 @@ fn transient_profiles(path: &Path, k: usize) {
         for sec in ["A", "B"] {
             for m in 0..=20 {
                 let s = -1.0 + 2.0 * m as f64 / 20.0;
-                cols.0.push(sec.into());
-                cols.1.push("bifurcation".into());
-                cols.2.push(n);
-                cols.3.push(n as f64 * DT);
-                cols.4.push(s);
+                section.push(sec.to_string());
+                line.push("bifurcation".to_string());
+                step.push(n);
+                time.push(n as f64 * DT);
+                s_over_r.push(s);
                 // Peak at s = −0.5: 1 − ((s + 0.5)/1.5)² is 1 there.
-                cols.5.push(peak * (1.0 - ((s + 0.5) / 1.5).powi(2)));
-                cols.6.push(true);
+                axial.push(peak * (1.0 - ((s + 0.5) / 1.5).powi(2)));
+                inside.push(true);
             }
         }
     }
-    let n = cols.2.len();
+    let n = step.len();
     write(
         path,
         vec![
-            col_s("section", cols.0),
-            col_s("line", cols.1),
-            col_i("step", cols.2),
-            col_f("time", cols.3),
-            col_f("s", cols.4.iter().map(|s| s * 0.004).collect()),
-            col_f("s_over_r", cols.4),
+            col_s("section", section),
+            col_s("line", line),
+            col_i("step", step),
+            col_f("time", time),
+            col_f("s", s_over_r.iter().map(|s| s * 0.004).collect()),
+            col_f("s_over_r", s_over_r),
             col_f("x", vec![0.0; n]),
             col_f("y", vec![0.0; n]),
             col_f("z", vec![0.0; n]),
-            col_f("axial_velocity", cols.5),
-            col_b("inside", cols.6),
+            col_f("axial_velocity", axial),
+            col_b("inside", inside),
         ],
     );
 }

@@ -169,8 +169,11 @@ fn nearest_entry(pvd: &Path, t: f64) -> Option<(f64, PathBuf)> {
         .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
 }
 
-/// The named sites' positions \[m\] from the `sites` table, None when it is missing.
-fn read_sites(path: &Path) -> Result<Option<Vec<(String, [f64; 3])>>, ReportError> {
+/// A named site and its position \[m\].
+type NamedPoint = (String, [f64; 3]);
+
+/// The named sites' positions from the `sites` table, None when it is missing.
+fn read_sites(path: &Path) -> Result<Option<Vec<NamedPoint>>, ReportError> {
     let Some(t) = Table::read(path, &[sites::SITE, sites::X, sites::Y, sites::Z])? else {
         return Ok(None);
     };

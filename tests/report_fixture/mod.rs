@@ -16,20 +16,6 @@ use std::path::{Path, PathBuf};
 pub const PERIOD: f64 = 0.951;
 pub const DT: f64 = 0.00951;
 
-/// The fixture's third transient run, appended to the copied carotid case: the flexible wall
-/// driven by the inlet's flow, RCR outlets (report::WINDKESSEL).
-const WINDKESSEL_CASE: &str = r#"
-[simulation.pulsatile-windkessel]
-start = { from = "pulsatile-rigid", time = 0.951 }
-solver = { max_nonlinear = 40 }
-wall = { youngs_modulus = 3e5, poisson_ratio = 0.49, density = 1000.0, ends = "clamped", support_stiffness = 3e6 }
-time = { dt = 0.00951, end = 1.902, rho_inf = 0.5 }
-output = { every = 1, checkpoint_every = 50 }
-boundary.inlet = { velocity = { profile = "womersley", flow = { waveform = "waveforms/ica_flow_normalized.txt", scale = 3.4891731173912174e-6 } } }
-boundary.outlet_ica = { windkessel = { proximal_resistance = 1.2e8, capacitance = 8e-11, distal_resistance = 1.1e9 }, profile = "parabolic" }
-boundary.outlet_eca = { windkessel = { proximal_resistance = 1.5e8, capacitance = 6e-11, distal_resistance = 1.4e9 }, profile = "parabolic" }
-"#;
-
 /// The transient carotid runs of the fixture: name, whether the wall moves, the linear solver
 /// its log says it ran on.
 pub const TRANSIENT: [(&str, bool, &str); 3] = [
@@ -85,9 +71,6 @@ pub fn study(root: &Path, repo: &Path) -> Fixture {
         )
         .unwrap();
     }
-    let carotid = cases.join("carotid.toml");
-    let text = std::fs::read_to_string(&carotid).unwrap();
-    std::fs::write(&carotid, text + WINDKESSEL_CASE).unwrap();
 
     let p = "coarse";
     tube_tables(&out.join("tube").join(p).join("wave"));

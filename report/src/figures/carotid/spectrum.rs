@@ -187,7 +187,7 @@ mod tests {
             })
             .collect();
         let a = amplitudes(&s, period, 30);
-        assert_eq!(a.len(), 32, "k up to (N − 1)/2");
+        assert_eq!(a.len(), 31, "k up to the 30 asked, below (N − 1)/2 = 31");
         for (k, want) in [(0, 2.0), (1, 1.5), (2, 0.0), (3, 0.25)] {
             assert!((a[k] - want).abs() < 1e-12, "c_{k} = {}", a[k]);
         }

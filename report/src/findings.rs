@@ -8,7 +8,7 @@ use crate::figures::{site_title, CAROTID_SITES, SECTION_A_PHASE};
 use crate::html::{escape, extremes, num, table, volume_text, RunRow};
 use crate::table::{ReportError, Table};
 use crate::{Contents, Study, StudyCase};
-use pipeline::tables::{log, profiles, wss_history};
+use pipeline::tables::{log, openings, profiles, wss_history};
 use std::fmt::Write;
 
 /// A runs-by-quantities table of one case, with the sentences drawn from it.
@@ -113,7 +113,14 @@ struct RunFindings {
     section_a: Option<(f64, f64)>,
     inflow: Option<(f64, f64)>,
     lumen_volume: Option<(f64, f64)>,
+    /// Over the last cycle: the inlet's mean pressure range [Pa], and the ECA's share of the
+    /// cycle-mean outflow.
+    inlet_pressure: Option<(f64, f64)>,
+    eca_share: Option<f64>,
 }
+
+/// One mmHg [Pa].
+const MMHG: f64 = 133.322;
 
 /// The findings of every carotid case with transient runs, into `out.findings`.
 pub fn all(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
@@ -152,6 +159,8 @@ fn run(
         section_a: None,
         inflow: None,
         lumen_volume: None,
+        inlet_pressure: None,
+        eca_share: None,
     };
     let cols = [wss_history::SITE, wss_history::TIME, wss_history::WSS_AXIAL];
     if let Some(t) = Table::read(&dir.join(wss_history::PATH), &cols)? {
@@ -229,6 +238,37 @@ fn run(
             }
         }
     }
+    let ocols = [
+        openings::OPENING,
+        openings::TIME,
+        openings::FLOW,
+        openings::MEAN_PRESSURE,
+    ];
+    if let Some(t) = Table::read(&dir.join(openings::PATH), &ocols)? {
+        let (opening, time, flow, pressure) = (
+            t.str(openings::OPENING)?,
+            t.f64(openings::TIME)?,
+            t.f64(openings::FLOW)?,
+            t.f64(openings::MEAN_PRESSURE)?,
+        );
+        let end = time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // The last cycle's samples, its first instant left out (it is the last one again).
+        let start = t_period.map_or(f64::NEG_INFINITY, |p| end - p + 1e-9 * p);
+        let last = |name: &str, v: &[f64]| -> Vec<f64> {
+            (0..opening.len())
+                .filter(|&i| opening[i] == name && time[i] > start)
+                .map(|i| v[i])
+                .collect()
+        };
+        r.inlet_pressure = extremes(&last("inlet", &pressure));
+        let mean = |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
+        if let (Some(ica), Some(eca)) = (
+            mean(last("outlet_ica", &flow)),
+            mean(last("outlet_eca", &flow)),
+        ) {
+            r.eca_share = Some(eca / (ica + eca));
+        }
+    }
     let log_path = dir.join(log::PATH);
     if let Some(t) = Table::read(&log_path, &[log::INFLOW])? {
         r.inflow = extremes(&t.f64(log::INFLOW)?);
@@ -296,6 +336,17 @@ fn tabulate(case: &str, runs: &[RunFindings]) -> Findings {
     row("inflow [m³/s], over the run".into(), &|r| {
         r.inflow.map(|(lo, hi)| format!("{}–{}", num(lo), num(hi)))
     });
+    row(
+        "inlet mean pressure over the last cycle [Pa] (pulse [mmHg])".into(),
+        &|r| {
+            r.inlet_pressure
+                .map(|(lo, hi)| format!("{:.0}–{:.0} ({:.1})", lo, hi, (hi - lo) / MMHG))
+        },
+    );
+    row(
+        "ECA's share of the cycle-mean outflow, last cycle".into(),
+        &|r| r.eca_share.map(|f| format!("{f:.3}")),
+    );
     row("lumen volume, over the run".into(), &|r| {
         r.lumen_volume.map(volume_text)
     });

@@ -200,26 +200,12 @@ fn coverage(dom: &str, id: &str) -> Vec<f64> {
 /// Load `html` in headless Chromium and return the `data-images` mark its script leaves:
 /// "decoded/total".
 fn images_decoded(html: &Path) -> String {
-    let url = format!("file://{}", html.canonicalize().unwrap().display());
-    let out = Command::new(chromium())
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--virtual-time-budget=20000",
-            "--dump-dom",
-            &url,
-        ])
-        .output()
-        .expect("chromium runs");
-    let dom = String::from_utf8_lossy(&out.stdout);
+    let dom = dump_dom(html);
     let key = "data-images=\"";
-    let start = dom.find(key).unwrap_or_else(|| {
-        panic!(
-            "the page's image check did not run: {}",
-            String::from_utf8_lossy(&out.stderr)
-        )
-    }) + key.len();
+    let start = dom
+        .find(key)
+        .unwrap_or_else(|| panic!("the page's image check did not run: {dom}"))
+        + key.len();
     dom[start..start + dom[start..].find('"').unwrap()].to_string()
 }
 

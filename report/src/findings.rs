@@ -14,7 +14,7 @@ use std::fmt::Write;
 /// A runs-by-quantities table of one case, with the sentences drawn from it.
 pub struct Findings {
     pub case: String,
-    /// The compared runs with a `wss_history` table or a log, in [`compared`]'s order.
+    /// The compared runs with a `wss_history` table or a log, in `figures::select::compared`'s order.
     pub runs: Vec<String>,
     /// (quantity, a cell per run).
     pub rows: Vec<(String, Vec<String>)>,
@@ -340,7 +340,11 @@ fn tabulate(case: &str, runs: &[RunFindings]) -> Findings {
         "inlet mean pressure over the last cycle [Pa] (pulse [mmHg])".into(),
         &|r| {
             r.inlet_pressure
-                .map(|(lo, hi)| format!("{:.0}–{:.0} ({:.1})", lo, hi, (hi - lo) / MMHG))
+                // `+ 0.0` turns a rounded −0 into 0.
+                .map(|(lo, hi)| {
+                    let (a, b) = (lo.round() + 0.0, hi.round() + 0.0);
+                    format!("{a:.0}–{b:.0} ({:.1})", (hi - lo) / MMHG)
+                })
         },
     );
     row(

@@ -26,27 +26,20 @@ pub fn output_steps(sim_dir: &Path) -> Result<Vec<OutputStep>, ExtractError> {
         ));
     }
     let pvd = sim_dir.join("flow.pvd");
-    let text = std::fs::read_to_string(&pvd)
-        .map_err(|e| ExtractError::input(&pvd, format!("cannot read the time series: {e}")))?;
-    let attribute = |line: &str, name: &str| -> Option<String> {
-        let start = line.find(&format!("{name}=\""))? + name.len() + 2;
-        let end = start + line[start..].find('"')?;
-        Some(line[start..end].to_string())
-    };
+    let entries = pipeline::vtu::read_pvd(&pvd).map_err(|e| ExtractError::input(&pvd, e))?;
     let mut steps = Vec::new();
-    for line in text.lines().filter(|l| l.contains("<DataSet")) {
-        let bad =
-            |what: &str| ExtractError::input(&pvd, format!("DataSet {what}: {}", line.trim()));
-        let time: f64 = attribute(line, "timestep")
-            .and_then(|t| t.parse().ok())
-            .ok_or_else(|| bad("without a numeric timestep"))?;
-        let file = attribute(line, "file").ok_or_else(|| bad("without a file"))?;
+    for (time, file) in entries {
         let step = Path::new(&file)
             .file_stem()
             .and_then(|s| s.to_str())
             .and_then(|s| s.strip_prefix("step_"))
             .and_then(|s| s.parse().ok())
-            .ok_or_else(|| bad("whose file is not step_NNNNNN.vtu"))?;
+            .ok_or_else(|| {
+                ExtractError::input(
+                    &pvd,
+                    format!("DataSet whose file is not step_NNNNNN.vtu: {file}"),
+                )
+            })?;
         steps.push(OutputStep {
             step,
             time,

@@ -354,6 +354,30 @@ pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> std::io::Result<()> 
     })
 }
 
+/// The entries of a PVD collection as [`write_pvd`] writes them: (time, file relative to the
+/// PVD's folder), in file order. An error names the first `<DataSet>` without a numeric
+/// `timestep` or a `file`, with the line.
+pub fn read_pvd(path: &Path) -> Result<Vec<(f64, String)>, String> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("cannot read the time series: {e}"))?;
+    let attribute = |line: &str, name: &str| -> Option<String> {
+        let start = line.find(&format!("{name}=\""))? + name.len() + 2;
+        let end = start + line[start..].find('"')?;
+        Some(line[start..end].to_string())
+    };
+    text.lines()
+        .filter(|l| l.contains("<DataSet"))
+        .map(|line| {
+            let bad = |what: &str| format!("DataSet {what}: {}", line.trim());
+            let time = attribute(line, "timestep")
+                .and_then(|t| t.parse().ok())
+                .ok_or_else(|| bad("without a numeric timestep"))?;
+            let file = attribute(line, "file").ok_or_else(|| bad("without a file"))?;
+            Ok((time, file))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -397,6 +421,11 @@ mod tests {
              </Collection>\n\
              </VTKFile>\n"
         );
+        assert_eq!(read_pvd(&path).unwrap(), entries);
+        std::fs::write(&path, "<DataSet file=\"a.vtu\"/>\n").unwrap();
+        assert!(read_pvd(&path)
+            .unwrap_err()
+            .contains("without a numeric timestep"));
         std::fs::remove_dir_all(dir).unwrap();
     }
 }

@@ -9,14 +9,14 @@
 //! and P_c^{n+1} = p₀ + Q^{n+1}/(2D). R_eff is the series resistance of the opening's held mode,
 //! in Newton's matrix (eq. 21); p₀ is the step's pressure load, known at its start.
 
+use analytic::windkessel::Rcr as Elements;
 use pipeline::case::Windkessel;
 
 /// One outlet's RCR, with the step size it is integrated at (`None`: steady, C dP_c/dt = 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rcr {
-    pub proximal: f64,
-    pub capacitance: f64,
-    pub distal: f64,
+    /// R_p, C, R_d (the 0D model's, whose impedance they have).
+    pub elements: Elements,
     pub distal_pressure: f64,
     pub initial_pressure: f64,
     dt: Option<f64>,
@@ -25,9 +25,11 @@ pub struct Rcr {
 impl Rcr {
     pub fn new(w: &Windkessel, dt: Option<f64>) -> Rcr {
         Rcr {
-            proximal: w.proximal_resistance,
-            capacitance: w.capacitance,
-            distal: w.distal_resistance,
+            elements: Elements {
+                proximal: w.proximal_resistance,
+                capacitance: w.capacitance,
+                distal: w.distal_resistance,
+            },
             distal_pressure: w.distal_pressure,
             initial_pressure: w.initial_pressure.unwrap_or(w.distal_pressure),
             dt,
@@ -36,14 +38,14 @@ impl Rcr {
 
     /// D = C/Δt + 1/(2R_d) of eq. (29).
     fn d(&self, dt: f64) -> f64 {
-        self.capacitance / dt + 0.5 / self.distal
+        self.elements.capacitance / dt + 0.5 / self.elements.distal
     }
 
     /// R_eff of eq. (29); steady: R_p + R_d.
     pub fn effective_resistance(&self) -> f64 {
         match self.dt {
-            Some(dt) => self.proximal + 0.5 / self.d(dt),
-            None => self.proximal + self.distal,
+            Some(dt) => self.elements.proximal + 0.5 / self.d(dt),
+            None => self.elements.proximal + self.elements.distal,
         }
     }
 
@@ -52,8 +54,10 @@ impl Rcr {
     pub fn step_pressure(&self, p_c: f64, q: f64) -> f64 {
         match self.dt {
             Some(dt) => {
-                let c = self.capacitance / dt;
-                (p_c * (c - 0.5 / self.distal) + 0.5 * q + self.distal_pressure / self.distal)
+                let c = self.elements.capacitance / dt;
+                (p_c * (c - 0.5 / self.elements.distal)
+                    + 0.5 * q
+                    + self.distal_pressure / self.elements.distal)
                     / self.d(dt)
             }
             None => self.distal_pressure,
@@ -64,7 +68,7 @@ impl Rcr {
     pub fn advance(&self, p_c: f64, q_old: f64, q_new: f64) -> f64 {
         match self.dt {
             Some(dt) => self.step_pressure(p_c, q_old) + 0.5 * q_new / self.d(dt),
-            None => self.distal_pressure + self.distal * q_new,
+            None => self.distal_pressure + self.elements.distal * q_new,
         }
     }
 }
@@ -97,9 +101,9 @@ mod tests {
                 let r = rcr(Some(dt));
                 // Periodic P_c: P_d + Im(R_d/(1 + iωτ) e^{iωt}), τ = R_d C.
                 let exact = |t: f64| {
-                    let tau = r.distal * r.capacitance;
+                    let tau = r.elements.distal * r.elements.capacitance;
                     let (a, b) = (1.0 / (1.0 + (omega * tau).powi(2)), -omega * tau);
-                    let (re, im) = (a * r.distal, a * b * r.distal);
+                    let (re, im) = (a * r.elements.distal, a * b * r.elements.distal);
                     r.distal_pressure + re * (omega * t).sin() + im * (omega * t).cos()
                 };
                 let n = (1.0 / dt).round() as usize;
@@ -122,11 +126,11 @@ mod tests {
     fn the_outlet_pressure_is_the_series_law() {
         let r = rcr(Some(0.01));
         let (p_c, q0, q1) = (800.0, 2e-6, 3e-6);
-        let p = r.proximal * q1 + r.advance(p_c, q0, q1);
+        let p = r.elements.proximal * q1 + r.advance(p_c, q0, q1);
         let affine = r.effective_resistance() * q1 + r.step_pressure(p_c, q0);
         assert!((p - affine).abs() < 1e-9 * p.abs(), "{p} against {affine}");
         let s = rcr(None);
-        let p = s.proximal * q1 + s.advance(p_c, q0, q1);
+        let p = s.elements.proximal * q1 + s.advance(p_c, q0, q1);
         assert!((p - (1.1e9 * q1 + 500.0)).abs() < 1e-9 * p);
         assert_eq!(s.effective_resistance() * q1 + s.step_pressure(p_c, q0), p);
     }

@@ -152,20 +152,12 @@ fn peak_inflow_time(time: &[f64], inflow: &[f64], period: Option<f64>) -> Option
 }
 
 /// The entry of a PVD collection nearest time `t`: (its time, its file relative to the PVD's
-/// folder); None when the file is missing or lists nothing.
+/// folder); None when the file is missing, malformed or lists nothing.
 fn nearest_entry(pvd: &Path, t: f64) -> Option<(f64, PathBuf)> {
-    let text = std::fs::read_to_string(pvd).ok()?;
-    let attr = |tag: &str, key: &str| -> Option<String> {
-        let k = format!("{key}=\"");
-        let s = tag.find(&k)? + k.len();
-        Some(tag[s..s + tag[s..].find('"')?].to_string())
-    };
-    text.split("<DataSet")
-        .skip(1)
-        .filter_map(|tag| {
-            let time: f64 = attr(tag, "timestep")?.parse().ok()?;
-            Some((time, PathBuf::from(attr(tag, "file")?)))
-        })
+    pipeline::vtu::read_pvd(pvd)
+        .ok()?
+        .into_iter()
+        .map(|(time, file)| (time, PathBuf::from(file)))
         .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
 }
 

@@ -102,6 +102,47 @@ bench-solver:
 bench-fsi:
     cargo bench -p solver --bench fsi_step
 
+# Coverage-guided fuzzing of the file readers (fuzz/, libFuzzer through libfuzzer-sys on stable
+# Rust): TARGET (case_toml waveform sidecar vtu tagged_mesh msh checkpoint, or all) for RUNS
+# executions each from the committed seeds in fuzz/corpus/TARGET/, with a 2 GB RSS limit and
+# 10 s an input; prints each target's executions, exec/s, peak RSS and findings, whose inputs
+# are left in fuzz/artifacts/TARGET/. The grown corpus stays in fuzz/target/. See
+# docs/reliability.md.
+fuzz target="all" runs="1000000":
+    #!/usr/bin/env bash
+    set -euo pipefail
+    # libFuzzer itself is C++, built by libfuzzer-sys: a C++ compiler is all it needs.
+    command -v c++ >/dev/null || { echo "fuzz: installing g++ (Debian)"; ${SUDO:-$([ "$(id -u)" -eq 0 ] || echo sudo)} apt-get install -y -qq g++ >/dev/null; }
+    targets="{{ if target == "all" { "case_toml waveform sidecar vtu tagged_mesh msh checkpoint" } else { target } }}"
+    host=$(rustc -vV | sed -n 's/^host: //p')
+    out=${CARGO_TARGET_DIR:-$PWD/fuzz/target}
+    # sancov instrumentation as cargo-fuzz applies it, with stable -C flags only; --target keeps
+    # it off build scripts and proc macros.
+    export RUSTFLAGS="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 -Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table -Cllvm-args=-sanitizer-coverage-trace-compares --cfg fuzzing"
+    CARGO_TARGET_DIR=$out cargo build --release --manifest-path fuzz/Cargo.toml --target "$host" --bins
+    status=0
+    rows=()
+    for t in $targets; do
+        work=$out/fuzz-corpus/$t
+        mkdir -p "$work" fuzz/artifacts/$t
+        log=$out/fuzz-$t.log
+        start=$(date +%s)
+        rc=0
+        "$out/$host/release/$t" "$work" fuzz/corpus/$t -runs={{runs}} -rss_limit_mb=2048 -timeout=10 \
+            -artifact_prefix=fuzz/artifacts/$t/ -print_final_stats=1 > "$log" 2>&1 || rc=$?
+        stat() { sed -n "s/^stat::$1: *//p" "$log" | tail -n1; }
+        rows+=("$(printf '%-12s %12s %8s %8s %6s %8s  %s' "$t" "$(stat number_of_executed_units)" "$(stat average_exec_per_sec)" "$(stat peak_rss_mb)" "$(($(date +%s) - start))" "$(ls "$work" | wc -l)" "$([ $rc -eq 0 ] && echo none || echo "FOUND: $(ls -t fuzz/artifacts/$t | head -n1) (exit $rc, $log)")")")
+        [ $rc -eq 0 ] || status=1
+    done
+    printf '%-12s %12s %8s %8s %6s %8s  %s\n' target executions exec/s rss_mb secs corpus findings
+    printf '%s\n' "${rows[@]}"
+    exit $status
+
+# Rewrite the generated seeds of the fuzz corpus (the VTU files, the checkpoints) from code,
+# after `just fuzz` has built the targets.
+fuzz-seeds:
+    HEMO_FUZZ_CORPUS=fuzz/corpus "${CARGO_TARGET_DIR:-fuzz/target}/$(rustc -vV | sed -n 's/^host: //p')/release/seeds"
+
 # Remove the study's outputs.
 clean:
     rm -rf {{out}}

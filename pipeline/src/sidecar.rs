@@ -85,10 +85,16 @@ impl Sidecar {
         self.sections.iter().find(|s| s.name == name)
     }
 
+    /// Read a sidecar file; see [`Sidecar::parse`].
     pub fn read(path: &Path) -> Result<Sidecar, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read the geometry sidecar: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| {
+        Sidecar::parse(&text, path)
+    }
+
+    /// Parse sidecar JSON; `path` names the file in the error, which is one line.
+    pub fn parse(text: &str, path: &Path) -> Result<Sidecar, String> {
+        serde_json::from_str(text).map_err(|e| {
             format!(
                 "{}: not a geometry sidecar (line {}, column {}): {}",
                 path.display(),

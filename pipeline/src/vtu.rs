@@ -139,12 +139,20 @@ impl Grid {
 
     /// Read a single-piece, single-cell-type VTU file.
     pub fn read(path: &Path) -> Result<Grid, VtuError> {
+        let bytes = std::fs::read(path).map_err(|e| VtuError::Read {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Grid::parse(&bytes, path)
+    }
+
+    /// Parse a VTU file's bytes; `path` names the file in the error.
+    pub fn parse(bytes: &[u8], path: &Path) -> Result<Grid, VtuError> {
         let fail = |m: String| VtuError::Read {
             path: path.display().to_string(),
             message: m,
         };
-        let mut vtk = Vtk::import(path).map_err(|e| fail(e.to_string()))?;
-        vtk.load_all_pieces().map_err(|e| fail(e.to_string()))?;
+        let vtk = Vtk::parse_xml(bytes).map_err(|e| fail(e.to_string()))?;
         let DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
             return Err(fail("expected an UnstructuredGrid".into()));
         };
@@ -256,6 +264,16 @@ impl TaggedMesh {
     pub fn read(volume: &Path, boundary: &Path) -> Result<TaggedMesh, VtuError> {
         let v = Grid::read(volume)?;
         let b = Grid::read(boundary)?;
+        TaggedMesh::from_grids(v, volume, b, boundary)
+    }
+
+    /// The tagged mesh of the two grids read from `volume` and `boundary`.
+    pub fn from_grids(
+        v: Grid,
+        volume: &Path,
+        b: Grid,
+        boundary: &Path,
+    ) -> Result<TaggedMesh, VtuError> {
         let fail = |p: &Path, m: String| VtuError::Read {
             path: p.display().to_string(),
             message: m,

@@ -271,6 +271,18 @@ pub fn read_checkpoint(
     flexible: bool,
 ) -> Result<State, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    parse_checkpoint(&bytes, path, n_dofs, n_velocity, flexible)
+}
+
+/// The checkpoint in `bytes`, checked as [`read_checkpoint`] does; `path` names the file in the
+/// error, which is one line.
+pub fn parse_checkpoint(
+    bytes: &[u8],
+    path: &Path,
+    n_dofs: usize,
+    n_velocity: usize,
+    flexible: bool,
+) -> Result<State, String> {
     let bad = |what: &str| format!("{}: not a checkpoint of this run: {what}", path.display());
     if bytes.len() < 24 || &bytes[..8] != CHECKPOINT_MAGIC {
         return Err(bad("wrong header"));

@@ -1,0 +1,15 @@
+//! `Case::parse` on arbitrary text: no panic, and an error is one line naming the file.
+#![no_main]
+use hemo_fuzz as _;
+use libfuzzer_sys::fuzz_target;
+use std::path::Path;
+
+fuzz_target!(|data: &[u8]| {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    if let Err(e) = pipeline::case::Case::parse(text, Path::new("fuzz.toml"), "fuzz") {
+        let m = e.to_string();
+        assert!(m.starts_with("fuzz.toml: ") && !m.contains('\n'), "{m}");
+    }
+});

@@ -10,6 +10,9 @@ fuzz_target!(|data: &[u8]| {
     };
     if let Err(e) = pipeline::case::Case::parse(text, Path::new("fuzz.toml"), "fuzz") {
         let m = e.to_string();
-        assert!(m.starts_with("fuzz.toml: ") && !m.contains('\n'), "{m}");
+        assert!(
+            m.starts_with("fuzz.toml: ") && !m.contains(['\n', '\r']),
+            "{m}"
+        );
     }
 });

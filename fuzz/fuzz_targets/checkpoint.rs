@@ -14,7 +14,7 @@ fuzz_target!(|data: &[u8]| {
     let (n_dofs, n_velocity) = (*n_dofs as usize, *n_velocity as usize);
     match solver::output::parse_checkpoint(file, path, n_dofs, n_velocity, flexible & 1 == 1) {
         Err(m) => assert!(
-            m.starts_with("checkpoint_000001.bin: ") && !m.contains('\n'),
+            m.starts_with("checkpoint_000001.bin: ") && !m.contains(['\n', '\r']),
             "{m}"
         ),
         Ok(s) => {

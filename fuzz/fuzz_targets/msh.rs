@@ -9,7 +9,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     match meshing::msh::parse(text) {
-        Err(m) => assert!(!m.contains('\n'), "{m}"),
+        Err(m) => assert!(!m.contains(['\n', '\r']), "{m}"),
         Ok(m) => {
             assert_eq!(m.tets.len(), m.volumes.len());
             assert!(m

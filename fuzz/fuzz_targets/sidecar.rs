@@ -9,6 +9,9 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     if let Err(m) = pipeline::sidecar::Sidecar::parse(text, Path::new("geometry.json")) {
-        assert!(m.starts_with("geometry.json: ") && !m.contains('\n'), "{m}");
+        assert!(
+            m.starts_with("geometry.json: ") && !m.contains(['\n', '\r']),
+            "{m}"
+        );
     }
 });

@@ -19,7 +19,8 @@ fuzz_target!(|data: &[u8]| {
     let (vp, bp) = (Path::new("mesh.vtu"), Path::new("boundary.vtu"));
     let one_line = |m: String| {
         assert!(
-            (m.starts_with("mesh.vtu: ") || m.starts_with("boundary.vtu: ")) && !m.contains('\n'),
+            (m.starts_with("mesh.vtu: ") || m.starts_with("boundary.vtu: "))
+                && !m.contains(['\n', '\r']),
             "{m}"
         )
     };

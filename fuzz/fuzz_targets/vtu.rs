@@ -10,7 +10,10 @@ fuzz_target!(|data: &[u8]| {
     match Grid::parse(data, Path::new("fuzz.vtu")) {
         Err(e) => {
             let m = e.to_string();
-            assert!(m.starts_with("fuzz.vtu: ") && !m.contains('\n'), "{m}");
+            assert!(
+                m.starts_with("fuzz.vtu: ") && !m.contains(['\n', '\r']),
+                "{m}"
+            );
         }
         Ok(g) => {
             assert!(g

@@ -14,7 +14,10 @@ fuzz_target!(|data: &[u8]| {
         match Waveform::parse(text, "fuzz.txt", period) {
             Err(e) => {
                 let m = e.to_string();
-                assert!(m.starts_with("fuzz.txt: ") && !m.contains('\n'), "{m}");
+                assert!(
+                    m.starts_with("fuzz.txt: ") && !m.contains(['\n', '\r']),
+                    "{m}"
+                );
             }
             Ok(w) => {
                 let t = w.period();

@@ -94,7 +94,7 @@ impl Sidecar {
 
     /// Parse sidecar JSON; `path` names the file in the error, which is one line.
     pub fn parse(text: &str, path: &Path) -> Result<Sidecar, String> {
-        serde_json::from_str(text).map_err(|e| {
+        let sidecar: Sidecar = serde_json::from_str(text).map_err(|e| {
             format!(
                 "{}: not a geometry sidecar (line {}, column {}): {}",
                 path.display(),
@@ -102,11 +102,57 @@ impl Sidecar {
                 e.column(),
                 e
             )
-        })
+        })?;
+        // The mesh stage and the extraction index a centerline's first point and radius.
+        for c in &sidecar.centerlines {
+            if c.points.is_empty() || c.radii.len() != c.points.len() {
+                return Err(format!(
+                    "{}: not a geometry sidecar: centerline {:?} has {} points and {} radii, \
+                     expected at least one point and a radius for each",
+                    path.display(),
+                    c.name,
+                    c.points.len(),
+                    c.radii.len()
+                ));
+            }
+        }
+        Ok(sidecar)
     }
 
     pub fn write(&self, path: &Path) -> std::io::Result<()> {
         let text = serde_json::to_string_pretty(self).expect("sidecar serialises");
         crate::atomic::write(path, text.as_bytes())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The study's sidecars parse; a centerline without points, or with a radius missing, is
+    /// refused in one line (the mesh stage would index its first point).
+    #[test]
+    fn centerlines_need_points_and_a_radius_for_each() {
+        let path = Path::new("out/x/geometry.json");
+        let good = r#"{"kind": "tube", "reference_diameter": 0.01, "openings": [],
+            "centerlines": [{"name": "tube", "points": [[0, 0, 0], [0, 0, 1]], "radii": [1, 1]}],
+            "apex": null, "sections": [], "refinements": [], "nominal": {}}"#;
+        assert_eq!(
+            Sidecar::parse(good, path).unwrap().centerlines[0].radii,
+            [1.0, 1.0]
+        );
+        let e =
+            Sidecar::parse(&good.replace("\"radii\": [1, 1]", "\"radii\": [1]"), path).unwrap_err();
+        assert_eq!(
+            e,
+            "out/x/geometry.json: not a geometry sidecar: centerline \"tube\" has 2 points and 1 \
+             radii, expected at least one point and a radius for each"
+        );
+        let e = Sidecar::parse("{\"kind\": 1}", path).unwrap_err();
+        assert!(
+            e.starts_with("out/x/geometry.json: not a geometry sidecar (line 1, column 10)"),
+            "{e}"
+        );
+        assert!(!e.contains('\n'));
     }
 }

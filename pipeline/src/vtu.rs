@@ -4,11 +4,13 @@
 //! points, so node numbers agree between the two files); and the PVD collections that list a
 //! series of VTU files by time ([`write_pvd`]).
 
+mod parse;
+
 use crate::mesh::{Region, SurfaceTag, TaggedMesh};
 use std::path::Path;
 use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, IOBuffer, Piece,
-    UnstructuredGridPiece, Version, VertexNumbers, Vtk,
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, IOBuffer, UnstructuredGridPiece,
+    Version, VertexNumbers, Vtk,
 };
 
 /// A data array on points or cells: name, components per entry, values (entry-major).
@@ -137,7 +139,7 @@ impl Grid {
         .map_err(err)
     }
 
-    /// Read a single-piece, single-cell-type VTU file.
+    /// Read a single-piece, single-cell-type VTU file; see [`Grid::parse`].
     pub fn read(path: &Path) -> Result<Grid, VtuError> {
         let bytes = std::fs::read(path).map_err(|e| VtuError::Read {
             path: path.display().to_string(),
@@ -146,85 +148,173 @@ impl Grid {
         Grid::parse(&bytes, path)
     }
 
-    /// Parse a VTU file's bytes; `path` names the file in the error.
+    /// Parse a single-piece, single-cell-type VTU file (inline `ascii` or uncompressed `binary`
+    /// arrays, as [`Grid::write`] writes them); `path` names the file in the error, which is
+    /// one line. Counts in the file are checked against its size before anything is allocated.
     pub fn parse(bytes: &[u8], path: &Path) -> Result<Grid, VtuError> {
-        let fail = |m: String| VtuError::Read {
+        Grid::parse_impl(bytes).map_err(|message| VtuError::Read {
             path: path.display().to_string(),
-            message: m,
+            message,
+        })
+    }
+
+    fn parse_impl(bytes: &[u8]) -> Result<Grid, String> {
+        let text = std::str::from_utf8(bytes).map_err(|e| format!("not UTF-8 text: {e}"))?;
+        let root = parse::xml(text)?;
+        if root.name != "VTKFile" || root.attribute("type") != Some("UnstructuredGrid") {
+            return Err(format!(
+                "expected <VTKFile type=\"UnstructuredGrid\">, found <{}> of type {:?}",
+                root.name,
+                root.attribute("type").unwrap_or("")
+            ));
+        }
+        let encoding = parse::Encoding::of(&root)?;
+        let grid = root.only_child("UnstructuredGrid")?;
+        let pieces = grid.children_named("Piece").count();
+        if pieces != 1 {
+            return Err(format!("expected one piece, found {pieces}"));
+        }
+        let piece = grid.only_child("Piece")?;
+        let count = |name: &str| -> Result<usize, String> {
+            let value = piece.attribute(name).unwrap_or("");
+            let n = value
+                .trim()
+                .parse::<usize>()
+                .map_err(|_| format!("Piece {name} {value:?}, expected a count"))?;
+            // A point is at least 3 bytes of the file and a cell at least one, in any of the
+            // encodings read here: a larger count is a corrupt header, refused before any array
+            // is decoded.
+            let least = if name == "NumberOfPoints" { 3 } else { 1 };
+            if n.checked_mul(least).is_none_or(|b| b > bytes.len()) {
+                return Err(format!(
+                    "Piece {name}=\"{n}\" is more than a file of {} bytes can hold",
+                    bytes.len()
+                ));
+            }
+            Ok(n)
         };
-        let vtk = Vtk::parse_xml(bytes).map_err(|e| fail(e.to_string()))?;
-        let DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
-            return Err(fail("expected an UnstructuredGrid".into()));
+        let (n_points, n_cells) = (count("NumberOfPoints")?, count("NumberOfCells")?);
+
+        let arrays = |parent: Option<&parse::Element>| -> Result<Vec<parse::Array>, String> {
+            parent.map_or(Ok(Vec::new()), |p| {
+                p.children_named("DataArray")
+                    .map(|a| parse::data_array(a, encoding))
+                    .collect()
+            })
         };
-        let [Piece::Inline(piece)] = <[_; 1]>::try_from(pieces)
-            .map_err(|p| fail(format!("expected one piece, found {}", p.len())))?
-        else {
-            return Err(fail("expected an inline piece".into()));
+        let points = arrays(Some(piece.only_child("Points")?))?;
+        let [coords] = <[_; 1]>::try_from(points)
+            .map_err(|p| format!("<Points> has {} data arrays, expected one", p.len()))?;
+        if coords.components != 3 || coords.values.len() != 3 * n_points {
+            return Err(format!(
+                "expected 3 coordinates for each of the {n_points} points, found {} values in {} \
+                 components",
+                coords.values.len(),
+                coords.components
+            ));
+        }
+        let points: Vec<[f64; 3]> = coords
+            .values
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect();
+
+        let cells = arrays(Some(piece.only_child("Cells")?))?;
+        let cell_array = |name: &str| -> Result<&parse::Array, String> {
+            cells
+                .iter()
+                .find(|a| a.name == name)
+                .ok_or_else(|| format!("<Cells> has no DataArray {name:?}"))
         };
-        let coords: Vec<f64> = piece
-            .points
-            .cast_into()
-            .ok_or_else(|| fail("points are not numeric".into()))?;
-        let points: Vec<[f64; 3]> = coords.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-        let types = piece.cells.types.clone();
-        let (conn, offsets) = piece.cells.cell_verts.into_xml();
-        let first = types.first().copied();
-        if types.iter().any(|t| Some(*t) != first) {
-            return Err(fail("expected a single cell type".into()));
+        let (conn, offsets, types) = (
+            cell_array("connectivity")?,
+            cell_array("offsets")?,
+            cell_array("types")?,
+        );
+        if types.values.len() != n_cells || offsets.values.len() != n_cells {
+            return Err(format!(
+                "expected {n_cells} cell types and offsets, found {} and {}",
+                types.values.len(),
+                offsets.values.len()
+            ));
+        }
+        let first = types.values.first().copied();
+        if types.values.iter().any(|t| Some(*t) != first) {
+            return Err("expected a single cell type".into());
         }
         let (cell_type, nodes_per_cell) = match first {
-            Some(CellType::QuadraticTetra) => (VTK_QUADRATIC_TETRA, 10),
-            Some(CellType::QuadraticTriangle) => (VTK_QUADRATIC_TRIANGLE, 6),
-            Some(CellType::Tetra) => (10, 4),
-            Some(CellType::Triangle) => (5, 3),
-            other => return Err(fail(format!("unsupported cell type {other:?}"))),
+            Some(24.0) => (VTK_QUADRATIC_TETRA, 10),
+            Some(22.0) => (VTK_QUADRATIC_TRIANGLE, 6),
+            Some(10.0) => (10, 4),
+            Some(5.0) => (5, 3),
+            other => {
+                return Err(format!(
+                    "unsupported cell type {}, expected 5, 10, 22 or 24",
+                    other.map_or("(no cells)".to_string(), |t| t.to_string())
+                ))
+            }
         };
-        if offsets.len() != types.len()
-            || offsets
-                .iter()
-                .enumerate()
-                .any(|(i, &o)| o as usize != (i + 1) * nodes_per_cell)
+        if offsets
+            .values
+            .iter()
+            .enumerate()
+            .any(|(i, &o)| o != ((i + 1) * nodes_per_cell) as f64)
         {
-            return Err(fail("cell offsets do not match the cell type".into()));
+            return Err("cell offsets do not match the cell type".into());
         }
-        if conn.iter().any(|&i| i as usize >= points.len()) {
-            return Err(fail("connectivity refers to a missing point".into()));
+        if conn.values.len() != n_cells * nodes_per_cell {
+            return Err(format!(
+                "expected {} connectivity entries for {n_cells} cells, found {}",
+                n_cells * nodes_per_cell,
+                conn.values.len()
+            ));
         }
-        let fields =
-            |attrs: Vec<Attribute>, count: usize, what: &str| -> Result<Vec<Field>, VtuError> {
-                let mut out = Vec::new();
-                for a in attrs {
-                    if let Attribute::DataArray(d) = a {
-                        let integer = !matches!(d.data, IOBuffer::F32(_) | IOBuffer::F64(_));
-                        let values: Vec<f64> = d.data.cast_into().ok_or_else(|| {
-                            fail(format!("{what} array {} is not numeric", d.name))
-                        })?;
-                        let components = values.len().checked_div(count).unwrap_or(1);
-                        if components == 0 || components * count != values.len() {
-                            return Err(fail(format!(
-                                "{what} array {} has {} values for {count} entries",
-                                d.name,
-                                values.len()
-                            )));
-                        }
-                        out.push(Field {
-                            name: d.name,
-                            components,
-                            values,
-                            integer,
-                        });
+        // Ids are whole and below the number of points, so the cast to u32 is exact.
+        let n = points.len() as f64;
+        if let Some(bad) = conn
+            .values
+            .iter()
+            .find(|&&i| !(i >= 0.0 && i < n && i.fract() == 0.0) || i > u32::MAX as f64)
+        {
+            return Err(format!(
+                "connectivity refers to point {bad}, the file has {n_points} points"
+            ));
+        }
+
+        let fields = |parent: Option<&parse::Element>,
+                      count: usize,
+                      what: &str|
+         -> Result<Vec<Field>, String> {
+            arrays(parent)?
+                .into_iter()
+                .map(|a| {
+                    if a.components.checked_mul(count) != Some(a.values.len()) {
+                        return Err(format!(
+                            "{what} array {:?} has {} values for {count} entries of {} \
+                             component(s)",
+                            a.name,
+                            a.values.len(),
+                            a.components
+                        ));
                     }
-                }
-                Ok(out)
-            };
-        let n_cells = types.len();
+                    Ok(Field {
+                        integer: !a.scalar.is_real(),
+                        name: a.name,
+                        components: a.components,
+                        values: a.values,
+                    })
+                })
+                .collect()
+        };
+        let point_data = piece.children_named("PointData").next();
+        let cell_data = piece.children_named("CellData").next();
         Ok(Grid {
-            point_data: fields(piece.data.point, points.len(), "point")?,
-            cell_data: fields(piece.data.cell, n_cells, "cell")?,
+            point_data: fields(point_data, points.len(), "point")?,
+            cell_data: fields(cell_data, n_cells, "cell")?,
             points,
             nodes_per_cell,
             cell_type,
-            connectivity: conn.into_iter().map(|i| i as u32).collect(),
+            connectivity: conn.values.iter().map(|&i| i as u32).collect(),
         })
     }
 }
@@ -267,7 +357,9 @@ impl TaggedMesh {
         TaggedMesh::from_grids(v, volume, b, boundary)
     }
 
-    /// The tagged mesh of the two grids read from `volume` and `boundary`.
+    /// The tagged mesh of a volume grid and a boundary grid read from `volume` and `boundary`
+    /// (named in the error, which is one line): checks the cell types, that the two share
+    /// their points, and the `region`, `tag` and `cell` arrays.
     pub fn from_grids(
         v: Grid,
         volume: &Path,
@@ -296,36 +388,62 @@ impl TaggedMesh {
                 "its points are not the volume mesh's".into(),
             ));
         }
-        let region = v
-            .cell_field("region")
-            .ok_or_else(|| fail(volume, "missing cell array 'region'".into()))?;
-        let regions = region
-            .values
+        // One value per cell: a many-component array would give more regions than tetrahedra.
+        let scalar = |g: &Grid, p: &Path, name: &str| -> Result<Vec<f64>, VtuError> {
+            let f = g
+                .cell_field(name)
+                .ok_or_else(|| fail(p, format!("missing cell array '{name}'")))?;
+            if f.components != 1 {
+                return Err(fail(
+                    p,
+                    format!(
+                        "cell array '{name}' has {} components, expected 1",
+                        f.components
+                    ),
+                ));
+            }
+            Ok(f.values.clone())
+        };
+        let regions = scalar(&v, volume, "region")?
             .iter()
             .map(|&r| {
-                Region::from_id(r as i32).ok_or_else(|| {
-                    fail(
-                        volume,
-                        format!("region: unknown id {r}, expected 1 (fluid) or 2 (wall)"),
-                    )
-                })
+                Region::from_id(r as i32)
+                    .filter(|_| r.fract() == 0.0)
+                    .ok_or_else(|| {
+                        fail(
+                            volume,
+                            format!("region: unknown id {r}, expected 1 (fluid) or 2 (wall)"),
+                        )
+                    })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let tag = b
-            .cell_field("tag")
-            .ok_or_else(|| fail(boundary, "missing cell array 'tag'".into()))?;
-        let face_tags = tag
-            .values
+        let face_tags = scalar(&b, boundary, "tag")?
             .iter()
             .map(|&t| {
                 SurfaceTag::from_id(t as i32)
+                    .filter(|_| t.fract() == 0.0)
                     .ok_or_else(|| fail(boundary, format!("tag: unknown surface id {t}")))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let cell = b
-            .cell_field("cell")
-            .ok_or_else(|| fail(boundary, "missing cell array 'cell'".into()))?;
-        let face_cells = cell.values.iter().map(|&c| c as u32).collect();
+        // The owning tetrahedron of each face indexes the volume's cells: checked here, not
+        // where the solver would index out of bounds.
+        let n_tets = v.num_cells();
+        let face_cells = scalar(&b, boundary, "cell")?
+            .iter()
+            .map(|&c| {
+                if c >= 0.0 && c < n_tets as f64 && c.fract() == 0.0 {
+                    Ok(c as u32)
+                } else {
+                    Err(fail(
+                        boundary,
+                        format!(
+                            "cell: tetrahedron {c}, expected 0 to {} of the volume",
+                            n_tets as i64 - 1
+                        ),
+                    ))
+                }
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(TaggedMesh {
             tets: v
                 .connectivity
@@ -418,6 +536,155 @@ mod tests {
         let back = Grid::read(&path).unwrap();
         assert_eq!(back, g);
         std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    /// The one-line error of `Grid::parse` on `text`.
+    fn error(text: &str) -> String {
+        let m = Grid::parse(text.as_bytes(), Path::new("x.vtu"))
+            .unwrap_err()
+            .to_string();
+        assert!(!m.contains('\n') && !m.contains('\r'), "one line: {m}");
+        m
+    }
+
+    /// A VTU file around the arrays `points` and `cells` (inner XML) of a piece with `n` points
+    /// and `c` cells.
+    fn vtu(n: &str, c: &str, points: &str, cells: &str) -> String {
+        format!(
+            "<VTKFile type=\"UnstructuredGrid\" header_type=\"UInt64\"><UnstructuredGrid>\
+             <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{c}\"><Points>{points}</Points>\
+             <Cells>{cells}</Cells></Piece></UnstructuredGrid></VTKFile>"
+        )
+    }
+
+    /// A header claiming 10^12 points is refused before anything is allocated.
+    #[test]
+    fn a_header_claiming_more_points_than_the_file_holds_is_refused() {
+        assert_eq!(
+            error(&vtu("1000000000000", "1", "", "")),
+            "x.vtu: cannot read VTU: Piece NumberOfPoints=\"1000000000000\" is more than a \
+             file of 178 bytes can hold"
+        );
+        assert!(error(&vtu("1", "99999999999999999999", "", ""))
+            .contains("Piece NumberOfCells \"99999999999999999999\", expected a count"));
+    }
+
+    /// A binary array shorter than its byte-count header (vtkio sliced past its end).
+    #[test]
+    fn a_binary_array_shorter_than_its_header_is_refused() {
+        let points =
+            r#"<DataArray type="Float64" NumberOfComponents="3" format="binary">AAA=</DataArray>"#;
+        assert_eq!(
+            error(&vtu("1", "0", points, "")),
+            "x.vtu: cannot read VTU: DataArray \"\": 2 bytes of binary data, shorter than its \
+             8-byte header"
+        );
+        // A header claiming more bytes than follow it.
+        let points = r#"<DataArray type="Float64" NumberOfComponents="3" format="binary">/////////////w==</DataArray>"#;
+        assert!(error(&vtu("1", "0", points, ""))
+            .contains("its header says 18446744073709552000 bytes, the data has 2"));
+    }
+
+    #[test]
+    fn compressed_appended_and_malformed_files_are_refused_in_one_line() {
+        let ascii = |ty: &str, name: &str, text: &str| {
+            format!("<DataArray type=\"{ty}\" Name=\"{name}\" format=\"ascii\">{text}</DataArray>")
+        };
+        let tri = [
+            ascii("Int64", "connectivity", "0 1 2"),
+            ascii("Int64", "offsets", "3"),
+            ascii("UInt8", "types", "5"),
+        ]
+        .concat();
+        let points = r#"<DataArray type="Float32" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 0 1 0</DataArray>"#;
+        let good = vtu("3", "1", points, &tri);
+        let g = Grid::parse(good.as_bytes(), Path::new("x.vtu")).unwrap();
+        assert_eq!((g.points.len(), g.num_cells(), g.cell_type), (3, 1, 5));
+        for (text, expected) in [
+            (
+                good.replace("<VTKFile", "<VTKFile compressor=\"vtkZLibDataCompressor\""),
+                "compressed data arrays are not supported",
+            ),
+            (
+                good.replace("format=\"ascii\"", "format=\"appended\""),
+                "format \"appended\", expected ascii or binary",
+            ),
+            (
+                good.replace("0 1 2", "0 1 3"),
+                "connectivity refers to point 3, the file has 3 points",
+            ),
+            (
+                good.replace(">3<", ">4<"),
+                "cell offsets do not match the cell type",
+            ),
+            (good.replace(">5<", ">7<"), "unsupported cell type 7"),
+            (
+                good.replace(">5<", ">300<"),
+                "expected a UInt8 value, found \"300\"",
+            ),
+            (
+                good.replace("Name=\"types\"", "Name=\"ty\npes\""),
+                "<Cells> has no DataArray \"types\"",
+            ),
+            (
+                good.replace("</Piece>", "</Piece><Piece/>"),
+                "expected one piece, found 2",
+            ),
+            (
+                good.replace("UnstructuredGrid\" ", "PolyData\" "),
+                "expected <VTKFile type=\"UnstructuredGrid\">",
+            ),
+        ] {
+            let m = error(&text);
+            assert!(
+                m.starts_with("x.vtu: cannot read VTU: ") && m.contains(expected),
+                "{m}"
+            );
+        }
+    }
+
+    /// A boundary face naming a tetrahedron the volume does not have, or a tag array of two
+    /// components, is the reader's error, not an index out of bounds in a later stage.
+    #[test]
+    fn tagged_mesh_checks_the_faces_owning_cells() {
+        let points: Vec<[f64; 3]> = (0..10).map(|i| [i as f64, 0.0, 0.0]).collect();
+        let volume = Grid {
+            points: points.clone(),
+            nodes_per_cell: 10,
+            cell_type: VTK_QUADRATIC_TETRA,
+            connectivity: (0..10).collect(),
+            point_data: vec![],
+            cell_data: vec![Field::ids("region", [1])],
+        };
+        let boundary = |cell: i64, tag_components: usize| Grid {
+            points: points.clone(),
+            nodes_per_cell: 6,
+            cell_type: VTK_QUADRATIC_TRIANGLE,
+            connectivity: (0..6).collect(),
+            point_data: vec![],
+            cell_data: vec![
+                Field {
+                    name: "tag".into(),
+                    components: tag_components,
+                    values: vec![3.0; tag_components],
+                    integer: true,
+                },
+                Field::ids("cell", [cell]),
+            ],
+        };
+        let (v, b) = (Path::new("mesh.vtu"), Path::new("boundary.vtu"));
+        let read = |cell, components| {
+            TaggedMesh::from_grids(volume.clone(), v, boundary(cell, components), b)
+        };
+        assert_eq!(read(0, 1).unwrap().face_cells, vec![0]);
+        assert_eq!(
+            read(1, 1).unwrap_err().to_string(),
+            "boundary.vtu: cannot read VTU: cell: tetrahedron 1, expected 0 to 0 of the volume"
+        );
+        assert_eq!(
+            read(0, 2).unwrap_err().to_string(),
+            "boundary.vtu: cannot read VTU: cell array 'tag' has 2 components, expected 1"
+        );
     }
 
     #[test]

@@ -143,7 +143,7 @@ impl Waveform {
                 return Err(WaveformError::Syntax {
                     path: path(),
                     line,
-                    found: trimmed.to_string(),
+                    found: trimmed.escape_debug().to_string(),
                 });
             };
             let (time, value) = (numbers[0], numbers[1]);
@@ -151,7 +151,7 @@ impl Waveform {
                 return Err(WaveformError::NonFinite {
                     path: path(),
                     line,
-                    found: trimmed.to_string(),
+                    found: trimmed.escape_debug().to_string(),
                 });
             }
             if let Some(previous) = samples.last() {
@@ -187,11 +187,21 @@ impl Waveform {
         };
         let (period, drop_last) = match period {
             None => {
-                if closes {
+                let (period, drop_last) = if closes {
                     (span, true)
                 } else {
                     (span + span / (samples.len() - 1) as f64, false)
+                };
+                // Finite times can be further apart than an f64 holds (-1e308 to 1e308), and
+                // a period that rounds away leaves the last segment of zero length.
+                if !period.is_finite() || first.time + period <= last.time {
+                    return Err(period_error(format!(
+                        "the samples from {:e} s to {:e} s do not give a finite period longer \
+                         than their span",
+                        first.time, last.time
+                    )));
                 }
+                (period, drop_last)
             }
             Some(period) => {
                 if !(period.is_finite() && period > 0.0) {
@@ -528,6 +538,26 @@ mod tests {
         );
         // Two samples with equal values close the period, leaving one.
         assert!(message("0 1\n1 1\n").contains("line 2: end of file after 1 sample(s)"));
+    }
+
+    /// Times so far apart that their span overflows: the period would be infinite and every
+    /// value NaN.
+    #[test]
+    fn a_span_beyond_f64_is_refused() {
+        assert_eq!(
+            message("-1e308 0\n1e308 1\n"),
+            "cases/x.txt: line 2: the samples from -1e308 s to 1e308 s do not give a finite \
+             period longer than their span"
+        );
+    }
+
+    /// A carriage return inside a line is quoted escaped: the message stays one line.
+    #[test]
+    fn a_carriage_return_in_a_line_is_escaped() {
+        assert_eq!(
+            message("0 1\n0.1\r2 3\n"),
+            "cases/x.txt: line 2: expected two numbers \"time value\", found \"0.1\\r2 3\""
+        );
     }
 
     #[test]

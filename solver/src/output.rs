@@ -304,10 +304,13 @@ pub fn parse_checkpoint(
             Some(e) if n != e => {
                 return Err(bad(&format!("{n} values where the mesh has {e}")));
             }
-            None if n > bytes.len() / 8 => return Err(bad("truncated")),
             _ => {}
         }
         at += 8;
+        // The count is checked against what the file holds before anything is allocated.
+        if n > (bytes.len() - at) / 8 {
+            return Err(bad("truncated"));
+        }
         let mut v = Vec::with_capacity(n);
         for _ in 0..n {
             v.push(f64::from_le_bytes(word(at)?));

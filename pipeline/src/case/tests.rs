@@ -230,3 +230,17 @@ fn unknown_key_is_named() {
     let e = parse("[geometry.carotid]\nica_diamter = 0.7\n").unwrap_err();
     assert!(e.to_string().contains("ica_diamter"), "{e}");
 }
+
+/// A name or value quoted in a message may hold a newline (a TOML `"\n"` escape); the error
+/// stays one line, the control character written escaped.
+#[test]
+fn a_newline_quoted_from_the_file_stays_escaped() {
+    let e = parse("name = \"a\\nb\"\n[geometry.carotid]\n").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "cases/x.toml: name: 'a\\nb' must use only letters, digits, '-' and '_'"
+    );
+    let e = parse("[geometry.carotid]\n[simulation.\"s\\r\\n\"]\nwall = \"x\\ny\"\n").unwrap_err();
+    let m = e.to_string();
+    assert!(!m.contains('\n') && !m.contains('\r'), "{m}");
+}

@@ -146,9 +146,14 @@ mod tests {
         e
     }
 
-    /// Found by fuzzing: a tag count beyond the line sliced out of bounds (a panic).
+    /// Found by fuzzing (the element line `890 11 4 8 19` of a mutated box mesh): a tag count
+    /// beyond the line sliced out of bounds, a panic.
     #[test]
     fn a_tag_count_past_the_end_of_the_line_is_refused() {
+        assert_eq!(
+            error("$Elements\n1\n 890 11 4 8 19\n$EndElements\n"),
+            "malformed 10-node tetrahedron ' 890 11 4 8 19'"
+        );
         assert_eq!(
             error("$Elements\n1\n1 11 5\n$EndElements\n"),
             "malformed 10-node tetrahedron '1 11 5'"
@@ -159,8 +164,8 @@ mod tests {
         );
     }
 
-    /// Found by fuzzing: a node count was read as a float and reserved, so `1e300` asked for
-    /// usize::MAX points (a panic) and a large integer for terabytes.
+    /// A node count was read as a float and reserved, so `1e300` asked for usize::MAX points
+    /// (a panic) and a large integer for terabytes.
     #[test]
     fn a_node_count_is_a_whole_number_and_reserves_no_more_than_the_text_holds() {
         assert_eq!(

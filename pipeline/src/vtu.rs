@@ -563,7 +563,7 @@ mod tests {
         assert_eq!(
             error(&vtu("1000000000000", "1", "", "")),
             "x.vtu: cannot read VTU: Piece NumberOfPoints=\"1000000000000\" is more than a \
-             file of 178 bytes can hold"
+             file of 197 bytes can hold"
         );
         assert!(error(&vtu("1", "99999999999999999999", "", ""))
             .contains("Piece NumberOfCells \"99999999999999999999\", expected a count"));
@@ -630,6 +630,11 @@ mod tests {
                 good.replace("</Piece>", "</Piece><Piece/>"),
                 "expected one piece, found 2",
             ),
+            // Found by fuzzing: vtkio unwrapped the missing <Points>.
+            (
+                good.replace(&format!("<Points>{points}</Points>"), ""),
+                "<Piece> has no <Points>",
+            ),
             (
                 good.replace("UnstructuredGrid\" ", "PolyData\" "),
                 "expected <VTKFile type=\"UnstructuredGrid\">",
@@ -666,7 +671,7 @@ mod tests {
                 Field {
                     name: "tag".into(),
                     components: tag_components,
-                    values: vec![3.0; tag_components],
+                    values: vec![10.0; tag_components],
                     integer: true,
                 },
                 Field::ids("cell", [cell]),

@@ -194,7 +194,7 @@ impl Waveform {
                 };
                 // Finite times can be further apart than an f64 holds (-1e308 to 1e308), and
                 // a period that rounds away leaves the last segment of zero length.
-                if !period.is_finite() || first.time + period <= last.time {
+                if !period.is_finite() || (!drop_last && first.time + period <= last.time) {
                     return Err(period_error(format!(
                         "the samples from {:e} s to {:e} s do not give a finite period longer \
                          than their span",

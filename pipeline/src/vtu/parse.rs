@@ -232,6 +232,22 @@ impl Scalar {
         })
     }
 
+    /// The VTK name of the type.
+    fn name(self) -> &'static str {
+        match self {
+            Scalar::I8 => "Int8",
+            Scalar::U8 => "UInt8",
+            Scalar::I16 => "Int16",
+            Scalar::U16 => "UInt16",
+            Scalar::I32 => "Int32",
+            Scalar::U32 => "UInt32",
+            Scalar::I64 => "Int64",
+            Scalar::U64 => "UInt64",
+            Scalar::F32 => "Float32",
+            Scalar::F64 => "Float64",
+        }
+    }
+
     fn size(self) -> usize {
         match self {
             Scalar::I8 | Scalar::U8 => 1,
@@ -372,7 +388,7 @@ pub(super) fn data_array(element: &Element, encoding: Encoding) -> Result<Array,
 fn ascii(text: &str, scalar: Scalar) -> Result<Vec<f64>, String> {
     text.split_ascii_whitespace()
         .map(|word| {
-            let bad = || format!("expected a {scalar:?} value, found {word:?}");
+            let bad = || format!("expected a {} value, found {word:?}", scalar.name());
             match scalar.range() {
                 None => word.parse::<f64>().map_err(|_| bad()),
                 Some((lo, hi)) => {

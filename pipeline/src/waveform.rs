@@ -229,6 +229,13 @@ impl Waveform {
                 }
             }
         };
+        // A subnormal period has no finite angular frequency 2π/T: the harmonics (and the mean,
+        // its k = 0 term) were NaN (found by fuzzing).
+        if !(2.0 * PI / period).is_finite() {
+            return Err(period_error(format!(
+                "the period {period:e} s is too short for a finite angular frequency"
+            )));
+        }
         if drop_last {
             samples.pop();
             if samples.len() < 2 {
@@ -257,10 +264,15 @@ impl Waveform {
         &self.values
     }
 
-    /// The value at time `t` \[s\], any real `t`: periodic linear interpolation of the samples.
+    /// The value at time `t` \[s\], any real `t`: periodic linear interpolation of the samples
+    /// (NaN if `t` is not finite, or so far from the first sample that `t - t_0` is not).
     pub fn value(&self, t: f64) -> f64 {
         let t0 = self.times[0];
         let tau = t0 + (t - t0).rem_euclid(self.period);
+        if tau.is_nan() {
+            // The search below would find no sample before it (found by fuzzing: a panic).
+            return f64::NAN;
+        }
         // First sample strictly after tau; tau >= t0, so j >= 1.
         let j = self.times.partition_point(|&ti| ti <= tau);
         let (ta, va) = (self.times[j - 1], self.values[j - 1]);
@@ -269,7 +281,10 @@ impl Waveform {
         } else {
             (t0 + self.period, self.values[0])
         };
-        va + (vb - va) * (tau - ta) / (tb - ta)
+        // A convex combination: (vb - va) * (tau - ta) overflowed for large finite values and
+        // times (found by fuzzing), a weight in [0, 1] cannot.
+        let w = (tau - ta) / (tb - ta);
+        va * (1.0 - w) + vb * w
     }
 
     /// The mean over one period (exact for the linear interpolant of [`Waveform::value`]).
@@ -319,9 +334,11 @@ impl Waveform {
                 } else {
                     self.times[0] + self.period - self.times[j]
                 };
-                sum += sample(j) * (0.5 * (before + after));
+                // Weights relative to the period sum to one, so the sum stays within the
+                // largest |value| instead of overflowing on large values and times.
+                sum += sample(j) * (0.5 * (before + after) / self.period);
             }
-            let factor = if k == 0 { 1.0 } else { 2.0 } / self.period;
+            let factor = if k == 0 { 1.0 } else { 2.0 };
             let mut c = sum * factor;
             if k == 0 {
                 c.im = 0.0;
@@ -548,6 +565,30 @@ mod tests {
             message("-1e308 0\n1e308 1\n"),
             "cases/x.txt: line 2: the samples from -1e308 s to 1e308 s do not give a finite \
              period longer than their span"
+        );
+    }
+
+    /// Found by fuzzing, one after the other: values near 1e124 at times near 4e195 overflowed
+    /// the interpolation to infinity, a time -inf made the segment search underflow, and a
+    /// subnormal period gave NaN harmonics and mean.
+    #[test]
+    fn extreme_times_and_values_are_finite_or_refused() {
+        let w = Waveform::parse("0 5\n4e195 1e124\n", "w.txt", None).unwrap();
+        assert_eq!(w.period(), 8e195);
+        let v = w.value(0.3 * w.period());
+        assert!((v / 6e123 - 1.0).abs() < 1e-12, "{v}");
+        let mean = w.mean();
+        assert!((mean / 5e123 - 1.0).abs() < 1e-12, "{mean}");
+        // Found by fuzzing: 2.5 periods before the first sample is -inf here, and the search
+        // for the segment underflowed.
+        let w = Waveform::parse("0 5\n4e307 1\n", "w.txt", None).unwrap();
+        assert!(w.value(-2.5 * w.period()).is_nan());
+        assert!(w.value(f64::NAN).is_nan());
+        // Found by fuzzing: a subnormal period made ω infinite and the mean NaN.
+        assert_eq!(
+            message(".0 9\n6e-321 0\n"),
+            "cases/x.txt: line 2: the period 1.1996e-320 s is too short for a finite angular \
+             frequency"
         );
     }
 

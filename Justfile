@@ -102,12 +102,12 @@ bench-solver:
 bench-fsi:
     cargo bench -p solver --bench fsi_step
 
-# Coverage-guided fuzzing of the file readers (fuzz/, libFuzzer through libfuzzer-sys on stable
-# Rust): TARGET (case_toml waveform sidecar vtu tagged_mesh msh checkpoint, or all) for RUNS
-# executions each from the committed seeds in fuzz/corpus/TARGET/, with a 2 GB RSS limit and
-# 10 s an input; prints each target's executions, exec/s, peak RSS and findings, whose inputs
-# are left in fuzz/artifacts/TARGET/. The grown corpus stays in fuzz/target/. See
-# docs/reliability.md.
+# fuzz/ is libFuzzer through libfuzzer-sys on stable Rust (docs/reliability.md). TARGET is
+# case_toml, waveform, sidecar, vtu, tagged_mesh, msh, checkpoint or all; each runs RUNS
+# executions from the committed seeds in fuzz/corpus/TARGET/, with a 2 GB RSS limit and 10 s
+# an input, and prints its executions, exec/s, peak RSS and findings, whose inputs are left in
+# fuzz/artifacts/TARGET/. The grown corpus stays in fuzz/target/ (or $CARGO_TARGET_DIR).
+# Coverage-guided fuzzing of the file readers: `just fuzz` or `just fuzz vtu 5000000`.
 fuzz target="all" runs="1000000":
     #!/usr/bin/env bash
     set -euo pipefail
@@ -138,8 +138,8 @@ fuzz target="all" runs="1000000":
     printf '%s\n' "${rows[@]}"
     exit $status
 
-# Rewrite the generated seeds of the fuzz corpus (the VTU files, the checkpoints) from code,
-# after `just fuzz` has built the targets.
+# After `just fuzz` has built the targets (the seeds binary is built with them):
+# rewrite the generated seeds of the fuzz corpus, the VTU files and the checkpoints.
 fuzz-seeds:
     HEMO_FUZZ_CORPUS=fuzz/corpus "${CARGO_TARGET_DIR:-fuzz/target}/$(rustc -vV | sed -n 's/^host: //p')/release/seeds"
 

@@ -1,4 +1,9 @@
 //! Outputs appear whole or not at all: write beside the destination, then rename.
+//!
+//! For the reliability tests, `HEMODYNAMICS_FAULT` makes the write of one file fail as a
+//! real machine would, after its bytes but the buffer's last are in the temporary file:
+//! `full:<file name>` as on a full disk, `hold:<file name>` by stopping there (saying so on
+//! stderr) until the process is killed.
 
 use std::fs;
 use std::io::{self, Write};
@@ -23,6 +28,11 @@ pub fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
+/// Whether `name` is a temporary file of [`temp_path`]'s: one a killed writer left behind.
+pub fn is_partial(name: &str) -> bool {
+    name.starts_with('.') && name.contains(".partial-")
+}
+
 /// Write `path` through `fill`, which receives a buffered writer on a temporary file. On any
 /// error the temporary file is removed and `path` is left as it was.
 pub fn write_with(
@@ -39,6 +49,7 @@ pub fn write_with(
         let file = fs::File::create(&tmp)?;
         let mut w = io::BufWriter::new(file);
         fill(&mut w)?;
+        injected_fault(path)?;
         w.flush()?;
         w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
         fs::rename(&tmp, path)
@@ -47,6 +58,28 @@ pub fn write_with(
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// The environment variable naming a write to fail ([module docs](self)).
+pub const FAULT_VARIABLE: &str = "HEMODYNAMICS_FAULT";
+
+/// The fault `HEMODYNAMICS_FAULT` asks for on the write of `path`, if any.
+fn injected_fault(path: &Path) -> io::Result<()> {
+    let Ok(fault) = std::env::var(FAULT_VARIABLE) else {
+        return Ok(());
+    };
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+    match fault.split_once(':') {
+        // ENOSPC, as Linux and macOS number it: the message is a real full disk's.
+        Some(("full", f)) if name.as_deref() == Some(f) => Err(io::Error::from_raw_os_error(28)),
+        Some(("hold", f)) if name.as_deref() == Some(f) => {
+            eprintln!("fault: holding {} half-written", path.display());
+            loop {
+                std::thread::park();
+            }
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Write `bytes` to `path` atomically.

@@ -11,6 +11,7 @@
 pub mod atomic;
 pub mod case;
 pub mod gmsh;
+pub mod lock;
 pub mod mesh;
 pub mod quadrature;
 pub mod sidecar;

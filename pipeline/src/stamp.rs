@@ -230,6 +230,60 @@ pub fn record(dir: &Path, inputs: &Inputs, outputs: &[PathBuf]) -> Result<(), St
     crate::atomic::write(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// Check that the input `files` of `inputs` are the files stage `producer` wrote into `dir`:
+/// each one's hash (taken when it was added to `inputs`) against the output of that name in
+/// the producer's stamp. A file cut short, edited, or left by a producer that did not finish
+/// is refused in one line before any program reads it; a missing one is left for the stage to
+/// report, with what to run first.
+pub fn verify_produced(
+    inputs: &Inputs,
+    dir: &Path,
+    producer: &str,
+    files: &[PathBuf],
+) -> Result<(), String> {
+    let stamp = stamp_path(dir, producer);
+    let rerun = format!("rerun the {producer} stage");
+    let record = std::fs::read_to_string(&stamp)
+        .ok()
+        .and_then(|text| serde_json::from_str::<Record>(&text).ok());
+    for file in files {
+        let label = file.display().to_string();
+        let Some(item) = inputs.items.iter().find(|i| i.label == label) else {
+            continue;
+        };
+        if item.hash == ABSENT {
+            continue;
+        }
+        let Some(record) = &record else {
+            return Err(format!(
+                "{label}: no complete {producer} stage wrote it ({} is missing or unreadable); {rerun}",
+                stamp.display()
+            ));
+        };
+        let name = file.file_name();
+        let produced = record
+            .outputs
+            .iter()
+            .find(|o| Path::new(&o.label).file_name() == name);
+        match produced {
+            Some(o) if o.hash == item.hash => {}
+            Some(_) => {
+                return Err(format!(
+                    "{label}: not the file the {producer} stage wrote (its contents differ from {}); {rerun}",
+                    stamp.display()
+                ))
+            }
+            None => {
+                return Err(format!(
+                    "{label}: not an output of the {producer} stage ({} does not list it); {rerun}",
+                    stamp.display()
+                ))
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Remove the stamp before a run, so that a run interrupted after overwriting some outputs
 /// is never taken as up to date.
 pub fn clear(dir: &Path, stage: &str) {
@@ -269,6 +323,33 @@ mod tests {
         assert_eq!(check(&dir, &changed), Freshness::Stale("p changed".into()));
         std::fs::remove_file(&output).unwrap();
         assert!(matches!(check(&dir, &inputs()), Freshness::Stale(w) if w.contains("missing")));
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn an_input_is_accepted_only_as_its_producer_wrote_it() {
+        let dir = temp("produced");
+        let (brep, other) = (dir.join("geometry.brep"), dir.join("other.txt"));
+        std::fs::write(&brep, "a whole shape").unwrap();
+        let inputs = || Inputs::new("mesh").file(&brep).unwrap();
+        let files = [brep.clone()];
+        let e = verify_produced(&inputs(), &dir, "geometry", &files).unwrap_err();
+        assert!(e.contains("geometry.stamp is missing"), "{e}");
+        record(&dir, &Inputs::new("geometry"), std::slice::from_ref(&brep)).unwrap();
+        verify_produced(&inputs(), &dir, "geometry", &files).unwrap();
+        std::fs::write(&brep, "a whole sh").unwrap();
+        let e = verify_produced(&inputs(), &dir, "geometry", &files).unwrap_err();
+        assert!(
+            e.starts_with(&brep.display().to_string())
+                && e.contains("not the file the geometry stage wrote"),
+            "{e}"
+        );
+        std::fs::write(&other, "x").unwrap();
+        let listed = Inputs::new("mesh").file(&other).unwrap();
+        let e = verify_produced(&listed, &dir, "geometry", &[other]).unwrap_err();
+        assert!(e.contains("does not list it"), "{e}");
+        std::fs::remove_file(&brep).unwrap();
+        verify_produced(&inputs(), &dir, "geometry", &files).unwrap();
         std::fs::remove_dir_all(dir).unwrap();
     }
 

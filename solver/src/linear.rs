@@ -74,6 +74,11 @@ pub trait LinearSolver {
     /// The matrix changes kind (a steady solve's before the steps'), its mass term now
     /// weighted by ρ c_m = `mass_weight`: renew what is kept from earlier matrices.
     fn renew(&mut self, _mass_weight: f64) {}
+
+    /// Drop what is kept from earlier matrices (factors, a preconditioner), so that the solves
+    /// that follow depend on the state alone: done at every checkpoint, a run resumed there
+    /// solves exactly as the uninterrupted one.
+    fn forget(&mut self) {}
 }
 
 /// A linear operator added to a sparse matrix that is not itself stored as one: the mesh

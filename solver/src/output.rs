@@ -155,6 +155,42 @@ pub fn iteration_table(rows: &[IterationRecord]) -> DataFrame {
     .expect("columns of equal length")
 }
 
+/// Read back a residual history written by [`iteration_table`].
+pub fn read_iteration_table(path: &Path) -> Result<Vec<IterationRecord>, String> {
+    let df = pipeline::table::read_parquet(path)?;
+    let bad = |e: PolarsError| format!("{}: not a residual history: {e}", path.display());
+    let u = |name: &str| -> Result<Vec<usize>, String> {
+        Ok(df
+            .column(name)
+            .map_err(bad)?
+            .u64()
+            .map_err(bad)?
+            .into_no_null_iter()
+            .map(|v| v as usize)
+            .collect())
+    };
+    let residual: Vec<f64> = df
+        .column(iterations::RESIDUAL)
+        .map_err(bad)?
+        .f64()
+        .map_err(bad)?
+        .into_no_null_iter()
+        .collect();
+    let (step, iteration, linear) = (
+        u(iterations::STEP)?,
+        u(iterations::ITERATION)?,
+        u(iterations::LINEAR_ITERATIONS)?,
+    );
+    Ok((0..residual.len())
+        .map(|i| IterationRecord {
+            step: step[i],
+            iteration: iteration[i],
+            residual: residual[i],
+            linear_iterations: linear[i],
+        })
+        .collect())
+}
+
 /// Read back a step log written by [`step_table`].
 pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
     let df = pipeline::table::read_parquet(path)?;

@@ -5,7 +5,7 @@
 use crate::error::SolveError;
 use crate::nonlinear::Diverged;
 use crate::output::{
-    checkpoint_path, iteration_table, latest_checkpoint, read_checkpoint, read_step_table,
+    checkpoint_path, iteration_table, read_checkpoint, read_iteration_table, read_step_table,
     step_table, write_checkpoint, FieldWriter,
 };
 use crate::state::{IterationRecord, State, StepRecord};
@@ -67,7 +67,9 @@ impl Recorder {
         step.is_multiple_of(self.output.every) || step == self.n_steps
     }
 
-    /// The state of the latest checkpoint, with the log rows up to it.
+    /// The state of the latest readable checkpoint, with the log rows and residual history up
+    /// to it. One that cannot be read (cut short by a kill, of another mesh) is named and
+    /// passed over for the one before.
     pub fn restart(
         &mut self,
         n_dofs: usize,
@@ -75,33 +77,77 @@ impl Recorder {
         flexible: bool,
     ) -> Result<State, SolveError> {
         let dir = self.checkpoints_dir();
-        let ck = latest_checkpoint(&dir).ok_or_else(|| {
-            SolveError::Input(format!("--restart: no checkpoint in {}", dir.display()))
-        })?;
-        let state =
-            read_checkpoint(&ck, n_dofs, n_velocity, flexible).map_err(SolveError::Input)?;
+        let mut refused = Vec::new();
+        for ck in checkpoints_newest_first(&dir) {
+            match self.resume_from(&ck, n_dofs, n_velocity, flexible) {
+                Ok(state) => {
+                    if !self.quiet {
+                        println!(
+                            "restart from {} (step {}, t = {} s)",
+                            ck.display(),
+                            state.step,
+                            state.time
+                        );
+                    }
+                    return Ok(state);
+                }
+                Err(why) => {
+                    eprintln!("warning: {why}; trying the checkpoint before it");
+                    refused.push(why);
+                }
+            }
+        }
+        Err(SolveError::Input(match refused.first() {
+            Some(why) => format!(
+                "--restart: no usable checkpoint in {}: {why}",
+                dir.display()
+            ),
+            None => format!("--restart: no checkpoint in {}", dir.display()),
+        }))
+    }
+
+    /// The state of checkpoint `ck` and the logs' rows up to its step.
+    fn resume_from(
+        &mut self,
+        ck: &Path,
+        n_dofs: usize,
+        n_velocity: usize,
+        flexible: bool,
+    ) -> Result<State, String> {
+        let state = read_checkpoint(ck, n_dofs, n_velocity, flexible)?;
         let dt = self.dt;
         if (state.time - state.step as f64 * dt).abs() > 1e-9 * dt.max(1e-300) {
-            return Err(SolveError::Input(format!(
+            return Err(format!(
                 "{}: step {} at t = {} s does not fall on this case's steps of {dt} s",
                 ck.display(),
                 state.step,
                 state.time
-            )));
+            ));
         }
         let log = self.out.join("log.parquet");
-        if log.exists() {
-            self.steps = read_step_table(&log).map_err(SolveError::Input)?;
-            self.steps.retain(|r| r.step <= state.step);
-        }
-        if !self.quiet {
-            println!(
-                "restart from {} (step {}, t = {} s)",
+        let mut steps = match log.exists() {
+            true => read_step_table(&log)?,
+            false => Vec::new(),
+        };
+        steps.retain(|r| r.step <= state.step);
+        // The logs are written before the checkpoint: rows missing up to it mean the log is
+        // not this checkpoint's.
+        if steps.len() != state.step {
+            return Err(format!(
+                "{}: {} holds {} of the {} steps before this checkpoint",
                 ck.display(),
-                state.step,
-                state.time
-            );
+                log.display(),
+                steps.len(),
+                state.step
+            ));
         }
+        let history = self.out.join("iterations.parquet");
+        let mut iterations = match history.exists() {
+            true => read_iteration_table(&history)?,
+            false => Vec::new(),
+        };
+        iterations.retain(|r| r.step <= state.step);
+        (self.steps, self.iterations) = (steps, iterations);
         Ok(state)
     }
 
@@ -152,12 +198,19 @@ impl Recorder {
             write_pvd(&self.out.join("flow.pvd"), &self.pvd)
                 .map_err(|e| SolveError::Output(e.to_string()))?;
         }
-        let every = self.output.checkpoint_every;
-        if every > 0 && step.is_multiple_of(every) {
+        // The logs first: a kill between the two leaves the previous checkpoint the latest.
+        self.write_logs()?;
+        if self.is_checkpoint(step) {
             write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), step), state)
                 .map_err(|e| SolveError::Output(e.to_string()))?;
         }
-        self.write_logs()
+        Ok(())
+    }
+
+    /// Whether a checkpoint is written after `step`.
+    pub fn is_checkpoint(&self, step: usize) -> bool {
+        let every = self.output.checkpoint_every;
+        every > 0 && step.is_multiple_of(every)
     }
 
     /// Save the last good state `state` (fields, checkpoint, logs with the failed step's
@@ -251,4 +304,21 @@ impl Recorder {
             record.solve_seconds
         )
     }
+}
+
+/// The checkpoints in `dir`, the latest first.
+fn checkpoints_newest_first(dir: &Path) -> Vec<PathBuf> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("checkpoint_") && n.ends_with(".bin"))
+        })
+        .collect();
+    found.sort();
+    found.reverse();
+    found
 }

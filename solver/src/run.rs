@@ -191,6 +191,9 @@ impl<'m> Run<'m> {
             let record = self.measured(&state, solved.record);
             self.recorder
                 .step(&self.system, &state, record, solved.history)?;
+            if self.recorder.is_checkpoint(state.step) {
+                self.nonlinear.linear.forget();
+            }
         }
         Ok(Summary {
             state,

@@ -248,6 +248,10 @@ impl<P: Refreshed> LinearSolver for BlockPreconditioned<P> {
             self.kept = None;
         }
     }
+
+    fn forget(&mut self) {
+        self.kept = None;
+    }
 }
 
 /// FGMRES preconditioned by the LU factors of an earlier matrix of the run, refactored only
@@ -315,6 +319,11 @@ impl LinearSolver for FrozenFactors {
         if let Some(solver) = self.kept.as_mut() {
             solver.preconditioner.stale = true;
         }
+    }
+
+    /// Not a refactorisation on the kept ordering: a fresh one, as a resumed run makes.
+    fn forget(&mut self) {
+        self.kept = None;
     }
 }
 

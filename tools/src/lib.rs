@@ -1,5 +1,5 @@
-//! What the stage binaries share: resolving a case's output folder, skipping a stage whose
-//! inputs are unchanged, and turning any error into one line on stderr with a non-zero exit.
+//! What the stage binaries share: resolving a case's output folder, holding it while they
+//! write, skipping a stage whose inputs are unchanged, and turning any error into one line on stderr with a non-zero exit.
 
 use pipeline::case::{Case, Profile};
 use pipeline::stamp::{self, Freshness, Inputs};
@@ -59,6 +59,12 @@ pub fn profile(case: &Case, cli: Option<&str>) -> Profile {
     }
 }
 
+/// Hold the output folder `dir` for `what` (`solve carotid steady`) until the returned lock
+/// is dropped, or exit naming the process that holds it: one writer per folder.
+pub fn lock_folder(dir: &Path, what: &str) -> pipeline::lock::FolderLock {
+    pipeline::lock::acquire(dir, what).unwrap_or_else(|e| fail(e))
+}
+
 /// Whether a stage can be skipped: its stamp in `dir` matches `inputs` and its outputs are as
 /// it left them. Says so in one line either way (`mesh tube: up to date`). With `force`, or
 /// when stale, the old stamp is removed before the stage runs.
@@ -73,6 +79,12 @@ pub fn up_to_date(what: &str, dir: &Path, inputs: &Inputs, force: bool) -> bool 
     }
     stamp::clear(dir, inputs.stage());
     false
+}
+
+/// Check that `files`, inputs of this stage, are as stage `producer` wrote them into `dir`
+/// ([`stamp::verify_produced`]), or exit with the one-line error.
+pub fn verify_inputs(inputs: &Inputs, dir: &Path, producer: &str, files: &[PathBuf]) {
+    stamp::verify_produced(inputs, dir, producer, files).unwrap_or_else(|e| fail(e))
 }
 
 /// Record a finished stage's stamp, or exit with its one-line error.

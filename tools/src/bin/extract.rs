@@ -55,7 +55,10 @@ fn main() {
                 .file(&mesh_dir.join("mesh.vtu"))?
                 .file(&dir.join("geometry.json"))
         });
+        tools::verify_inputs(&inputs, &mesh_dir, "mesh", &[mesh_dir.join("mesh.vtu")]);
+        tools::verify_inputs(&inputs, &dir, "geometry", &[dir.join("geometry.json")]);
         let what = format!("extract {} {name}", case.name);
+        let _lock = tools::lock_folder(&extract_dir, &what);
         if tools::up_to_date(&what, &extract_dir, &inputs, args.force) {
             continue;
         }

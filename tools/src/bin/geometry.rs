@@ -27,12 +27,9 @@ fn main() {
     let inputs = tools::stage_inputs("geometry", |i| {
         i.case_tables(&args.case, &["name", "geometry"])
     });
-    if tools::up_to_date(
-        &format!("geometry {}", case.name),
-        &dir,
-        &inputs,
-        args.force,
-    ) {
+    let what = format!("geometry {}", case.name);
+    let _lock = tools::lock_folder(&dir, &what);
+    if tools::up_to_date(&what, &dir, &inputs, args.force) {
         return;
     }
     let model = geometry::model(&case);

@@ -36,7 +36,14 @@ fn main() {
             .file(&dir.join("geometry.brep"))?
             .file(&dir.join("geometry.json"))
     });
+    tools::verify_inputs(
+        &inputs,
+        &dir,
+        "geometry",
+        &["geometry.brep", "geometry.json"].map(|f| dir.join(f)),
+    );
     let what = format!("mesh {} {}", case.name, profile.name());
+    let _lock = tools::lock_folder(&mesh_dir, &what);
     if tools::up_to_date(&what, &mesh_dir, &inputs, args.force) {
         return;
     }

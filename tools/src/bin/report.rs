@@ -72,6 +72,7 @@ fn main() {
         Ok(i)
     });
     let what = format!("report {}", args.profile);
+    let _lock = tools::lock_folder(&dir, &what);
     if tools::up_to_date(&what, &dir, &inputs, args.force) {
         return;
     }

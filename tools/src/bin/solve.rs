@@ -48,7 +48,12 @@ fn main() {
             out_dir: mesh_dir.join(name),
         };
         let inputs = solve_inputs(&args.case, &case, name, &paths);
+        let mesh_files = ["mesh.vtu", "boundary.vtu"].map(|f| paths.mesh_dir.join(f));
+        tools::verify_inputs(&inputs, &paths.mesh_dir, "mesh", &mesh_files);
+        let sidecar = [paths.geometry_dir.join("geometry.json")];
+        tools::verify_inputs(&inputs, &paths.geometry_dir, "geometry", &sidecar);
         let what = format!("solve {} {name}", case.name);
+        let _lock = tools::lock_folder(&paths.out_dir, &what);
         // A restart is asked for explicitly: it resumes whatever the stamp says.
         if tools::up_to_date(&what, &paths.out_dir, &inputs, args.force || args.restart) {
             continue;

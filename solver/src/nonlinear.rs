@@ -164,8 +164,12 @@ impl Nonlinear {
                 .iter()
                 .map(|h| format!("{:.2e}", h.residual))
                 .collect();
+            let message = match trail.is_empty() {
+                true => why,
+                false => format!("{why} (residuals {})", trail.join(", ")),
+            };
             Err(Diverged {
-                message: format!("{why} (residuals {})", trail.join(", ")),
+                message,
                 history: history.to_vec(),
             })
         };

@@ -81,6 +81,9 @@ impl Recorder {
         for ck in checkpoints_newest_first(&dir) {
             match self.resume_from(&ck, n_dofs, n_velocity, flexible) {
                 Ok(state) => {
+                    for why in &refused {
+                        eprintln!("warning: {why}; passed over for an earlier one");
+                    }
                     if !self.quiet {
                         println!(
                             "restart from {} (step {}, t = {} s)",
@@ -91,15 +94,13 @@ impl Recorder {
                     }
                     return Ok(state);
                 }
-                Err(why) => {
-                    eprintln!("warning: {why}; trying the checkpoint before it");
-                    refused.push(why);
-                }
+                Err(why) => refused.push(why),
             }
         }
         Err(SolveError::Input(match refused.first() {
             Some(why) => format!(
-                "--restart: no usable checkpoint in {}: {why}",
+                "--restart: no usable checkpoint of the {} in {}; the latest: {why}",
+                refused.len(),
                 dir.display()
             ),
             None => format!("--restart: no checkpoint in {}", dir.display()),
@@ -195,14 +196,14 @@ impl Recorder {
             let file = format!("step_{step:06}.vtu");
             self.write_fields(system, state, &file)?;
             self.pvd.push((state.time, format!("fields/{file}")));
-            write_pvd(&self.out.join("flow.pvd"), &self.pvd)
-                .map_err(|e| SolveError::Output(e.to_string()))?;
+            let pvd = self.out.join("flow.pvd");
+            write_pvd(&pvd, &self.pvd).map_err(|e| written(&pvd, e))?;
         }
         // The logs first: a kill between the two leaves the previous checkpoint the latest.
         self.write_logs()?;
         if self.is_checkpoint(step) {
-            write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), step), state)
-                .map_err(|e| SolveError::Output(e.to_string()))?;
+            let ck = checkpoint_path(&self.checkpoints_dir(), step);
+            write_checkpoint(&ck, state).map_err(|e| written(&ck, e))?;
         }
         Ok(())
     }
@@ -227,8 +228,8 @@ impl Recorder {
         let saved = self
             .write_fields(system, state, &file)
             .and_then(|_| {
-                write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), state.step), state)
-                    .map_err(|e| SolveError::Output(e.to_string()))
+                let ck = checkpoint_path(&self.checkpoints_dir(), state.step);
+                write_checkpoint(&ck, state).map_err(|e| written(&ck, e))
             })
             .and_then(|_| self.write_logs());
         if let Err(e) = saved {
@@ -258,11 +259,11 @@ impl Recorder {
     fn write_logs(&self) -> Result<(), SolveError> {
         let log = self.out.join("log.parquet");
         pipeline::table::write_parquet(&log, &mut step_table(&self.steps))
-            .map_err(|e| SolveError::Output(e.to_string()))?;
+            .map_err(|e| written(&log, e))?;
         // The residual history of a restarted run starts at the restart.
         let iterations = self.out.join("iterations.parquet");
         pipeline::table::write_parquet(&iterations, &mut iteration_table(&self.iterations))
-            .map_err(|e| SolveError::Output(e.to_string()))
+            .map_err(|e| written(&iterations, e))
     }
 
     /// The step's line: iterations, residuals, flows, the wall's geometry, times, and the
@@ -304,6 +305,11 @@ impl Recorder {
             record.solve_seconds
         )
     }
+}
+
+/// A file that could not be written, named.
+fn written(path: &Path, e: std::io::Error) -> SolveError {
+    SolveError::Output(format!("{}: {e}", path.display()))
 }
 
 /// The checkpoints in `dir`, the latest first.

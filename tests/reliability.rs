@@ -6,7 +6,7 @@
 //!   factors and on the split preconditioner and for a rigid wall on the block preconditioner;
 //! - a checkpoint cut short is passed over, named, for the one before; one of another mesh is
 //!   refused;
-//! - a second writer of a folder stops naming the first, and takes over once it is gone;
+//! - a second writer of a folder (solve, extract, mesh) stops naming the first, and takes over once it is gone;
 //! - inputs that are not what their producer wrote (a truncated geometry or mesh) are refused
 //!   in one line, fast;
 //! - a full disk (injected, and a real small tmpfs where the machine lets the test mount one), a
@@ -30,6 +30,7 @@ use std::time::{Duration, Instant};
 const GEOMETRY: &str = env!("CARGO_BIN_EXE_geometry");
 const MESH: &str = env!("CARGO_BIN_EXE_mesh");
 const SOLVE: &str = env!("CARGO_BIN_EXE_solve");
+const EXTRACT: &str = env!("CARGO_BIN_EXE_extract");
 
 const STEPS: usize = 10;
 const CHECKPOINT_EVERY: usize = 4;
@@ -320,7 +321,7 @@ fn a_killed_rigid_run_resumes_bit_for_bit_and_passes_over_a_bad_checkpoint() {
     );
 }
 
-/// A second `solve` or `mesh` of the same folder stops naming the first; once the first is
+/// A second `solve`, `extract` or `mesh` of the same folder stops naming the first; once the first is
 /// killed, the folder is taken over and its temporary files are swept.
 #[test]
 fn one_writer_per_folder() {
@@ -335,6 +336,13 @@ fn one_writer_per_folder() {
     let third = study.stage(SOLVE, &["wave"]);
     assert_eq!(third.status, 0, "{}{}", third.stdout, third.stderr);
     assert_eq!(log_rows(&study.sim("wave")).len(), STEPS);
+    let first = study.start_until(EXTRACT, &["wave"], Some("hold:openings.parquet"), "fault:");
+    let pid = first.id();
+    let holder = format!("in use by extract tube wave (pid {pid})");
+    one_line_error(&study.stage(EXTRACT, &["wave"]), &[&holder]);
+    kill(first);
+    let again = study.stage(EXTRACT, &["wave"]);
+    assert_eq!(again.status, 0, "{}{}", again.stdout, again.stderr);
 
     let first = study.start_until(MESH, &["--force"], Some("hold:mesh.vtu"), "fault:");
     let pid = first.id();
@@ -450,7 +458,11 @@ fn a_full_disk_or_a_folder_that_cannot_be_written_stops_in_one_line() {
         case: study.case.clone(),
         out: copy,
     };
-    one_line_error(&small.stage(SOLVE, &["wave"]), &["No space left on device"]);
+    // The OS's message, as the injected fault gives it (not vtkio's rendering of it).
+    one_line_error(
+        &small.stage(SOLVE, &["wave"]),
+        &["No space left on device (os error 28)"],
+    );
     assert_left_whole(&small.sim("wave"));
     // Room made, the run resumes to the end; read-only, the stage refuses in one line and
     // leaves the folder as it was.

@@ -131,8 +131,15 @@ impl Grid {
             source: e,
         };
         crate::atomic::write_with(path, |w| {
-            vtk.write_xml(w)
-                .map_err(|e| std::io::Error::other(e.to_string()))
+            let mut w = KeepError {
+                inner: w,
+                error: None,
+            };
+            vtk.write_xml(&mut w).map_err(|e| {
+                w.error
+                    .take()
+                    .unwrap_or_else(|| std::io::Error::other(e.to_string()))
+            })
         })
         .map_err(err)
     }
@@ -330,6 +337,34 @@ impl TaggedMesh {
     pub fn write(&self, volume: &Path, boundary: &Path) -> Result<(), VtuError> {
         self.volume_grid().write(volume)?;
         self.boundary_grid().write(boundary)
+    }
+}
+
+/// A writer that passes writes through and keeps the first I/O error: vtkio reports one only
+/// as text, and a full disk should read as one.
+struct KeepError<'a> {
+    inner: &'a mut dyn std::io::Write,
+    error: Option<std::io::Error>,
+}
+
+impl std::io::Write for KeepError<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.inner.write(buf).inspect_err(|e| self.keep(e))
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush().inspect_err(|e| self.keep(e))
+    }
+}
+
+impl KeepError<'_> {
+    fn keep(&mut self, e: &std::io::Error) {
+        if self.error.is_none() {
+            self.error = Some(match e.raw_os_error() {
+                Some(code) => std::io::Error::from_raw_os_error(code),
+                None => std::io::Error::new(e.kind(), e.to_string()),
+            });
+        }
     }
 }
 

@@ -91,8 +91,11 @@ fn refused(stage: &common::Stage, sim_dir: &Path, expected: &[&str]) {
                 .collect()
         })
         .unwrap_or_default();
+    // The folder lock beside `extract/` names its last holder; it is not an output.
     assert!(
-        !left.iter().any(|n| n.contains("extract")),
+        !left
+            .iter()
+            .any(|n| n.contains("extract") && !n.ends_with(".lock")),
         "no output after a failure: {left:?}"
     );
 }
@@ -137,8 +140,21 @@ fn extract_stage_outputs_read_back_and_bad_input_is_refused() {
     let text = std::fs::read_to_string(&sidecar).unwrap();
     std::fs::write(&sidecar, text.replace("\"mid\"", "\"middle\"")).unwrap();
     let s = extract(&case, &dir);
+    refused(
+        &s,
+        &sim_dir,
+        &["geometry.json", "not the file the geometry stage wrote"],
+    );
+    // As if the geometry stage had written it: the extraction's own check of the sidecar.
+    let stamp_as_written = || {
+        let outputs = [sidecar.clone()];
+        pipeline::stamp::record(&dir, &pipeline::stamp::Inputs::new("geometry"), &outputs).unwrap()
+    };
+    stamp_as_written();
+    let s = extract(&case, &dir);
     refused(&s, &sim_dir, &["geometry.json", "'mid'"]);
     std::fs::write(&sidecar, text).unwrap();
+    stamp_as_written();
 
     // An unknown simulation.
     let s = run(env!("CARGO_BIN_EXE_extract"), &[c, "nope", "--out", d]);

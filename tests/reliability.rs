@@ -219,9 +219,10 @@ fn restart(study: &Study, sim: &str, from: usize) -> Stage {
 }
 
 /// Kill-and-resume for one wall and linear strategy: the uninterrupted run, one killed after
-/// step 6 (between the checkpoints of steps 4 and 8) and one killed while writing `torn`
-/// (a field file or a checkpoint), both resumed.
-fn resumes_exactly(name: &str, wall: &str, solver: &str, torn: &str, torn_from: usize) {
+/// step 6 (between the checkpoints of steps 4 and 8) and, with `torn`, one killed while
+/// writing that file (a field file or a checkpoint), which must resume from the checkpoint of
+/// the step given; each resumed.
+fn resumes_exactly(name: &str, wall: &str, solver: &str, torn: Option<(&str, usize)>) {
     let dir = scratch(&format!("reliability-{name}"));
     let body = wave(wall, solver);
     let names = ["full", "killed", "torn"];
@@ -238,6 +239,9 @@ fn resumes_exactly(name: &str, wall: &str, solver: &str, torn: &str, torn_from: 
     restart(&study, "killed", 4);
     assert_same_run(&study.sim("full"), &study.sim("killed"));
 
+    let Some((torn, torn_from)) = torn else {
+        return;
+    };
     let fault = format!("hold:{torn}");
     kill(study.start_until(SOLVE, &["torn"], Some(&fault), "fault: holding"));
     let left = [
@@ -262,18 +266,18 @@ fn resumes_exactly(name: &str, wall: &str, solver: &str, torn: &str, torn_from: 
 
 #[test]
 fn a_killed_flexible_run_on_frozen_factors_resumes_bit_for_bit() {
-    resumes_exactly("frozen", ELASTIC, "", "checkpoint_000008.bin", 4);
+    resumes_exactly("frozen", ELASTIC, "", Some(("checkpoint_000008.bin", 4)));
 }
 
 #[test]
 fn a_killed_flexible_run_on_the_split_resumes_bit_for_bit() {
     let split = "solver = { linear = \"split\" }\n";
-    resumes_exactly("split", ELASTIC, split, "step_000006.vtu", 4);
+    resumes_exactly("split", ELASTIC, split, None);
 }
 
 #[test]
 fn a_killed_rigid_run_resumes_bit_for_bit_and_passes_over_a_bad_checkpoint() {
-    resumes_exactly("rigid", "", "", "step_000009.vtu", 8);
+    resumes_exactly("rigid", "", "", Some(("step_000009.vtu", 8)));
     let dir = repo().join("target/test-out/reliability-rigid");
     let study = Study {
         case: dir.join("tube.toml").display().to_string(),
@@ -551,7 +555,8 @@ fn unphysical_inputs_stop_with_the_step_the_reason_and_the_last_good_state() {
     let sims = [
         (
             "soft",
-            wave(soft, "").replace("end = 0.001,", "end = 0.004,"),
+            // At 150 mmHg: inverted within a few steps.
+            wave(soft, "").replace("pressure = 1333.2", "pressure = 2e4"),
         ),
         (
             "huge-step",

@@ -4,6 +4,9 @@
 //! velocity at mid-length and the mean wall shear stress over the middle third within 2% (of
 //! their peaks) of the Bessel-function solution over the second period.
 //!
+//! The same run, every step written, goes through the extraction stage: its WSS history
+//! against the analytic one (`womersley_wall_shear_stress_history_through_the_extraction`).
+//!
 //! The run starts from the analytic state at t = 0 rather than from rest: the slowest viscous
 //! mode decays as exp(−j₀₁² ν t/R²), whose time constant is α²/(j₀₁² ω) ≈ 0.44 periods at
 //! α = 4, so a start from rest would still be off by about 10% at the start of the second period.
@@ -11,24 +14,29 @@
 mod common;
 
 use analytic::womersley::Womersley;
-use common::{build_tube, coarse_paths, evaluate_at};
+use common::{build_tube, coarse_paths, evaluate_at, repo, validation_rows};
+use pipeline::case::Case;
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
 use pipeline::signal::TimeSignal;
 use solver::run::Run;
 use solver::state::State;
 use std::f64::consts::PI;
 use std::fmt::Write;
+use std::path::PathBuf;
 use std::sync::OnceLock;
 
 /// Element size on the lumen, × D.
 const LUMEN_SIZE: f64 = 0.05;
 
-/// Worst errors over the second period (centreline velocity, mean WSS) and their peaks.
+/// Worst errors over the second period (centreline velocity, mean WSS) and their peaks, and
+/// where the run's case and fields are.
 struct Errors {
     velocity: f64,
     shear: f64,
     peak_velocity: f64,
     peak_shear: f64,
+    case: Case,
+    dir: PathBuf,
 }
 
 #[test]
@@ -85,7 +93,7 @@ fn run_womersley() -> Errors {
          [mesh]\nlumen_size = {LUMEN_SIZE}\n\
          [fluid]\ndensity = {rho}\nviscosity = {mu}\n\
          [simulation.womersley]\ntime = {{ dt = {dt:e}, end = {:e} }}\n\
-         output = {{ every = 1000, checkpoint_every = 0 }}\n\
+         output = {{ every = 1, checkpoint_every = 0 }}\n\
          solver = {{ linear = \"frozen-lu\", nonlinear_tolerance = 1e-5 }}\n\
          boundary.inlet = {{ {flow} }}\nboundary.outlet = {{ {flow} }}\n",
         2.0 * r,
@@ -94,6 +102,7 @@ fn run_womersley() -> Errors {
     let (case, dir, mesh, sidecar) = build_tube("womersley", &text);
     std::fs::write(dir.join("pulse.txt"), waveform).unwrap();
     let paths = coarse_paths(&dir, "womersley");
+    let _ = std::fs::remove_dir_all(&paths.out_dir);
     let mut run = Run::new(&case, "womersley", &mesh, &sidecar, &paths).unwrap();
     run.quiet = std::env::var_os("WOMERSLEY_VERBOSE").is_none();
     let exact = {
@@ -138,6 +147,8 @@ fn run_womersley() -> Errors {
         shear: worst_tau,
         peak_velocity: peak_u,
         peak_shear: peak_tau,
+        case: case.clone(),
+        dir,
     }
 }
 
@@ -187,4 +198,69 @@ fn run_sampled(
     };
     run.run_observed(false, &mut observe).unwrap();
     (worst_u, worst_tau, peak_u, peak_tau)
+}
+
+/// Womersley flow at α = 4 (four harmonics, 50 steps per period, from the analytic state: the
+/// run above), every step written and extracted: the mean axial WSS over
+/// the middle third against the analytic history over the second period, within 3% of its
+/// peak.
+///
+/// On the tube refined at its lumen (`mesh.lumen_size` 0.05 D, 1 mm, against 3 mm inside):
+/// without it the error was 8.20% with either recovery, the P2 gradient's across the fourth
+/// harmonic's Stokes layer (√2 R/α₄ ≈ 0.18 R against h ≈ 0.3 R), which no recovery can change.
+#[test]
+fn womersley_wall_shear_stress_history_through_the_extraction() {
+    use extract::surface::Recovery;
+    use extract::{extract_simulation, ExtractPaths, Options};
+
+    let e = simulate();
+    let (case, dir) = (&e.case, &e.dir);
+    for recovery in [Recovery::NodalAverage, Recovery::Projection] {
+        let p = ExtractPaths {
+            case_file_dir: dir.clone(),
+            geometry_dir: dir.clone(),
+            mesh_dir: dir.join("coarse"),
+            sim_dir: dir.join("coarse").join("womersley"),
+        };
+        let summary = extract_simulation(
+            case,
+            "womersley",
+            &p,
+            &Options {
+                quiet: true,
+                recovery,
+            },
+        )
+        .unwrap();
+        for (quantity, measured, analytic, error) in validation_rows(&p.sim_dir) {
+            println!(
+                "{recovery:?} ({} steps in the last cycle): {quantity}: {measured:.5e} against {analytic:.5e} ({:.3}%)",
+                summary.cycle_steps,
+                100.0 * error
+            );
+            if quantity == "wss_history_worst_error" && recovery == Recovery::Projection {
+                assert!(
+                    error < 0.03,
+                    "WSS history off by {:.2}% of its peak",
+                    100.0 * error
+                );
+            }
+        }
+        if recovery == Recovery::Projection {
+            // What a user's Python reads: every table with its documented columns, the
+            // Womersley history among them, and the surface VTUs.
+            let out = std::process::Command::new("python3")
+                .arg(repo().join("tests/python/check_extract.py"))
+                .arg(p.sim_dir.join("extract"))
+                .args([&summary.steps.to_string(), "1", "validation", "womersley"])
+                .output()
+                .expect("python3 runs");
+            assert!(
+                out.status.success(),
+                "pyarrow/meshio check failed:\n{}{}",
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
 }

@@ -62,3 +62,44 @@ pub fn evaluate_at(mesh: &TaggedMesh, dofs: &DofMap, x: &[f64], p: [f64; 3]) -> 
     }
     panic!("{p:?} is in no fluid element")
 }
+
+fn column<'a>(df: &'a polars::prelude::DataFrame, name: &str) -> &'a polars::prelude::Column {
+    df.column(name).unwrap()
+}
+
+/// The extraction's validation table of a simulation folder: (quantity, measured, analytic,
+/// relative error) per row.
+pub fn validation_rows(sim_dir: &Path) -> Vec<(String, f64, f64, f64)> {
+    let df =
+        pipeline::table::read_parquet(&sim_dir.join("extract").join("validation.parquet")).unwrap();
+    let q: Vec<String> = column(&df, "quantity")
+        .str()
+        .unwrap()
+        .into_iter()
+        .map(|v| v.unwrap().to_string())
+        .collect();
+    let floats = |name: &str| -> Vec<f64> {
+        column(&df, name)
+            .f64()
+            .unwrap()
+            .into_iter()
+            .map(|v| v.unwrap())
+            .collect()
+    };
+    let (m, a, e) = (
+        floats("measured"),
+        floats("analytic"),
+        floats("relative_error"),
+    );
+    (0..q.len())
+        .map(|k| (q[k].clone(), m[k], a[k], e[k]))
+        .collect()
+}
+
+/// The repository's root.
+pub fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}

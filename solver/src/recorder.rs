@@ -5,7 +5,7 @@
 use crate::error::SolveError;
 use crate::nonlinear::Diverged;
 use crate::output::{
-    checkpoint_path, iteration_table, latest_checkpoint, read_checkpoint, read_step_table,
+    checkpoint_path, iteration_table, read_checkpoint, read_iteration_table, read_step_table,
     step_table, write_checkpoint, FieldWriter,
 };
 use crate::state::{IterationRecord, State, StepRecord};
@@ -67,7 +67,9 @@ impl Recorder {
         step.is_multiple_of(self.output.every) || step == self.n_steps
     }
 
-    /// The state of the latest checkpoint, with the log rows up to it.
+    /// The state of the latest readable checkpoint, with the log rows and residual history up
+    /// to it. One that cannot be read (cut short by a kill, of another mesh) is named and
+    /// passed over for the one before.
     pub fn restart(
         &mut self,
         n_dofs: usize,
@@ -75,33 +77,78 @@ impl Recorder {
         flexible: bool,
     ) -> Result<State, SolveError> {
         let dir = self.checkpoints_dir();
-        let ck = latest_checkpoint(&dir).ok_or_else(|| {
-            SolveError::Input(format!("--restart: no checkpoint in {}", dir.display()))
-        })?;
-        let state =
-            read_checkpoint(&ck, n_dofs, n_velocity, flexible).map_err(SolveError::Input)?;
+        let mut refused = Vec::new();
+        for ck in checkpoints_newest_first(&dir) {
+            match self.resume_from(&ck, n_dofs, n_velocity, flexible) {
+                Ok(state) => {
+                    for why in &refused {
+                        eprintln!("warning: {why}; passed over for an earlier one");
+                    }
+                    if !self.quiet {
+                        println!(
+                            "restart from {} (step {}, t = {} s)",
+                            ck.display(),
+                            state.step,
+                            state.time
+                        );
+                    }
+                    return Ok(state);
+                }
+                Err(why) => refused.push(why),
+            }
+        }
+        Err(SolveError::Input(match refused.first() {
+            Some(why) => format!(
+                "--restart: no usable checkpoint of the {} in {}; the latest: {why}",
+                refused.len(),
+                dir.display()
+            ),
+            None => format!("--restart: no checkpoint in {}", dir.display()),
+        }))
+    }
+
+    /// The state of checkpoint `ck` and the logs' rows up to its step.
+    fn resume_from(
+        &mut self,
+        ck: &Path,
+        n_dofs: usize,
+        n_velocity: usize,
+        flexible: bool,
+    ) -> Result<State, String> {
+        let state = read_checkpoint(ck, n_dofs, n_velocity, flexible)?;
         let dt = self.dt;
         if (state.time - state.step as f64 * dt).abs() > 1e-9 * dt.max(1e-300) {
-            return Err(SolveError::Input(format!(
+            return Err(format!(
                 "{}: step {} at t = {} s does not fall on this case's steps of {dt} s",
                 ck.display(),
                 state.step,
                 state.time
-            )));
+            ));
         }
         let log = self.out.join("log.parquet");
-        if log.exists() {
-            self.steps = read_step_table(&log).map_err(SolveError::Input)?;
-            self.steps.retain(|r| r.step <= state.step);
-        }
-        if !self.quiet {
-            println!(
-                "restart from {} (step {}, t = {} s)",
+        let mut steps = match log.exists() {
+            true => read_step_table(&log)?,
+            false => Vec::new(),
+        };
+        steps.retain(|r| r.step <= state.step);
+        // The logs are written before the checkpoint: rows missing up to it mean the log is
+        // not this checkpoint's.
+        if steps.len() != state.step {
+            return Err(format!(
+                "{}: {} holds {} of the {} steps before this checkpoint",
                 ck.display(),
-                state.step,
-                state.time
-            );
+                log.display(),
+                steps.len(),
+                state.step
+            ));
         }
+        let history = self.out.join("iterations.parquet");
+        let mut iterations = match history.exists() {
+            true => read_iteration_table(&history)?,
+            false => Vec::new(),
+        };
+        iterations.retain(|r| r.step <= state.step);
+        (self.steps, self.iterations) = (steps, iterations);
         Ok(state)
     }
 
@@ -149,15 +196,22 @@ impl Recorder {
             let file = format!("step_{step:06}.vtu");
             self.write_fields(system, state, &file)?;
             self.pvd.push((state.time, format!("fields/{file}")));
-            write_pvd(&self.out.join("flow.pvd"), &self.pvd)
-                .map_err(|e| SolveError::Output(e.to_string()))?;
+            let pvd = self.out.join("flow.pvd");
+            write_pvd(&pvd, &self.pvd).map_err(|e| written(&pvd, e))?;
         }
+        // The logs first: a kill between the two leaves the previous checkpoint the latest.
+        self.write_logs()?;
+        if self.is_checkpoint(step) {
+            let ck = checkpoint_path(&self.checkpoints_dir(), step);
+            write_checkpoint(&ck, state).map_err(|e| written(&ck, e))?;
+        }
+        Ok(())
+    }
+
+    /// Whether a checkpoint is written after `step`.
+    pub fn is_checkpoint(&self, step: usize) -> bool {
         let every = self.output.checkpoint_every;
-        if every > 0 && step.is_multiple_of(every) {
-            write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), step), state)
-                .map_err(|e| SolveError::Output(e.to_string()))?;
-        }
-        self.write_logs()
+        every > 0 && step.is_multiple_of(every)
     }
 
     /// Save the last good state `state` (fields, checkpoint, logs with the failed step's
@@ -174,8 +228,8 @@ impl Recorder {
         let saved = self
             .write_fields(system, state, &file)
             .and_then(|_| {
-                write_checkpoint(&checkpoint_path(&self.checkpoints_dir(), state.step), state)
-                    .map_err(|e| SolveError::Output(e.to_string()))
+                let ck = checkpoint_path(&self.checkpoints_dir(), state.step);
+                write_checkpoint(&ck, state).map_err(|e| written(&ck, e))
             })
             .and_then(|_| self.write_logs());
         if let Err(e) = saved {
@@ -205,11 +259,11 @@ impl Recorder {
     fn write_logs(&self) -> Result<(), SolveError> {
         let log = self.out.join("log.parquet");
         pipeline::table::write_parquet(&log, &mut step_table(&self.steps))
-            .map_err(|e| SolveError::Output(e.to_string()))?;
+            .map_err(|e| written(&log, e))?;
         // The residual history of a restarted run starts at the restart.
         let iterations = self.out.join("iterations.parquet");
         pipeline::table::write_parquet(&iterations, &mut iteration_table(&self.iterations))
-            .map_err(|e| SolveError::Output(e.to_string()))
+            .map_err(|e| written(&iterations, e))
     }
 
     /// The step's line: iterations, residuals, flows, the wall's geometry, times, and the
@@ -251,4 +305,26 @@ impl Recorder {
             record.solve_seconds
         )
     }
+}
+
+/// A file that could not be written, named.
+fn written(path: &Path, e: std::io::Error) -> SolveError {
+    SolveError::Output(format!("{}: {e}", path.display()))
+}
+
+/// The checkpoints in `dir`, the latest first.
+fn checkpoints_newest_first(dir: &Path) -> Vec<PathBuf> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("checkpoint_") && n.ends_with(".bin"))
+        })
+        .collect();
+    found.sort();
+    found.reverse();
+    found
 }

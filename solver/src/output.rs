@@ -370,10 +370,11 @@ pub fn parse_checkpoint(
     })
 }
 
-/// The latest checkpoint in `dir`, if any.
-pub fn latest_checkpoint(dir: &Path) -> Option<PathBuf> {
+/// The checkpoints in `dir` ([`checkpoint_path`]'s names), the latest first.
+pub fn checkpoints_newest_first(dir: &Path) -> Vec<PathBuf> {
     let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-        .ok()?
+        .into_iter()
+        .flatten()
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.file_name()
@@ -382,7 +383,8 @@ pub fn latest_checkpoint(dir: &Path) -> Option<PathBuf> {
         })
         .collect();
     found.sort();
-    found.pop()
+    found.reverse();
+    found
 }
 
 #[cfg(test)]

@@ -5,8 +5,8 @@
 use crate::error::SolveError;
 use crate::nonlinear::Diverged;
 use crate::output::{
-    checkpoint_path, iteration_table, read_checkpoint, read_iteration_table, read_step_table,
-    step_table, write_checkpoint, FieldWriter,
+    checkpoint_path, checkpoints_newest_first, iteration_table, read_checkpoint,
+    read_iteration_table, read_step_table, step_table, write_checkpoint, FieldWriter,
 };
 use crate::state::{IterationRecord, State, StepRecord};
 use crate::system::FlowSystem;
@@ -310,21 +310,4 @@ impl Recorder {
 /// A file that could not be written, named.
 fn written(path: &Path, e: std::io::Error) -> SolveError {
     SolveError::Output(format!("{}: {e}", path.display()))
-}
-
-/// The checkpoints in `dir`, the latest first.
-fn checkpoints_newest_first(dir: &Path) -> Vec<PathBuf> {
-    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-        .into_iter()
-        .flatten()
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("checkpoint_") && n.ends_with(".bin"))
-        })
-        .collect();
-    found.sort();
-    found.reverse();
-    found
 }

@@ -1,9 +1,13 @@
-//! Reading a VTU file without trusting it: a small XML scanner for what VTK files are made of
-//! (elements, attributes, text, comments, the `<?xml?>` declaration) and a decoder for inline
-//! `ascii` and uncompressed `binary` (base64) data arrays, the formats [`super::Grid::write`]
-//! and VTK write. vtkio's reader panics on malformed arrays and sizes its buffers from the
-//! file's header, so the readers do not use it. Every error is one line; text taken from the
-//! file is quoted with `{:?}` so that a newline in it cannot break the line.
+//! Reading a VTU file without trusting it: the XML is read with quick-xml's event reader into a
+//! small element tree (nesting bounded by [`MAX_DEPTH`]; only the predefined entities and
+//! character references are expanded, a DOCTYPE is refused), and inline `ascii` and
+//! uncompressed `binary` data arrays, the formats [`super::Grid::write`] and VTK write, are
+//! decoded here, the base64 by the `base64` crate. vtkio's reader panics on malformed arrays and
+//! sizes its buffers from the file's header, so the readers do not use it: here the values are
+//! as many as the text holds, and the caller checks counts against the file size. Every error
+//! is one line; text taken from the file is quoted with `{:?}` (or, inside quick-xml's and
+//! base64's messages, has its line breaks replaced) so that a newline in it cannot break the
+//! line.
 
 /// Deeper than any VTU file (VTKFile, UnstructuredGrid, Piece, CellData, DataArray): a bound on
 /// the scanner's stack that a file of nested tags cannot exhaust.
@@ -11,30 +15,27 @@ const MAX_DEPTH: usize = 16;
 
 /// An XML element: name, attributes (values unescaped), text, children.
 #[derive(Debug, Default)]
-pub(super) struct Element<'a> {
-    pub name: &'a str,
-    pub attributes: Vec<(&'a str, String)>,
+pub(super) struct Element {
+    pub name: String,
+    pub attributes: Vec<(String, String)>,
     pub text: String,
-    pub children: Vec<Element<'a>>,
+    pub children: Vec<Element>,
 }
 
-impl<'a> Element<'a> {
+impl Element {
     pub fn attribute(&self, name: &str) -> Option<&str> {
         self.attributes
             .iter()
-            .find(|(n, _)| *n == name)
+            .find(|(n, _)| n == name)
             .map(|(_, v)| v.as_str())
     }
 
-    pub fn children_named<'s>(
-        &'s self,
-        name: &'s str,
-    ) -> impl Iterator<Item = &'s Element<'a>> + 's {
+    pub fn children_named<'s>(&'s self, name: &'s str) -> impl Iterator<Item = &'s Element> + 's {
         self.children.iter().filter(move |c| c.name == name)
     }
 
     /// The one child `name`; an error if there is none or more than one.
-    pub fn only_child<'s>(&'s self, name: &'s str) -> Result<&'s Element<'a>, String> {
+    pub fn only_child<'s>(&'s self, name: &'s str) -> Result<&'s Element, String> {
         let mut found = self.children_named(name);
         match (found.next(), found.next()) {
             (Some(c), None) => Ok(c),
@@ -48,76 +49,114 @@ impl<'a> Element<'a> {
     }
 }
 
-/// The root element of XML text.
-pub(super) fn xml(text: &str) -> Result<Element<'_>, String> {
+/// A quick-xml error as one line: its messages may quote the file, newlines included.
+fn one_line(e: impl std::fmt::Display) -> String {
+    e.to_string()
+        .chars()
+        .map(|c| match c {
+            '\n' | '\r' | '\t' => ' ',
+            c if c.is_control() => '\u{fffd}',
+            c => c,
+        })
+        .collect()
+}
+
+/// The root element of XML text, built from quick-xml's events. Only the five predefined
+/// entities and character references are expanded; a DOCTYPE, which could declare others, is
+/// refused.
+pub(super) fn xml(text: &str) -> Result<Element, String> {
+    use quick_xml::events::{BytesStart, Event};
+    let mut reader = quick_xml::Reader::from_str(text);
+    // End tags are matched against the stack below, with this module's messages.
+    let config = reader.config_mut();
+    config.check_end_names = false;
+    config.allow_unmatched_ends = true;
     let mut stack: Vec<Element> = Vec::new();
     let mut root: Option<Element> = None;
-    let mut rest = text;
-    let offset = |rest: &str| text.len() - rest.len();
-    while !rest.is_empty() {
-        if let Some(r) = rest.strip_prefix("<?") {
-            let end = r
-                .find("?>")
-                .ok_or_else(|| format!("byte {}: unterminated <?", offset(rest)))?;
-            rest = &r[end + 2..];
-        } else if let Some(r) = rest.strip_prefix("<!--") {
-            let end = r
-                .find("-->")
-                .ok_or_else(|| format!("byte {}: unterminated comment", offset(rest)))?;
-            rest = &r[end + 3..];
-        } else if rest.starts_with("<!") {
+    let open = |start: &BytesStart, at: u64| -> Result<Element, String> {
+        let name = start.name();
+        let name = name.as_ref();
+        if name.contains(['<', '=', '"', '\'']) {
             return Err(format!(
-                "byte {}: expected an element, found a DTD or CDATA section",
-                offset(rest)
+                "byte {at}: expected an element name, found {name:?}"
             ));
-        } else if let Some(r) = rest.strip_prefix("</") {
-            let end = r
-                .find('>')
-                .ok_or_else(|| format!("byte {}: unterminated closing tag", offset(rest)))?;
-            let name = r[..end].trim();
-            let Some(element) = stack.pop() else {
-                return Err(format!(
-                    "byte {}: closing tag </{name:?}> without an open element",
-                    offset(rest)
-                ));
-            };
-            if element.name != name {
-                return Err(format!(
-                    "byte {}: expected </{}>, found </{name:?}>",
-                    offset(rest),
-                    element.name
-                ));
-            }
-            rest = &r[end + 1..];
-            close(element, &mut stack, &mut root, offset(rest))?;
-        } else if let Some(r) = rest.strip_prefix('<') {
-            let at = offset(rest);
-            let (element, self_closing, r) = open_tag(r).map_err(|e| format!("byte {at}: {e}"))?;
-            rest = r;
-            if self_closing {
-                close(element, &mut stack, &mut root, at)?;
-            } else {
+        }
+        let mut element = Element {
+            name: name.to_string(),
+            ..Element::default()
+        };
+        for attribute in start.attributes() {
+            let attribute =
+                attribute.map_err(|e| format!("byte {at}: <{name}>: {}", one_line(e)))?;
+            let key = attribute.key.as_ref();
+            let value = quick_xml::escape::unescape(&attribute.value)
+                .map_err(|e| format!("byte {at}: <{name}>: attribute {key}: {}", one_line(e)))?;
+            element
+                .attributes
+                .push((key.to_string(), value.into_owned()));
+        }
+        Ok(element)
+    };
+    loop {
+        let at = reader.buffer_position();
+        let event = reader
+            .read_event()
+            .map_err(|e| format!("byte {}: {}", reader.error_position(), one_line(e)))?;
+        match event {
+            Event::Start(start) => {
                 if stack.len() >= MAX_DEPTH {
                     return Err(format!(
                         "byte {at}: elements nested deeper than {MAX_DEPTH}"
                     ));
                 }
-                stack.push(element);
+                stack.push(open(&start, at)?);
             }
-        } else {
-            let end = rest.find('<').unwrap_or(rest.len());
-            let chunk = &rest[..end];
-            match stack.last_mut() {
-                Some(parent) => parent.text.push_str(chunk),
-                None if chunk.trim().is_empty() => {}
-                None => {
+            Event::Empty(start) => close(open(&start, at)?, &mut stack, &mut root, at)?,
+            Event::End(end) => {
+                let name = end.name();
+                let name = name.as_ref();
+                let Some(element) = stack.pop() else {
                     return Err(format!(
-                        "byte {}: text outside the root element",
-                        offset(rest)
-                    ))
+                        "byte {at}: closing tag </{name:?}> without an open element"
+                    ));
+                };
+                if element.name != name {
+                    return Err(format!(
+                        "byte {at}: expected </{}>, found </{name:?}>",
+                        element.name
+                    ));
+                }
+                close(element, &mut stack, &mut root, at)?;
+            }
+            Event::Text(t) => match stack.last_mut() {
+                Some(parent) => parent.text.push_str(&t),
+                None if t.trim_ascii().is_empty() => {}
+                None => return Err(format!("byte {at}: text outside the root element")),
+            },
+            Event::CData(t) => match stack.last_mut() {
+                Some(parent) => parent.text.push_str(&t),
+                None => return Err(format!("byte {at}: text outside the root element")),
+            },
+            Event::GeneralRef(r) => {
+                let c = match r.resolve_char_ref() {
+                    Ok(Some(c)) => c.to_string(),
+                    Ok(None) => quick_xml::escape::resolve_predefined_entity(&r)
+                        .ok_or_else(|| format!("byte {at}: unknown entity &{:?};", &*r))?
+                        .to_string(),
+                    Err(e) => return Err(format!("byte {at}: {}", one_line(e))),
+                };
+                match stack.last_mut() {
+                    Some(parent) => parent.text.push_str(&c),
+                    None => return Err(format!("byte {at}: text outside the root element")),
                 }
             }
-            rest = &rest[end..];
+            Event::DocType(_) => {
+                return Err(format!(
+                    "byte {at}: a DOCTYPE declaration (its entities are not expanded)"
+                ))
+            }
+            Event::Comment(_) | Event::Decl(_) | Event::PI(_) => {}
+            Event::Eof => break,
         }
     }
     if let Some(open) = stack.last() {
@@ -127,11 +166,11 @@ pub(super) fn xml(text: &str) -> Result<Element<'_>, String> {
 }
 
 /// Attach a finished element to its parent, or make it the root.
-fn close<'a>(
-    element: Element<'a>,
-    stack: &mut [Element<'a>],
-    root: &mut Option<Element<'a>>,
-    at: usize,
+fn close(
+    element: Element,
+    stack: &mut [Element],
+    root: &mut Option<Element>,
+    at: u64,
 ) -> Result<(), String> {
     match stack.last_mut() {
         Some(parent) => parent.children.push(element),
@@ -139,65 +178,6 @@ fn close<'a>(
         None => return Err(format!("byte {at}: a second root element")),
     }
     Ok(())
-}
-
-/// The tag after `<`: the element, whether it closes itself, and the text after `>`.
-fn open_tag(text: &str) -> Result<(Element<'_>, bool, &str), String> {
-    let is_delimiter = |c: char| c.is_ascii_whitespace() || c == '/' || c == '>';
-    let end = text.find(is_delimiter).unwrap_or(text.len());
-    let name = &text[..end];
-    if name.is_empty() || name.contains(['<', '=', '"', '\'']) {
-        return Err(format!("expected an element name, found {name:?}"));
-    }
-    let mut element = Element {
-        name,
-        ..Element::default()
-    };
-    let mut rest = &text[end..];
-    loop {
-        rest = rest.trim_start_matches(|c: char| c.is_ascii_whitespace());
-        if let Some(r) = rest.strip_prefix("/>") {
-            return Ok((element, true, r));
-        }
-        if let Some(r) = rest.strip_prefix('>') {
-            return Ok((element, false, r));
-        }
-        let eq = rest
-            .find(['=', '>', '<'])
-            .filter(|&i| rest.as_bytes()[i] == b'=')
-            .ok_or_else(|| format!("<{name}>: expected attribute=\"value\""))?;
-        let attribute = rest[..eq].trim();
-        if attribute.is_empty() || attribute.contains(is_delimiter) {
-            return Err(format!(
-                "<{name}>: expected an attribute name, found {attribute:?}"
-            ));
-        }
-        let r = rest[eq + 1..].trim_start_matches(|c: char| c.is_ascii_whitespace());
-        let quote = r
-            .chars()
-            .next()
-            .filter(|&c| c == '"' || c == '\'')
-            .ok_or_else(|| format!("<{name}>: attribute {attribute}: expected a quoted value"))?;
-        let r = &r[1..];
-        let close = r
-            .find(quote)
-            .ok_or_else(|| format!("<{name}>: attribute {attribute}: unterminated value"))?;
-        element.attributes.push((attribute, unescape(&r[..close])));
-        rest = &r[close + 1..];
-    }
-}
-
-/// The five predefined entities; anything else is left as written.
-fn unescape(value: &str) -> String {
-    if !value.contains('&') {
-        return value.to_string();
-    }
-    value
-        .replace("&lt;", "<")
-        .replace("&gt;", ">")
-        .replace("&quot;", "\"")
-        .replace("&apos;", "'")
-        .replace("&amp;", "&")
 }
 
 /// The scalar types of VTK data arrays.
@@ -432,40 +412,18 @@ fn binary(text: &str, scalar: Scalar, encoding: Encoding) -> Result<Vec<f64>, St
         .collect())
 }
 
-/// Standard base64 (with or without `=` padding), whitespace ignored.
+/// Standard base64 (with or without `=` padding), ASCII whitespace ignored.
 fn base64(text: &str) -> Result<Vec<u8>, String> {
-    let sextet = |c: u8| -> Option<u32> {
-        Some(match c {
-            b'A'..=b'Z' => c - b'A',
-            b'a'..=b'z' => c - b'a' + 26,
-            b'0'..=b'9' => c - b'0' + 52,
-            b'+' => 62,
-            b'/' => 63,
-            _ => return None,
-        } as u32)
-    };
-    let mut out = Vec::with_capacity(text.len() / 4 * 3 + 3);
-    let (mut acc, mut bits, mut padding) = (0u32, 0u32, false);
-    for (i, c) in text.bytes().enumerate() {
-        if c.is_ascii_whitespace() {
-            continue;
-        }
-        if c == b'=' {
-            padding = true;
-            continue;
-        }
-        let v = sextet(c)
-            .filter(|_| !padding)
-            .ok_or_else(|| format!("byte {i} of its base64 text is {:?}", c as char))?;
-        acc = (acc << 6) | v;
-        bits += 6;
-        if bits >= 8 {
-            bits -= 8;
-            out.push((acc >> bits) as u8);
-            acc &= (1 << bits) - 1;
-        }
-    }
-    Ok(out)
+    use base64::engine::{DecodePaddingMode, GeneralPurpose, GeneralPurposeConfig};
+    use base64::Engine;
+    const ENGINE: GeneralPurpose = GeneralPurpose::new(
+        &base64::alphabet::STANDARD,
+        GeneralPurposeConfig::new().with_decode_padding_mode(DecodePaddingMode::Indifferent),
+    );
+    let compact: Vec<u8> = text.bytes().filter(|c| !c.is_ascii_whitespace()).collect();
+    ENGINE
+        .decode(&compact)
+        .map_err(|e| format!("its base64 text (whitespace removed): {}", one_line(e)))
 }
 
 #[cfg(test)]
@@ -477,31 +435,46 @@ mod tests {
         assert_eq!(base64("aGVsbG8=").unwrap(), b"hello");
         assert_eq!(base64("aGVs\n bG8").unwrap(), b"hello");
         assert_eq!(base64("").unwrap(), b"");
-        assert!(base64("aG=Vs").unwrap_err().contains("byte 3"));
-        assert!(base64("a*").unwrap_err().contains("'*'"));
+        for bad in ["aG=Vs", "a*", "aGVsbG8=\n=", "a"] {
+            let e = base64(bad).unwrap_err();
+            assert!(e.starts_with("its base64 text"), "{bad:?}: {e}");
+        }
     }
 
     #[test]
     fn xml_scans_elements_attributes_and_text() {
-        let root =
-            xml("<?xml version=\"1.0\"?><!-- c --><a x='1' y=\"&lt;2&gt;\"><b/>t<!-- c -->u</a>\n")
-                .unwrap();
+        let root = xml(
+            "<?xml version=\"1.0\"?><!-- c --><a x='1' y=\"&lt;2&gt;\"><b/>t<!-- c -->u&amp;&#x41;\
+             <![CDATA[<v>]]></a>\n",
+        )
+        .unwrap();
         assert_eq!(root.name, "a");
         assert_eq!(root.attribute("y"), Some("<2>"));
         assert_eq!(root.children.len(), 1);
-        assert_eq!(root.text, "tu");
+        assert_eq!(root.text, "tu&A<v>");
         for (text, expected) in [
             ("<a><b></a>", "expected </b>, found </\"a\">"),
             ("<a>", "end of file inside <a>"),
             ("<a/><b/>", "a second root element"),
-            ("<a x=1/>", "expected a quoted value"),
+            ("<a x=1/>", "<a>: "),
             ("</a>", "without an open element"),
-            ("<a><![CDATA[x]]></a>", "found a DTD or CDATA section"),
+            ("<a>x</a>y", "text outside the root element"),
+            ("<a>&foo;</a>", "unknown entity"),
+            ("<a x='&foo;'/>", "attribute x: "),
+            (
+                "<!DOCTYPE a [<!ENTITY e 'x'>]><a>&e;</a>",
+                "a DOCTYPE declaration",
+            ),
+            ("<a", "byte "),
+            ("<a><!-- x</a>", "byte "),
         ] {
             let e = xml(text).unwrap_err();
             assert!(e.contains(expected), "{text}: {e}");
+            assert!(!e.contains(['\n', '\r']), "{text}: {e}");
         }
         let deep = "<a>".repeat(MAX_DEPTH + 1);
         assert!(xml(&deep).unwrap_err().contains("nested deeper"));
+        let e = xml("<a\nx='1' x='2'/>").unwrap_err();
+        assert!(!e.contains(['\n', '\r']), "{e}");
     }
 }

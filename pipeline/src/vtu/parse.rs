@@ -76,7 +76,7 @@ pub(super) fn xml(text: &str) -> Result<Element, String> {
     let open = |start: &BytesStart, at: u64| -> Result<Element, String> {
         let name = start.name();
         let name = name.as_ref();
-        if name.contains(['<', '=', '"', '\'']) {
+        if name.is_empty() || name.contains(['<', '=', '"', '\'']) {
             return Err(format!(
                 "byte {at}: expected an element name, found {name:?}"
             ));
@@ -467,6 +467,9 @@ mod tests {
             ),
             ("<a", "byte "),
             ("<a><!-- x</a>", "byte "),
+            ("<>", "expected an element name"),
+            ("< a/>", "expected an element name"),
+            ("<a=\"1\"/>", "expected an element name"),
         ] {
             let e = xml(text).unwrap_err();
             assert!(e.contains(expected), "{text}: {e}");

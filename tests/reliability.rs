@@ -325,6 +325,32 @@ fn a_killed_rigid_run_resumes_bit_for_bit_and_passes_over_a_bad_checkpoint() {
     );
 }
 
+/// A run started from another's numbers its steps on from it: killed between its checkpoints
+/// (steps 8 and 12 of a run from step 4 to 14), it resumes to the uninterrupted run's results.
+#[test]
+fn a_run_started_from_another_resumes_bit_for_bit() {
+    let dir = scratch("reliability-started");
+    let first = "time = { dt = 1e-4, end = 0.0004 }\noutput = { checkpoint_every = 4 }\n\
+                 boundary.inlet = { pressure = 1333.2 }\n";
+    let from = "start = { from = \"first\", time = 0.0004 }\n\
+                time = { dt = 1e-4, end = 0.0014 }\n\
+                output = { every = 1, checkpoint_every = 4 }\n\
+                boundary.inlet = { pressure = 1333.2 }\n";
+    let sims = [
+        ("first", first.to_string()),
+        ("full", from.to_string()),
+        ("killed", from.to_string()),
+    ];
+    let study = Study::new(&dir, tube_case(&dir, 4e-3, &sims));
+    for sim in ["first", "full"] {
+        let r = study.stage(SOLVE, &[sim]);
+        assert_eq!(r.status, 0, "{}{}", r.stdout, r.stderr);
+    }
+    kill(study.start_until(SOLVE, &["killed"], None, "step 10/14"));
+    restart(&study, "killed", 8);
+    assert_same_run(&study.sim("full"), &study.sim("killed"));
+}
+
 /// A second `solve`, `extract` or `mesh` of the same folder stops naming the first; once the first is
 /// killed, the folder is taken over and its temporary files are swept.
 #[test]

@@ -159,23 +159,8 @@ pub fn iteration_table(rows: &[IterationRecord]) -> DataFrame {
 pub fn read_iteration_table(path: &Path) -> Result<Vec<IterationRecord>, String> {
     let df = pipeline::table::read_parquet(path)?;
     let bad = |e: PolarsError| format!("{}: not a residual history: {e}", path.display());
-    let u = |name: &str| -> Result<Vec<usize>, String> {
-        Ok(df
-            .column(name)
-            .map_err(bad)?
-            .u64()
-            .map_err(bad)?
-            .into_no_null_iter()
-            .map(|v| v as usize)
-            .collect())
-    };
-    let residual: Vec<f64> = df
-        .column(iterations::RESIDUAL)
-        .map_err(bad)?
-        .f64()
-        .map_err(bad)?
-        .into_no_null_iter()
-        .collect();
+    let u = |name: &str| counts(&df, name, &bad);
+    let residual = reals(&df, iterations::RESIDUAL, &bad)?;
     let (step, iteration, linear) = (
         u(iterations::STEP)?,
         u(iterations::ITERATION)?,
@@ -191,29 +176,43 @@ pub fn read_iteration_table(path: &Path) -> Result<Vec<IterationRecord>, String>
         .collect())
 }
 
+/// Column `name` of a table read back, as counts; `bad` words an error.
+fn counts(
+    df: &DataFrame,
+    name: &str,
+    bad: &dyn Fn(PolarsError) -> String,
+) -> Result<Vec<usize>, String> {
+    Ok(df
+        .column(name)
+        .map_err(bad)?
+        .u64()
+        .map_err(bad)?
+        .into_no_null_iter()
+        .map(|v| v as usize)
+        .collect())
+}
+
+/// Column `name` of a table read back, as reals; `bad` words an error.
+fn reals(
+    df: &DataFrame,
+    name: &str,
+    bad: &dyn Fn(PolarsError) -> String,
+) -> Result<Vec<f64>, String> {
+    Ok(df
+        .column(name)
+        .map_err(bad)?
+        .f64()
+        .map_err(bad)?
+        .into_no_null_iter()
+        .collect())
+}
+
 /// Read back a step log written by [`step_table`].
 pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
     let df = pipeline::table::read_parquet(path)?;
     let bad = |e: PolarsError| format!("{}: not a solver log: {e}", path.display());
-    let u = |name: &str| -> Result<Vec<usize>, String> {
-        Ok(df
-            .column(name)
-            .map_err(bad)?
-            .u64()
-            .map_err(bad)?
-            .into_no_null_iter()
-            .map(|v| v as usize)
-            .collect())
-    };
-    let f = |name: &str| -> Result<Vec<f64>, String> {
-        Ok(df
-            .column(name)
-            .map_err(bad)?
-            .f64()
-            .map_err(bad)?
-            .into_no_null_iter()
-            .collect())
-    };
+    let u = |name: &str| counts(&df, name, &bad);
+    let f = |name: &str| reals(&df, name, &bad);
     let (step, nl, lin, ii, ml) = (
         u(log::STEP)?,
         u(log::NONLINEAR_ITERATIONS)?,

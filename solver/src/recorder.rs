@@ -131,14 +131,14 @@ impl Recorder {
             false => Vec::new(),
         };
         steps.retain(|r| r.step <= state.step);
-        // The logs are written before the checkpoint: rows missing up to it mean the log is
-        // not this checkpoint's.
-        if steps.len() != state.step {
+        // The logs are written before the checkpoint: a log whose rows stop short of it is
+        // not this checkpoint's. (A run started from another's numbers its steps on from it.)
+        if let Some(last) = steps.last().filter(|r| r.step != state.step) {
             return Err(format!(
-                "{}: {} holds {} of the {} steps before this checkpoint",
+                "{}: {} stops at step {} before this checkpoint's {}",
                 ck.display(),
                 log.display(),
-                steps.len(),
+                last.step,
                 state.step
             ));
         }

@@ -20,6 +20,7 @@ pub mod fields;
 pub mod indices;
 pub mod locate;
 pub mod openings;
+pub mod periodicity;
 mod plan;
 pub mod sample;
 mod sampling;
@@ -33,9 +34,8 @@ pub mod wss;
 
 use fields::{output_steps, OutputStep};
 use nalgebra::Vector3;
-use pipeline::case::{Case, Signal, Simulation};
+use pipeline::case::{Case, Simulation};
 use pipeline::mesh::TaggedMesh;
-use pipeline::signal::TimeSignal;
 use pipeline::tables;
 use pipeline::vtu::Field;
 use rayon::prelude::*;
@@ -186,7 +186,8 @@ fn write_outputs(
     // Indices over the last cycle.
     let times: Vec<f64> = outputs.iter().map(|o| o.time).collect();
     let period = if sim.time.is_some() {
-        waveform_period(case, name, &paths.case_file_dir)?
+        sim.period(&paths.case_file_dir)
+            .map_err(|e| ExtractError::Other(format!("{}: {e}", paths.case_file_dir.display())))?
     } else {
         None
     };
@@ -285,28 +286,4 @@ fn write_indices(
         ]);
     }
     t.write(dir, tables::indices::FILE)
-}
-
-/// The period of the simulation's first waveform-driven condition, if any.
-fn waveform_period(
-    case: &Case,
-    name: &str,
-    case_file_dir: &Path,
-) -> Result<Option<f64>, ExtractError> {
-    let sim = &case.simulation[name];
-    for (opening, bc) in &sim.boundary {
-        let signals = [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()];
-        for signal in signals.into_iter().flatten() {
-            if let Signal::Waveform(_) = signal {
-                let field = format!("simulation.{name}.boundary.{opening}");
-                let resolved = TimeSignal::new(signal, case_file_dir, &field).map_err(|e| {
-                    ExtractError::Other(format!("{}: {e}", case_file_dir.display()))
-                })?;
-                if let TimeSignal::Waveform { waveform, .. } = resolved {
-                    return Ok(Some(waveform.period()));
-                }
-            }
-        }
-    }
-    Ok(None)
 }

@@ -13,6 +13,7 @@ pub mod case;
 pub mod gmsh;
 pub mod lock;
 pub mod mesh;
+pub mod periodicity;
 pub mod quadrature;
 pub mod sidecar;
 pub mod signal;

@@ -53,6 +53,24 @@ table! {
 }
 
 table! {
+    /// The solve stage's periodicity checks of a `time.periodic` run: at the end of each of
+    /// its cycles from the second, a row per watched quantity (the sites' axial WSS, the
+    /// inflow, a moving wall's lumen volume) comparing that cycle with the one before.
+    periodicity in "": "periodicity.parquet" {
+        CYCLE = "cycle",
+        TIME = "time",
+        QUANTITY = "quantity",
+        CHANGE = "change",
+        SCALE = "scale",
+        RELATIVE = "relative",
+    }
+    /// The row of the inflow.
+    pub const INFLOW: &str = "inflow";
+    /// The row of the lumen volume.
+    pub const LUMEN_VOLUME: &str = "lumen_volume";
+}
+
+table! {
     /// The solver's nonlinear iterations, a row per iteration of each step.
     iterations in "": "iterations.parquet" {
         STEP = "step",

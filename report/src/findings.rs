@@ -8,7 +8,8 @@ use crate::figures::{site_title, CAROTID_SITES, SECTION_A_PHASE};
 use crate::html::{escape, extremes, num, table, volume_text, RunRow};
 use crate::table::{ReportError, Table};
 use crate::{Contents, Study, StudyCase};
-use pipeline::tables::{log, openings, profiles, wss_history};
+use pipeline::periodicity::cycle_difference;
+use pipeline::tables::{log, openings, periodicity, profiles, wss_history};
 use std::fmt::Write;
 
 /// A runs-by-quantities table of one case, with the sentences drawn from it.
@@ -62,44 +63,20 @@ pub fn site_cycle(points: &[(f64, f64)]) -> Option<SiteCycle> {
     })
 }
 
-/// max_t |τ(t) − τ(t − T)| / max_t |τ(t)| over the last cycle's samples t (`points` sorted by
-/// time, covering two cycles or more; τ(t − T) interpolated linearly): how far the run is from
-/// periodic. None when the samples do not reach back a full cycle.
-pub fn cycle_difference(points: &[(f64, f64)], period: f64) -> Option<f64> {
-    let (t0, end) = (points.first()?.0, points.last()?.0);
-    let start = end - period;
-    // A step of slack: the first sample sits at t = Δt, not at the run's start.
-    let dt = points.get(1).map_or(0.0, |p| p.0 - t0);
-    if start - period < t0 - dt * (1.0 + 1e-9) {
-        return None;
+/// A periodic run's last check: the cycle it ended on, and each quantity's change from the
+/// cycle before, relative to its peak (the lumen volume's to its swing).
+struct Checked {
+    cycle: i64,
+    quantities: Vec<(String, f64)>,
+}
+
+impl Checked {
+    fn of(&self, quantity: &str) -> Option<f64> {
+        self.quantities
+            .iter()
+            .find(|q| q.0 == quantity)
+            .map(|q| q.1)
     }
-    let at = |t: f64| -> f64 {
-        let k = points
-            .partition_point(|p| p.0 < t)
-            .clamp(1, points.len() - 1);
-        let ((ta, a), (tb, b)) = (points[k - 1], points[k]);
-        if tb > ta {
-            a + (b - a) * ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
-        } else {
-            b
-        }
-    };
-    let last: Vec<(f64, f64)> = points
-        .iter()
-        .copied()
-        .filter(|p| p.0 >= start - 1e-12)
-        .collect();
-    let peak = last.iter().map(|p| p.1.abs()).fold(0.0f64, f64::max);
-    if peak <= 0.0 {
-        return None;
-    }
-    // The samples whose instant a cycle earlier was sampled.
-    let diff = last
-        .iter()
-        .filter(|p| p.0 - period >= t0 - 1e-9 * period)
-        .map(|&(t, v)| (v - at(t - period)).abs())
-        .fold(0.0f64, f64::max);
-    Some(diff / peak)
 }
 
 /// What one run contributes: its sites over the last cycle, periodicity, section A, log.
@@ -109,6 +86,8 @@ struct RunFindings {
     sites: Vec<(&'static str, SiteCycle)>,
     /// (relative difference, site) of the worst site.
     periodicity: Option<(f64, &'static str)>,
+    /// The solve stage's last periodicity check (`time.periodic`).
+    checked: Option<Checked>,
     /// (peak axial velocity [m/s], the phase t/T it was sampled at).
     section_a: Option<(f64, f64)>,
     inflow: Option<(f64, f64)>,
@@ -156,6 +135,7 @@ fn run(
         cycles: None,
         sites: Vec::new(),
         periodicity: None,
+        checked: None,
         section_a: None,
         inflow: None,
         lumen_volume: None,
@@ -207,6 +187,27 @@ fn run(
             0.0
         };
         r.cycles = t_period.map(|p| (end - first + dt) / p);
+    }
+    let ccols = [
+        periodicity::CYCLE,
+        periodicity::QUANTITY,
+        periodicity::RELATIVE,
+    ];
+    if let Some(t) = Table::read(&dir.join(periodicity::PATH), &ccols)? {
+        let (cycle, quantity, relative) = (
+            t.i64(periodicity::CYCLE)?,
+            t.str(periodicity::QUANTITY)?,
+            t.f64(periodicity::RELATIVE)?,
+        );
+        if let Some(&last) = cycle.iter().max() {
+            r.checked = Some(Checked {
+                cycle: last,
+                quantities: (0..cycle.len())
+                    .filter(|&i| cycle[i] == last)
+                    .map(|i| (quantity[i].clone(), relative[i]))
+                    .collect(),
+            });
+        }
     }
     let pcols = [
         profiles::SECTION,
@@ -322,6 +323,21 @@ fn tabulate(case: &str, runs: &[RunFindings]) -> Findings {
         },
     );
     row(
+        "cycles run (time.periodic: the solve stage's check)".into(),
+        &|r| r.checked.as_ref().map(|c| format!("{}", c.cycle)),
+    );
+    for (q, what) in [
+        (periodicity::INFLOW, "inflow, of its peak"),
+        (periodicity::LUMEN_VOLUME, "lumen volume, of its swing"),
+    ] {
+        row(format!("periodicity of the {what}"), &|r| {
+            r.checked
+                .as_ref()
+                .and_then(|c| c.of(q))
+                .map(|d| format!("{:.2}%", 100.0 * d))
+        });
+    }
+    row(
         format!("section A: peak axial velocity at t/T ≈ {SECTION_A_PHASE} [m/s]"),
         &|r| {
             r.section_a.map(|(u, phase)| {
@@ -404,6 +420,19 @@ fn sentences(runs: &[RunFindings]) -> Vec<String> {
         out.push(text);
     }
     for r in runs {
+        if let Some(c) = &r.checked {
+            let worst = c
+                .quantities
+                .iter()
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+                .map_or(String::new(), |(q, d)| {
+                    format!(", at most {:.2}% ({})", 100.0 * d, quantity_title(q))
+                });
+            out.push(format!(
+                "{}: {} cycles run; the last against the one before{worst}.",
+                r.name, c.cycle
+            ));
+        }
         match (r.periodicity, r.cycles) {
             (Some((d, s)), _) => out.push(format!(
                 "{}: its last two cycles differ by up to {:.1}% of the site's peak ({}).",
@@ -419,6 +448,14 @@ fn sentences(runs: &[RunFindings]) -> Vec<String> {
         }
     }
     out
+}
+
+/// A watched quantity's name in a sentence: a site's title, or the log's quantity.
+fn quantity_title(q: &str) -> String {
+    match CAROTID_SITES.iter().find(|&&s| s == q) {
+        Some(s) => site_title(s).to_string(),
+        None => q.replace('_', " "),
+    }
 }
 
 /// The findings section: a table and its sentences per case.
@@ -469,23 +506,5 @@ mod tests {
         // A crossing inside a step counts the part below zero: −1 → 3 is negative a quarter.
         let ramp = site_cycle(&[(0.0, -1.0), (1.0, 3.0)]).unwrap();
         assert!((ramp.negative - 0.25).abs() < 1e-12);
-    }
-
-    #[test]
-    fn a_periodic_signal_repeats_and_a_growing_one_does_not() {
-        let samples = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
-            (1..=200)
-                .map(|k| (k as f64 * 0.01, f(k as f64 * 0.01)))
-                .collect()
-        };
-        let w = std::f64::consts::TAU;
-        let periodic = samples(&|t| 1.0 + (w * t).sin());
-        assert!(cycle_difference(&periodic, 1.0).unwrap() < 1e-9);
-        // Growing by 0.2 a cycle, its last cycle's peak 2.25 (t ≈ 1.25).
-        let growing = samples(&|t| 1.0 + (w * t).sin() + 0.2 * t);
-        let d = cycle_difference(&growing, 1.0).unwrap();
-        assert!((d - 0.2 / 2.25).abs() < 0.002, "{d}");
-        // One cycle only: nothing to compare with.
-        assert_eq!(cycle_difference(&periodic[100..], 1.0), None);
     }
 }

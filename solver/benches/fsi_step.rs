@@ -167,8 +167,10 @@ fn main() {
         let text = std::fs::read_to_string(&file).unwrap();
         // Three steps of each pulsatile case, from rest.
         let text = text
+            .replace(", periodic = { tolerance = 0.01, max_cycles = 6 }", "")
             .replace("end = 1.902", "end = 0.02853")
-            .replace("start = { from = \"pulsatile-rigid\", time = 0.951 }\n", "");
+            .replace("end = 3.804", "end = 0.02853")
+            .replace("start = { from = \"pulsatile-rigid\", time = 1.902 }\n", "");
         let dir = out.join("carotid");
         for (how, text) in [
             ("frozen LU", text.clone()),

@@ -20,7 +20,7 @@ pub struct Recorder {
     out: PathBuf,
     writer: FieldWriter,
     output: OutputSettings,
-    n_steps: usize,
+    pub(crate) n_steps: usize,
     /// Δt (0 for a steady solve).
     dt: f64,
     /// The PVD series: time and file relative to `out`.

@@ -34,6 +34,20 @@ pub struct RunPaths {
     pub out_dir: PathBuf,
 }
 
+/// Whether a `time.periodic` run's last cycle repeats the one before: asked with the state at
+/// the end of each period past the case's `end`; an error stops the run.
+pub type CycleCheck<'a> = dyn FnMut(&State) -> Result<bool, String> + 'a;
+
+/// A `time.periodic` run's cycles, in steps.
+#[derive(Debug, Clone, Copy)]
+struct Cycles {
+    /// Steps in one period of the waveforms.
+    period: usize,
+    /// The last step the run may take: its start plus `max_cycles` periods.
+    last: usize,
+    max_cycles: usize,
+}
+
 /// What a finished run reports.
 pub struct Summary {
     pub state: State,
@@ -51,6 +65,7 @@ pub struct Run<'m> {
     /// Generalized-α with the case's Δt; `None` for a steady simulation.
     integrator: Option<Integrator>,
     n_steps: usize,
+    cycles: Option<Cycles>,
     /// Why the linear strategy is not the one the case names, where it is not.
     linear_note: Option<&'static str>,
     /// Faces of every opening, inlet first.
@@ -98,6 +113,10 @@ impl<'m> Run<'m> {
             .time
             .map_or(1, |t| (t.end / t.dt - 1e-9).ceil() as usize);
         let dt = integrator.map_or(0.0, |i| i.dt);
+        let cycles = match sim.time.and_then(|t| t.periodic) {
+            Some(periodic) => Some(Self::cycles(&sim, periodic, dt, paths)?),
+            None => None,
+        };
         let recorder = Recorder::new(&system, sim.output, &paths.out_dir, n_steps, dt);
         let openings = case
             .openings()
@@ -115,11 +134,49 @@ impl<'m> Run<'m> {
             recorder,
             integrator,
             n_steps,
+            cycles,
             linear_note,
             openings,
             quiet: false,
             initial: None,
         })
+    }
+
+    /// A periodic run's steps per period (which Δt must divide) and its last step allowed.
+    fn cycles(
+        sim: &Simulation,
+        periodic: pipeline::case::Periodic,
+        dt: f64,
+        paths: &RunPaths,
+    ) -> Result<Cycles, SolveError> {
+        let period = sim
+            .period(&paths.case_file_dir)
+            .map_err(SolveError::Input)?
+            .ok_or_else(|| {
+                SolveError::Input("time.periodic: no waveform condition gives a period".into())
+            })?;
+        let steps = period / dt;
+        if (steps - steps.round()).abs() > 1e-6 * steps || steps.round() < 1.0 {
+            return Err(SolveError::Input(format!(
+                "time.dt: {dt} s does not divide the waveforms' period {period} s, as time.periodic needs"
+            )));
+        }
+        let first = match &sim.start {
+            pipeline::case::Start::From(from) => (from.time / dt).round() as usize,
+            _ => 0,
+        };
+        let period = steps.round() as usize;
+        Ok(Cycles {
+            period,
+            last: first + periodic.max_cycles * period,
+            max_cycles: periodic.max_cycles,
+        })
+    }
+
+    /// Run on to step `n` (a periodic run's next cycle, or a restart past the case's `end`).
+    fn end_at(&mut self, n: usize) {
+        self.n_steps = n;
+        self.recorder.n_steps = n;
     }
 
     /// Step `step` of the run (a steady simulation's one step is at t = 0).
@@ -136,11 +193,23 @@ impl<'m> Run<'m> {
         self.run_observed(restart, &mut |_| {})
     }
 
-    /// [`Run::run`], calling `observe` with the state after every step.
+    /// [`Run::run`], calling `observe` with the state after every step. A periodic run
+    /// stops at the case's `end`: only [`Run::run_cycles`] can tell a cycle repeats.
     pub fn run_observed(
         &mut self,
         restart: bool,
         observe: &mut dyn FnMut(&State),
+    ) -> Result<Summary, SolveError> {
+        self.run_cycles(restart, observe, &mut |_| Ok(true))
+    }
+
+    /// [`Run::run_observed`], and a `time.periodic` run goes on past `end` a period at a time
+    /// until `periodic` says its last cycle repeats the one before, or its cycles run out.
+    pub fn run_cycles(
+        &mut self,
+        restart: bool,
+        observe: &mut dyn FnMut(&State),
+        periodic: &mut CycleCheck,
     ) -> Result<Summary, SolveError> {
         let began = Instant::now();
         let system = &self.system;
@@ -169,11 +238,48 @@ impl<'m> Run<'m> {
                 capacitors.len()
             )));
         }
+        if let Some(c) = self.cycles {
+            // A restart past `end` resumes the cycle it stopped in.
+            let past = state.step.saturating_sub(self.n_steps);
+            self.end_at(self.n_steps + past.div_ceil(c.period) * c.period);
+        }
+        let system = &self.system;
         self.recorder
             .begin(system, &state, restart, self.integrator.is_some())?;
         let first = self.time_step(state.step + 1);
         let mass_weight = system.fluid.density * Weights::of(&first).mass;
         self.nonlinear.linear.renew(mass_weight);
+        loop {
+            state = self.steps_to_end(state, observe)?;
+            let Some(c) = self.cycles else { break };
+            if periodic(&state).map_err(SolveError::Input)? {
+                break;
+            }
+            if self.n_steps + c.period > c.last {
+                if !self.quiet {
+                    println!(
+                        "not periodic at t = {:.6} s: its {} cycles (time.periodic.max_cycles) are run",
+                        state.time, c.max_cycles
+                    );
+                }
+                break;
+            }
+            self.end_at(self.n_steps + c.period);
+        }
+        Ok(Summary {
+            state,
+            steps: std::mem::take(&mut self.recorder.steps),
+            n_dofs: n,
+            seconds: began.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Step `state` on to the run's end step, recording each step.
+    fn steps_to_end(
+        &mut self,
+        mut state: State,
+        observe: &mut dyn FnMut(&State),
+    ) -> Result<State, SolveError> {
         while state.step < self.n_steps {
             let step = self.time_step(state.step + 1);
             let outflows = self.windkessel_outflows(&state.solution);
@@ -195,12 +301,7 @@ impl<'m> Run<'m> {
                 self.nonlinear.linear.forget();
             }
         }
-        Ok(Summary {
-            state,
-            steps: std::mem::take(&mut self.recorder.steps),
-            n_dofs: n,
-            seconds: began.elapsed().as_secs_f64(),
-        })
+        Ok(state)
     }
 
     /// The residual of the step after `old` at the iterate `x` (its conditions imposed on it
@@ -294,13 +395,15 @@ impl<'m> Run<'m> {
     }
 }
 
-/// Read the stage inputs and run simulation `name`.
+/// Read the stage inputs and run simulation `name`; a `time.periodic` one goes on until
+/// `periodic` says its cycle repeats ([`Run::run_cycles`]).
 pub fn run_simulation(
     case: &Case,
     name: &str,
     paths: &RunPaths,
     restart: bool,
     quiet: bool,
+    periodic: &mut CycleCheck,
 ) -> Result<Summary, SolveError> {
     let (volume, boundary) = (
         paths.mesh_dir.join("mesh.vtu"),
@@ -326,5 +429,5 @@ pub fn run_simulation(
     if !restart {
         run.initial = run.start(case, name, &sidecar, paths)?;
     }
-    run.run(restart)
+    run.run_cycles(restart, &mut |_| {}, periodic)
 }

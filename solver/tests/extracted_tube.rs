@@ -51,7 +51,10 @@ fn poiseuille_wall_shear_stress_through_the_extraction() {
         mesh_dir: dir.join("coarse"),
         out_dir: dir.join("coarse").join("poiseuille"),
     };
-    solver::run::run_simulation(&case, "poiseuille", &run_paths, false, true).unwrap();
+    solver::run::run_simulation(&case, "poiseuille", &run_paths, false, true, &mut |_| {
+        Ok(true)
+    })
+    .unwrap();
     let mut results = Vec::new();
     for recovery in [Recovery::NodalAverage, Recovery::Projection] {
         let p = paths(&dir, "poiseuille");

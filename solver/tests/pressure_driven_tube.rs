@@ -24,7 +24,7 @@ fn a_pressure_drop_drives_poiseuille_flow_through_profiled_openings() {
     let (case, dir, mesh, _) = build_tube("pressure_driven", CASE);
     let paths = coarse_paths(&dir, "driven");
     let _ = std::fs::remove_dir_all(&paths.out_dir);
-    let run = run_simulation(&case, "driven", &paths, false, true).unwrap();
+    let run = run_simulation(&case, "driven", &paths, false, true, &mut |_| Ok(true)).unwrap();
     let (radius, length, dp, mu) = (0.01_f64, 0.04, 0.1, 4e-3);
     let q_exact = std::f64::consts::PI * radius.powi(4) * dp / (8.0 * mu * length);
     let last = run.steps.last().unwrap();
@@ -84,7 +84,7 @@ fn a_series_resistance_shares_the_pressure_drop() {
     let (case, dir, _, _) = build_tube("pressure_resistance", &text);
     let paths = coarse_paths(&dir, "driven");
     let _ = std::fs::remove_dir_all(&paths.out_dir);
-    let run = run_simulation(&case, "driven", &paths, false, true).unwrap();
+    let run = run_simulation(&case, "driven", &paths, false, true, &mut |_| Ok(true)).unwrap();
     let last = run.steps.last().unwrap();
     let q_exact = dp / (r_p + r_p);
     let q_err = (last.inflow - q_exact).abs() / q_exact;
@@ -108,14 +108,22 @@ fn a_steady_start_starts_on_the_steady_flow() {
          boundary.outlet = {{ pressure = 0.0, profile = \"parabolic\" }}\n"
     );
     let (case, dir, _, _) = build_tube("pressure_started", &text);
-    let steady =
-        run_simulation(&case, "driven", &coarse_paths(&dir, "driven"), false, true).unwrap();
+    let steady = run_simulation(
+        &case,
+        "driven",
+        &coarse_paths(&dir, "driven"),
+        false,
+        true,
+        &mut |_| Ok(true),
+    )
+    .unwrap();
     let started = run_simulation(
         &case,
         "started",
         &coarse_paths(&dir, "started"),
         false,
         true,
+        &mut |_| Ok(true),
     )
     .unwrap();
     let q = steady.steps.last().unwrap().inflow;
@@ -155,9 +163,24 @@ fn a_start_from_another_run_continues_it() {
     for sim in ["first", "second"] {
         let _ = std::fs::remove_dir_all(coarse_paths(&dir, sim).out_dir);
     }
-    let first = run_simulation(&case, "first", &coarse_paths(&dir, "first"), false, true).unwrap();
-    let second =
-        run_simulation(&case, "second", &coarse_paths(&dir, "second"), false, true).unwrap();
+    let first = run_simulation(
+        &case,
+        "first",
+        &coarse_paths(&dir, "first"),
+        false,
+        true,
+        &mut |_| Ok(true),
+    )
+    .unwrap();
+    let second = run_simulation(
+        &case,
+        "second",
+        &coarse_paths(&dir, "second"),
+        false,
+        true,
+        &mut |_| Ok(true),
+    )
+    .unwrap();
     assert_eq!(second.steps.len(), 1, "the second run takes step 2 only");
     assert_eq!(second.state.step, 2);
     assert!(

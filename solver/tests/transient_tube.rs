@@ -40,7 +40,15 @@ fn transient_run_conserves_mass_writes_its_outputs_and_restarts_exactly() {
         let _ = std::fs::remove_dir_all(dir.join("coarse").join(sub));
     }
 
-    let full = run_simulation(&case, "pulse", &coarse_paths(&dir, "full"), false, true).unwrap();
+    let full = run_simulation(
+        &case,
+        "pulse",
+        &coarse_paths(&dir, "full"),
+        false,
+        true,
+        &mut |_| Ok(true),
+    )
+    .unwrap();
     assert_eq!(full.steps.len(), STEPS);
     let mut worst: f64 = 0.0;
     for r in &full.steps {
@@ -81,8 +89,24 @@ fn transient_run_conserves_mass_writes_its_outputs_and_restarts_exactly() {
         "transient",
     )
     .unwrap();
-    run_simulation(&short, "pulse", &coarse_paths(&dir, "part"), false, true).unwrap();
-    let resumed = run_simulation(&case, "pulse", &coarse_paths(&dir, "part"), true, true).unwrap();
+    run_simulation(
+        &short,
+        "pulse",
+        &coarse_paths(&dir, "part"),
+        false,
+        true,
+        &mut |_| Ok(true),
+    )
+    .unwrap();
+    let resumed = run_simulation(
+        &case,
+        "pulse",
+        &coarse_paths(&dir, "part"),
+        true,
+        true,
+        &mut |_| Ok(true),
+    )
+    .unwrap();
     assert_eq!(resumed.state.step, STEPS);
     let same = resumed
         .state
@@ -121,7 +145,14 @@ fn a_step_that_cannot_converge_stops_the_run_and_keeps_the_last_good_state() {
     std::fs::write(dir.join("pulse.txt"), "0 0.2\n0.01 1.0\n0.02 0.2\n").unwrap();
     let out = dir.join("coarse").join("pulse");
     let _ = std::fs::remove_dir_all(&out);
-    let e = match run_simulation(&case, "pulse", &coarse_paths(&dir, "pulse"), false, true) {
+    let e = match run_simulation(
+        &case,
+        "pulse",
+        &coarse_paths(&dir, "pulse"),
+        false,
+        true,
+        &mut |_| Ok(true),
+    ) {
         Err(e) => e.to_string(),
         Ok(_) => panic!("a run that cannot converge finished"),
     };
@@ -154,7 +185,15 @@ fn frozen_factors_give_the_block_preconditioners_flow() {
         let (case, dir, _, _) = build_tube(&format!("transient-{linear}"), &text(linear));
         std::fs::write(dir.join("pulse.txt"), "0 0.2\n0.01 1.0\n0.02 0.2\n").unwrap();
         let _ = std::fs::remove_dir_all(dir.join("coarse").join(linear));
-        let run = run_simulation(&case, "pulse", &coarse_paths(&dir, linear), false, true).unwrap();
+        let run = run_simulation(
+            &case,
+            "pulse",
+            &coarse_paths(&dir, linear),
+            false,
+            true,
+            &mut |_| Ok(true),
+        )
+        .unwrap();
         assert_eq!(run.steps.len(), STEPS);
         for r in &run.steps {
             assert!(
@@ -183,4 +222,88 @@ fn frozen_factors_give_the_block_preconditioners_flow() {
             .map(|r| r.linear_iterations)
             .collect::<Vec<_>>()
     );
+}
+
+/// `time.periodic`: past `end` the run takes a period at a time, asking its check at each
+/// cycle's end, and stops on the first yes or when its cycles run out; a restart past `end`
+/// resumes the cycle it stopped in, bit for bit.
+#[test]
+fn a_periodic_run_goes_on_a_cycle_at_a_time_until_its_check_says_periodic() {
+    // The waveform's period is 8 ms: 4 steps. Two cycles at least, four at most.
+    let text = case_text(8, "{ linear = \"direct\" }").replace(
+        "end = 0.016 }",
+        "end = 0.016, periodic = { tolerance = 0.01, max_cycles = 4 } }",
+    );
+    assert!(text.contains("periodic"), "{text}");
+    let (case, dir, _, _) = build_tube("periodic", &text);
+    std::fs::write(dir.join("pulse.txt"), "0 0.2\n0.004 1.0\n0.008 0.2\n").unwrap();
+    for sub in ["yes", "never"] {
+        let _ = std::fs::remove_dir_all(dir.join("coarse").join(sub));
+    }
+    let mut asked = Vec::new();
+    let mut second_yes = |s: &solver::state::State| {
+        asked.push(s.step);
+        Ok(asked.len() == 2)
+    };
+    let yes = run_simulation(
+        &case,
+        "pulse",
+        &coarse_paths(&dir, "yes"),
+        false,
+        true,
+        &mut second_yes,
+    )
+    .unwrap();
+    assert_eq!(asked, [8, 12]);
+    assert_eq!(yes.state.step, 12);
+
+    let mut asked = Vec::new();
+    let mut never = |s: &solver::state::State| {
+        asked.push(s.step);
+        Ok(false)
+    };
+    let capped = run_simulation(
+        &case,
+        "pulse",
+        &coarse_paths(&dir, "never"),
+        false,
+        true,
+        &mut never,
+    )
+    .unwrap();
+    assert_eq!(asked, [8, 12, 16]);
+    assert_eq!(capped.state.step, 16);
+    let log = read_step_table(&dir.join("coarse/never/log.parquet")).unwrap();
+    assert_eq!(log.len(), 16);
+
+    // Resumed from its last checkpoint (step 15, past `end`): it finishes cycle 4 and asks.
+    let mut asked = Vec::new();
+    let mut never = |s: &solver::state::State| {
+        asked.push(s.step);
+        Ok(false)
+    };
+    let resumed = run_simulation(
+        &case,
+        "pulse",
+        &coarse_paths(&dir, "never"),
+        true,
+        true,
+        &mut never,
+    )
+    .unwrap();
+    assert_eq!(asked, [16]);
+    assert_eq!(resumed.state, capped.state);
+    let log = read_step_table(&dir.join("coarse/never/log.parquet")).unwrap();
+    assert_eq!(log.len(), 16);
+
+    // An error from the check stops the run with it.
+    let e = run_simulation(
+        &case,
+        "pulse",
+        &coarse_paths(&dir, "yes"),
+        false,
+        true,
+        &mut |_| Err("fields unreadable".into()),
+    );
+    assert!(matches!(&e, Err(e) if e.to_string().contains("fields unreadable")));
 }

@@ -25,7 +25,9 @@ pub use error::CaseError;
 pub use fluid::FluidProperties;
 pub use geometry::{Carotid, Geometry, GeometryKind, Tube};
 pub use mesh::{MeshSettings, Profile};
-pub use simulation::{AnalyticFlow, OutputSettings, Simulation, Start, StartFrom, TimeSettings};
+pub use simulation::{
+    AnalyticFlow, OutputSettings, Periodic, Simulation, Start, StartFrom, TimeSettings,
+};
 pub use solver::{LinearMethod, SolverSettings};
 pub use wall::{ElasticWall, WallEnds, WallModel};
 

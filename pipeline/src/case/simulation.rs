@@ -37,6 +37,27 @@ pub enum AnalyticFlow<'a> {
 }
 
 impl Simulation {
+    /// The period of the waveforms its conditions read (the longest, if they differ), `None`
+    /// if it reads none; an error names a waveform file that cannot be read.
+    pub fn period(&self, case_file_dir: &std::path::Path) -> Result<Option<f64>, String> {
+        let mut period: Option<f64> = None;
+        for (opening, bc) in &self.boundary {
+            let signals = [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()];
+            for signal in signals.into_iter().flatten() {
+                if let Signal::Waveform(_) = signal {
+                    let field = format!("boundary.{opening}");
+                    let resolved = crate::signal::TimeSignal::new(signal, case_file_dir, &field)
+                        .map_err(|e| e.to_string())?;
+                    if let crate::signal::TimeSignal::Waveform { waveform, .. } = resolved {
+                        period =
+                            Some(period.map_or(waveform.period(), |p| p.max(waveform.period())));
+                    }
+                }
+            }
+        }
+        Ok(period)
+    }
+
     /// The analytic flow this simulation reproduces in a straight tube, if any: a rigid wall
     /// and an inlet that prescribes a Poiseuille (constant flow) or Womersley profile.
     pub fn analytic_flow(&self) -> Option<AnalyticFlow<'_>> {
@@ -63,6 +84,23 @@ pub struct TimeSettings {
     /// Spectral radius at infinite step, ρ∞ ∈ [0, 1].
     #[serde(default = "default_rho_inf")]
     pub rho_inf: f64,
+    /// Run on past `end`, a period at a time, until the cycle repeats the one before.
+    pub periodic: Option<Periodic>,
+}
+
+/// `time.periodic = { tolerance, max_cycles }`: past `end`, the run takes one more period T of
+/// its waveforms at a time until the last cycle differs from the one before by less than
+/// `tolerance` of each watched quantity's peak over the last cycle (the solve stage watches
+/// the axial WSS at the named sites, the inflow and a moving wall's lumen volume), or it has
+/// run `max_cycles` periods from its start.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Periodic {
+    /// The largest change from one cycle to the next accepted, a fraction of the peak.
+    #[serde(default = "default_periodic_tolerance")]
+    pub tolerance: f64,
+    /// The most periods the run takes from its start.
+    pub max_cycles: usize,
 }
 
 /// The state a transient run starts from: `start = "rest"` (the default), `"steady"`, or
@@ -119,6 +157,10 @@ impl<'de> Deserialize<'de> for Start {
 
 fn default_rho_inf() -> f64 {
     0.5
+}
+
+fn default_periodic_tolerance() -> f64 {
+    0.01
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]

@@ -199,6 +199,18 @@ fn simulation_errors_name_the_field() {
             format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"a\", time = 0.005 }\n"),
             "simulation.s.start.time",
         ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.time]\ndt = 0.01\nend = 1.0\nperiodic = {{ max_cycles = 3, tolerance = 0.0 }}\n[simulation.s.boundary.inlet]\nvelocity = {{ flow = {{ waveform = \"w.txt\" }} }}\n"),
+            "simulation.s.time.periodic.tolerance",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.time]\ndt = 0.01\nend = 1.0\nperiodic = {{ max_cycles = 0 }}\n[simulation.s.boundary.inlet]\nvelocity = {{ flow = {{ waveform = \"w.txt\" }} }}\n"),
+            "simulation.s.time.periodic.max_cycles",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s.time]\ndt = 0.01\nend = 1.0\nperiodic = {{ max_cycles = 3 }}\n[simulation.s.boundary.inlet]\n{}\n", v(1.0)),
+            "simulation.s.time.periodic: a periodic run needs a waveform",
+        ),
     ];
     for (text, expected) in cases {
         let e = parse(&text).unwrap_err();

@@ -1,7 +1,6 @@
 //! Which simulations of a case a figure shows, and which of their steps.
 
 use crate::{StudyCase, TRANSIENT};
-use pipeline::signal::TimeSignal;
 use std::path::Path;
 
 /// The step whose time is nearest `target` (the last step if `target` is None).
@@ -16,16 +15,9 @@ pub(crate) fn step_near(steps: &[i64], times: &[f64], target: Option<f64>) -> Op
 /// The period of a simulation's waveforms: the longest, or None for constant conditions.
 pub(crate) fn period(c: &StudyCase, simulation: &str) -> Option<f64> {
     let sim = c.case.simulation.get(simulation)?;
-    let dir = c.file.parent().unwrap_or(Path::new(""));
-    sim.boundary
-        .values()
-        .flat_map(|bc| [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()])
+    sim.period(c.file.parent().unwrap_or(Path::new("")))
+        .ok()
         .flatten()
-        .filter_map(|s| match TimeSignal::new(s, dir, "") {
-            Ok(TimeSignal::Waveform { waveform, .. }) => Some(waveform.period()),
-            _ => None,
-        })
-        .reduce(f64::max)
 }
 
 /// The simulations of a case whose wall moves (those a wave can be measured in).

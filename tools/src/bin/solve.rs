@@ -7,8 +7,10 @@
 //! `--restart` a run resumes from its latest checkpoint.
 
 use clap::Parser;
+use extract::periodicity::{write_cycles, SiteWatch};
 use pipeline::case::{Case, Signal, Start};
 use pipeline::stamp::Inputs;
+use pipeline::tables;
 use solver::run::{run_simulation, RunPaths};
 use std::path::{Path, PathBuf};
 
@@ -58,8 +60,12 @@ fn main() {
         if tools::up_to_date(&what, &paths.out_dir, &inputs, args.force || args.restart) {
             continue;
         }
-        let summary = run_simulation(&case, name, &paths, args.restart, false)
+        let mut watch = CycleWatch::new(&case, name, &paths)
             .unwrap_or_else(|e| tools::fail(format!("{}: {name}: {e}", args.case.display())));
+        let summary = run_simulation(&case, name, &paths, args.restart, false, &mut |_| {
+            watch.as_mut().map_or(Ok(true), |w| w.periodic(&paths))
+        })
+        .unwrap_or_else(|e| tools::fail(format!("{}: {name}: {e}", args.case.display())));
         println!(
             "solve {} {name}: {} steps, {} unknowns, {:.1} s -> {}",
             case.name,
@@ -68,8 +74,12 @@ fn main() {
             summary.seconds,
             paths.out_dir.display()
         );
-        let outputs =
-            ["log.parquet", "iterations.parquet", "flow.pvd"].map(|f| paths.out_dir.join(f));
+        let mut outputs: Vec<PathBuf> = ["log.parquet", "iterations.parquet", "flow.pvd"]
+            .map(|f| paths.out_dir.join(f))
+            .into();
+        if watch.is_some() {
+            outputs.push(paths.out_dir.join(tables::periodicity::FILE));
+        }
         tools::record_stamp(&paths.out_dir, &inputs, &outputs);
     }
 }
@@ -103,4 +113,81 @@ fn solve_inputs(case_file: &Path, case: &Case, name: &str, paths: &RunPaths) -> 
         }
         Ok(i)
     })
+}
+
+/// What a `time.periodic` run watches at the end of each cycle: the sites' axial WSS (read
+/// from the fields it has written), its inflow and lumen volume (from its log).
+struct CycleWatch {
+    sites: Option<SiteWatch>,
+    viscosity: f64,
+    /// The run's start and the waveforms' period \[s\].
+    start: f64,
+    period: f64,
+    tolerance: f64,
+}
+
+impl CycleWatch {
+    /// The watch of simulation `name`, or None if it is not periodic.
+    fn new(case: &Case, name: &str, paths: &RunPaths) -> Result<Option<CycleWatch>, String> {
+        let sim = case.simulation_named(name).map_err(|e| e.to_string())?;
+        let Some(periodic) = sim.time.and_then(|t| t.periodic) else {
+            return Ok(None);
+        };
+        let period = sim
+            .period(&paths.case_file_dir)?
+            .ok_or("time.periodic: no waveform condition gives a period")?;
+        let start = match &sim.start {
+            Start::From(from) => from.time,
+            _ => 0.0,
+        };
+        Ok(Some(CycleWatch {
+            sites: None,
+            viscosity: case.fluid.map_or(0.0, |f| f.viscosity),
+            start,
+            period,
+            tolerance: periodic.tolerance,
+        }))
+    }
+
+    /// Whether the run's last cycle repeats the one before to the tolerance, with a line
+    /// saying how far each quantity is from it; every cycle's check goes to
+    /// `periodicity.parquet`.
+    fn periodic(&mut self, paths: &RunPaths) -> Result<bool, String> {
+        if self.sites.is_none() {
+            self.sites = Some(
+                SiteWatch::new(&paths.mesh_dir, &paths.geometry_dir, self.viscosity)
+                    .map_err(|e| e.to_string())?,
+            );
+        }
+        let sites = self.sites.as_mut().expect("set above");
+        let rows = sites
+            .cycles(&paths.out_dir, self.start, self.period)
+            .map_err(|e| e.to_string())?;
+        write_cycles(&paths.out_dir, &rows).map_err(|e| e.to_string())?;
+        let Some(cycle) = rows.last().map(|r| r.cycle) else {
+            println!("periodicity: one cycle run, none to compare it with");
+            return Ok(false);
+        };
+        let last: Vec<_> = rows.iter().filter(|r| r.cycle == cycle).collect();
+        let worst = last
+            .iter()
+            .max_by(|a, b| a.relative().total_cmp(&b.relative()))
+            .expect("a row per quantity");
+        let each: Vec<String> = last
+            .iter()
+            .map(|r| format!("{} {:.2}%", r.quantity, 100.0 * r.relative()))
+            .collect();
+        let periodic = worst.relative() < self.tolerance;
+        println!(
+            "periodicity, cycle {cycle} against {} (t = {:.6} s): worst {:.2}% ({}), {} the tolerance {}%: {}",
+            cycle - 1,
+            worst.time,
+            100.0 * worst.relative(),
+            worst.quantity,
+            if periodic { "within" } else { "over" },
+            100.0 * self.tolerance,
+            each.join(", ")
+        );
+        Ok(periodic)
+    }
 }

@@ -18,6 +18,7 @@ pub(super) fn simulation(case: &Case, name: &str, sim: &Simulation) -> Result<()
     }
     if let Some(t) = &sim.time {
         time(&p, t)?;
+        periodic(&p, sim, t)?;
     }
     start(case, name, sim)?;
     wall(&p, sim)?;
@@ -37,6 +38,39 @@ fn time(p: &str, t: &TimeSettings) -> Result<(), Fault> {
         "s (1 to 10⁶ steps)",
     )?;
     in_range(&format!("{p}.time.rho_inf"), t.rho_inf, 0.0, 1.0, "")?;
+    Ok(())
+}
+
+/// `time.periodic`: a tolerance in [1e-6, 0.5], 1 to 1000 cycles, and a waveform condition
+/// to give the period.
+fn periodic(p: &str, sim: &Simulation, t: &TimeSettings) -> Result<(), Fault> {
+    let Some(periodic) = &t.periodic else {
+        return Ok(());
+    };
+    let f = format!("{p}.time.periodic");
+    in_range(&format!("{f}.tolerance"), periodic.tolerance, 1e-6, 0.5, "")?;
+    if !(1..=1000).contains(&periodic.max_cycles) {
+        return Err(field(
+            &format!("{f}.max_cycles"),
+            format!(
+                "{} is out of range; expected 1 to 1000",
+                periodic.max_cycles
+            ),
+        ));
+    }
+    let waveform = sim.boundary.values().any(|bc| {
+        let signals = [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()];
+        signals
+            .into_iter()
+            .flatten()
+            .any(|s| matches!(s, crate::case::Signal::Waveform(_)))
+    });
+    if !waveform {
+        return Err(field(
+            &f,
+            "a periodic run needs a waveform condition to give its period; every condition here is constant".into(),
+        ));
+    }
     Ok(())
 }
 

@@ -38,6 +38,7 @@ fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
+#[derive(Clone)]
 pub struct Series {
     pub label: String,
     pub points: Vec<(f64, f64)>,
@@ -46,6 +47,7 @@ pub struct Series {
     pub markers: bool,
 }
 
+#[derive(Clone)]
 pub struct LinePanel {
     pub title: String,
     pub x_label: String,

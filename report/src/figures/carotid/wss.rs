@@ -1,12 +1,13 @@
 //! Figs. 8 and 9: the axial WSS histories at the sinus sites over the last cycle, rigid beside
-//! flexible; Fig. 9 is the centre of the sinus alone, with the cycle means.
+//! flexible; Fig. 9 is the centre of the sinus and section A's divider wall, with the cycle
+//! means, beside what drives them: the inflow and the lumen's volume.
 
 use crate::figures::select::{compared, period};
 use crate::figures::{read_or_note, save, site_title as title, CAROTID_SITES};
 use crate::plot::{LinePanel, Lines, Series};
 use crate::table::ReportError;
 use crate::{Contents, Study, StudyCase};
-use pipeline::tables::wss_history;
+use pipeline::tables::{log, wss_history};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -18,6 +19,9 @@ struct History {
     colour: usize,
     x_label: String,
     sites: Vec<(&'static str, Vec<(f64, f64)>)>,
+    /// The inflow [m³/s] and the lumen volume [mm³] over the last cycle, from the log.
+    inflow: Vec<(f64, f64)>,
+    volume: Vec<(f64, f64)>,
 }
 
 /// WSS histories at the sinus sites, rigid beside flexible (Figs. 8 and 9).
@@ -71,11 +75,29 @@ fn load(
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         sites.push((s, points));
     }
+    let (mut inflow, mut volume) = (Vec::new(), Vec::new());
+    let cols = [log::TIME, log::INFLOW, log::LUMEN_VOLUME];
+    if let Some(t) = read_or_note(study, c, name, log::PATH, &cols, "Fig. 9", out)? {
+        let (time, q, v) = (
+            t.f64(log::TIME)?,
+            t.f64(log::INFLOW)?,
+            t.f64(log::LUMEN_VOLUME)?,
+        );
+        let (x, _, _) = cycle_axis(&time, period(c, name));
+        for i in (0..time.len()).filter(|&i| time[i] >= start - 1e-12) {
+            inflow.push((x[i], q[i]));
+            volume.push((x[i], 1e9 * v[i]));
+        }
+        inflow.sort_by(|a, b| a.0.total_cmp(&b.0));
+        volume.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
     Ok(Some(History {
         simulation: name,
         colour,
         x_label,
         sites,
+        inflow,
+        volume,
     }))
 }
 
@@ -87,40 +109,37 @@ fn draw(
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
+    let drivers = driver_panels(&histories);
     let panels = site_panels(histories);
     if panels.is_empty() {
         return Ok(());
     }
-    let sinus = panels.iter().position(|p| p.title == title("sinus_center"));
     let caption = "Axial component of the wall shear stress (along the vessel, negative where the \
                    near-wall flow reverses) at the named sites over the last cycle.";
-    if let Some(i) = sinus {
-        let p = &panels[i];
-        let single = LinePanel {
-            title: p.title.clone(),
-            x_label: p.x_label.clone(),
-            y_label: p.y_label.clone(),
-            series: p
-                .series
-                .iter()
-                .map(|s| Series {
-                    label: s.label.clone(),
-                    points: s.points.clone(),
-                    colour: s.colour,
-                    markers: false,
-                })
-                .collect(),
-        };
+    let shown = [title("sinus_center"), title("ica_inner_A")];
+    let mut fig9: Vec<LinePanel> = shown
+        .iter()
+        .filter_map(|t| panels.iter().find(|p| p.title == *t).cloned())
+        .collect();
+    if let Some(sinus) = fig9.first().filter(|p| p.title == shown[0]) {
+        let means = cycle_means(&sinus.series);
+        fig9.extend(drivers);
         save(
             &Lines {
-                panels: vec![single],
-                columns: 1,
-                panel_size: (900, 500),
+                panels: fig9,
+                columns: 2,
+                panel_size: (640, 400),
             },
             dir,
             format!("fig9_{}_wss_sinus", c.case.name),
-            format!("Fig. 9 — {}: WSS at the centre of the sinus", c.case.name),
-            format!("{caption}{}", cycle_means(&p.series)),
+            format!(
+                "Fig. 9 — {}: WSS at the centre of the sinus and at section A, with the inflow and the lumen volume",
+                c.case.name
+            ),
+            format!(
+                "{caption} Beside them, over the same cycle, the flow in through the inlet and the lumen's volume: \
+                 a flexible wall fills and empties through the openings whose flow is not held.{means}"
+            ),
             out,
         )?;
     }
@@ -136,6 +155,37 @@ fn draw(
         caption.into(),
         out,
     )
+}
+
+/// The inflow and the lumen volume of each run over its last cycle, a panel each.
+fn driver_panels(histories: &[History]) -> Vec<LinePanel> {
+    let panel = |title: &str, y_label: &str, pick: &dyn Fn(&History) -> &Vec<(f64, f64)>| {
+        let series: Vec<Series> = histories
+            .iter()
+            .filter(|h| !pick(h).is_empty())
+            .map(|h| Series {
+                label: h.simulation.into(),
+                points: pick(h).clone(),
+                colour: h.colour,
+                markers: false,
+            })
+            .collect();
+        (!series.is_empty()).then(|| LinePanel {
+            title: title.into(),
+            x_label: histories
+                .last()
+                .map_or("t [s]".into(), |h| h.x_label.clone()),
+            y_label: y_label.into(),
+            series,
+        })
+    };
+    [
+        panel("inflow (through the inlet)", "Q [m³/s]", &|h| &h.inflow),
+        panel("lumen volume", "V [mm³]", &|h| &h.volume),
+    ]
+    .into_iter()
+    .flatten()
+    .collect()
 }
 
 /// The panel of each site some run sampled, in [`CAROTID_SITES`]' order, a curve per run;

@@ -113,4 +113,76 @@ fn steady_carotid_flow_at_re_270() {
         slowest_outer < 0.0,
         "no reverse flow near the non-divider wall: {slowest_outer:+.5} m/s"
     );
+
+    // The separation bubble along the ICA, from its centreline: at each station the slowest
+    // axial velocity over the outer half of the non-divider side (0.5–0.95 of the nominal
+    // radius) and of the divider side. Where the bubble starts and ends does not depend on
+    // where section A was put.
+    let ica = sidecar
+        .centerlines
+        .iter()
+        .find(|c| c.name == "ica")
+        .expect("an ICA centreline");
+    let plane_normal = Vector3::from(a.normal).cross(&Vector3::from(a.in_plane));
+    let d = sidecar.reference_diameter;
+    let mut arc = vec![0.0];
+    for w in ica.points.windows(2) {
+        let step = (Vector3::from(w[1]) - Vector3::from(w[0])).norm();
+        arc.push(arc.last().unwrap() + step);
+    }
+    let slowest = |k: usize, side: f64| -> f64 {
+        let (p, r) = (Vector3::from(ica.points[k]), ica.radii[k]);
+        let t = (Vector3::from(ica.points[k + 1]) - Vector3::from(ica.points[k.max(1) - 1]))
+            .normalize();
+        let e = plane_normal.cross(&t);
+        (0..10)
+            .filter_map(|j| {
+                let f = side * (0.5 + 0.05 * j as f64);
+                sample(&grid, p + e * (f * r)).map(|v| v.dot(&t))
+            })
+            .fold(f64::MAX, f64::min)
+    };
+    let stations: Vec<(f64, f64, f64)> = (1..ica.points.len() - 1)
+        .filter(|&k| arc[k] <= 6.0 * d)
+        .map(|k| (arc[k] / d, slowest(k, 1.0), slowest(k, -1.0)))
+        .collect();
+    println!("along the ICA (s/D from the bifurcation point): slowest axial velocity, non-divider | divider side");
+    for (s, outer, inner) in &stations {
+        println!("  {s:5.2} {outer:+.5} | {inner:+.5}");
+    }
+    let reversed: Vec<f64> = stations.iter().filter(|x| x.1 < 0.0).map(|x| x.0).collect();
+    let (start, end) = (
+        reversed
+            .first()
+            .copied()
+            .expect("no separation on the non-divider wall"),
+        reversed.last().copied().unwrap(),
+    );
+    let loaded = pipeline::case::Case::load(&case).unwrap();
+    let pipeline::case::GeometryKind::Carotid(carotid) = loaded.geometry_kind() else {
+        panic!("cases/carotid.toml is a carotid");
+    };
+    let bulb_end = carotid.sinus_position + carotid.sinus_taper;
+    println!(
+        "separation on the non-divider wall from {start:.2} D to {end:.2} D; the sinus is widest at {} D and tapers back by {bulb_end} D",
+        carotid.sinus_position
+    );
+    // One bubble: every station between its ends is reversed.
+    assert!(
+        stations
+            .iter()
+            .filter(|x| x.0 >= start && x.0 <= end)
+            .all(|x| x.1 < 0.0),
+        "the reverse flow on the non-divider wall is not one region"
+    );
+    assert!(
+        start > 0.0 && start < carotid.sinus_position,
+        "it starts at {start:.2} D, not in the widening bulb"
+    );
+    assert!(end < bulb_end, "it reaches {end:.2} D, past the bulb's end");
+    let divider_min = stations.iter().map(|x| x.2).fold(f64::MAX, f64::min);
+    assert!(
+        divider_min > 0.0,
+        "reverse flow on the divider wall too: {divider_min:+.5} m/s"
+    );
 }

@@ -60,6 +60,24 @@ pub struct ElementValues {
     pub grad_p1: Vec<[Vector3<f64>; 4]>,
     /// Physical position of each quadrature point.
     pub x: Vec<Vector3<f64>>,
+    /// Second derivatives ∂²N_i/∂x_c∂x_d of the P2 functions at each point, filled by
+    /// [`ElementValues::reinit_with_hessians`] only (empty otherwise).
+    pub hess_p2: Vec<[Matrix3<f64>; 10]>,
+}
+
+/// ∂²N_i/∂ξ_c∂ξ_d of the P2 functions (constant on the reference element), ξ = (L1, L2, L3).
+fn tet10_hessians_xi() -> [Matrix3<f64>; 10] {
+    // In barycentric coordinates: ∂²(L_i(2L_i − 1))/∂L_i² = 4, ∂²(4 L_a L_b)/∂L_a∂L_b = 4.
+    let mut h = [[[0.0; 4]; 4]; 10];
+    for (i, hi) in h.iter_mut().enumerate().take(4) {
+        hi[i][i] = 4.0;
+    }
+    for (k, &(a, b)) in TET10_EDGES.iter().enumerate() {
+        h[4 + k][a][b] = 4.0;
+        h[4 + k][b][a] = 4.0;
+    }
+    // ∂/∂ξ_c = ∂/∂L_{c+1} − ∂/∂L_0.
+    h.map(|l| Matrix3::from_fn(|c, d| l[c + 1][d + 1] - l[c + 1][0] - l[0][d + 1] + l[0][0]))
 }
 
 impl ElementValues {
@@ -90,6 +108,35 @@ impl ElementValues {
             self.grad_p1.push(TET4_DXI.map(|d| jit * Vector3::from(d)));
             self.x.push(x);
         }
+        self.hess_p2.clear();
+        Some(())
+    }
+
+    /// [`ElementValues::reinit`], and the P2 functions' second derivatives in x on the curved
+    /// element: with J = ∂x/∂ξ, H_x N = J⁻ᵀ (H_ξ N − Σ_m ∂_m N H_ξ x_m) J⁻¹, where H_ξ x_m =
+    /// Σ_a x_a,m H_ξ N_a (constant: the map is quadratic).
+    pub fn reinit_with_hessians(
+        &mut self,
+        reference: &ReferenceValues,
+        nodes: &[Point; 10],
+    ) -> Option<()> {
+        self.reinit(reference, nodes)?;
+        let h_xi = tet10_hessians_xi();
+        let map: [Matrix3<f64>; 3] =
+            std::array::from_fn(|m| (0..10).map(|a| h_xi[a] * nodes[a][m]).sum::<Matrix3<f64>>());
+        for q in 0..reference.len() {
+            let mut j = Matrix3::zeros();
+            for (a, d) in reference.dp2[q].iter().enumerate() {
+                j += Vector3::from(nodes[a]) * Vector3::from(*d).transpose();
+            }
+            let ji = j.try_inverse()?;
+            let g = &self.grad_p2[q];
+            let h: [Matrix3<f64>; 10] = std::array::from_fn(|a| {
+                let curved = h_xi[a] - (map[0] * g[a][0] + map[1] * g[a][1] + map[2] * g[a][2]);
+                ji.transpose() * curved * ji
+            });
+            self.hess_p2.push(h);
+        }
         Some(())
     }
 }
@@ -97,6 +144,70 @@ impl ElementValues {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The Hessians reproduce a quadratic's on a straight element, and on a curved one they
+    /// are the derivatives of the gradients (central differences of the map's inverse).
+    #[test]
+    fn p2_hessians_are_the_second_derivatives() {
+        let reference = ReferenceValues::new(QuadratureRule::tet(2));
+        let straight: [Point; 10] = {
+            let v = [
+                [0.0, 0.0, 0.0],
+                [1.0, 0.1, 0.0],
+                [0.2, 0.9, 0.1],
+                [0.1, 0.2, 1.1],
+            ];
+            let mut x = [[0.0; 3]; 10];
+            x[..4].copy_from_slice(&v);
+            for (k, &(a, b)) in TET10_EDGES.iter().enumerate() {
+                x[4 + k] = std::array::from_fn(|c| 0.5 * (v[a][c] + v[b][c]));
+            }
+            x
+        };
+        let f = |p: &Point| 3.0 * p[0] * p[0] - 2.0 * p[0] * p[1] + p[1] * p[2] + 5.0 * p[2];
+        let exact = Matrix3::new(6.0, -2.0, 0.0, -2.0, 0.0, 1.0, 0.0, 1.0, 0.0);
+        let mut ev = ElementValues::default();
+        ev.reinit_with_hessians(&reference, &straight).unwrap();
+        for h in &ev.hess_p2 {
+            let got: Matrix3<f64> = (0..10).map(|a| h[a] * f(&straight[a])).sum();
+            assert!((got - exact).norm() < 1e-12, "{got}");
+        }
+        // Curved: an edge node pushed off its edge. ∂(∇N_a)/∂x by differences of the
+        // gradients at points moved in ξ, chained through J⁻¹.
+        let mut curved = straight;
+        curved[5][0] += 0.08;
+        curved[9][2] -= 0.05;
+        ev.reinit_with_hessians(&reference, &curved).unwrap();
+        let l = reference.rule.points[0];
+        let eps = 1e-6;
+        let grad_at = |l: [f64; 4]| -> ([Vector3<f64>; 10], Matrix3<f64>) {
+            let j = tet10_jacobian(&curved, l);
+            let jit = j.try_inverse().unwrap().transpose();
+            let d = tet10_dn_dl(l);
+            (
+                std::array::from_fn(|a| {
+                    jit * Vector3::new(d[a][1] - d[a][0], d[a][2] - d[a][0], d[a][3] - d[a][0])
+                }),
+                j,
+            )
+        };
+        let (_, j) = grad_at(l);
+        let ji = j.try_inverse().unwrap();
+        for a in 0..10 {
+            // Columns c: ∂(∇N_a)/∂ξ_c.
+            let dxi = Matrix3::from_columns(&std::array::from_fn::<_, 3, _>(|c| {
+                let (mut lp, mut lm) = (l, l);
+                lp[c + 1] += eps;
+                lp[0] -= eps;
+                lm[c + 1] -= eps;
+                lm[0] += eps;
+                (grad_at(lp).0[a] - grad_at(lm).0[a]) / (2.0 * eps)
+            }));
+            let fd = dxi * ji;
+            let err = (fd - ev.hess_p2[0][a]).norm() / (1.0 + fd.norm());
+            assert!(err < 1e-6, "node {a}: {err:e}\n{fd}{}", ev.hess_p2[0][a]);
+        }
+    }
 
     #[test]
     fn p2_basis_is_nodal_and_a_partition_of_unity() {

@@ -423,8 +423,12 @@ fn solver_text(v: &pipeline::case::SolverSettings, ran: Option<&[String]>) -> St
         _ => set.to_string(),
     };
     format!(
-        "{linear}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, upwind {}",
-        v.linear_tolerance, v.nonlinear_tolerance, v.max_nonlinear, v.newton, v.upwind
+        "{linear}, linear tol. {:e}, nonlinear tol. {:e} (≤ {} iterations), Newton {}, stabilisation {}",
+        v.linear_tolerance,
+        v.nonlinear_tolerance,
+        v.max_nonlinear,
+        v.newton,
+        v.stabilisation.name()
     )
 }
 

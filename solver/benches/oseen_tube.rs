@@ -75,7 +75,7 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
     };
     let (r, u_mean, dt) = (0.01, 0.1, 1e-3);
     let ga = GeneralizedAlpha::first_order(0.5);
-    let weights = Weights::generalized_alpha(&ga, dt, true);
+    let weights = Weights::generalized_alpha(&ga, dt, solver::fluid::Stabilisation::Upwind);
     let poiseuille = |x: &[f64; 3]| 2.0 * u_mean * (1.0 - (x[1] * x[1] + x[2] * x[2]) / (r * r));
 
     let cells: Vec<usize> = (0..mesh.tets.len())

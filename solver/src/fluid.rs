@@ -21,6 +21,7 @@
 use fem::assembler::LocalSystem;
 use fem::element::{ElementValues, ReferenceValues};
 use nalgebra::Vector3;
+pub use pipeline::case::Stabilisation;
 
 /// Fluid properties [kg/m³, Pa·s].
 #[derive(Debug, Clone, Copy)]
@@ -49,8 +50,10 @@ pub struct Weights {
     pub implicit: f64,
     /// α_f: weight of convection and viscosity on the last step's velocity (right-hand side).
     pub explicit: f64,
-    /// Apply the streamline-upwind weight (eq. 5).
-    pub upwind: bool,
+    /// The stabilisation: the streamline-upwind weight (eq. 5), SUPG (eq. 5b) or none.
+    pub stabilisation: Stabilisation,
+    /// 1/Δt (0 for a steady solve): SUPG's τ (eq. 5b).
+    pub inverse_dt: f64,
 }
 
 impl Weights {
@@ -59,29 +62,35 @@ impl Weights {
         history: 0.0,
         implicit: 1.0,
         explicit: 0.0,
-        upwind: true,
+        stabilisation: Stabilisation::Upwind,
+        inverse_dt: 0.0,
     };
 
     /// The fluid's weights of `step`: eq. (12) for a generalized-α step, the steady ones
     /// otherwise.
     pub fn of(step: &crate::time::TimeStep) -> Self {
         match &step.integrator {
-            Some(i) => Weights::generalized_alpha(&i.fluid, i.dt, step.upwind),
+            Some(i) => Weights::generalized_alpha(&i.fluid, i.dt, step.stabilisation),
             None => Weights {
-                upwind: step.upwind,
+                stabilisation: step.stabilisation,
                 ..Weights::STEADY
             },
         }
     }
 
     /// The fluid's weights for one generalized-α step of size `dt` (eq. 12).
-    pub fn generalized_alpha(ga: &crate::time::GeneralizedAlpha, dt: f64, upwind: bool) -> Self {
+    pub fn generalized_alpha(
+        ga: &crate::time::GeneralizedAlpha,
+        dt: f64,
+        stabilisation: Stabilisation,
+    ) -> Self {
         Weights {
             mass: ga.mass_weight(dt),
             history: ga.history_acceleration_weight(),
             implicit: ga.implicit_weight(),
             explicit: ga.alpha_f,
-            upwind,
+            stabilisation,
+            inverse_dt: 1.0 / dt,
         }
     }
 }
@@ -177,7 +186,7 @@ pub fn fluid_element(
         b
     };
     let volume: f64 = ev.dx.iter().sum();
-    let (tau, dtau_ds) = if w.upwind {
+    let (tau, dtau_ds) = if w.stabilisation == Stabilisation::Upwind {
         let mean = (0..nq).map(|q| beta_at(q).norm() * ev.dx[q]).sum::<f64>() / volume;
         let (tau, _, dtau_ds) = upwind_tau_derivatives(fluid, volume, mean);
         (tau, dtau_ds)
@@ -427,7 +436,7 @@ pub(crate) mod tests {
             &mut steady,
         );
         let mut step = LocalSystem::default();
-        let w = Weights::generalized_alpha(&ga, 1e-3, true);
+        let w = Weights::generalized_alpha(&ga, 1e-3, Stabilisation::Upwind);
         fluid_element(
             &reference, &ev, &beta, &old, None, &fluid, &w, force, &mut step,
         );
@@ -459,7 +468,8 @@ pub(crate) mod tests {
             history: 0.0,
             implicit: 0.0,
             explicit: 0.0,
-            upwind: false,
+            stabilisation: Stabilisation::Galerkin,
+            inverse_dt: 0.0,
         };
         fluid_element(
             &reference,
@@ -504,8 +514,8 @@ pub(crate) mod tests {
             let force = |p: &Vector3<f64>| Vector3::new(p[1], 1.0, -p[0]);
             for w in [
                 Weights::STEADY,
-                Weights::generalized_alpha(&ga, 1e-3, true),
-                Weights::generalized_alpha(&ga, 1e-2, false),
+                Weights::generalized_alpha(&ga, 1e-3, Stabilisation::Upwind),
+                Weights::generalized_alpha(&ga, 1e-2, Stabilisation::Galerkin),
             ] {
                 let (mut fast, mut naive) = (LocalSystem::default(), LocalSystem::default());
                 fluid_element(
@@ -551,7 +561,8 @@ mod newton_tests {
             history: -0.3,
             implicit: 0.7,
             explicit: 0.3,
-            upwind: true,
+            stabilisation: Stabilisation::Upwind,
+            inverse_dt: 100.0,
         };
         for speed in [1e-5, 0.3] {
             newton_matches(&reference, &ev, &fluid, &w, speed);

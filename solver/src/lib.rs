@@ -37,6 +37,7 @@ pub mod split;
 pub mod start;
 pub mod state;
 pub mod strategy;
+pub mod supg;
 pub mod system;
 pub mod time;
 pub mod wall;

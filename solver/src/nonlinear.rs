@@ -384,9 +384,8 @@ impl Nonlinear {
         data: &StepData,
         newton: bool,
     ) -> Vec<ModeRows> {
-        let nv = system.dofs.n_velocity();
         let (values, rhs) = (&mut self.values, &mut self.rhs);
-        system.assemble(&x[..nv], data, newton, values, rhs);
+        system.assemble(x, data, newton, values, rhs);
         system.add_loads(imposed, rhs);
         let kept = self.modes.keep_rows(&system.pattern, values, rhs, x);
         system.fix_rows(imposed, values, rhs);

@@ -181,10 +181,10 @@ impl<'m> Run<'m> {
 
     /// Step `step` of the run (a steady simulation's one step is at t = 0).
     pub(crate) fn time_step(&self, step: usize) -> TimeStep {
-        let upwind = self.sim.solver.upwind;
+        let stabilisation = self.sim.solver.stabilisation;
         match &self.integrator {
-            Some(i) => i.step(step, upwind),
-            None => TimeStep::steady(step, upwind),
+            Some(i) => i.step(step, stabilisation),
+            None => TimeStep::steady(step, stabilisation),
         }
     }
 

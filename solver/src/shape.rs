@@ -46,7 +46,7 @@ pub fn fluid_shape_derivative(
     // δV = Σ_q ∂_k N_n dx, δ(Σ|β| dx) = Σ_q (|β| ∂_k N_n − β̂_k N_n / Δt) dx.
     let volume: f64 = ev.dx.iter().sum();
     let (mut tau, mut dtau_dv, mut dtau_ds, mut mean) = (0.0, 0.0, 0.0, 0.0);
-    if w.upwind {
+    if w.stabilisation == crate::fluid::Stabilisation::Upwind {
         mean = (0..nq).map(|q| beta_q[q].norm() * ev.dx[q]).sum::<f64>() / volume;
         (tau, dtau_dv, dtau_ds) = upwind_tau_derivatives(fluid, volume, mean);
     }
@@ -242,7 +242,7 @@ mod tests {
         };
         let dt = 1e-2;
         let ga = GeneralizedAlpha::first_order(0.5);
-        let w = Weights::generalized_alpha(&ga, dt, true);
+        let w = Weights::generalized_alpha(&ga, dt, crate::fluid::Stabilisation::Upwind);
         let x0 = nodes();
         for speed in [1e-5, 0.5] {
             let (state, vm, old) = case(speed);

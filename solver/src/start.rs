@@ -130,7 +130,7 @@ impl Run<'_> {
             system.dofs.n_velocity(),
             system.solid.is_some(),
         );
-        let step = crate::time::TimeStep::steady(0, self.sim.solver.upwind);
+        let step = crate::time::TimeStep::steady(0, self.sim.solver.stabilisation);
         let n = self.conditions.windkessels().count();
         let pressures = self
             .conditions

@@ -10,9 +10,10 @@
 //! displacement), the wall's on the reference configuration (small strain).
 
 use crate::boundary::Conditions;
-use crate::fluid::{fluid_element, Fluid, History, Weights};
+use crate::fluid::{fluid_element, Fluid, History, Stabilisation, Weights};
 use crate::shape::fluid_shape_derivative;
 use crate::state::State;
+use crate::supg::add_supg;
 use crate::wall::{add_support, support_matrices, wall_element, Solid, WallHistory, WallWeights};
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
@@ -169,10 +170,11 @@ impl<'m> FlowSystem<'m> {
     ) -> ([Vector3<f64>; 10], [Vector3<f64>; 10], History) {
         let tet = &self.tets[e];
         let nv = self.dofs.n_velocity();
-        ev.reinit(
-            &self.reference,
-            &self.element_nodes(e, step.mesh_displacement),
-        )
+        let nodes = self.element_nodes(e, step.mesh_displacement);
+        match step.weights.stabilisation {
+            Stabilisation::Supg => ev.reinit_with_hessians(&self.reference, &nodes),
+            _ => ev.reinit(&self.reference, &nodes),
+        }
         .expect("elements checked before assembly");
         let v = self.nodal(iterate, tet);
         let vm = self.nodal(step.mesh_velocity, tet);
@@ -187,8 +189,8 @@ impl<'m> FlowSystem<'m> {
         (v, beta, history)
     }
 
-    /// Assemble the matrix and right-hand side of one nonlinear iteration at the velocity
-    /// iterate `iterate` (velocity block). Fluid elements: the Oseen matrix advecting with
+    /// Assemble the matrix and right-hand side of one nonlinear iteration at the iterate
+    /// `iterate` (velocity and pressure). Fluid elements: the Oseen matrix advecting with
     /// β = v_k − v_m on the moving mesh, or with `newton` Newton's matrix at a fixed mesh (the
     /// mesh's part is [`FlowSystem::assemble_shape`]). Wall elements: eq. (13) on the reference
     /// configuration.
@@ -222,6 +224,22 @@ impl<'m> FlowSystem<'m> {
                             |_| Vector3::zeros(),
                             local,
                         );
+                        if step.weights.stabilisation == Stabilisation::Supg {
+                            let pressure: [f64; 4] = std::array::from_fn(|k| {
+                                iterate[self.dofs.pressure_dof(tet[k]).expect("fluid vertex")]
+                            });
+                            add_supg(
+                                &self.reference,
+                                ev,
+                                &beta,
+                                &history,
+                                newton.then_some((&v, &pressure)),
+                                &self.fluid,
+                                &step.weights,
+                                |_| Vector3::zeros(),
+                                local,
+                            );
+                        }
                     }
                     Region::Wall => {
                         ev.reinit(&self.reference, &self.mesh.tet_nodes(self.cells[e]))

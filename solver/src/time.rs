@@ -8,6 +8,8 @@
 //! The fluid uses the first-order parameters (eq. 14), the wall the second-order ones (eq. 15),
 //! so an interface node keeps one acceleration history per side.
 
+use pipeline::case::Stabilisation;
+
 /// The parameters of one generalized-α family member.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GeneralizedAlpha {
@@ -98,8 +100,8 @@ pub struct TimeStep {
     /// Δt and the two families, fluid first (eq. 14) and wall second (eq. 15); `None` for a
     /// steady solve.
     pub integrator: Option<Integrator>,
-    /// Apply the streamline-upwind weight (eq. 5).
-    pub upwind: bool,
+    /// The fluid's stabilisation (eqs. 5, 5b).
+    pub stabilisation: Stabilisation,
 }
 
 /// Generalized-α with step Δt: the fluid's first-order and the wall's second-order parameters.
@@ -121,24 +123,24 @@ impl Integrator {
     }
 
     /// Step `step`, ending at t = step Δt.
-    pub fn step(&self, step: usize, upwind: bool) -> TimeStep {
+    pub fn step(&self, step: usize, stabilisation: Stabilisation) -> TimeStep {
         TimeStep {
             step,
             time: step as f64 * self.dt,
             integrator: Some(*self),
-            upwind,
+            stabilisation,
         }
     }
 }
 
 impl TimeStep {
     /// The steady problem as step `step`, at t = 0 with no time derivative.
-    pub fn steady(step: usize, upwind: bool) -> TimeStep {
+    pub fn steady(step: usize, stabilisation: Stabilisation) -> TimeStep {
         TimeStep {
             step,
             time: 0.0,
             integrator: None,
-            upwind,
+            stabilisation,
         }
     }
 

@@ -41,7 +41,7 @@ pub fn fluid_element_by_terms(
         .map(|q| (0..10).map(|a| beta[a] * reference.p2[q][a]).sum())
         .collect();
     // τ of eq. (5), from the element's volume and mean |β|.
-    let tau = if w.upwind {
+    let tau = if w.stabilisation == crate::fluid::Stabilisation::Upwind {
         let volume: f64 = ev.dx.iter().sum();
         let mean = (0..nq).map(|q| beta_q[q].norm() * ev.dx[q]).sum::<f64>() / volume;
         upwind_tau(fluid, volume, mean)
@@ -91,6 +91,65 @@ pub fn fluid_element_by_terms(
             let viscosity = -w.explicit * mu * (grad_old + grad_old.transpose()) * grad[i]; // (12)
             for a in 0..3 {
                 local.rhs[v(i, a)] += (body + inertia + convection + viscosity)[a] * dx;
+            }
+        }
+    }
+}
+
+/// Eq. (5b) added to `local`, one term per line per pair of basis functions: the residual
+/// r(N_j e_c) of each unknown and r's known part, tested with τ β·∇N_i; the reference
+/// [`add_supg`](crate::supg::add_supg) is tested against (Oseen form: τ and β fixed).
+#[allow(clippy::too_many_arguments)]
+pub fn supg_by_terms(
+    reference: &ReferenceValues,
+    ev: &ElementValues,
+    beta: &[Vector3<f64>; 10],
+    old: &History,
+    fluid: &Fluid,
+    w: &Weights,
+    force: impl Fn(&Vector3<f64>) -> Vector3<f64>,
+    local: &mut LocalSystem,
+) {
+    let (rho, mu) = (fluid.density, fluid.viscosity);
+    let nq = reference.len();
+    let beta_q: Vec<Vector3<f64>> = (0..nq)
+        .map(|q| (0..10).map(|a| beta[a] * reference.p2[q][a]).sum())
+        .collect();
+    let volume: f64 = ev.dx.iter().sum();
+    let mean = (0..nq).map(|q| beta_q[q].norm() * ev.dx[q]).sum::<f64>() / volume;
+    let tau = crate::supg::supg_tau(fluid, volume, mean, w.inverse_dt).0;
+    for q in 0..nq {
+        let dx = ev.dx[q];
+        let n = &reference.p2[q];
+        let grad = &ev.grad_p2[q];
+        let hess = &ev.hess_p2[q];
+        let b = beta_q[q];
+        for i in 0..10 {
+            let test = tau * b.dot(&grad[i]) * dx; // τ β·∇N_i
+            for a in 0..3 {
+                for j in 0..10 {
+                    for c in 0..3 {
+                        let e_ac = if a == c { 1.0 } else { 0.0 };
+                        let inertia = rho * w.mass * n[j] * e_ac; // ρ c_m v
+                        let convection = rho * w.implicit * b.dot(&grad[j]) * e_ac; // ρ c_f (∇v) β
+                        let laplacian = -mu * w.implicit * hess[j].trace() * e_ac; // −μ c_f Δv
+                        let grad_div = -mu * w.implicit * hess[j][(a, c)]; // −μ c_f ∇(∇·v)
+                        *local.entry(v(i, a), v(j, c)) +=
+                            test * (inertia + convection + laplacian + grad_div);
+                    }
+                }
+                for k in 0..4 {
+                    *local.entry(v(i, a), p(k)) += test * ev.grad_p1[q][k][a]; // ∇p
+                }
+                let mut known = force(&ev.x[q])[a];
+                for m in 0..10 {
+                    let (vo, ao) = (old.velocity[m], old.acceleration[m]);
+                    known += rho * (w.mass * vo[a] + w.history * ao[a]) * n[m]; // ρ(c_m vⁿ + c_a aⁿ)
+                    known -= w.explicit * rho * b.dot(&grad[m]) * vo[a]; // −α_f ρ (∇vⁿ) β
+                    known += w.explicit * mu * hess[m].trace() * vo[a]; // α_f μ Δvⁿ
+                    known += w.explicit * mu * (hess[m] * vo)[a]; // α_f μ ∇(∇·vⁿ)
+                }
+                local.rhs[v(i, a)] += test * known;
             }
         }
     }

@@ -39,7 +39,7 @@ fn residual(system: &FlowSystem, x: &[f64], old: &State, d: &[f64], w: &[f64]) -
     let i = Integrator::new(DT, 0.5);
     let data = StepData {
         old: Some(old),
-        weights: Weights::generalized_alpha(&i.fluid, DT, true),
+        weights: Weights::generalized_alpha(&i.fluid, DT, solver::fluid::Stabilisation::Upwind),
         wall_weights: WallWeights::STATIC,
         wall_history: &[],
         mesh_displacement: d,
@@ -48,7 +48,7 @@ fn residual(system: &FlowSystem, x: &[f64], old: &State, d: &[f64], w: &[f64]) -
     let nv = system.dofs.n_velocity();
     let mut values = vec![0.0; system.pattern.nnz()];
     let mut rhs = vec![0.0; x.len()];
-    system.assemble(&x[..nv], &data, false, &mut values, &mut rhs);
+    system.assemble(x, &data, false, &mut values, &mut rhs);
     let mut ax = vec![0.0; x.len()];
     system.pattern.mul(&values, x, &mut ax);
     rhs.iter().zip(&ax).map(|(b, a)| b - a).collect()

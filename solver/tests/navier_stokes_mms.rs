@@ -13,8 +13,9 @@ use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
 use nalgebra::{Matrix3, Vector3};
 use pipeline::mesh::Region;
-use solver::fluid::{fluid_element, Fluid, History, Weights};
+use solver::fluid::{fluid_element, Fluid, History, Stabilisation, Weights};
 use solver::linear::{DirectLu, LinearSolver};
+use solver::supg::add_supg;
 use std::f64::consts::PI;
 
 const FLUID: Fluid = Fluid {
@@ -56,9 +57,16 @@ fn grad_p(x: &Vector3<f64>) -> Vector3<f64> {
     PI * Vector3::new(c[0] * s[1] * s[2], s[0] * c[1] * s[2], s[0] * s[1] * c[2])
 }
 
-fn force(x: &Vector3<f64>) -> Vector3<f64> {
+/// The same flow at a hundredth of the viscosity: Re = ρUL/μ = 100, cell Péclet numbers
+/// 6–25 on the meshes of [`orders`], where the stabilisation is active.
+const CONVECTIVE: Fluid = Fluid {
+    density: 1.0,
+    viscosity: 0.01,
+};
+
+fn force(fluid: &Fluid, x: &Vector3<f64>) -> Vector3<f64> {
     let u = u_exact(x);
-    FLUID.density * grad_u(x) * u + 2.0 * PI * PI * FLUID.viscosity * u + grad_p(x)
+    fluid.density * grad_u(x) * u + 2.0 * PI * PI * fluid.viscosity * u + grad_p(x)
 }
 
 struct Errors {
@@ -78,10 +86,15 @@ struct Problem {
     reference: ReferenceValues,
     boundary: Vec<u32>,
     pinned: u32,
+    fluid: Fluid,
 }
 
 impl Problem {
     fn new(n: usize) -> Problem {
+        Problem::of(n, FLUID)
+    }
+
+    fn of(n: usize, fluid: Fluid) -> Problem {
         let mesh = unit_cube(n);
         let np = mesh.points.len();
         let regions = vec![Region::Fluid; mesh.tets.len()];
@@ -110,16 +123,18 @@ impl Problem {
             reference: ReferenceValues::new(QuadratureRule::tet_symmetric(5)),
             boundary,
             pinned,
+            fluid,
         }
     }
 
     /// The Oseen system linearised about the velocity in `xk`, with its Dirichlet rows.
-    fn system(&self, xk: &[f64], upwind: bool) -> (Vec<f64>, Vec<f64>) {
+    fn system(&self, xk: &[f64], stabilisation: Stabilisation) -> (Vec<f64>, Vec<f64>) {
         let (mesh, dofs, pattern) = (&self.mesh, &self.dofs, &self.pattern);
         let weights = Weights {
-            upwind,
+            stabilisation,
             ..Weights::STEADY
         };
+        let supg = stabilisation == Stabilisation::Supg;
         let mut values = vec![0.0; pattern.nnz()];
         let mut rhs = vec![0.0; dofs.n_dofs()];
         self.assembler.assemble_with(
@@ -128,8 +143,12 @@ impl Problem {
             &mut rhs,
             ElementValues::default,
             |e, ev, local| {
-                ev.reinit(&self.reference, &mesh.tet_nodes(e))
-                    .expect("valid element");
+                let nodes = mesh.tet_nodes(e);
+                match supg {
+                    true => ev.reinit_with_hessians(&self.reference, &nodes),
+                    false => ev.reinit(&self.reference, &nodes),
+                }
+                .expect("valid element");
                 let beta: [Vector3<f64>; 10] = std::array::from_fn(|a| {
                     Vector3::from_fn(|c, _| xk[dofs.velocity_dof(mesh.tets[e][a], c).unwrap()])
                 });
@@ -139,11 +158,24 @@ impl Problem {
                     &beta,
                     &History::ZERO,
                     None,
-                    &FLUID,
+                    &self.fluid,
                     &weights,
-                    force,
+                    |x| force(&self.fluid, x),
                     local,
                 );
+                if supg {
+                    add_supg(
+                        &self.reference,
+                        ev,
+                        &beta,
+                        &History::ZERO,
+                        None,
+                        &self.fluid,
+                        &weights,
+                        |x| force(&self.fluid, x),
+                        local,
+                    );
+                }
             },
         );
         for &node in &self.boundary {
@@ -168,14 +200,14 @@ impl Problem {
     }
 }
 
-fn solve(n: usize, upwind: bool) -> Errors {
-    let problem = Problem::new(n);
+fn solve(n: usize, stabilisation: Stabilisation, fluid: Fluid) -> Errors {
+    let problem = Problem::of(n, fluid);
     let (mesh, dofs) = (&problem.mesh, &problem.dofs);
     let mut x = vec![0.0; dofs.n_dofs()];
     let mut picard = 0;
     for it in 1..=30 {
         picard = it;
-        let (values, rhs) = problem.system(&x, upwind);
+        let (values, rhs) = problem.system(&x, stabilisation);
         let xk = std::mem::replace(
             &mut x,
             DirectLu::default()
@@ -237,9 +269,12 @@ fn solve(n: usize, upwind: bool) -> Errors {
     }
 }
 
-fn orders(upwind: bool) -> (f64, f64, f64) {
+fn orders(stabilisation: Stabilisation, fluid: Fluid) -> (f64, f64, f64) {
     let levels = [2usize, 4, 8];
-    let e: Vec<Errors> = levels.iter().map(|&n| solve(n, upwind)).collect();
+    let e: Vec<Errors> = levels
+        .iter()
+        .map(|&n| solve(n, stabilisation, fluid))
+        .collect();
     let mut last = (0.0, 0.0, 0.0);
     for w in 0..2 {
         let o = |a: f64, b: f64| (a / b).log2();
@@ -249,7 +284,9 @@ fn orders(upwind: bool) -> (f64, f64, f64) {
             o(e[w].p_l2, e[w + 1].p_l2),
         );
         println!(
-            "upwind {upwind}: n {} -> {}: u L2 {:.3e} (order {:.2}), u H1 {:.3e} ({:.2}), p L2 {:.3e} ({:.2}), {} Picard iterations",
+            "{}, μ = {}: n {} -> {}: u L2 {:.3e} (order {:.2}), u H1 {:.3e} ({:.2}), p L2 {:.3e} ({:.2}), {} Picard iterations",
+            stabilisation.name(),
+            fluid.viscosity,
             levels[w], levels[w + 1], e[w + 1].u_l2, last.0, e[w + 1].u_h1, last.1, e[w + 1].p_l2, last.2, e[w + 1].picard
         );
     }
@@ -258,7 +295,7 @@ fn orders(upwind: bool) -> (f64, f64, f64) {
 
 #[test]
 fn navier_stokes_converges_at_taylor_hood_orders() {
-    let (u_l2, u_h1, p_l2) = orders(false);
+    let (u_l2, u_h1, p_l2) = orders(Stabilisation::Galerkin, FLUID);
     assert!(u_l2 >= 2.8, "velocity L2 order {u_l2}");
     assert!(u_h1 >= 1.8, "velocity H1 order {u_h1}");
     assert!(p_l2 >= 1.8, "pressure L2 order {p_l2}");
@@ -270,10 +307,38 @@ fn navier_stokes_converges_at_taylor_hood_orders() {
 /// what it costs; the L2 figure is printed, not asserted.
 #[test]
 fn streamline_upwind_keeps_the_h1_and_pressure_orders() {
-    let (u_l2, u_h1, p_l2) = orders(true);
+    let (u_l2, u_h1, p_l2) = orders(Stabilisation::Upwind, FLUID);
     println!("with streamline upwind: velocity L2 order {u_l2:.2}");
     assert!(u_h1 >= 1.8, "velocity H1 order {u_h1}");
     assert!(p_l2 >= 1.8, "pressure L2 order {p_l2}");
+}
+
+/// SUPG (eq. 5b) is residual-based, so consistent: it must keep the Galerkin form's orders,
+/// the velocity's L2 order ≥ 2.8 included, where it is active (μ = 0.01; at μ = 0.1 its τ is
+/// too small for a missing term to show).
+#[test]
+fn supg_keeps_the_taylor_hood_orders() {
+    let (u_l2, u_h1, p_l2) = orders(Stabilisation::Supg, CONVECTIVE);
+    assert!(u_l2 >= 2.8, "velocity L2 order {u_l2}");
+    assert!(u_h1 >= 1.8, "velocity H1 order {u_h1}");
+    assert!(p_l2 >= 1.8, "pressure L2 order {p_l2}");
+}
+
+/// The three stabilisations' orders at μ = 0.01, printed (benchmark: about 4 minutes).
+#[test]
+#[ignore]
+fn stabilisation_orders_at_re_100() {
+    for s in [
+        Stabilisation::Galerkin,
+        Stabilisation::Upwind,
+        Stabilisation::Supg,
+    ] {
+        let (u_l2, u_h1, p_l2) = orders(s, CONVECTIVE);
+        println!(
+            "{}: orders u L2 {u_l2:.2}, u H1 {u_h1:.2}, p L2 {p_l2:.2}",
+            s.name()
+        );
+    }
 }
 
 /// The iterative path against the direct one on the same Oseen system (linearised about the
@@ -291,7 +356,7 @@ fn iterative_and_direct_solves_agree() {
             xk[dofs.velocity_dof(n, c).unwrap()] = u[c];
         }
     }
-    let (values, rhs) = problem.system(&xk, true);
+    let (values, rhs) = problem.system(&xk, Stabilisation::Upwind);
     let direct = DirectLu::default()
         .solve(&problem.pattern, &values, &rhs)
         .unwrap();
@@ -315,7 +380,7 @@ fn iterative_and_direct_solves_agree() {
             if i == pinned {
                 1.0
             } else {
-                -FLUID.viscosity / mass[i]
+                -problem.fluid.viscosity / mass[i]
             }
         })
         .collect();
@@ -389,9 +454,9 @@ fn frozen_factors_precondition_a_later_matrix() {
             xk[dofs.velocity_dof(n, c).unwrap()] = u[c];
         }
     }
-    let (first, rhs) = problem.system(&xk, true);
+    let (first, rhs) = problem.system(&xk, Stabilisation::Upwind);
     xk.iter_mut().for_each(|x| *x *= 1.5);
-    let (later, _) = problem.system(&xk, true);
+    let (later, _) = problem.system(&xk, Stabilisation::Upwind);
     let exact = DirectLu::default()
         .solve(&problem.pattern, &later, &rhs)
         .unwrap();
@@ -419,7 +484,7 @@ fn held_mode_correction_satisfies_its_equation() {
     let problem = Problem::new(3);
     let dofs = &problem.dofs;
     let pattern = &problem.pattern;
-    let (assembled, rhs) = problem.system(&vec![0.0; dofs.n_dofs()], true);
+    let (assembled, rhs) = problem.system(&vec![0.0; dofs.n_dofs()], Stabilisation::Upwind);
     // The mode: the x-velocity of the interior nodes on the plane x = 0.5, shaped as the exact
     // one (as an opening's profile: the x-momentum rows either side still set the pressure).
     let boundary: std::collections::HashSet<u32> = problem.boundary.iter().copied().collect();

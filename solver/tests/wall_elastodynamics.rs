@@ -102,7 +102,7 @@ fn assemble(
         mesh_displacement: &[],
         mesh_velocity: &[],
     };
-    s.assemble(&vec![0.0; nv], &data, false, &mut values, &mut rhs);
+    s.assemble(&vec![0.0; s.n_dofs()], &data, false, &mut values, &mut rhs);
     (values, rhs)
 }
 

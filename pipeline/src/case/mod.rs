@@ -28,7 +28,7 @@ pub use mesh::{MeshSettings, Profile};
 pub use simulation::{
     AnalyticFlow, OutputSettings, Periodic, Simulation, Start, StartFrom, TimeSettings,
 };
-pub use solver::{LinearMethod, SolverSettings};
+pub use solver::{LinearMethod, SolverSettings, Stabilisation};
 pub use wall::{ElasticWall, WallEnds, WallModel};
 
 use serde::Deserialize;

@@ -61,8 +61,36 @@ pub struct SolverSettings {
     pub linear: LinearMethod,
     /// Relative residual of the linear solves.
     pub linear_tolerance: f64,
-    /// Streamline upwinding (the paper's eq. 5).
-    pub upwind: bool,
+    /// The fluid's stabilisation: the paper's streamline upwinding (eq. 5), the consistent
+    /// residual-based SUPG (eq. 5b), or none (Galerkin).
+    pub stabilisation: Stabilisation,
+}
+
+/// `solver.stabilisation = "upwind" | "supg" | "none"`.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+pub enum Stabilisation {
+    /// The paper's streamline-upwind weight on the convection term alone (eq. 5).
+    #[default]
+    #[serde(rename = "upwind")]
+    Upwind,
+    /// Streamline-upwind/Petrov–Galerkin on the whole momentum residual (eq. 5b): consistent,
+    /// so it vanishes for the exact solution.
+    #[serde(rename = "supg")]
+    Supg,
+    /// The plain Galerkin form.
+    #[serde(rename = "none")]
+    Galerkin,
+}
+
+impl Stabilisation {
+    /// Its name in a case file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stabilisation::Upwind => "upwind",
+            Stabilisation::Supg => "supg",
+            Stabilisation::Galerkin => "none",
+        }
+    }
 }
 
 impl Default for SolverSettings {
@@ -73,7 +101,7 @@ impl Default for SolverSettings {
             newton: true,
             linear: LinearMethod::Iterative,
             linear_tolerance: 1e-8,
-            upwind: true,
+            stabilisation: Stabilisation::Upwind,
         }
     }
 }

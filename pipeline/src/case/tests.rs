@@ -85,6 +85,27 @@ const STARTED: &str =
     [simulation.s]\ntime = { dt = 0.01, end = 0.3 }\n";
 
 #[test]
+fn stabilisation_parses() {
+    for (name, s) in [
+        ("upwind", Stabilisation::Upwind),
+        ("supg", Stabilisation::Supg),
+        ("none", Stabilisation::Galerkin),
+    ] {
+        let c = parse(&format!(
+            "{TUBE_FLOW}[simulation.s]\nsolver = {{ stabilisation = \"{name}\" }}\n"
+        ))
+        .unwrap();
+        assert_eq!(c.simulation["s"].solver.stabilisation, s);
+        assert_eq!(s.name(), name);
+    }
+    let c = parse(&format!("{TUBE_FLOW}[simulation.s]\n")).unwrap();
+    assert_eq!(
+        c.simulation["s"].solver.stabilisation,
+        Stabilisation::Upwind
+    );
+}
+
+#[test]
 fn a_start_from_a_checkpoint_parses() {
     let c = parse(&format!(
         "{TUBE_FLOW}{STARTED}start = {{ from = \"a\", time = 0.1 }}\n"
@@ -210,6 +231,10 @@ fn simulation_errors_name_the_field() {
         (
             format!("{TUBE_FLOW}[simulation.s.time]\ndt = 0.01\nend = 1.0\nperiodic = {{ max_cycles = 3 }}\n[simulation.s.boundary.inlet]\n{}\n", v(1.0)),
             "simulation.s.time.periodic: a periodic run needs a waveform",
+        ),
+        (
+            format!("{TUBE_FLOW}[simulation.s]\nsolver = {{ stabilisation = \"sugp\" }}\n"),
+            "`upwind`, `supg`",
         ),
     ];
     for (text, expected) in cases {

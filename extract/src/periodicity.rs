@@ -89,6 +89,10 @@ impl SiteWatch {
     }
 }
 
+/// A watched quantity: its name, its (time, value) samples, and whether its change is measured
+/// against its swing (else its peak).
+type Watched = (String, Vec<(f64, f64)>, bool);
+
 /// One quantity's last cycle against the one before, at the end of a cycle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CycleRow {
@@ -135,7 +139,7 @@ impl SiteWatch {
                 .collect())
         };
         let times = column(tables::log::TIME)?;
-        let mut series: Vec<(String, Vec<(f64, f64)>, bool)> = self
+        let mut series: Vec<Watched> = self
             .names()
             .iter()
             .enumerate()

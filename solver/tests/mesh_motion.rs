@@ -45,7 +45,6 @@ fn residual(system: &FlowSystem, x: &[f64], old: &State, d: &[f64], w: &[f64]) -
         mesh_displacement: d,
         mesh_velocity: w,
     };
-    let nv = system.dofs.n_velocity();
     let mut values = vec![0.0; system.pattern.nnz()];
     let mut rhs = vec![0.0; x.len()];
     system.assemble(x, &data, false, &mut values, &mut rhs);

@@ -91,7 +91,6 @@ fn assemble(
     old: Option<&State>,
     history: &[f64],
 ) -> (Vec<f64>, Vec<f64>) {
-    let nv = s.dofs.n_velocity();
     let mut values = vec![0.0; s.pattern.nnz()];
     let mut rhs = vec![0.0; s.n_dofs()];
     let data = StepData {

@@ -19,7 +19,7 @@ struct History {
     colour: usize,
     x_label: String,
     sites: Vec<(&'static str, Vec<(f64, f64)>)>,
-    /// The inflow [m³/s] and the lumen volume [mm³] over the last cycle, from the log.
+    /// The inflow [mL/s] and the lumen volume [mm³] over the last cycle, from the log.
     inflow: Vec<(f64, f64)>,
     volume: Vec<(f64, f64)>,
 }
@@ -85,7 +85,7 @@ fn load(
         );
         let (x, _, _) = cycle_axis(&time, period(c, name));
         for i in (0..time.len()).filter(|&i| time[i] >= start - 1e-12) {
-            inflow.push((x[i], q[i]));
+            inflow.push((x[i], 1e6 * q[i]));
             volume.push((x[i], 1e9 * v[i]));
         }
         inflow.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -180,7 +180,7 @@ fn driver_panels(histories: &[History]) -> Vec<LinePanel> {
         })
     };
     [
-        panel("inflow (through the inlet)", "Q [m³/s]", &|h| &h.inflow),
+        panel("inflow (through the inlet)", "Q [mL/s]", &|h| &h.inflow),
         panel("lumen volume", "V [mm³]", &|h| &h.volume),
     ]
     .into_iter()

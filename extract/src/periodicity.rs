@@ -127,16 +127,9 @@ impl SiteWatch {
         let sites = self.histories(sim_dir, start)?;
         let log_path = sim_dir.join(tables::log::FILE);
         let log = pipeline::table::read_parquet(&log_path).map_err(ExtractError::Other)?;
-        let column = |name: &str| -> Result<Vec<f64>, ExtractError> {
-            let bad =
-                |e: polars::prelude::PolarsError| ExtractError::input(&log_path, e.to_string());
-            Ok(log
-                .column(name)
-                .map_err(bad)?
-                .f64()
-                .map_err(bad)?
-                .into_no_null_iter()
-                .collect())
+        let column = |name: &str| {
+            pipeline::table::reals(&log, name)
+                .map_err(|e| ExtractError::input(&log_path, e.to_string()))
         };
         let times = column(tables::log::TIME)?;
         let mut series: Vec<Watched> = self

@@ -22,6 +22,11 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame, String> {
         .map_err(|e| format!("{}: not a Parquet table: {e}", path.display()))
 }
 
+/// Column `name` of a table read back, as reals.
+pub fn reals(df: &DataFrame, name: &str) -> PolarsResult<Vec<f64>> {
+    Ok(df.column(name)?.f64()?.into_no_null_iter().collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

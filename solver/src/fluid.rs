@@ -109,6 +109,25 @@ impl History {
     };
 }
 
+/// The element's volume V_e and |β|_e, the mean of |β| over it (by the quadrature rule) that
+/// τ of eqs. (5) and (5b) takes, for the advecting velocity `beta` at its nodes.
+pub fn mean_speed(
+    reference: &ReferenceValues,
+    ev: &ElementValues,
+    beta: &[Vector3<f64>; 10],
+) -> (f64, f64) {
+    let volume: f64 = ev.dx.iter().sum();
+    let speed = |q: usize| -> f64 {
+        let b: Vector3<f64> = (0..10).map(|a| beta[a] * reference.p2[q][a]).sum();
+        b.norm()
+    };
+    let mean = (0..reference.len())
+        .map(|q| speed(q) * ev.dx[q])
+        .sum::<f64>()
+        / volume;
+    (volume, mean)
+}
+
 /// Streamline-upwind parameter τ = α h_e/(2|β|_e) of eq. (5) for one element.
 pub fn upwind_tau(fluid: &Fluid, volume: f64, mean_speed: f64) -> f64 {
     upwind_tau_derivatives(fluid, volume, mean_speed).0
@@ -185,9 +204,8 @@ pub fn fluid_element(
         }
         b
     };
-    let volume: f64 = ev.dx.iter().sum();
+    let (volume, mean) = mean_speed(reference, ev, beta);
     let (tau, dtau_ds) = if w.stabilisation == Stabilisation::Upwind {
-        let mean = (0..nq).map(|q| beta_at(q).norm() * ev.dx[q]).sum::<f64>() / volume;
         let (tau, _, dtau_ds) = upwind_tau_derivatives(fluid, volume, mean);
         (tau, dtau_ds)
     } else {

@@ -198,13 +198,7 @@ fn reals(
     name: &str,
     bad: &dyn Fn(PolarsError) -> String,
 ) -> Result<Vec<f64>, String> {
-    Ok(df
-        .column(name)
-        .map_err(bad)?
-        .f64()
-        .map_err(bad)?
-        .into_no_null_iter()
-        .collect())
+    pipeline::table::reals(df, name).map_err(bad)
 }
 
 /// Read back a step log written by [`step_table`].

@@ -161,10 +161,7 @@ impl<'m> Run<'m> {
                 "time.dt: {dt} s does not divide the waveforms' period {period} s, as time.periodic needs"
             )));
         }
-        let first = match &sim.start {
-            pipeline::case::Start::From(from) => (from.time / dt).round() as usize,
-            _ => 0,
-        };
+        let first = (sim.start.time() / dt).round() as usize;
         let period = steps.round() as usize;
         Ok(Cycles {
             period,

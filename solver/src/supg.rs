@@ -56,8 +56,7 @@ pub fn add_supg(
     let nq = reference.len();
     let beta_at =
         |q: usize| -> Vector3<f64> { (0..10).map(|a| beta[a] * reference.p2[q][a]).sum() };
-    let volume: f64 = ev.dx.iter().sum();
-    let mean = (0..nq).map(|q| beta_at(q).norm() * ev.dx[q]).sum::<f64>() / volume;
+    let (volume, mean) = crate::fluid::mean_speed(reference, ev, beta);
     let (tau, dtau_ds) = supg_tau(fluid, volume, mean, w.inverse_dt);
     let (cm, cf, af) = (w.mass, w.implicit, w.explicit);
     let mut matrix = [[0.0; N]; 30];

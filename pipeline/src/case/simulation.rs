@@ -129,6 +129,17 @@ pub struct StartFrom {
     pub time: f64,
 }
 
+impl Start {
+    /// When the run's steps start \[s\]: the source's time for a start from another
+    /// simulation, 0 otherwise.
+    pub fn time(&self) -> f64 {
+        match self {
+            Start::From(from) => from.time,
+            Start::Rest | Start::Steady => 0.0,
+        }
+    }
+}
+
 impl<'de> Deserialize<'de> for Start {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct Visitor;

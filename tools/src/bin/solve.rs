@@ -136,14 +136,10 @@ impl CycleWatch {
         let period = sim
             .period(&paths.case_file_dir)?
             .ok_or("time.periodic: no waveform condition gives a period")?;
-        let start = match &sim.start {
-            Start::From(from) => from.time,
-            _ => 0.0,
-        };
         Ok(Some(CycleWatch {
             sites: None,
             viscosity: case.fluid.map_or(0.0, |f| f.viscosity),
-            start,
+            start: sim.start.time(),
             period,
             tolerance: periodic.tolerance,
         }))

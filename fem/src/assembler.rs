@@ -161,6 +161,33 @@ impl Scatter {
         }
     }
 
+    /// Keep only the rows where `owned` is true (one rank's of a distributed system): the
+    /// assembly then computes the elements that touch them, the rank's own and the layer of
+    /// its neighbours' that border them, and writes those rows alone, with the same sums in
+    /// the same order as the whole system's.
+    pub fn restrict(&mut self, owned: &[bool]) {
+        assert_eq!(owned.len(), self.n);
+        for (o, &keep) in self.owner.iter_mut().zip(owned) {
+            if !keep {
+                *o = u32::MAX;
+            }
+        }
+        let (dof_ptr, dofs, owner) = (&self.dof_ptr, &self.dofs, &self.owner);
+        for (part, elements) in self.parts.iter_mut().enumerate() {
+            elements.retain(|&e| {
+                let e = e as usize;
+                dofs[dof_ptr[e]..dof_ptr[e + 1]]
+                    .iter()
+                    .any(|&r| owner[r as usize] == part as u32)
+            });
+        }
+    }
+
+    /// The elements an assembly computes (with the parts' borders counted twice).
+    pub fn computed(&self) -> usize {
+        self.parts.iter().map(Vec::len).sum()
+    }
+
     /// Element computations per assembly over elements: above 1 by the elements that border
     /// two parts.
     pub fn duplication(&self) -> f64 {
@@ -396,5 +423,61 @@ mod tests {
             }
         }
         assert!(a.0.iter().all(|v| v.is_finite()) && a.0.iter().any(|&v| v != 0.0));
+    }
+
+    /// Two ranks' restricted assemblies, each of its own rows, put together are the whole
+    /// system's assembly, bit for bit; each computes only the elements touching its rows.
+    #[test]
+    fn restricted_assemblies_add_up_to_the_whole() {
+        let mesh = unit_cube(6);
+        let regions = vec![Region::Fluid; mesh.tets.len()];
+        let dofs = DofMap::new(mesh.points.len(), &mesh.tets, &regions, &[Region::Fluid]);
+        let element_dofs =
+            |e: usize, out: &mut Vec<usize>| dofs.element_dofs(&mesh.tets[e], Region::Fluid, out);
+        let pattern = SparsityPattern::from_elements(dofs.n_dofs(), mesh.tets.len(), element_dofs);
+        let assembler = Assembler::new(mesh.points.len(), &mesh.tets);
+        let fill = |e: usize, _: &mut (), local: &mut LocalSystem| {
+            let n = local.dofs.len();
+            local.reset(n);
+            for (k, a) in local.matrix.iter_mut().enumerate() {
+                *a = ((e * 31 + k * 7) % 97) as f64 / 13.0 + 1e-3 * e as f64;
+            }
+            for (k, b) in local.rhs.iter_mut().enumerate() {
+                *b = ((e + k) % 11) as f64 / 3.0;
+            }
+        };
+        let whole = Scatter::new(&pattern, mesh.tets.len(), element_dofs);
+        let mut all = (vec![0.0; pattern.nnz()], vec![0.0; pattern.n]);
+        assembler.assemble_with(&whole, &mut all.0, &mut all.1, || (), fill);
+        // Each rank the first or second half of each block (velocity, pressure): both halves
+        // of the mesh's banded order.
+        let (nv, np) = (dofs.n_velocity(), dofs.n_pressure);
+        let first = |r: usize| match r < nv {
+            true => r < nv / 6 * 3,
+            false => r - nv < np / 2,
+        };
+        for owned in [
+            (0..pattern.n).map(first).collect::<Vec<_>>(),
+            (0..pattern.n).map(|r| !first(r)).collect(),
+        ] {
+            let mut scatter = whole.clone();
+            scatter.restrict(&owned);
+            assert!(
+                scatter.computed() < whole.computed(),
+                "a rank computes fewer elements"
+            );
+            let mut part = (vec![0.0; pattern.nnz()], vec![0.0; pattern.n]);
+            assembler.assemble_with(&scatter, &mut part.0, &mut part.1, || (), fill);
+            for r in 0..pattern.n {
+                let row = pattern.row_ptr[r]..pattern.row_ptr[r + 1];
+                match owned[r] {
+                    true => {
+                        assert_eq!(part.0[row.clone()], all.0[row], "row {r}");
+                        assert_eq!(part.1[r], all.1[r]);
+                    }
+                    false => assert!(part.0[row].iter().all(|v| *v == 0.0) && part.1[r] == 0.0),
+                }
+            }
+        }
     }
 }

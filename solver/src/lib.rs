@@ -10,7 +10,8 @@
 //! - Time ([`time`], [`state`]): generalized-α with the fluid's first-order and the wall's
 //!   second-order parameters, and the Newmark updates.
 //! - The solves: the nonlinear iteration of a step ([`nonlinear`]) over a linear strategy
-//!   chosen once per run ([`strategy`]) from the linear solvers ([`linear`], [`krylov`]).
+//!   chosen once per run ([`strategy`]) from the linear solvers ([`linear`], [`krylov`]); on
+//!   several MPI ranks, PETSc's behind the same interface (`distributed`, the `mpi` feature).
 //! - A simulation ([`run`]): where it starts ([`start`]), the time loop, and what it records
 //!   ([`recorder`], in the formats of [`output`]); why it could not ([`error`]).
 //!
@@ -23,6 +24,8 @@
 pub mod boundary;
 pub mod coupling;
 pub mod defective;
+#[cfg(feature = "mpi")]
+pub mod distributed;
 pub mod error;
 pub mod fluid;
 pub mod krylov;

@@ -13,6 +13,10 @@ pub enum LinearError {
     /// The Cholesky factorisation (CHOLMOD) of the wall's block failed.
     #[error("linear solve: {0}")]
     Cholesky(#[from] cholmod::Error),
+    /// A PETSc call of the distributed solve failed.
+    #[cfg(feature = "mpi")]
+    #[error("linear solve: {0}")]
+    Petsc(#[from] petsc::Error),
     /// ILU(0) met a missing or singular diagonal (`row` counts rows, or nodes for the 3 × 3
     /// blocks).
     #[error("linear solve: ILU(0): {what} {row}")]

@@ -403,15 +403,23 @@ impl Nonlinear {
         r: &mut [f64],
     ) -> (f64, f64) {
         system.pattern.mul(&self.values, x, r);
+        let owned = system.distribution.as_ref().map(|p| &p.owned);
         let (mut res, mut b_norm) = (0.0, 0.0);
         for d in 0..r.len() {
-            r[d] = if fixed[d] { 0.0 } else { self.rhs[d] - r[d] };
+            // A distributed system's rank sums its own rows; the others are its neighbours'.
+            let free = !fixed[d] && owned.is_none_or(|o| o[d]);
+            r[d] = if free { self.rhs[d] - r[d] } else { 0.0 };
             res += r[d] * r[d];
-            if !fixed[d] {
+            if free {
                 b_norm += self.rhs[d] * self.rhs[d];
             }
         }
         res += kept.iter().map(|k| k.residual * k.residual).sum::<f64>();
+        if let Some(p) = &system.distribution {
+            let mut sums = [res, b_norm];
+            (p.sum)(&mut sums);
+            [res, b_norm] = sums;
+        }
         (f64::sqrt(res), f64::sqrt(b_norm))
     }
 

@@ -28,6 +28,8 @@ pub struct Recorder {
     pub steps: Vec<StepRecord>,
     iterations: Vec<IterationRecord>,
     pub quiet: bool,
+    /// Whether to write files (on several ranks, rank 0 alone does).
+    pub writes: bool,
     /// When and at which step this process's stepping began, for the time left.
     began: Option<(Instant, usize)>,
 }
@@ -51,6 +53,7 @@ impl Recorder {
             steps: Vec::new(),
             iterations: Vec::new(),
             quiet: false,
+            writes: true,
             began: None,
         }
     }
@@ -197,11 +200,13 @@ impl Recorder {
             self.write_fields(system, state, &file)?;
             self.pvd.push((state.time, format!("fields/{file}")));
             let pvd = self.out.join("flow.pvd");
-            write_pvd(&pvd, &self.pvd).map_err(|e| written(&pvd, e))?;
+            if self.writes {
+                write_pvd(&pvd, &self.pvd).map_err(|e| written(&pvd, e))?;
+            }
         }
         // The logs first: a kill between the two leaves the previous checkpoint the latest.
         self.write_logs()?;
-        if self.is_checkpoint(step) {
+        if self.is_checkpoint(step) && self.writes {
             let ck = checkpoint_path(&self.checkpoints_dir(), step);
             write_checkpoint(&ck, state).map_err(|e| written(&ck, e))?;
         }
@@ -228,6 +233,9 @@ impl Recorder {
         let saved = self
             .write_fields(system, state, &file)
             .and_then(|_| {
+                if !self.writes {
+                    return Ok(());
+                }
                 let ck = checkpoint_path(&self.checkpoints_dir(), state.step);
                 write_checkpoint(&ck, state).map_err(|e| written(&ck, e))
             })
@@ -251,12 +259,18 @@ impl Recorder {
         state: &State,
         file: &str,
     ) -> Result<(), SolveError> {
+        if !self.writes {
+            return Ok(());
+        }
         let grid = self.writer.grid(system, state);
         grid.write(&self.fields_dir().join(file))
             .map_err(|e| SolveError::Output(e.to_string()))
     }
 
     fn write_logs(&self) -> Result<(), SolveError> {
+        if !self.writes {
+            return Ok(());
+        }
         let log = self.out.join("log.parquet");
         pipeline::table::write_parquet(&log, &mut step_table(&self.steps))
             .map_err(|e| written(&log, e))?;

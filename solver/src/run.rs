@@ -95,11 +95,34 @@ impl<'m> Run<'m> {
         let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)
             .map_err(SolveError::Input)?;
         let solid = sim.wall.elastic().map(|w| Solid::from(*w));
-        let system = FlowSystem::new(mesh, fluid, solid);
+        #[cfg_attr(not(feature = "mpi"), allow(unused_mut))]
+        let mut system = FlowSystem::new(mesh, fluid, solid);
         let modes = HeldModes::new(&system, &conditions, solid.is_none());
         let (method, linear_note) = strategy::choose(sim.solver.linear, solid.is_some());
         let pressure_fixed = conditions.pressure_level_vertices(mesh);
-        let linear = strategy::build(method, &system, &pressure_fixed);
+        // On several ranks, PETSc's solvers, and rank 0 writes.
+        #[cfg(feature = "mpi")]
+        let (linear, writes) = match petsc::world() {
+            Some(world) => (
+                distributed_solver(method, &mut system, &modes, world)?,
+                world.rank == 0,
+            ),
+            None => (
+                (
+                    strategy::build(method, &system, &pressure_fixed),
+                    method.name(),
+                ),
+                true,
+            ),
+        };
+        #[cfg(not(feature = "mpi"))]
+        let (linear, writes) = (
+            (
+                strategy::build(method, &system, &pressure_fixed),
+                method.name(),
+            ),
+            true,
+        );
         let motion = match solid {
             Some(_) => Some(
                 MeshMotion::new(mesh, &system.dofs, &|tag| conditions.mesh_held(tag))
@@ -107,7 +130,7 @@ impl<'m> Run<'m> {
             ),
             None => None,
         };
-        let nonlinear = Nonlinear::new(&system, sim.solver, (linear, method.name()), modes, motion);
+        let nonlinear = Nonlinear::new(&system, sim.solver, linear, modes, motion);
         let integrator = sim.time.map(|t| Integrator::new(t.dt, t.rho_inf));
         let n_steps = sim
             .time
@@ -117,7 +140,8 @@ impl<'m> Run<'m> {
             Some(periodic) => Some(Self::cycles(&sim, periodic, dt, paths)?),
             None => None,
         };
-        let recorder = Recorder::new(&system, sim.output, &paths.out_dir, n_steps, dt);
+        let mut recorder = Recorder::new(&system, sim.output, &paths.out_dir, n_steps, dt);
+        recorder.writes = writes;
         let openings = case
             .openings()
             .iter()
@@ -215,7 +239,7 @@ impl<'m> Run<'m> {
             system.dofs.n_velocity(),
             system.solid.is_some(),
         );
-        self.recorder.quiet = self.quiet;
+        self.recorder.quiet = self.quiet || !self.recorder.writes;
         let mut state = match (restart, &self.initial) {
             (true, _) => self.recorder.restart(n, nv, flexible)?,
             (false, Some(initial)) => initial.clone(),
@@ -371,6 +395,11 @@ impl<'m> Run<'m> {
             .collect()
     }
 
+    /// Whether this process writes the run's files and lines (on several ranks, rank 0 alone).
+    pub fn writes(&self) -> bool {
+        self.recorder.writes
+    }
+
     /// The run's first console line: its size and its linear strategy.
     pub fn describe(&self, name: &str) -> String {
         let system = &self.system;
@@ -419,12 +448,34 @@ pub fn run_simulation(
     let sidecar = Sidecar::read(&paths.geometry_dir.join("geometry.json"))
         .map_err(|e| SolveError::Input(e.to_string()))?;
     let mut run = Run::new(case, name, &mesh, &sidecar, paths)?;
-    run.quiet = quiet;
-    if !quiet {
+    run.quiet = quiet || !run.writes();
+    if !run.quiet {
         println!("{}", run.describe(name));
     }
     if !restart {
         run.initial = run.start(case, name, &sidecar, paths)?;
     }
     run.run_cycles(restart, &mut |_| {}, periodic)
+}
+
+/// The distributed solve's linear solver for `method` on `system`, which it restricts to this
+/// rank's rows (crate::distributed).
+#[cfg(feature = "mpi")]
+fn distributed_solver(
+    method: pipeline::case::LinearMethod,
+    system: &mut FlowSystem,
+    modes: &HeldModes,
+    world: petsc::World,
+) -> Result<(Box<dyn crate::linear::LinearSolver>, &'static str), SolveError> {
+    use crate::distributed::{kind_of, sum_over_ranks, Distributed, Layout};
+    if !modes.is_empty() {
+        return Err(SolveError::Input(
+            "a held flow (a defective velocity condition or a Windkessel outlet) has no distributed form yet: run it on one process without mpirun".into(),
+        ));
+    }
+    let name = kind_of(method).map_err(SolveError::Input)?;
+    let layout = Layout::of(system, world);
+    system.distribute(layout.owned.clone(), sum_over_ranks);
+    let linear = Distributed::new(method, system, layout).map_err(SolveError::Input)?;
+    Ok((Box::new(linear), name))
 }

@@ -279,7 +279,7 @@ impl LinearSolver for FrozenFactors {
     ) -> Result<Vec<f64>, LinearError> {
         let solver = match &mut self.kept {
             Some(solver) => {
-                if solver.preconditioner.stale {
+                if solver.preconditioner.age.stale {
                     solver.preconditioner.refactor(values)?;
                 }
                 solver
@@ -296,13 +296,13 @@ impl LinearSolver for FrozenFactors {
         let solution = match solver.solve_operator(apply, rhs) {
             Ok(x) => x,
             // Too stale to converge: refactor and solve again.
-            Err(_) if solver.preconditioner.solves > 0 => {
+            Err(_) if solver.preconditioner.age.solves > 0 => {
                 solver.preconditioner.refactor(values)?;
                 solver.solve_operator(apply, rhs)?
             }
             Err(e) => return Err(e),
         };
-        solver.preconditioner.record(solver.iterations);
+        solver.preconditioner.age.record(solver.iterations);
         Ok(solution)
     }
 
@@ -317,7 +317,7 @@ impl LinearSolver for FrozenFactors {
     /// Refactor at the next solve.
     fn renew(&mut self, _mass_weight: f64) {
         if let Some(solver) = self.kept.as_mut() {
-            solver.preconditioner.stale = true;
+            solver.preconditioner.age.stale = true;
         }
     }
 
@@ -331,34 +331,50 @@ impl LinearSolver for FrozenFactors {
 /// to refactor.
 pub struct FrozenLu {
     lu: LuFactor,
-    /// FGMRES iterations since the factorisation, which counts as [`FACTOR_COST`] of them.
-    spent: f64,
-    solves: usize,
-    stale: bool,
+    age: FactorAge,
 }
 
 impl FrozenLu {
     fn new(pattern: &SparsityPattern, values: &[f64]) -> Result<FrozenLu, LinearError> {
         Ok(FrozenLu {
             lu: LuFactor::new(pattern, values)?,
-            spent: FACTOR_COST,
-            solves: 0,
-            stale: false,
+            age: FactorAge::default(),
         })
     }
 
     /// Factors `values` on the kept ordering (the pattern is the mesh's).
     fn refactor(&mut self, values: &[f64]) -> Result<(), LinearError> {
         self.lu.refactor(values)?;
-        (self.spent, self.solves, self.stale) = (FACTOR_COST, 0, false);
+        self.age = FactorAge::default();
         Ok(())
     }
+}
 
+/// How frozen factors have paid since they were made: the FGMRES iterations they took, the
+/// factorisation counted as [`FACTOR_COST`] of them, and whether to refactor.
+#[derive(Debug, Clone, Copy)]
+pub struct FactorAge {
+    spent: f64,
+    pub solves: usize,
+    pub stale: bool,
+}
+
+impl Default for FactorAge {
+    fn default() -> FactorAge {
+        FactorAge {
+            spent: FACTOR_COST,
+            solves: 0,
+            stale: false,
+        }
+    }
+}
+
+impl FactorAge {
     /// Counts a solve of `iterations`; the factors go stale when it cost more than the mean
     /// since the factorisation, whose cost is shared among them: for factors that precondition
     /// later matrices less and less well, refactoring then minimises the mean cost per solve,
     /// (F + Σ_{j≤k} c_j)/k, which falls with k exactly while c_{k+1} is below it.
-    fn record(&mut self, iterations: usize) {
+    pub fn record(&mut self, iterations: usize) {
         self.solves += 1;
         self.spent += iterations as f64;
         self.stale = iterations as f64 > self.spent / self.solves as f64;

@@ -46,6 +46,15 @@ pub struct FlowSystem<'m> {
     /// The tissue support's S_ij = k_s ∫ N_i N_j dA over each wall cell's `outer` faces (by
     /// position in `cells`; empty without a support).
     support: std::collections::HashMap<usize, Box<[[f64; 10]; 10]>>,
+    /// This rank's share when the solve is distributed (None: the whole system).
+    pub distribution: Option<Distribution>,
+}
+
+/// One rank's share of a distributed system: the rows it assembles and owns, and the sum over
+/// the ranks of each rank's partial sums (of the residual's squares on its rows).
+pub struct Distribution {
+    pub owned: Vec<bool>,
+    pub sum: fn(&mut [f64]),
 }
 
 /// The boundary conditions of one time, resolved to unknowns ([`FlowSystem::imposed`]).
@@ -125,7 +134,20 @@ impl<'m> FlowSystem<'m> {
             scatter,
             reference,
             support,
+            distribution: None,
         }
+    }
+
+    /// Assemble only the rows where `owned` is true, their elements and the layer that
+    /// borders them ([`Scatter::restrict`]); `sum` adds up the ranks' partial sums.
+    pub fn distribute(&mut self, owned: Vec<bool>, sum: fn(&mut [f64])) {
+        self.scatter.restrict(&owned);
+        self.distribution = Some(Distribution { owned, sum });
+    }
+
+    /// The elements one assembly computes (the parts' and ranks' borders counted twice).
+    pub fn computed_elements(&self) -> usize {
+        self.scatter.computed()
     }
 
     pub fn n_dofs(&self) -> usize {

@@ -5,6 +5,10 @@
 //! on the fluid's quadratic tetrahedra), `flow.pvd` (the time series for ParaView), `log.parquet`
 //! (a row per step), `iterations.parquet` (the residual history) and `checkpoints/`. With
 //! `--restart` a run resumes from its latest checkpoint.
+//!
+//! Built with `--features mpi`, `mpirun -n N solve …` solves on N ranks (PETSc's distributed
+//! matrices and solvers; docs/distributed.md): rank 0 decides what to run, writes every file
+//! and prints; the others solve their share.
 
 use clap::Parser;
 use extract::periodicity::{write_cycles, SiteWatch};
@@ -36,6 +40,8 @@ struct Args {
 }
 
 fn main() {
+    #[cfg(feature = "mpi")]
+    let _mpi = petsc::init().unwrap_or_else(|e| tools::fail(format!("MPI: {e}")));
     let args = Args::parse();
     let case = tools::load_case(&args.case);
     let dir = tools::case_dir(&case, args.out.as_deref());
@@ -55,17 +61,23 @@ fn main() {
         let sidecar = [paths.geometry_dir.join("geometry.json")];
         tools::verify_inputs(&inputs, &paths.geometry_dir, "geometry", &sidecar);
         let what = format!("solve {} {name}", case.name);
-        let _lock = tools::lock_folder(&paths.out_dir, &what);
+        let _lock = root().then(|| tools::lock_folder(&paths.out_dir, &what));
         // A restart is asked for explicitly: it resumes whatever the stamp says.
-        if tools::up_to_date(&what, &paths.out_dir, &inputs, args.force || args.restart) {
+        let force = args.force || args.restart;
+        if agreed(|| Ok(tools::up_to_date(&what, &paths.out_dir, &inputs, force)))
+            .unwrap_or_else(|e| tools::fail(e))
+        {
             continue;
         }
         let mut watch = CycleWatch::new(&case, name, &paths)
             .unwrap_or_else(|e| tools::fail(format!("{}: {name}: {e}", args.case.display())));
         let summary = run_simulation(&case, name, &paths, args.restart, false, &mut |_| {
-            watch.as_mut().map_or(Ok(true), |w| w.periodic(&paths))
+            agreed(|| watch.as_mut().map_or(Ok(true), |w| w.periodic(&paths)))
         })
         .unwrap_or_else(|e| tools::fail(format!("{}: {name}: {e}", args.case.display())));
+        if !root() {
+            continue;
+        }
         println!(
             "solve {} {name}: {} steps, {} unknowns, {:.1} s -> {}",
             case.name,
@@ -82,6 +94,40 @@ fn main() {
         }
         tools::record_stamp(&paths.out_dir, &inputs, &outputs);
     }
+}
+
+/// Whether this process decides, writes and prints: rank 0 of an MPI run, or the one process.
+fn root() -> bool {
+    #[cfg(feature = "mpi")]
+    if let Some(world) = petsc::world() {
+        return world.rank == 0;
+    }
+    true
+}
+
+/// Rank 0's `answer`, which it alone computes (it reads and writes the run's files), given to
+/// every rank; on one process, the answer.
+fn agreed(answer: impl FnOnce() -> Result<bool, String>) -> Result<bool, String> {
+    #[cfg(feature = "mpi")]
+    if let Some(world) = petsc::world() {
+        let mut said = [0.0];
+        let mut error = None;
+        if world.rank == 0 {
+            said[0] = match answer() {
+                Ok(yes) => yes as u8 as f64,
+                Err(e) => {
+                    error = Some(e);
+                    -1.0
+                }
+            };
+        }
+        world.sum(&mut said).map_err(|e| e.to_string())?;
+        return match said[0] {
+            s if s < 0.0 => Err(error.unwrap_or_else(|| "rank 0 failed (its error above)".into())),
+            s => Ok(s > 0.5),
+        };
+    }
+    answer()
 }
 
 /// What simulation `name` is made from: its table and the case's shared ones (fluid, wall),

@@ -1,0 +1,208 @@
+/* The few PETSc and MPI calls the distributed solve makes, behind plain C signatures: the
+ * Rust side never sees PETSc's macros, enums or MPI's handles. Every function returns 0 or
+ * PETSc's (or MPI's) error code. */
+#include <petscksp.h>
+
+int fsi_init(void) {
+    PetscErrorCode ierr = PetscInitializeNoArguments();
+    if (ierr) return ierr;
+    /* Errors come back as codes (the Rust side reports them), not as aborts. */
+    return PetscPushErrorHandler(PetscReturnErrorHandler, NULL);
+}
+
+int fsi_finalize(void) { return PetscFinalize(); }
+
+int fsi_rank(int *rank, int *size) {
+    int ierr = MPI_Comm_rank(PETSC_COMM_WORLD, rank);
+    if (ierr) return ierr;
+    return MPI_Comm_size(PETSC_COMM_WORLD, size);
+}
+
+int fsi_sum(double *x, int n) {
+    return MPI_Allreduce(MPI_IN_PLACE, x, n, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+}
+
+int fsi_barrier(void) { return MPI_Barrier(PETSC_COMM_WORLD); }
+
+int fsi_abort(int code) { return MPI_Abort(PETSC_COMM_WORLD, code); }
+
+/* Set option `name` to `value` unless the options database (PETSC_OPTIONS, the command
+ * line) already has it: the solve's defaults, which a user overrides. */
+int fsi_option_default(const char *name, const char *value) {
+    PetscBool set;
+    PetscErrorCode ierr = PetscOptionsHasName(NULL, NULL, name, &set);
+    if (ierr) return ierr;
+    return set ? 0 : PetscOptionsSetValue(NULL, name, value);
+}
+
+int fsi_mat_create(int m, int n_global, const int *d_nnz, const int *o_nnz, Mat *A) {
+    PetscErrorCode ierr = MatCreateAIJ(PETSC_COMM_WORLD, m, m, n_global, n_global, 0, d_nnz, 0,
+                                       o_nnz, A);
+    if (ierr) return ierr;
+    /* The preallocation is exact: a missing entry is a bug, not a reason to reallocate. */
+    return MatSetOption(*A, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE);
+}
+
+/* Rows rows[i] (global), columns cols[row_ptr[i] .. row_ptr[i + 1]] (global), inserted. */
+int fsi_mat_set_rows(Mat A, int nrows, const int *rows, const int *row_ptr, const int *cols,
+                     const double *vals) {
+    for (int i = 0; i < nrows; i++) {
+        PetscErrorCode ierr = MatSetValues(A, 1, &rows[i], row_ptr[i + 1] - row_ptr[i],
+                                           &cols[row_ptr[i]], &vals[row_ptr[i]], INSERT_VALUES);
+        if (ierr) return ierr;
+    }
+    PetscErrorCode ierr = MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY);
+    if (ierr) return ierr;
+    return MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY);
+}
+
+int fsi_mat_destroy(Mat *A) { return MatDestroy(A); }
+
+typedef int (*fsi_mult)(void *ctx, Vec x, Vec y);
+typedef struct {
+    void *ctx;
+    fsi_mult mult;
+} Shell;
+
+static PetscErrorCode shell_mult(Mat S, Vec x, Vec y) {
+    Shell *shell;
+    PetscErrorCode ierr = MatShellGetContext(S, &shell);
+    if (ierr) return ierr;
+    return shell->mult(shell->ctx, x, y) ? PETSC_ERR_LIB : 0;
+}
+
+static PetscErrorCode shell_destroy(Mat S) {
+    Shell *shell;
+    PetscErrorCode ierr = MatShellGetContext(S, &shell);
+    if (ierr) return ierr;
+    return PetscFree(shell);
+}
+
+/* A matrix-free operator y = mult(ctx, x); ctx must outlive every solve that uses it. */
+int fsi_shell_create(int m, int n_global, void *ctx, fsi_mult mult, Mat *S) {
+    Shell *shell;
+    PetscErrorCode ierr = PetscNew(&shell);
+    if (ierr) return ierr;
+    shell->ctx = ctx;
+    shell->mult = mult;
+    ierr = MatCreateShell(PETSC_COMM_WORLD, m, m, n_global, n_global, shell, S);
+    if (ierr) return ierr;
+    ierr = MatShellSetOperation(*S, MATOP_MULT, (void (*)(void))shell_mult);
+    if (ierr) return ierr;
+    return MatShellSetOperation(*S, MATOP_DESTROY, (void (*)(void))shell_destroy);
+}
+
+/* Point a shell at a new context (one shell serves a run; the operator changes per solve). */
+int fsi_shell_retarget(Mat S, void *ctx) {
+    Shell *shell;
+    PetscErrorCode ierr = MatShellGetContext(S, &shell);
+    if (ierr) return ierr;
+    shell->ctx = ctx;
+    return 0;
+}
+
+int fsi_vec_create(int m, int n_global, Vec *v) {
+    PetscErrorCode ierr = VecCreate(PETSC_COMM_WORLD, v);
+    if (ierr) return ierr;
+    ierr = VecSetSizes(*v, m, n_global);
+    if (ierr) return ierr;
+    return VecSetFromOptions(*v);
+}
+
+int fsi_vec_write(Vec v, const double *local, int m) {
+    PetscScalar *a;
+    PetscErrorCode ierr = VecGetArray(v, &a);
+    if (ierr) return ierr;
+    for (int i = 0; i < m; i++) a[i] = local[i];
+    return VecRestoreArray(v, &a);
+}
+
+int fsi_vec_read(Vec v, double *local, int m) {
+    const PetscScalar *a;
+    PetscErrorCode ierr = VecGetArrayRead(v, &a);
+    if (ierr) return ierr;
+    for (int i = 0; i < m; i++) local[i] = a[i];
+    return VecRestoreArrayRead(v, &a);
+}
+
+int fsi_vec_destroy(Vec *v) { return VecDestroy(v); }
+
+/* Every rank gets the whole of a distributed vector (in PETSc's order). */
+int fsi_gather_create(Vec v, VecScatter *s, Vec *all) { return VecScatterCreateToAll(v, s, all); }
+
+int fsi_gather(VecScatter s, Vec v, Vec all, double *out, int n) {
+    PetscErrorCode ierr = VecScatterBegin(s, v, all, INSERT_VALUES, SCATTER_FORWARD);
+    if (ierr) return ierr;
+    ierr = VecScatterEnd(s, v, all, INSERT_VALUES, SCATTER_FORWARD);
+    if (ierr) return ierr;
+    return fsi_vec_read(all, out, n);
+}
+
+int fsi_gather_destroy(VecScatter *s, Vec *all) {
+    PetscErrorCode ierr = VecScatterDestroy(s);
+    if (ierr) return ierr;
+    return VecDestroy(all);
+}
+
+/* A Krylov solver with defaults the options database (PETSC_OPTIONS, -ksp_*, -pc_*) can
+ * override: `ksp_type`, `pc_type`, the factorisation package for LU (or NULL), the relative
+ * tolerance and the iteration cap. */
+int fsi_ksp_create(const char *ksp_type, const char *pc_type, const char *package, double rtol,
+                   int max_it, KSP *ksp) {
+    PC pc;
+    PetscErrorCode ierr = KSPCreate(PETSC_COMM_WORLD, ksp);
+    if (ierr) return ierr;
+    if ((ierr = KSPSetType(*ksp, ksp_type))) return ierr;
+    if ((ierr = KSPGetPC(*ksp, &pc))) return ierr;
+    if ((ierr = PCSetType(pc, pc_type))) return ierr;
+    if (package && (ierr = PCFactorSetMatSolverType(pc, package))) return ierr;
+    if ((ierr = KSPSetTolerances(*ksp, rtol, 1e-300, PETSC_DEFAULT, max_it))) return ierr;
+    return KSPSetFromOptions(*ksp);
+}
+
+/* The velocity and pressure unknowns (global indices owned here) of a fieldsplit. */
+int fsi_ksp_fields(KSP ksp, int n_u, const int *u, int n_p, const int *p) {
+    PC pc;
+    IS is_u, is_p;
+    PetscErrorCode ierr = KSPGetPC(ksp, &pc);
+    if (ierr) return ierr;
+    if ((ierr = ISCreateGeneral(PETSC_COMM_WORLD, n_u, u, PETSC_COPY_VALUES, &is_u))) return ierr;
+    if ((ierr = ISCreateGeneral(PETSC_COMM_WORLD, n_p, p, PETSC_COPY_VALUES, &is_p))) return ierr;
+    if ((ierr = PCFieldSplitSetIS(pc, "u", is_u))) return ierr;
+    if ((ierr = PCFieldSplitSetIS(pc, "p", is_p))) return ierr;
+    if ((ierr = ISDestroy(&is_u))) return ierr;
+    return ISDestroy(&is_p);
+}
+
+int fsi_ksp_tolerance(KSP ksp, double rtol) {
+    PetscInt max_it;
+    PetscReal r, a, d;
+    PetscErrorCode ierr = KSPGetTolerances(ksp, &r, &a, &d, &max_it);
+    if (ierr) return ierr;
+    return KSPSetTolerances(ksp, rtol, a, d, max_it);
+}
+
+/* Operators A (applied) and P (preconditioned from); with `reuse` the preconditioner (the
+ * factors) of the last P is kept. */
+int fsi_ksp_operators(KSP ksp, Mat A, Mat P, int reuse) {
+    PetscErrorCode ierr = KSPSetOperators(ksp, A, P);
+    if (ierr) return ierr;
+    return KSPSetReusePreconditioner(ksp, reuse ? PETSC_TRUE : PETSC_FALSE);
+}
+
+int fsi_ksp_solve(KSP ksp, Vec b, Vec x, int *iterations, int *reason, double *rnorm) {
+    PetscErrorCode ierr = KSPSolve(ksp, b, x);
+    if (ierr) return ierr;
+    PetscInt its;
+    KSPConvergedReason r;
+    PetscReal norm;
+    if ((ierr = KSPGetIterationNumber(ksp, &its))) return ierr;
+    if ((ierr = KSPGetConvergedReason(ksp, &r))) return ierr;
+    if ((ierr = KSPGetResidualNorm(ksp, &norm))) return ierr;
+    *iterations = its;
+    *reason = r;
+    *rnorm = norm;
+    return 0;
+}
+
+int fsi_ksp_destroy(KSP *ksp) { return KSPDestroy(ksp); }

@@ -1,0 +1,468 @@
+//! The solve on several MPI ranks (the `mpi` feature; docs/distributed.md): PETSc's parallel
+//! matrices, vectors and Krylov solvers under the same [`LinearSolver`] interface as the
+//! serial strategies.
+//!
+//! Every rank reads the mesh and holds the whole state; it owns one slab of the unknowns
+//! ([`Layout`]), assembles only the elements that touch its rows (its own, and the layer of
+//! its neighbours' that borders them: [`fem::assembler::Scatter::restrict`]) and passes those
+//! rows to PETSc, which solves the distributed system; the correction comes back to every
+//! rank whole. What the serial run computes once per step on the whole state (the mesh's
+//! extension, the boundary's flows, the time update) each rank computes alike.
+
+use crate::linear::{LinearError, LinearSolver, Operator};
+use crate::strategy::FactorAge;
+use crate::system::FlowSystem;
+use fem::sparsity::SparsityPattern;
+use petsc::{Gather, Ksp, Local, Matrix, Shell, Vector, World};
+use pipeline::case::LinearMethod;
+
+/// FGMRES restart and iteration cap, as the serial strategies'.
+const RESTART: &str = "200";
+const MAX_LINEAR: usize = 2000;
+
+/// Which rank owns each unknown, and its index in PETSc's numbering (the ranks' rows in turn).
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// PETSc's index of each unknown.
+    pub global: Vec<i32>,
+    /// The unknown at each PETSc index.
+    pub order: Vec<usize>,
+    /// This rank's PETSc indices are `start..start + rows`.
+    pub start: usize,
+    pub rows: usize,
+    /// Whether this rank owns each unknown.
+    pub owned: Vec<bool>,
+    /// The first velocity and the first pressure unknown of each rank, and the ends.
+    pub velocity_cuts: Vec<usize>,
+    pub pressure_cuts: Vec<usize>,
+}
+
+impl Layout {
+    /// Rank r of `size` owns the r-th of `size` contiguous ranges of the velocity nodes (three
+    /// rows each) and the r-th of the pressure unknowns: in the banded (reverse Cuthill–McKee)
+    /// order each is a slab of the mesh, the pressure vertices in their velocity nodes' order,
+    /// so a rank's velocity and pressure lie together.
+    pub fn new(n_velocity: usize, n_pressure: usize, rank: usize, size: usize) -> Layout {
+        let n = n_velocity + n_pressure;
+        let nodes = n_velocity / 3;
+        let velocity_cuts: Vec<usize> = (0..=size).map(|r| 3 * (nodes * r / size)).collect();
+        let pressure_cuts: Vec<usize> = (0..=size)
+            .map(|r| n_velocity + n_pressure * r / size)
+            .collect();
+        let mut order = Vec::with_capacity(n);
+        let mut start = 0;
+        for r in 0..size {
+            if r == rank {
+                start = order.len();
+            }
+            order.extend(velocity_cuts[r]..velocity_cuts[r + 1]);
+            order.extend(pressure_cuts[r]..pressure_cuts[r + 1]);
+        }
+        let rows = (velocity_cuts[rank + 1] - velocity_cuts[rank])
+            + (pressure_cuts[rank + 1] - pressure_cuts[rank]);
+        let mut global = vec![0; n];
+        for (k, &d) in order.iter().enumerate() {
+            global[d] = k as i32;
+        }
+        let owned = order
+            .iter()
+            .enumerate()
+            .fold(vec![false; n], |mut owned, (k, &d)| {
+                owned[d] = (start..start + rows).contains(&k);
+                owned
+            });
+        Layout {
+            global,
+            order,
+            start,
+            rows,
+            owned,
+            velocity_cuts,
+            pressure_cuts,
+        }
+    }
+
+    /// The layout of `system` on the ranks of `world`.
+    pub fn of(system: &FlowSystem, world: World) -> Layout {
+        Layout::new(
+            system.dofs.n_velocity(),
+            system.dofs.n_pressure,
+            world.rank,
+            world.size,
+        )
+    }
+
+    /// This rank's unknowns in PETSc's order.
+    pub fn local(&self) -> &[usize] {
+        &self.order[self.start..self.start + self.rows]
+    }
+
+    /// The unknowns a rank needs but does not own: the other ranks' columns in its rows
+    /// (what a ghost exchange of the iterate would carry), on `pattern`.
+    pub fn ghosts(&self, pattern: &SparsityPattern) -> usize {
+        let mut ghost = vec![false; self.global.len()];
+        for &d in self.local() {
+            for &c in &pattern.cols[pattern.row_ptr[d]..pattern.row_ptr[d + 1]] {
+                ghost[c as usize] |= !self.owned[c as usize];
+            }
+        }
+        ghost.iter().filter(|g| **g).count()
+    }
+}
+
+/// Σ over the ranks, in place (for the residual's norm on the rows each owns).
+pub fn sum_over_ranks(x: &mut [f64]) {
+    petsc::world()
+        .expect("PETSc initialised before a distributed solve")
+        .sum(x)
+        .unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// How a distributed solve preconditions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    /// MUMPS's LU of each matrix (`direct`).
+    Direct,
+    /// MUMPS's LU of an earlier matrix under FGMRES, refactored when it stops paying
+    /// (`frozen-lu`, and `iterative` with a flexible wall, as in the serial run).
+    Frozen,
+    /// FGMRES with PETSc's fieldsplit: the velocity block by hypre's BoomerAMG, the Schur
+    /// complement by its diagonal approximation (`iterative` on a rigid wall).
+    Fieldsplit,
+}
+
+/// The strategy a distributed run uses for the (serial) `method`, or why there is none.
+pub fn kind_of(method: LinearMethod) -> Result<&'static str, String> {
+    Ok(kind(method)?.1)
+}
+
+fn kind(method: LinearMethod) -> Result<(Kind, &'static str), String> {
+    match method {
+        LinearMethod::Direct => Ok((Kind::Direct, "PETSc: MUMPS LU")),
+        LinearMethod::FrozenLu => Ok((Kind::Frozen, "PETSc: FGMRES on frozen MUMPS LU")),
+        LinearMethod::Iterative => Ok((
+            Kind::Fieldsplit,
+            "PETSc: FGMRES, fieldsplit (BoomerAMG velocity, Schur)",
+        )),
+        LinearMethod::Split => Err(
+            "solver.linear = \"split\" has no distributed form yet: use \"frozen-lu\" or \"direct\""
+                .into(),
+        ),
+    }
+}
+
+/// One rank's part of every solve of a run: the PETSc matrix of its rows (pattern fixed, values
+/// refreshed per solve), the right-hand side and solution vectors, and the Krylov solvers.
+pub struct Distributed {
+    kind: Kind,
+    layout: Layout,
+    /// This rank's rows in PETSc's numbering: row indices, row starts, columns.
+    rows: Vec<i32>,
+    row_ptr: Vec<i32>,
+    cols: Vec<i32>,
+    /// Each local entry's position in the serial pattern's values.
+    positions: Vec<usize>,
+    buffer: Vec<f64>,
+    matrix: Matrix,
+    shell: Shell,
+    b: Vector,
+    x: Vector,
+    gather: Gather,
+    /// The solver of `solve` (the matrix itself) and of `solve_with` (a matrix-free operator).
+    plain: Option<(Ksp, FactorAge)>,
+    coupled: Option<(Ksp, FactorAge)>,
+    tol: f64,
+    iterations: usize,
+    /// Entries gathered to every rank so far (the vectors' whole lengths).
+    pub gathered: usize,
+}
+
+impl Distributed {
+    /// The solver for `method` on `system`'s pattern, laid out by `layout`.
+    pub fn new(
+        method: LinearMethod,
+        system: &FlowSystem,
+        layout: Layout,
+    ) -> Result<Distributed, String> {
+        let (kind, _) = kind(method)?;
+        let fail = |e: petsc::Error| e.to_string();
+        let pattern = &system.pattern;
+        let n = pattern.n;
+        let (mut rows, mut row_ptr, mut cols, mut positions) =
+            (Vec::new(), vec![0i32], Vec::new(), Vec::new());
+        let (mut diagonal, mut off_diagonal) = (Vec::new(), Vec::new());
+        let local_range = layout.start..layout.start + layout.rows;
+        for &d in layout.local() {
+            rows.push(layout.global[d]);
+            let (mut on, mut off) = (0, 0);
+            for k in pattern.row_ptr[d]..pattern.row_ptr[d + 1] {
+                let c = layout.global[pattern.cols[k] as usize];
+                cols.push(c);
+                positions.push(k);
+                match local_range.contains(&(c as usize)) {
+                    true => on += 1,
+                    false => off += 1,
+                }
+            }
+            row_ptr.push(cols.len() as i32);
+            diagonal.push(on);
+            off_diagonal.push(off);
+        }
+        let m = layout.rows;
+        let matrix = Matrix::new(m, n, &diagonal, &off_diagonal).map_err(fail)?;
+        let b = Vector::new(m, n).map_err(fail)?;
+        let x = Vector::new(m, n).map_err(fail)?;
+        let gather = Gather::new(&x, n).map_err(fail)?;
+        let shell = Shell::new(m, n).map_err(fail)?;
+        if kind == Kind::Fieldsplit {
+            for (name, value) in [
+                ("-pc_fieldsplit_type", "schur"),
+                ("-pc_fieldsplit_schur_fact_type", "upper"),
+                ("-pc_fieldsplit_schur_precondition", "selfp"),
+                ("-fieldsplit_u_ksp_type", "preonly"),
+                ("-fieldsplit_u_pc_type", "hypre"),
+                ("-fieldsplit_p_ksp_type", "preonly"),
+                ("-fieldsplit_p_pc_type", "jacobi"),
+            ] {
+                petsc::option_default(name, value).map_err(fail)?;
+            }
+        }
+        petsc::option_default("-ksp_gmres_restart", RESTART).map_err(fail)?;
+        Ok(Distributed {
+            kind,
+            buffer: vec![0.0; cols.len()],
+            layout,
+            rows,
+            row_ptr,
+            cols,
+            positions,
+            matrix,
+            shell,
+            b,
+            x,
+            gather,
+            plain: None,
+            coupled: None,
+            tol: 1e-12,
+            iterations: 0,
+            gathered: 0,
+        })
+    }
+
+    /// Refill the PETSc matrix with this rank's rows of `values`.
+    fn fill(&mut self, values: &[f64]) -> Result<(), LinearError> {
+        for (v, &k) in self.buffer.iter_mut().zip(&self.positions) {
+            *v = values[k];
+        }
+        Ok(self
+            .matrix
+            .set_rows(&self.rows, &self.row_ptr, &self.cols, &self.buffer)?)
+    }
+
+    /// A new Krylov solver of this kind; `operator` says whether it applies an operator other
+    /// than the preconditioning matrix (then FGMRES even for a direct solve).
+    fn krylov(&self, operator: bool) -> Result<Ksp, LinearError> {
+        let (ksp_type, pc_type, package) = match (self.kind, operator) {
+            (Kind::Direct, false) => ("preonly", "lu", Some("mumps")),
+            (Kind::Direct | Kind::Frozen, _) => ("fgmres", "lu", Some("mumps")),
+            (Kind::Fieldsplit, _) => ("fgmres", "fieldsplit", None),
+        };
+        let mut ksp = Ksp::new(ksp_type, pc_type, package, self.tol, MAX_LINEAR)?;
+        if self.kind == Kind::Fieldsplit {
+            let (mut u_rows, mut p_rows) = (Vec::new(), Vec::new());
+            for &d in self.layout.local() {
+                let g = self.layout.global[d];
+                match d < self.layout.pressure_cuts[0] {
+                    true => u_rows.push(g),
+                    false => p_rows.push(g),
+                }
+            }
+            ksp.fields(&u_rows, &p_rows)?;
+        }
+        Ok(ksp)
+    }
+
+    /// This rank's entries of the whole vector `full` (our numbering) into `v`.
+    fn scatter_local(layout: &Layout, full: &[f64], v: &mut Vec<f64>) {
+        v.clear();
+        v.extend(layout.local().iter().map(|&d| full[d]));
+    }
+
+    /// The whole of `x` on every rank, in our numbering.
+    fn gather_whole(&mut self) -> Result<Vec<f64>, LinearError> {
+        let n = self.layout.global.len();
+        let mut all = vec![0.0; n];
+        self.gather.gather(&self.x, &mut all)?;
+        self.gathered += n;
+        Ok(self
+            .layout
+            .order
+            .iter()
+            .enumerate()
+            .fold(vec![0.0; n], |mut x, (k, &d)| {
+                x[d] = all[k];
+                x
+            }))
+    }
+
+    /// Solve with the kept solver of `coupled` (made if there is none), reusing its factors
+    /// while they pay, with `product` the operator when it is not the matrix.
+    fn run(
+        &mut self,
+        values: &[f64],
+        rhs: &[f64],
+        product: Option<&Operator>,
+    ) -> Result<Vec<f64>, LinearError> {
+        self.fill(values)?;
+        let mut local = Vec::new();
+        Self::scatter_local(&self.layout, rhs, &mut local);
+        self.b.write(&local)?;
+        let coupled = product.is_some();
+        let kept = match coupled {
+            true => self.coupled.take(),
+            false => self.plain.take(),
+        };
+        let (mut ksp, mut age) = match kept {
+            Some(k) => k,
+            None => (self.krylov(coupled)?, FactorAge::default()),
+        };
+        ksp.set_tolerance(self.tol)?;
+        // Frozen factors: the preconditioner of an earlier matrix while it pays.
+        let reuse = self.kind == Kind::Frozen && age.solves > 0 && !age.stale;
+        let mut solved = self.solve_once(&mut ksp, product, reuse)?;
+        if solved.reason <= 0 && reuse {
+            // Too stale to converge: refactor and solve again.
+            age = FactorAge::default();
+            solved = self.solve_once(&mut ksp, product, false)?;
+        }
+        if !reuse {
+            age = FactorAge::default();
+        }
+        let result = match solved.reason > 0 {
+            true => {
+                self.iterations = solved.iterations.max(1);
+                age.record(solved.iterations);
+                self.gather_whole()
+            }
+            false => Err(LinearError::NotConverged {
+                residual: solved.residual,
+                iterations: solved.iterations,
+            }),
+        };
+        match coupled {
+            true => self.coupled = Some((ksp, age)),
+            false => self.plain = Some((ksp, age)),
+        }
+        result
+    }
+
+    fn solve_once(
+        &mut self,
+        ksp: &mut Ksp,
+        product: Option<&Operator>,
+        reuse: bool,
+    ) -> Result<petsc::Solved, LinearError> {
+        let Some(operator) = product else {
+            return Ok(ksp.solve(&self.matrix, reuse, &self.b, &mut self.x)?);
+        };
+        let (layout, gather) = (&self.layout, &self.gather);
+        let n = layout.global.len();
+        let gathered = std::cell::Cell::new(0);
+        // y = Op x: x gathered whole to every rank, Op applied there, this rank's rows kept.
+        let apply = |x: &Local, y: &mut Local| -> bool {
+            let mut all = vec![0.0; n];
+            if gather.gather_local(x, &mut all).is_err() {
+                return false;
+            }
+            gathered.set(gathered.get() + n);
+            let mut whole = vec![0.0; n];
+            for (k, &d) in layout.order.iter().enumerate() {
+                whole[d] = all[k];
+            }
+            let mut out = vec![0.0; n];
+            operator(&whole, &mut out);
+            let local: Vec<f64> = layout.local().iter().map(|&d| out[d]).collect();
+            y.write(&local).is_ok()
+        };
+        let solved = ksp.solve_shell(
+            &self.shell,
+            &apply,
+            &self.matrix,
+            reuse,
+            &self.b,
+            &mut self.x,
+        );
+        self.gathered += gathered.get();
+        Ok(solved?)
+    }
+}
+
+impl LinearSolver for Distributed {
+    fn solve(
+        &mut self,
+        _pattern: &SparsityPattern,
+        values: &[f64],
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
+        self.run(values, rhs, None)
+    }
+
+    fn solve_with(
+        &mut self,
+        _pattern: &SparsityPattern,
+        values: &[f64],
+        operator: &Operator,
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, LinearError> {
+        self.run(values, rhs, Some(operator))
+    }
+
+    fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    fn set_tolerance(&mut self, tolerance: f64) {
+        self.tol = tolerance;
+    }
+
+    fn renew(&mut self, _mass_weight: f64) {
+        for (_, age) in self.plain.iter_mut().chain(self.coupled.iter_mut()) {
+            age.stale = true;
+        }
+    }
+
+    fn forget(&mut self) {
+        (self.plain, self.coupled) = (None, None);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every unknown has one owner; PETSc's numbering is a permutation; each rank's velocity
+    /// rows are whole nodes.
+    #[test]
+    fn the_ranks_share_the_unknowns_out() {
+        let (nv, np) = (3 * 101, 37);
+        let layouts: Vec<Layout> = (0..3).map(|r| Layout::new(nv, np, r, 3)).collect();
+        for d in 0..nv + np {
+            assert_eq!(
+                layouts.iter().filter(|l| l.owned[d]).count(),
+                1,
+                "unknown {d}"
+            );
+            assert!(layouts.iter().all(|l| l.global == layouts[0].global));
+        }
+        let mut seen = layouts[0].global.clone();
+        seen.sort_unstable();
+        assert!(seen.iter().enumerate().all(|(k, &g)| g as usize == k));
+        let starts: Vec<usize> = layouts.iter().map(|l| l.start).collect();
+        assert_eq!(starts[0], 0);
+        for l in &layouts {
+            assert!(l.local().iter().all(|&d| l.owned[d]));
+            let velocity = l.local().iter().filter(|&&d| d < nv).count();
+            assert_eq!(velocity % 3, 0);
+        }
+    }
+}

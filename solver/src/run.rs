@@ -68,6 +68,8 @@ pub struct Run<'m> {
     cycles: Option<Cycles>,
     /// Why the linear strategy is not the one the case names, where it is not.
     linear_note: Option<&'static str>,
+    /// What solves a distributed run (PETSc's solver and the ranks).
+    engine: Option<String>,
     /// Faces of every opening, inlet first.
     openings: Vec<(String, Vec<usize>)>,
     pub quiet: bool,
@@ -95,34 +97,12 @@ impl<'m> Run<'m> {
         let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)
             .map_err(SolveError::Input)?;
         let solid = sim.wall.elastic().map(|w| Solid::from(*w));
-        #[cfg_attr(not(feature = "mpi"), allow(unused_mut))]
         let mut system = FlowSystem::new(mesh, fluid, solid);
         let modes = HeldModes::new(&system, &conditions, solid.is_none());
         let (method, linear_note) = strategy::choose(sim.solver.linear, solid.is_some());
         let pressure_fixed = conditions.pressure_level_vertices(mesh);
         // On several ranks, PETSc's solvers, and rank 0 writes.
-        #[cfg(feature = "mpi")]
-        let (linear, writes) = match petsc::world() {
-            Some(world) => (
-                distributed_solver(method, &mut system, &modes, world)?,
-                world.rank == 0,
-            ),
-            None => (
-                (
-                    strategy::build(method, &system, &pressure_fixed),
-                    method.name(),
-                ),
-                true,
-            ),
-        };
-        #[cfg(not(feature = "mpi"))]
-        let (linear, writes) = (
-            (
-                strategy::build(method, &system, &pressure_fixed),
-                method.name(),
-            ),
-            true,
-        );
+        let (linear, writes, engine) = linear_solver(method, &mut system, &modes, &pressure_fixed)?;
         let motion = match solid {
             Some(_) => Some(
                 MeshMotion::new(mesh, &system.dofs, &|tag| conditions.mesh_held(tag))
@@ -130,7 +110,7 @@ impl<'m> Run<'m> {
             ),
             None => None,
         };
-        let nonlinear = Nonlinear::new(&system, sim.solver, linear, modes, motion);
+        let nonlinear = Nonlinear::new(&system, sim.solver, (linear, method.name()), modes, motion);
         let integrator = sim.time.map(|t| Integrator::new(t.dt, t.rho_inf));
         let n_steps = sim
             .time
@@ -160,6 +140,7 @@ impl<'m> Run<'m> {
             n_steps,
             cycles,
             linear_note,
+            engine,
             openings,
             quiet: false,
             initial: None,
@@ -410,8 +391,12 @@ impl<'m> Run<'m> {
             ),
             None => String::new(),
         };
+        let engine = match &self.engine {
+            Some(e) => format!(" ({e})"),
+            None => String::new(),
+        };
         format!(
-            "simulation {name}: {} unknowns ({} velocity, {} pressure), {} fluid tetrahedra, linear solver {}{note}",
+            "simulation {name}: {} unknowns ({} velocity, {} pressure), {} fluid tetrahedra, linear solver {}{engine}{note}",
             system.n_dofs(),
             system.dofs.n_velocity(),
             system.dofs.n_pressure,
@@ -458,24 +443,39 @@ pub fn run_simulation(
     run.run_cycles(restart, &mut |_| {}, periodic)
 }
 
-/// The distributed solve's linear solver for `method` on `system`, which it restricts to this
-/// rank's rows (crate::distributed).
-#[cfg(feature = "mpi")]
-fn distributed_solver(
+/// The run's linear solver for `method`, whether this process writes the run's files, and
+/// what solves a distributed run: on several MPI ranks, PETSc's, with `system` restricted to
+/// this rank's rows (crate::distributed).
+type Linear = (Box<dyn crate::linear::LinearSolver>, bool, Option<String>);
+
+fn linear_solver(
     method: pipeline::case::LinearMethod,
     system: &mut FlowSystem,
     modes: &HeldModes,
-    world: petsc::World,
-) -> Result<(Box<dyn crate::linear::LinearSolver>, &'static str), SolveError> {
-    use crate::distributed::{kind_of, sum_over_ranks, Distributed, Layout};
-    if !modes.is_empty() {
-        return Err(SolveError::Input(
-            "a held flow (a defective velocity condition or a Windkessel outlet) has no distributed form yet: run it on one process without mpirun".into(),
+    pressure_fixed: &[u32],
+) -> Result<Linear, SolveError> {
+    #[cfg(feature = "mpi")]
+    if let Some(world) = petsc::world() {
+        use crate::distributed::{kind_of, sum_over_ranks, Distributed, Layout};
+        if !modes.is_empty() {
+            return Err(SolveError::Input(
+                "a held flow (a defective velocity condition or a Windkessel outlet) has no distributed form yet: run it on one process without mpirun".into(),
+            ));
+        }
+        let name = kind_of(method).map_err(SolveError::Input)?;
+        let layout = Layout::of(system, world);
+        system.distribute(layout.owned.clone(), sum_over_ranks);
+        let linear = Distributed::new(method, system, layout).map_err(SolveError::Input)?;
+        let ranks = match world.size {
+            1 => "1 MPI rank".to_string(),
+            n => format!("{n} MPI ranks"),
+        };
+        return Ok((
+            Box::new(linear),
+            world.rank == 0,
+            Some(format!("{name} on {ranks}")),
         ));
     }
-    let name = kind_of(method).map_err(SolveError::Input)?;
-    let layout = Layout::of(system, world);
-    system.distribute(layout.owned.clone(), sum_over_ranks);
-    let linear = Distributed::new(method, system, layout).map_err(SolveError::Input)?;
-    Ok((Box::new(linear), name))
+    let _ = modes;
+    Ok((strategy::build(method, system, pressure_fixed), true, None))
 }

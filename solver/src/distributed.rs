@@ -13,7 +13,7 @@ use crate::linear::{LinearError, LinearSolver, Operator};
 use crate::strategy::FactorAge;
 use crate::system::FlowSystem;
 use fem::sparsity::SparsityPattern;
-use petsc::{Gather, Ksp, Local, Matrix, Shell, Vector, World};
+use petsc::{Gather, Ksp, Local, Matrix, Shell, Vector};
 use pipeline::case::LinearMethod;
 
 /// FGMRES restart and iteration cap, as the serial strategies'.
@@ -82,14 +82,9 @@ impl Layout {
         }
     }
 
-    /// The layout of `system` on the ranks of `world`.
-    pub fn of(system: &FlowSystem, world: World) -> Layout {
-        Layout::new(
-            system.dofs.n_velocity(),
-            system.dofs.n_pressure,
-            world.rank,
-            world.size,
-        )
+    /// The layout of `system` for rank `rank` of `size`.
+    pub fn of_ranks(system: &FlowSystem, rank: usize, size: usize) -> Layout {
+        Layout::new(system.dofs.n_velocity(), system.dofs.n_pressure, rank, size)
     }
 
     /// This rank's unknowns in PETSc's order.

@@ -74,7 +74,11 @@ fn main() {
         let summary = run_simulation(&case, name, &paths, args.restart, false, &mut |_| {
             agreed(|| watch.as_mut().map_or(Ok(true), |w| w.periodic(&paths)))
         })
-        .unwrap_or_else(|e| tools::fail(format!("{}: {name}: {e}", args.case.display())));
+        .unwrap_or_else(|e| match root() {
+            true => tools::fail(format!("{}: {name}: {e}", args.case.display())),
+            // Every rank meets the same error; rank 0 says it.
+            false => std::process::exit(1),
+        });
         if !root() {
             continue;
         }

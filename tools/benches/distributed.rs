@@ -1,0 +1,257 @@
+//! The distributed solve's scaling on this machine (`just bench-mpi`; docs/distributed.md):
+//! `mpirun -n 1` and `-n 2` on the same mesh (strong scaling) for the coarse steady carotid
+//! (MUMPS LU) and the first ten steps of the flexible tube wave (FGMRES on frozen MUMPS
+//! factors, Newton on the moving mesh); the tube at about twice the unknowns on two ranks
+//! beside the coarse tube on one (weak scaling). Per run: assembly and solve seconds per
+//! step (medians over the steps, from `log.parquet`), the whole step, the peak memory per
+//! rank and the MPI traffic per rank (PETSc's `-log_view` and `-memory_view`). Then, for the
+//! estimate at 64 ranks, the ghost unknowns a rank would exchange under the same slab layout
+//! on 2 to 64 ranks, computed from the meshes here. One thread per rank throughout.
+
+#[path = "../../tests/common/mod.rs"]
+mod common;
+
+use common::*;
+use pipeline::case::Case;
+use pipeline::mesh::TaggedMesh;
+use solver::distributed::Layout;
+use solver::fluid::Fluid;
+use solver::system::FlowSystem;
+use solver::wall::Solid;
+use std::path::Path;
+
+struct Figures {
+    unknowns: usize,
+    steps: usize,
+    assembly: f64,
+    solve: f64,
+    step: f64,
+    memory_max: f64,
+    memory_min: f64,
+    messages: f64,
+    bytes: f64,
+    reductions: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
+/// The figure after `label` in PETSc's log: the `column`-th number (0: max over the ranks).
+fn logged(text: &str, label: &str, column: usize) -> f64 {
+    text.lines()
+        .find(|l| l.starts_with(label))
+        .and_then(|l| {
+            l[label.len()..]
+                .split_whitespace()
+                .filter_map(|w| w.parse::<f64>().ok())
+                .nth(column)
+        })
+        .unwrap_or(f64::NAN)
+}
+
+fn solve_on(ranks: usize, case: &Path, simulation: &str, out: &Path) -> Figures {
+    let sim_dir = out.join("coarse").join(simulation);
+    let _ = std::fs::remove_dir_all(&sim_dir);
+    let view = out.join(format!("log_view_{simulation}_{ranks}.txt"));
+    let options = format!("-log_view :{} -memory_view", view.display());
+    let n = ranks.to_string();
+    let (c, o) = (case.to_str().unwrap(), out.to_str().unwrap());
+    let env = [
+        ("RAYON_NUM_THREADS", "1"),
+        ("OMPI_ALLOW_RUN_AS_ROOT", "1"),
+        ("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1"),
+        ("PETSC_OPTIONS", options.as_str()),
+    ];
+    let args = [
+        "--oversubscribe",
+        "-n",
+        &n,
+        env!("CARGO_BIN_EXE_solve"),
+        c,
+        simulation,
+        "--out",
+        o,
+    ];
+    let r = run_with_env("mpirun", &args, &env);
+    assert_eq!(r.status, 0, "{}{}", r.stdout, r.stderr);
+    let summary = r
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("solve ") && l.contains(" steps, "))
+        .expect("the run's summary line");
+    let words: Vec<&str> = summary.split_whitespace().collect();
+    let number = |after: &str| -> f64 {
+        let k = words
+            .iter()
+            .position(|w| w.trim_end_matches(',') == after)
+            .unwrap();
+        words[k - 1].parse().unwrap()
+    };
+    let (steps, unknowns, seconds) = (number("steps"), number("unknowns"), number("s"));
+    let log = pipeline::table::read_parquet(&sim_dir.join("log.parquet")).unwrap();
+    let column = |name: &str| -> Vec<f64> {
+        log.column(name)
+            .unwrap()
+            .f64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect()
+    };
+    let memory = r
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("Maximum (over computational time) process memory"))
+        .unwrap_or("");
+    let after = |word: &str| -> f64 {
+        let w: Vec<&str> = memory.split_whitespace().collect();
+        w.iter()
+            .position(|x| *x == word)
+            .and_then(|k| w.get(k + 1))
+            .and_then(|x| x.parse().ok())
+            .unwrap_or(f64::NAN)
+    };
+    let text = std::fs::read_to_string(&view).unwrap_or_default();
+    Figures {
+        unknowns: unknowns as usize,
+        steps: steps as usize,
+        assembly: median(column("assembly_seconds")),
+        solve: median(column("solve_seconds")),
+        step: seconds / steps,
+        memory_max: after("max") / 1e6,
+        memory_min: after("min") / 1e6,
+        messages: logged(&text, "MPI Msg Count:", 0),
+        bytes: logged(&text, "MPI Msg Len (bytes):", 0),
+        reductions: logged(&text, "MPI Reductions:", 0),
+    }
+}
+
+fn print_row(what: &str, ranks: usize, f: &Figures) {
+    println!(
+        "| {what} | {ranks} | {} | {} | {:.3} | {:.3} | {:.3} | {:.0}–{:.0} | {:.0} | {:.1} | {:.0} |",
+        f.unknowns,
+        f.steps,
+        f.assembly,
+        f.solve,
+        f.step,
+        f.memory_min,
+        f.memory_max,
+        f.messages / f.steps as f64,
+        f.bytes / f.steps as f64 / 1e6,
+        f.reductions / f.steps as f64,
+    );
+}
+
+/// The ghost unknowns of the slab layout on `ranks` ranks (largest and mean over the ranks)
+/// of the system of `simulation` on `mesh`.
+fn ghosts(case: &Case, simulation: &str, mesh: &TaggedMesh, ranks: usize) -> (usize, f64) {
+    let sim = case.simulation_named(simulation).unwrap();
+    let fluid = Fluid::from(case.fluid.unwrap());
+    let solid = sim.wall.elastic().map(|w| Solid::from(*w));
+    let system = FlowSystem::new(mesh, fluid, solid);
+    let counts: Vec<usize> = (0..ranks)
+        .map(|r| Layout::of_ranks(&system, r, ranks).ghosts(&system.pattern))
+        .collect();
+    let mean = counts.iter().sum::<usize>() as f64 / ranks as f64;
+    (*counts.iter().max().unwrap(), mean)
+}
+
+fn main() {
+    let dir = repo().join("target").join("bench-out").join("distributed");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(repo().join("cases").join("tube.toml")).unwrap();
+    // The wave's first ten steps, fields written once.
+    let wave = text.replace("end = 0.012", "end = 0.001").replace(
+        "every = 2, checkpoint_every = 40",
+        "every = 10, checkpoint_every = 0",
+    );
+    assert_ne!(wave, text);
+    // About twice the coarse tube's unknowns: the element size × 2^(-1/3).
+    let fine = wave.replace("profile = \"coarse\"", "profile = \"coarse\"\nsize = 0.119");
+    assert_ne!(fine, wave);
+    let mut meshes = Vec::new();
+    for (name, text) in [("tube", &wave), ("tube-fine", &fine)] {
+        let case_dir = dir.join(name);
+        std::fs::create_dir_all(&case_dir).unwrap();
+        let case = case_dir.join("tube.toml");
+        std::fs::write(&case, text).unwrap();
+        let (c, o) = (case.to_str().unwrap(), case_dir.to_str().unwrap());
+        for exe in [env!("CARGO_BIN_EXE_geometry"), env!("CARGO_BIN_EXE_mesh")] {
+            let r = run(exe, &[c, "--out", o]);
+            assert_eq!(r.status, 0, "{}{}", r.stdout, r.stderr);
+        }
+        meshes.push((case, case_dir, "wave"));
+    }
+    let carotid = repo().join("cases").join("carotid.toml");
+    let carotid_dir = dir.join("carotid");
+    geometry_and_mesh("carotid.toml", &carotid_dir, "coarse");
+    meshes.push((carotid.clone(), carotid_dir, "steady"));
+
+    println!("| run | ranks | unknowns | steps | assembly s/step | solve s/step | step s | memory/rank MB | MPI messages/rank/step | MB/rank/step | reductions/step |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut strong = Vec::new();
+    for (case, out, simulation) in [&meshes[0], &meshes[2]] {
+        let one = solve_on(1, case, simulation, out);
+        let two = solve_on(2, case, simulation, out);
+        let what = format!(
+            "{} {simulation}",
+            out.file_name().unwrap().to_string_lossy()
+        );
+        print_row(&what, 1, &one);
+        print_row(&what, 2, &two);
+        strong.push((what, one, two));
+    }
+    let (case, out, simulation) = &meshes[1];
+    let fine = solve_on(2, case, simulation, out);
+    print_row("tube-fine wave", 2, &fine);
+    println!();
+    println!("Strong scaling (1 rank / 2 ranks, same mesh):");
+    for (what, one, two) in &strong {
+        println!(
+            "  {what}: assembly {:.2}×, solve {:.2}×, step {:.2}×",
+            one.assembly / two.assembly,
+            one.solve / two.solve,
+            one.step / two.step
+        );
+    }
+    let coarse = &strong[0].1;
+    println!(
+        "Weak scaling (tube {} unknowns on 1 rank, {} on 2): step {:.3} s → {:.3} s, efficiency {:.2}",
+        coarse.unknowns,
+        fine.unknowns,
+        coarse.step,
+        fine.step,
+        coarse.step / fine.step * fine.unknowns as f64 / (2 * coarse.unknowns) as f64
+    );
+
+    println!();
+    println!("Ghost unknowns per rank under the slab layout (largest / mean over the ranks):");
+    println!("| mesh | unknowns | 2 | 4 | 8 | 16 | 32 | 64 |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for (case_file, out, simulation) in &meshes {
+        let case = Case::load(case_file).unwrap();
+        let p = out.join("coarse");
+        let mesh = TaggedMesh::read(&p.join("mesh.vtu"), &p.join("boundary.vtu")).unwrap();
+        let cells: Vec<String> = [2, 4, 8, 16, 32, 64]
+            .iter()
+            .map(|&r| {
+                let (max, mean) = ghosts(&case, simulation, &mesh, r);
+                format!("{max} / {mean:.0}")
+            })
+            .collect();
+        let sim = case.simulation_named(simulation).unwrap();
+        let solid = sim.wall.elastic().map(|w| Solid::from(*w));
+        let n = FlowSystem::new(&mesh, Fluid::from(case.fluid.unwrap()), solid).n_dofs();
+        println!(
+            "| {} {simulation} | {n} | {} |",
+            out.file_name().unwrap().to_string_lossy(),
+            cells.join(" | ")
+        );
+    }
+}

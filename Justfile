@@ -11,6 +11,10 @@ bin := "target/release"
 cases := "tube tube-flow carotid"
 # `just force=--force all` reruns stages whose inputs are unchanged.
 force := ""
+# MPI ranks of `just solve` (`just ranks=2 solve carotid steady`): above 1, the solve stage
+# built with the `mpi` feature runs under mpirun, one thread per rank (docs/distributed.md;
+# `bash tools/setup.sh --mpi` installs MPI and PETSc).
+ranks := "1"
 
 # A stage whose inputs (case tables, input files, its own binary) are unchanged since it last
 # ran says "up to date" and is skipped; `just force=--force all` reruns everything.
@@ -61,7 +65,21 @@ mesh CASE: build
 # The flow simulations of CASE (all, or those named): out/CASE/<profile>/<simulation>/.
 # `just solve carotid steady`; add `--restart` to resume from the latest checkpoint.
 solve CASE *SIMULATIONS: build
-    {{bin}}/solve cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} --force {{SIMULATIONS}}
+    #!/usr/bin/env bash
+    set -euo pipefail
+    if [ "{{ranks}}" -gt 1 ]; then
+        just build-mpi
+        RAYON_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -n {{ranks}} {{bin}}/solve-mpi cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} --force {{SIMULATIONS}}
+    else
+        {{bin}}/solve cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} --force {{SIMULATIONS}}
+    fi
+
+# The solve stage with the `mpi` feature, as target/release/solve-mpi (the serial `solve`
+# stays as it is: both builds share the target folder, so the serial one is linked again).
+build-mpi:
+    cargo build --release -p tools --features mpi --bin solve
+    cp {{bin}}/solve {{bin}}/solve-mpi
+    cargo build --release -p tools --bins
 
 # The study's report from whatever the stages have written: out/report/<profile>/index.html.
 report *CASES: build
@@ -75,6 +93,13 @@ extract CASE *SIMULATIONS: build
 test:
     cargo test --release --workspace
 
+# The distributed solve on 2 MPI ranks against the serial solve (needs `tools/setup.sh --mpi`):
+# the coarse steady carotid, ten steps of the tube wave and a restart on one rank.
+test-mpi:
+    cargo test --release -p solver --features mpi --lib distributed
+    cargo test --release -p tools --features mpi --test distributed
+    cargo build --release -p tools --bins
+
 # The fast tier (no gmsh, structured meshes): every crate's unit tests, the Poisson and
 # Navier–Stokes convergence orders, FGMRES against LU, frozen factors and a held mode.
 test-fast:
@@ -85,8 +110,14 @@ test-fast:
 # Formatting, lints and the API docs, as CI runs them.
 lint:
     cargo fmt --all -- --check
+    cargo fmt --manifest-path petsc/Cargo.toml -- --check
     cargo clippy --release --workspace --all-targets -- -D warnings
     RUSTDOCFLAGS="-D warnings" cargo doc --release --workspace --no-deps --lib
+    # The `mpi` feature where MPI and PETSc are installed (tools/setup.sh --mpi).
+    if pkg-config --exists PETSc 2>/dev/null; then \
+        cargo clippy --release -p petsc -p solver -p tools --features tools/mpi --all-targets -- -D warnings && \
+        RUSTDOCFLAGS="-D warnings" cargo doc --release -p petsc -p solver --features solver/mpi --no-deps --lib; \
+    else echo "lint: no PETSc (tools/setup.sh --mpi): the mpi feature is not checked"; fi
 
 # Mesh times and counts for both geometries and profiles (MESH_BENCH_REPEAT=n for medians).
 bench-mesh:
@@ -101,6 +132,13 @@ bench-solver:
 # carotid (prints; about 40 minutes).
 bench-fsi:
     cargo bench -p solver --bench fsi_step
+
+# The distributed solve on 1 and 2 MPI ranks: assembly, solve and step times, memory and MPI
+# traffic per rank (strong scaling on the same mesh, weak on twice the unknowns), and the ghost
+# unknowns per rank on 2–64 ranks (prints; about 5 minutes; docs/distributed.md).
+bench-mpi:
+    cargo bench -p tools --features mpi --bench distributed
+    cargo build --release -p tools --bins
 
 # fuzz/ is libFuzzer through libfuzzer-sys on stable Rust (docs/reliability.md). TARGET is
 # case_toml, waveform, sidecar, vtu, tagged_mesh, msh, checkpoint or all; each runs RUNS

@@ -4,9 +4,19 @@
 # OpenBLAS for the solver's sparse LU (Debian's reference BLAS would make it ~9x slower), just
 # to run it, meshio and
 # pyarrow for the interoperability tests, Chromium for the report's test (headless, it loads
-# the page and checks that every figure decoded). Safe to run again.
+# the page and checks that every figure decoded). With --mpi, also MPI (Open MPI) and PETSc
+# (with MUMPS and hypre) for the distributed solve (`just test-mpi`, `just ranks=2 solve`).
+# Safe to run again.
 set -euo pipefail
 export PATH="$HOME/.cargo/bin:$PATH"
+
+mpi=false
+for arg in "$@"; do
+    case "$arg" in
+        --mpi) mpi=true ;;
+        *) echo "setup: unknown option $arg (expected --mpi)" >&2; exit 2 ;;
+    esac
+done
 
 sudo=""
 if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
@@ -17,6 +27,12 @@ command -v bc >/dev/null 2>&1 || missing+=(bc)
 command -v chromium >/dev/null 2>&1 || missing+=(chromium)
 [ -e /usr/include/suitesparse/umfpack.h ] || missing+=(libsuitesparse-dev)
 ls /usr/lib/*/libopenblas.so >/dev/null 2>&1 || missing+=(libopenblas-dev)
+if $mpi; then
+    command -v pkg-config >/dev/null 2>&1 || missing+=(pkg-config)
+    command -v mpirun >/dev/null 2>&1 || missing+=(openmpi-bin)
+    command -v mpicc >/dev/null 2>&1 || missing+=(libopenmpi-dev)
+    pkg-config --exists PETSc 2>/dev/null || missing+=(libpetsc-real-dev)
+fi
 if [ ${#missing[@]} -gt 0 ]; then
     echo "setup: installing ${missing[*]} (Debian)"
     $sudo apt-get update -qq
@@ -40,3 +56,6 @@ case "$blas" in
 esac
 
 echo "setup: gmsh $(gmsh --version 2>&1 | head -n1), $(just --version), meshio $(python3 -c 'import meshio; print(meshio.__version__)'), $(chromium --version 2>/dev/null | head -n1), BLAS ${blas##*/lib/}"
+if $mpi; then
+    echo "setup: $(mpirun --version 2>&1 | head -n1), PETSc $(pkg-config --modversion PETSc)"
+fi

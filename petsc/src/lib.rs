@@ -1,6 +1,6 @@
 //! A narrow safe binding to PETSc over MPI (Debian's `libpetsc-real-dev`: 32-bit indices,
 //! real scalars, with MUMPS, hypre and PT-Scotch inside), for the distributed solve: one
-//! process-wide [`Session`], parallel AIJ matrices with exact preallocation, vectors, the
+//! process-wide [`init`] and its [`World`], parallel AIJ matrices with exact preallocation, vectors, the
 //! gather of a distributed vector to every rank, matrix-free shells and Krylov solvers whose
 //! defaults PETSc's options database (`PETSC_OPTIONS`, `-ksp_*`, `-pc_*`) overrides. The C
 //! side is `shim.c`: PETSc's macros and MPI's handles stay there.
@@ -40,6 +40,7 @@ extern "C" {
     fn fsi_vec_write(v: Handle, local: *const f64, m: c_int) -> c_int;
     fn fsi_vec_read(v: Handle, local: *mut f64, m: c_int) -> c_int;
     fn fsi_vec_destroy(v: *mut Handle) -> c_int;
+    fn fsi_vec_local_size(v: Handle) -> c_int;
     fn fsi_gather_create(v: Handle, s: *mut Handle, all: *mut Handle) -> c_int;
     fn fsi_gather(s: Handle, v: Handle, all: Handle, out: *mut f64, n: c_int) -> c_int;
     fn fsi_gather_destroy(s: *mut Handle, all: *mut Handle) -> c_int;
@@ -280,6 +281,15 @@ impl Local {
     }
 }
 
+/// Bytes this rank has received in [`Gather`]s: the other ranks' entries of each vector
+/// gathered whole (PETSc's `-log_view` does not count every collective's bytes).
+static RECEIVED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// The bytes this rank has received gathering whole vectors so far.
+pub fn gathered_bytes() -> u64 {
+    RECEIVED.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// The whole of a distributed vector on every rank (PETSc's order), reusing one scatter.
 pub struct Gather {
     scatter: Handle,
@@ -309,7 +319,13 @@ impl Gather {
         assert_eq!(out.len(), self.n);
         check("VecScatter", unsafe {
             fsi_gather(self.scatter, v, self.all, out.as_mut_ptr(), int(self.n))
-        })
+        })?;
+        let m = unsafe { fsi_vec_local_size(v) } as usize;
+        RECEIVED.fetch_add(
+            8 * (self.n - m) as u64,
+            std::sync::atomic::Ordering::Relaxed,
+        );
+        Ok(())
     }
 }
 

@@ -127,6 +127,12 @@ int fsi_vec_read(Vec v, double *local, int m) {
 
 int fsi_vec_destroy(Vec *v) { return VecDestroy(v); }
 
+/* The entries of `v` on this rank (-1 on error). */
+int fsi_vec_local_size(Vec v) {
+    PetscInt m;
+    return VecGetLocalSize(v, &m) ? -1 : m;
+}
+
 /* Every rank gets the whole of a distributed vector (in PETSc's order). */
 int fsi_gather_create(Vec v, VecScatter *s, Vec *all) { return VecScatterCreateToAll(v, s, all); }
 

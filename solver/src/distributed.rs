@@ -168,8 +168,6 @@ pub struct Distributed {
     coupled: Option<(Ksp, FactorAge)>,
     tol: f64,
     iterations: usize,
-    /// Entries gathered to every rank so far (the vectors' whole lengths).
-    pub gathered: usize,
 }
 
 impl Distributed {
@@ -240,7 +238,6 @@ impl Distributed {
             coupled: None,
             tol: 1e-12,
             iterations: 0,
-            gathered: 0,
         })
     }
 
@@ -288,7 +285,6 @@ impl Distributed {
         let n = self.layout.global.len();
         let mut all = vec![0.0; n];
         self.gather.gather(&self.x, &mut all)?;
-        self.gathered += n;
         Ok(self
             .layout
             .order
@@ -362,14 +358,12 @@ impl Distributed {
         };
         let (layout, gather) = (&self.layout, &self.gather);
         let n = layout.global.len();
-        let gathered = std::cell::Cell::new(0);
         // y = Op x: x gathered whole to every rank, Op applied there, this rank's rows kept.
         let apply = |x: &Local, y: &mut Local| -> bool {
             let mut all = vec![0.0; n];
             if gather.gather_local(x, &mut all).is_err() {
                 return false;
             }
-            gathered.set(gathered.get() + n);
             let mut whole = vec![0.0; n];
             for (k, &d) in layout.order.iter().enumerate() {
                 whole[d] = all[k];
@@ -379,16 +373,14 @@ impl Distributed {
             let local: Vec<f64> = layout.local().iter().map(|&d| out[d]).collect();
             y.write(&local).is_ok()
         };
-        let solved = ksp.solve_shell(
+        Ok(ksp.solve_shell(
             &self.shell,
             &apply,
             &self.matrix,
             reuse,
             &self.b,
             &mut self.x,
-        );
-        self.gathered += gathered.get();
-        Ok(solved?)
+        )?)
     }
 }
 

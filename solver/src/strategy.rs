@@ -351,7 +351,7 @@ impl FrozenLu {
 }
 
 /// How frozen factors have paid since they were made: the FGMRES iterations they took, the
-/// factorisation counted as [`FACTOR_COST`] of them, and whether to refactor.
+/// factorisation counted as `FACTOR_COST` of them, and whether to refactor.
 #[derive(Debug, Clone, Copy)]
 pub struct FactorAge {
     spent: f64,

@@ -4,7 +4,8 @@
 //! factors, Newton on the moving mesh); the tube at about twice the unknowns on two ranks
 //! beside the coarse tube on one (weak scaling). Per run: assembly and solve seconds per
 //! step (medians over the steps, from `log.parquet`), the whole step, the peak memory per
-//! rank and the MPI traffic per rank (PETSc's `-log_view` and `-memory_view`). Then, for the
+//! rank and the MPI traffic per rank (PETSc's `-log_view` and `-memory_view`, and the bytes the
+//! solve counts gathering whole vectors, which PETSc's log undercounts). Then, for the
 //! estimate at 64 ranks, the ghost unknowns a rank would exchange under the same slab layout
 //! on 2 to 64 ranks, computed from the meshes here. One thread per rank throughout.
 
@@ -31,6 +32,8 @@ struct Figures {
     messages: f64,
     bytes: f64,
     reductions: f64,
+    /// Bytes rank 0 received gathering whole vectors (the solve's own count).
+    gathered: f64,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -117,6 +120,13 @@ fn solve_on(ranks: usize, case: &Path, simulation: &str, out: &Path) -> Figures 
             .unwrap_or(f64::NAN)
     };
     let text = std::fs::read_to_string(&view).unwrap_or_default();
+    let gathered = r
+        .stdout
+        .lines()
+        .find_map(|l| l.split("received ").nth(1))
+        .and_then(|l| l.split_whitespace().next())
+        .and_then(|x| x.parse::<f64>().ok())
+        .unwrap_or(f64::NAN);
     Figures {
         unknowns: unknowns as usize,
         steps: steps as usize,
@@ -128,12 +138,13 @@ fn solve_on(ranks: usize, case: &Path, simulation: &str, out: &Path) -> Figures 
         messages: logged(&text, "MPI Msg Count:", 0),
         bytes: logged(&text, "MPI Msg Len (bytes):", 0),
         reductions: logged(&text, "MPI Reductions:", 0),
+        gathered,
     }
 }
 
 fn print_row(what: &str, ranks: usize, f: &Figures) {
     println!(
-        "| {what} | {ranks} | {} | {} | {:.3} | {:.3} | {:.3} | {:.0}–{:.0} | {:.0} | {:.1} | {:.0} |",
+        "| {what} | {ranks} | {} | {} | {:.3} | {:.3} | {:.3} | {:.0}–{:.0} | {:.0} | {:.2} | {:.2} | {:.0} |",
         f.unknowns,
         f.steps,
         f.assembly,
@@ -143,6 +154,7 @@ fn print_row(what: &str, ranks: usize, f: &Figures) {
         f.memory_max,
         f.messages / f.steps as f64,
         f.bytes / f.steps as f64 / 1e6,
+        f.gathered / f.steps as f64,
         f.reductions / f.steps as f64,
     );
 }
@@ -193,8 +205,8 @@ fn main() {
     geometry_and_mesh("carotid.toml", &carotid_dir, "coarse");
     meshes.push((carotid.clone(), carotid_dir, "steady"));
 
-    println!("| run | ranks | unknowns | steps | assembly s/step | solve s/step | step s | memory/rank MB | MPI messages/rank/step | MB/rank/step | reductions/step |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| run | ranks | unknowns | steps | assembly s/step | solve s/step | step s | memory/rank MB | PETSc messages/rank/step | PETSc MB/rank/step | gathered MB/rank/step | reductions/step |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut strong = Vec::new();
     for (case, out, simulation) in [&meshes[0], &meshes[2]] {
         let one = solve_on(1, case, simulation, out);

@@ -90,6 +90,14 @@ fn main() {
             summary.seconds,
             paths.out_dir.display()
         );
+        #[cfg(feature = "mpi")]
+        if let Some(world) = petsc::world() {
+            println!(
+                "MPI: {} ranks; rank 0 received {:.1} MB gathering whole vectors",
+                world.size,
+                petsc::gathered_bytes() as f64 / 1e6
+            );
+        }
         let mut outputs: Vec<PathBuf> = ["log.parquet", "iterations.parquet", "flow.pvd"]
             .map(|f| paths.out_dir.join(f))
             .into();

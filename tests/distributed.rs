@@ -129,11 +129,22 @@ fn the_steady_carotid_on_two_ranks_is_the_serial_solution() {
     copy_stages(&serial, &distributed);
     let case = repo().join("cases").join("carotid.toml");
     solve_serial(&case, "steady", &serial);
-    let run = solve_on(2, &case, "steady", &distributed, &[]);
+    let solved = solve_on(2, &case, "steady", &distributed, &[]);
     assert!(
-        run.stdout.contains("on 2 MPI ranks"),
+        solved.stdout.contains("on 2 MPI ranks"),
         "the run says it is distributed: {}",
-        run.stdout
+        solved.stdout
+    );
+    // The extraction reads the two-rank run's files as the serial run's.
+    let o = distributed.to_str().unwrap();
+    let extract = run(
+        env!("CARGO_BIN_EXE_extract"),
+        &[case.to_str().unwrap(), "steady", "--out", o],
+    );
+    assert_eq!(
+        extract.status, 0,
+        "extract: {}{}",
+        extract.stdout, extract.stderr
     );
     let fields = |d: &Path| d.join("coarse").join("steady").join("fields");
     assert_same_fields(

@@ -17,6 +17,20 @@ extern "C" {
     fn fsi_sum(x: *mut f64, n: c_int) -> c_int;
     fn fsi_barrier() -> c_int;
     fn fsi_abort(code: c_int) -> c_int;
+    fn fsi_partition(
+        m: c_int,
+        n: c_int,
+        ptr: *const c_int,
+        adj: *const c_int,
+        n_parts: c_int,
+        part: *mut c_int,
+    ) -> c_int;
+    fn fsi_option_string(
+        name: *const c_char,
+        value: *mut c_char,
+        size: c_int,
+        found: *mut c_int,
+    ) -> c_int;
     fn fsi_option_default(name: *const c_char, value: *const c_char) -> c_int;
     fn fsi_mat_create(
         m: c_int,
@@ -167,6 +181,43 @@ pub fn option_default(name: &str, value: &str) -> Result<()> {
     check("PetscOptionsSetValue", unsafe {
         fsi_option_default(n.as_ptr(), v.as_ptr())
     })
+}
+
+/// The part (of `n_parts`) of each of this rank's rows of a graph, by PT-Scotch: the rank gives
+/// rows `first..first + m` of a graph of `n` vertices as row starts `ptr` (from 0) and global
+/// neighbour indices `adj`, without self-edges. On one rank, the whole graph.
+pub fn partition(n: usize, ptr: &[i32], adj: &[i32], n_parts: usize) -> Result<Vec<usize>> {
+    let m = ptr.len() - 1;
+    assert_eq!(ptr[m] as usize, adj.len());
+    let mut part = vec![0 as c_int; m];
+    check("MatPartitioningApply", unsafe {
+        fsi_partition(
+            int(m),
+            int(n),
+            ptr.as_ptr(),
+            adj.as_ptr(),
+            int(n_parts),
+            part.as_mut_ptr(),
+        )
+    })?;
+    Ok(part.into_iter().map(|p| p as usize).collect())
+}
+
+/// The value of PETSc option `name` (`-fsi_partition`), if the options database has it.
+pub fn option(name: &str) -> Result<Option<String>> {
+    let n = c_string(name);
+    let mut value = vec![0 as c_char; 256];
+    let mut found = 0;
+    check("PetscOptionsGetString", unsafe {
+        fsi_option_string(
+            n.as_ptr(),
+            value.as_mut_ptr(),
+            value.len() as c_int,
+            &mut found,
+        )
+    })?;
+    let value = unsafe { std::ffi::CStr::from_ptr(value.as_ptr()) };
+    Ok((found != 0).then(|| value.to_string_lossy().into_owned()))
 }
 
 /// A parallel AIJ matrix: this rank's `m` rows of an `n` × `n` matrix.

@@ -212,3 +212,41 @@ int fsi_ksp_solve(KSP ksp, Vec b, Vec x, int *iterations, int *reason, double *r
 }
 
 int fsi_ksp_destroy(KSP *ksp) { return KSPDestroy(ksp); }
+
+/* Partition a graph into `n_parts` with PT-Scotch (through MatPartitioning): this rank gives
+ * rows `first .. first + m` of the graph of `n` vertices (row starts `ptr`, global neighbour
+ * indices `adj`, no self-edges) and gets each row's part in `part`. */
+int fsi_partition(int m, int n, const int *ptr, const int *adj, int n_parts, int *part) {
+    PetscInt *ia, *ja;
+    Mat graph;
+    MatPartitioning partitioning;
+    IS is;
+    const PetscInt *parts;
+    PetscErrorCode ierr;
+    /* MatCreateMPIAdj takes the arrays over and frees them with PetscFree. */
+    if ((ierr = PetscMalloc1(m + 1, &ia))) return ierr;
+    if ((ierr = PetscMalloc1(ptr[m] > 0 ? ptr[m] : 1, &ja))) return ierr;
+    for (int i = 0; i <= m; i++) ia[i] = ptr[i];
+    for (int k = 0; k < ptr[m]; k++) ja[k] = adj[k];
+    if ((ierr = MatCreateMPIAdj(PETSC_COMM_WORLD, m, n, ia, ja, NULL, &graph))) return ierr;
+    if ((ierr = MatPartitioningCreate(PETSC_COMM_WORLD, &partitioning))) return ierr;
+    if ((ierr = MatPartitioningSetAdjacency(partitioning, graph))) return ierr;
+    if ((ierr = MatPartitioningSetNParts(partitioning, n_parts))) return ierr;
+    if ((ierr = MatPartitioningSetType(partitioning, MATPARTITIONINGPTSCOTCH))) return ierr;
+    if ((ierr = MatPartitioningSetFromOptions(partitioning))) return ierr;
+    if ((ierr = MatPartitioningApply(partitioning, &is))) return ierr;
+    if ((ierr = ISGetIndices(is, &parts))) return ierr;
+    for (int i = 0; i < m; i++) part[i] = parts[i];
+    if ((ierr = ISRestoreIndices(is, &parts))) return ierr;
+    if ((ierr = ISDestroy(&is))) return ierr;
+    if ((ierr = MatPartitioningDestroy(&partitioning))) return ierr;
+    return MatDestroy(&graph);
+}
+
+/* The value of option `name` into `value` (of `size` bytes); *found says whether it is set. */
+int fsi_option_string(const char *name, char *value, int size, int *found) {
+    PetscBool set;
+    PetscErrorCode ierr = PetscOptionsGetString(NULL, NULL, name, value, size, &set);
+    *found = set;
+    return ierr;
+}

@@ -32,59 +32,132 @@ pub struct Layout {
     pub rows: usize,
     /// Whether this rank owns each unknown.
     pub owned: Vec<bool>,
-    /// The first velocity and the first pressure unknown of each rank, and the ends.
-    pub velocity_cuts: Vec<usize>,
-    pub pressure_cuts: Vec<usize>,
+    /// The velocity unknowns (first in our numbering), the rest pressure.
+    pub n_velocity: usize,
 }
 
 impl Layout {
-    /// Rank r of `size` owns the r-th of `size` contiguous ranges of the velocity nodes (three
-    /// rows each) and the r-th of the pressure unknowns: in the banded (reverse Cuthill–McKee)
-    /// order each is a slab of the mesh, the pressure vertices in their velocity nodes' order,
-    /// so a rank's velocity and pressure lie together.
-    pub fn new(n_velocity: usize, n_pressure: usize, rank: usize, size: usize) -> Layout {
-        let n = n_velocity + n_pressure;
-        let nodes = n_velocity / 3;
-        let velocity_cuts: Vec<usize> = (0..=size).map(|r| 3 * (nodes * r / size)).collect();
-        let pressure_cuts: Vec<usize> = (0..=size)
-            .map(|r| n_velocity + n_pressure * r / size)
-            .collect();
+    /// Rank `rank` of `size`, given the rank of each velocity node and of each pressure
+    /// unknown. PETSc numbers the ranks' unknowns in turn, each rank's velocity then its
+    /// pressure, in our (banded) order within.
+    pub fn from_owners(
+        velocity_owner: &[usize],
+        pressure_owner: &[usize],
+        rank: usize,
+        size: usize,
+    ) -> Layout {
+        let n_velocity = 3 * velocity_owner.len();
+        let n = n_velocity + pressure_owner.len();
         let mut order = Vec::with_capacity(n);
-        let mut start = 0;
+        let (mut start, mut rows) = (0, 0);
         for r in 0..size {
-            if r == rank {
-                start = order.len();
+            let first = order.len();
+            for (a, _) in velocity_owner.iter().enumerate().filter(|(_, o)| **o == r) {
+                order.extend(3 * a..3 * a + 3);
             }
-            order.extend(velocity_cuts[r]..velocity_cuts[r + 1]);
-            order.extend(pressure_cuts[r]..pressure_cuts[r + 1]);
+            for (k, _) in pressure_owner.iter().enumerate().filter(|(_, o)| **o == r) {
+                order.push(n_velocity + k);
+            }
+            if r == rank {
+                (start, rows) = (first, order.len() - first);
+            }
         }
-        let rows = (velocity_cuts[rank + 1] - velocity_cuts[rank])
-            + (pressure_cuts[rank + 1] - pressure_cuts[rank]);
         let mut global = vec![0; n];
+        let mut owned = vec![false; n];
         for (k, &d) in order.iter().enumerate() {
             global[d] = k as i32;
+            owned[d] = (start..start + rows).contains(&k);
         }
-        let owned = order
-            .iter()
-            .enumerate()
-            .fold(vec![false; n], |mut owned, (k, &d)| {
-                owned[d] = (start..start + rows).contains(&k);
-                owned
-            });
         Layout {
             global,
             order,
             start,
             rows,
             owned,
-            velocity_cuts,
-            pressure_cuts,
+            n_velocity,
         }
     }
 
-    /// The layout of `system` for rank `rank` of `size`.
-    pub fn of_ranks(system: &FlowSystem, rank: usize, size: usize) -> Layout {
-        Layout::new(system.dofs.n_velocity(), system.dofs.n_pressure, rank, size)
+    /// Slabs: rank r owns the r-th of `size` contiguous ranges of the velocity nodes and the
+    /// r-th of the pressure unknowns. In the banded (reverse Cuthill–McKee) order each is a
+    /// slab of the mesh, the pressure vertices in their velocity nodes' order, so a rank's
+    /// velocity and pressure lie together; but its border is a cross-section of the mesh
+    /// whatever the rank's share.
+    pub fn slabs(n_velocity: usize, n_pressure: usize, rank: usize, size: usize) -> Layout {
+        let nodes = n_velocity / 3;
+        let velocity: Vec<usize> = (0..nodes).map(|a| a * size / nodes.max(1)).collect();
+        let pressure: Vec<usize> = (0..n_pressure)
+            .map(|k| k * size / n_pressure.max(1))
+            .collect();
+        Layout::from_owners(&velocity, &pressure, rank, size)
+    }
+
+    /// The part (of `parts`) of each of `system`'s velocity nodes by PT-Scotch (through
+    /// PETSc's MatPartitioning), on the graph of the nodes that share an element. Every rank
+    /// gives its slab of the graph and gets the whole partition back.
+    pub fn partition(system: &FlowSystem, parts: usize) -> Result<Vec<usize>, String> {
+        let (pattern, nv) = (&system.pattern, system.dofs.n_velocity());
+        let nodes = nv / 3;
+        let world = petsc::world().ok_or("PETSc is not initialised")?;
+        let first = nodes * world.rank / world.size;
+        let last = nodes * (world.rank + 1) / world.size;
+        let (mut ptr, mut adj) = (vec![0i32], Vec::new());
+        for a in first..last {
+            let row = 3 * a;
+            let columns = &pattern.cols[pattern.row_ptr[row]..pattern.row_ptr[row + 1]];
+            adj.extend(
+                columns
+                    .iter()
+                    .map(|&c| c as usize)
+                    .filter(|&c| c < nv && c % 3 == 0 && c / 3 != a)
+                    .map(|c| (c / 3) as i32),
+            );
+            ptr.push(adj.len() as i32);
+        }
+        let local = petsc::partition(nodes, &ptr, &adj, parts).map_err(|e| e.to_string())?;
+        let mut owner = vec![0.0; nodes];
+        for (a, p) in (first..last).zip(local) {
+            owner[a] = p as f64;
+        }
+        world.sum(&mut owner).map_err(|e| e.to_string())?;
+        Ok(owner.into_iter().map(|p| p as usize).collect())
+    }
+
+    /// The layout of `system` for rank `rank` of `size`: its velocity nodes partitioned by
+    /// PT-Scotch ([`Layout::partition`]), each pressure unknown with its vertex; or, with the
+    /// PETSc option `-fsi_partition slabs`, [`Layout::slabs`].
+    pub fn of(system: &FlowSystem, rank: usize, size: usize) -> Result<Layout, String> {
+        let (nv, np) = (system.dofs.n_velocity(), system.dofs.n_pressure);
+        match petsc::option("-fsi_partition")
+            .map_err(|e| e.to_string())?
+            .as_deref()
+        {
+            Some("slabs") => return Ok(Layout::slabs(nv, np, rank, size)),
+            None | Some("ptscotch") => {}
+            Some(other) => {
+                return Err(format!(
+                    "PETSc option -fsi_partition: {other}; expected ptscotch or slabs"
+                ))
+            }
+        }
+        let velocity = match size {
+            1 => vec![0; nv / 3],
+            _ => Layout::partition(system, size)?,
+        };
+        Ok(Layout::with_nodes(system, &velocity, rank, size))
+    }
+
+    /// The layout of `system` with its velocity nodes on the ranks `velocity`, each pressure
+    /// unknown on its vertex's rank.
+    pub fn with_nodes(system: &FlowSystem, velocity: &[usize], rank: usize, size: usize) -> Layout {
+        let dofs = &system.dofs;
+        let mut pressure = vec![0; dofs.n_pressure];
+        for (n, &k) in dofs.pressure_node.iter().enumerate() {
+            if k != fem::dofmap::NONE {
+                pressure[k as usize] = velocity[dofs.velocity_node[n] as usize];
+            }
+        }
+        Layout::from_owners(velocity, &pressure, rank, size)
     }
 
     /// This rank's unknowns in PETSc's order.
@@ -264,7 +337,7 @@ impl Distributed {
             let (mut u_rows, mut p_rows) = (Vec::new(), Vec::new());
             for &d in self.layout.local() {
                 let g = self.layout.global[d];
-                match d < self.layout.pressure_cuts[0] {
+                match d < self.layout.n_velocity {
                     true => u_rows.push(g),
                     false => p_rows.push(g),
                 }
@@ -432,7 +505,7 @@ mod tests {
     #[test]
     fn the_ranks_share_the_unknowns_out() {
         let (nv, np) = (3 * 101, 37);
-        let layouts: Vec<Layout> = (0..3).map(|r| Layout::new(nv, np, r, 3)).collect();
+        let layouts: Vec<Layout> = (0..3).map(|r| Layout::slabs(nv, np, r, 3)).collect();
         for d in 0..nv + np {
             assert_eq!(
                 layouts.iter().filter(|l| l.owned[d]).count(),

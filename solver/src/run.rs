@@ -463,7 +463,7 @@ fn linear_solver(
             ));
         }
         let name = kind_of(method).map_err(SolveError::Input)?;
-        let layout = Layout::of_ranks(system, world.rank, world.size);
+        let layout = Layout::of(system, world.rank, world.size).map_err(SolveError::Input)?;
         system.distribute(layout.owned.clone(), sum_over_ranks);
         let linear = Distributed::new(method, system, layout).map_err(SolveError::Input)?;
         let ranks = match world.size {

@@ -6,8 +6,9 @@
 //! step (medians over the steps, from `log.parquet`), the whole step, the peak memory per
 //! rank and the MPI traffic per rank (PETSc's `-log_view` and `-memory_view`, and the bytes the
 //! solve counts gathering whole vectors, which PETSc's log undercounts). Then, for the
-//! estimate at 64 ranks, the ghost unknowns a rank would exchange under the same slab layout
-//! on 2 to 64 ranks, computed from the meshes here. One thread per rank throughout.
+//! estimate at 64 ranks, the ghost unknowns a rank would exchange on 2 to 64 ranks, under
+//! slabs of the banded order and under PT-Scotch's partition (what the solve uses), computed
+//! from the meshes here. One thread per rank throughout.
 
 #[path = "../../tests/common/mod.rs"]
 mod common;
@@ -159,18 +160,22 @@ fn print_row(what: &str, ranks: usize, f: &Figures) {
     );
 }
 
-/// The ghost unknowns of the slab layout on `ranks` ranks (largest and mean over the ranks)
-/// of the system of `simulation` on `mesh`.
-fn ghosts(case: &Case, simulation: &str, mesh: &TaggedMesh, ranks: usize) -> (usize, f64) {
-    let sim = case.simulation_named(simulation).unwrap();
-    let fluid = Fluid::from(case.fluid.unwrap());
-    let solid = sim.wall.elastic().map(|w| Solid::from(*w));
-    let system = FlowSystem::new(mesh, fluid, solid);
-    let counts: Vec<usize> = (0..ranks)
-        .map(|r| Layout::of_ranks(&system, r, ranks).ghosts(&system.pattern))
+/// The ghost unknowns per rank (largest, mean over the ranks) of `system` on `ranks` ranks,
+/// under the slab layout and under PT-Scotch's partition.
+fn ghosts(system: &FlowSystem, ranks: usize) -> [(usize, f64); 2] {
+    let summary = |counts: Vec<usize>| {
+        let mean = counts.iter().sum::<usize>() as f64 / ranks as f64;
+        (*counts.iter().max().unwrap(), mean)
+    };
+    let (nv, np) = (system.dofs.n_velocity(), system.dofs.n_pressure);
+    let slabs = (0..ranks)
+        .map(|r| Layout::slabs(nv, np, r, ranks).ghosts(&system.pattern))
         .collect();
-    let mean = counts.iter().sum::<usize>() as f64 / ranks as f64;
-    (*counts.iter().max().unwrap(), mean)
+    let parts = Layout::partition(system, ranks).unwrap();
+    let scotch = (0..ranks)
+        .map(|r| Layout::with_nodes(system, &parts, r, ranks).ghosts(&system.pattern))
+        .collect();
+    [summary(slabs), summary(scotch)]
 }
 
 fn main() {
@@ -243,26 +248,29 @@ fn main() {
     );
 
     println!();
-    println!("Ghost unknowns per rank under the slab layout (largest / mean over the ranks):");
+    println!("Ghost unknowns per rank, slabs / PT-Scotch (largest over the ranks; the mean in brackets):");
     println!("| mesh | unknowns | 2 | 4 | 8 | 16 | 32 | 64 |");
     println!("|---|---|---|---|---|---|---|---|");
+    // PETSc in this process now, on one rank, for PT-Scotch (after the mpirun children).
+    let _mpi = petsc::init().unwrap();
     for (case_file, out, simulation) in &meshes {
         let case = Case::load(case_file).unwrap();
         let p = out.join("coarse");
         let mesh = TaggedMesh::read(&p.join("mesh.vtu"), &p.join("boundary.vtu")).unwrap();
+        let sim = case.simulation_named(simulation).unwrap();
+        let solid = sim.wall.elastic().map(|w| Solid::from(*w));
+        let system = FlowSystem::new(&mesh, Fluid::from(case.fluid.unwrap()), solid);
         let cells: Vec<String> = [2, 4, 8, 16, 32, 64]
             .iter()
             .map(|&r| {
-                let (max, mean) = ghosts(&case, simulation, &mesh, r);
-                format!("{max} / {mean:.0}")
+                let [(s, sm), (p, pm)] = ghosts(&system, r);
+                format!("{s} ({sm:.0}) / {p} ({pm:.0})")
             })
             .collect();
-        let sim = case.simulation_named(simulation).unwrap();
-        let solid = sim.wall.elastic().map(|w| Solid::from(*w));
-        let n = FlowSystem::new(&mesh, Fluid::from(case.fluid.unwrap()), solid).n_dofs();
         println!(
-            "| {} {simulation} | {n} | {} |",
+            "| {} {simulation} | {} | {} |",
             out.file_name().unwrap().to_string_lossy(),
+            system.n_dofs(),
             cells.join(" | ")
         );
     }

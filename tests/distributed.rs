@@ -3,7 +3,9 @@
 //! first ten steps of the flexible tube's pressure wave (FGMRES on frozen factors, Newton on
 //! the moving mesh). The serial reference runs in this process, which never starts MPI, so it
 //! takes the serial strategies; the distributed run is `mpirun -n 2 solve`, as a user runs it.
-//! A restart of a two-rank run's checkpoint on one rank must carry on as the serial run.
+//! A restart of a two-rank run's checkpoint on one rank must carry on as the serial run, and
+//! held flows (an outlet's pressure with a held profile, and the pressure level: held modes
+//! whose rows the ranks share) must give the serial solution too.
 
 mod common;
 
@@ -197,6 +199,43 @@ fn ten_steps_of_the_tube_wave_on_two_ranks_are_the_serial_steps() {
         &fields(&serial),
         &fields(&resumed),
         "step_000010.vtu",
+        BOUND,
+    );
+}
+
+#[test]
+fn a_held_outlet_profile_on_two_ranks_is_the_serial_one() {
+    let dir = scratch("distributed-held");
+    let (serial, distributed) = (dir.join("serial"), dir.join("ranks"));
+    geometry_and_mesh("tube-flow.toml", &serial, "coarse");
+    copy_stages(&serial, &distributed);
+    // Poiseuille flow into an outlet at a pressure that keeps a parabolic profile: two held
+    // modes (the outlet's profile, whose amplitude carries the whole outflow, and the
+    // pressure level), their equations on rows both ranks own.
+    let text = std::fs::read_to_string(repo().join("cases").join("tube-flow.toml")).unwrap();
+    let outlet =
+        "boundary.outlet = { velocity = { profile = \"parabolic\", flow = 3.141592653589793e-5 } }";
+    assert!(text.contains(outlet));
+    let held = text.replacen(
+        outlet,
+        "boundary.outlet = { pressure = 0.0, profile = \"parabolic\" }",
+        1,
+    );
+    let case = dir.join("tube-flow.toml");
+    std::fs::write(&case, &held).unwrap();
+    solve_serial(&case, "poiseuille", &serial);
+    let solved = solve_on(2, &case, "poiseuille", &distributed, &[]);
+    assert!(
+        solved.stdout.contains("on 2 MPI ranks"),
+        "{}",
+        solved.stdout
+    );
+    let fields = |d: &Path| d.join("coarse").join("poiseuille").join("fields");
+    assert_same_fields(
+        "tube-flow Poiseuille into a held outlet profile, 2 ranks",
+        &fields(&serial),
+        &fields(&distributed),
+        "step_000001.vtu",
         BOUND,
     );
 }

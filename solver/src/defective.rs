@@ -66,6 +66,9 @@ pub struct ModeRows {
 /// The held modes of a run, profiled openings first, then the pressure level.
 pub struct HeldModes {
     pub modes: Vec<HeldMode>,
+    /// On several ranks, the sum over the ranks of their shares of the modes' equations (each
+    /// mode's `equation` then holds the rank's own rows only: [`HeldModes::distribute`]).
+    sum: Option<fn(&mut [f64])>,
 }
 
 impl HeldModes {
@@ -123,11 +126,27 @@ impl HeldModes {
                 flux: 0.0,
             });
         }
-        HeldModes { modes }
+        HeldModes { modes, sum: None }
     }
 
     pub fn is_empty(&self) -> bool {
         self.modes.is_empty()
+    }
+
+    /// One rank's share of a distributed system: each mode's equation keeps the rows this
+    /// rank owns (the others' rows are not assembled here), and `sum` adds the ranks' shares.
+    pub fn distribute(&mut self, owned: &[bool], sum: fn(&mut [f64])) {
+        for m in &mut self.modes {
+            m.equation.retain(|&(d, _)| owned[d]);
+        }
+        self.sum = Some(sum);
+    }
+
+    /// Σ over the ranks of each rank's `shares` (on one process, the shares).
+    fn total(&self, shares: &mut [f64]) {
+        if let Some(sum) = self.sum {
+            sum(shares);
+        }
     }
 
     /// Start a step's iterate `x` on the modes: a profile's start is the projection of the
@@ -158,7 +177,8 @@ impl HeldModes {
         x: &[f64],
     ) -> Vec<ModeRows> {
         let p = pattern;
-        self.modes
+        let mut kept: Vec<ModeRows> = self
+            .modes
             .iter()
             .map(|m| {
                 let mut rows = Vec::new();
@@ -169,10 +189,15 @@ impl HeldModes {
                     residual += w * (rhs[d] - ax);
                     rows.extend_from_slice(&values[a..b]);
                 }
-                residual -= m.resistance * m.flux * m.flux * m.amplitude(x);
                 ModeRows { residual, rows }
             })
-            .collect()
+            .collect();
+        let mut residuals: Vec<f64> = kept.iter().map(|k| k.residual).collect();
+        self.total(&mut residuals);
+        for ((k, m), r) in kept.iter_mut().zip(&self.modes).zip(residuals) {
+            k.residual = r - m.resistance * m.flux * m.flux * m.amplitude(x);
+        }
+        kept
     }
 
     /// The response (eq. 21) z_j = m_j + y_j of the imposed system D to a unit amplitude of held mode
@@ -246,6 +271,17 @@ impl HeldModes {
         let coupled_dx = coupled(dx);
         // A resistance's term R q² a, whose rows the held equations leave out of A, acts on
         // the mode's own amplitude: z_j has amplitude δ_ij on mode i.
+        // This rank's shares of e_i(J z_j) (m × m, column-major) and of e_i(J dx), summed.
+        let mut shares = vec![0.0; m * m + m];
+        for i in 0..m {
+            let mode = &self.modes[i];
+            for j in 0..m {
+                shares[j * m + i] =
+                    mode.product(pattern, &kept[i], &responses[j]) + coupled_z[j][i];
+            }
+            shares[m * m + i] = mode.product(pattern, &kept[i], dx) + coupled_dx[i];
+        }
+        self.total(&mut shares);
         let s = nalgebra::DMatrix::from_fn(m, m, |i, j| {
             let mode = &self.modes[i];
             let series = if i == j {
@@ -253,11 +289,9 @@ impl HeldModes {
             } else {
                 0.0
             };
-            mode.product(pattern, &kept[i], &responses[j]) + coupled_z[j][i] + series
+            shares[j * m + i] + series
         });
-        let rhs = nalgebra::DVector::from_fn(m, |i, _| {
-            kept[i].residual - self.modes[i].product(pattern, &kept[i], dx) - coupled_dx[i]
-        });
+        let rhs = nalgebra::DVector::from_fn(m, |i, _| kept[i].residual - shares[m * m + i]);
         s.lu()
             .solve(&rhs)
             .map(|v| v.iter().copied().collect())

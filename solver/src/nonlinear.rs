@@ -414,12 +414,13 @@ impl Nonlinear {
                 b_norm += self.rhs[d] * self.rhs[d];
             }
         }
-        res += kept.iter().map(|k| k.residual * k.residual).sum::<f64>();
         if let Some(p) = &system.distribution {
             let mut sums = [res, b_norm];
             (p.sum)(&mut sums);
             [res, b_norm] = sums;
         }
+        // The held modes' residuals are whole already (HeldModes::keep_rows).
+        res += kept.iter().map(|k| k.residual * k.residual).sum::<f64>();
         (f64::sqrt(res), f64::sqrt(b_norm))
     }
 

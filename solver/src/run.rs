@@ -98,11 +98,12 @@ impl<'m> Run<'m> {
             .map_err(SolveError::Input)?;
         let solid = sim.wall.elastic().map(|w| Solid::from(*w));
         let mut system = FlowSystem::new(mesh, fluid, solid);
-        let modes = HeldModes::new(&system, &conditions, solid.is_none());
+        let mut modes = HeldModes::new(&system, &conditions, solid.is_none());
         let (method, linear_note) = strategy::choose(sim.solver.linear, solid.is_some());
         let pressure_fixed = conditions.pressure_level_vertices(mesh);
         // On several ranks, PETSc's solvers, and rank 0 writes.
-        let (linear, writes, engine) = linear_solver(method, &mut system, &modes, &pressure_fixed)?;
+        let (linear, writes, engine) =
+            linear_solver(method, &mut system, &mut modes, &pressure_fixed)?;
         let motion = match solid {
             Some(_) => Some(
                 MeshMotion::new(mesh, &system.dofs, &|tag| conditions.mesh_held(tag))
@@ -451,20 +452,16 @@ type Linear = (Box<dyn crate::linear::LinearSolver>, bool, Option<String>);
 fn linear_solver(
     method: pipeline::case::LinearMethod,
     system: &mut FlowSystem,
-    modes: &HeldModes,
+    modes: &mut HeldModes,
     pressure_fixed: &[u32],
 ) -> Result<Linear, SolveError> {
     #[cfg(feature = "mpi")]
     if let Some(world) = petsc::world() {
         use crate::distributed::{kind_of, sum_over_ranks, Distributed, Layout};
-        if !modes.is_empty() {
-            return Err(SolveError::Input(
-                "a held flow (a defective velocity condition or a Windkessel outlet) has no distributed form yet: run it on one process without mpirun".into(),
-            ));
-        }
         let name = kind_of(method).map_err(SolveError::Input)?;
         let layout = Layout::of(system, world.rank, world.size).map_err(SolveError::Input)?;
         system.distribute(layout.owned.clone(), sum_over_ranks);
+        modes.distribute(&layout.owned, sum_over_ranks);
         let linear = Distributed::new(method, system, layout).map_err(SolveError::Input)?;
         let ranks = match world.size {
             1 => "1 MPI rank".to_string(),

@@ -129,6 +129,11 @@ impl HeldModes {
         HeldModes { modes, sum: None }
     }
 
+    /// Held modes built by hand (tests), for one process.
+    pub fn from_modes(modes: Vec<HeldMode>) -> HeldModes {
+        HeldModes { modes, sum: None }
+    }
+
     pub fn is_empty(&self) -> bool {
         self.modes.is_empty()
     }

@@ -503,16 +503,14 @@ fn held_mode_correction_satisfies_its_equation() {
         .collect();
     let norm = vector.iter().map(|(_, w)| w * w).sum::<f64>().sqrt();
     vector.iter_mut().for_each(|(_, w)| *w /= norm);
-    let modes = HeldModes {
-        modes: vec![HeldMode {
-            held: vector.iter().map(|&(d, _)| d).collect(),
-            equation: vector.clone(),
-            vector: vector.clone(),
-            projects: true,
-            resistance: 0.0,
-            flux: 0.0,
-        }],
-    };
+    let modes = HeldModes::from_modes(vec![HeldMode {
+        held: vector.iter().map(|&(d, _)| d).collect(),
+        equation: vector.clone(),
+        vector: vector.clone(),
+        projects: true,
+        resistance: 0.0,
+        flux: 0.0,
+    }]);
     let x0 = vec![0.0; dofs.n_dofs()];
     let kept = modes.keep_rows(pattern, &assembled, &rhs, &x0);
     // The system the linear solves see: the mode's unknowns held at their start.

@@ -15,28 +15,9 @@ use pipeline::vtu::Grid;
 use solver::run::{run_simulation, RunPaths};
 use std::path::{Path, PathBuf};
 
-/// `mpirun -n RANKS solve CASE SIMULATION --out OUT` (one thread per rank: two ranks on two
-/// cores), and its output.
+/// `mpirun -n RANKS solve CASE SIMULATION --out OUT EXTRA…`, which must succeed.
 fn solve_on(ranks: usize, case: &Path, simulation: &str, out: &Path, extra: &[&str]) -> Stage {
-    let n = ranks.to_string();
-    let (c, o) = (case.to_str().unwrap(), out.to_str().unwrap());
-    let mut args = vec![
-        "--oversubscribe",
-        "-n",
-        &n,
-        env!("CARGO_BIN_EXE_solve"),
-        c,
-        simulation,
-        "--out",
-        o,
-    ];
-    args.extend_from_slice(extra);
-    let env = [
-        ("RAYON_NUM_THREADS", "1"),
-        ("OMPI_ALLOW_RUN_AS_ROOT", "1"),
-        ("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1"),
-    ];
-    let stage = run_with_env("mpirun", &args, &env);
+    let stage = mpirun_solve(ranks, case, simulation, out, extra, &[]);
     assert_eq!(
         stage.status, 0,
         "mpirun -n {ranks} solve: {}{}",
@@ -123,81 +104,115 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
 /// of the field's peak; a rank that missed a row or an element would be off at O(1).
 const BOUND: f64 = 1e-6;
 
-#[test]
-fn the_steady_carotid_on_two_ranks_is_the_serial_solution() {
-    let dir = scratch("distributed-carotid");
-    let (serial, distributed) = (dir.join("serial"), dir.join("ranks"));
-    geometry_and_mesh("carotid.toml", &serial, "coarse");
-    copy_stages(&serial, &distributed);
-    let case = repo().join("cases").join("carotid.toml");
-    solve_serial(&case, "steady", &serial);
-    let solved = solve_on(2, &case, "steady", &distributed, &[]);
+/// Where both runs of a comparison are: the case file, the serial and the two-rank folders.
+struct Runs {
+    dir: PathBuf,
+    case: PathBuf,
+    serial: PathBuf,
+    ranks: PathBuf,
+}
+
+/// Mesh `case_file` (of cases/) into a scratch folder `name`, copy the mesh for the two-rank
+/// run, and solve `simulation` serially and on two ranks; with `edit`, of the case's text
+/// edited so (written beside the runs).
+fn serial_and_two_ranks(
+    name: &str,
+    case_file: &str,
+    edit: Option<&dyn Fn(&str) -> String>,
+    simulation: &str,
+) -> Runs {
+    let dir = scratch(name);
+    let (serial, ranks) = (dir.join("serial"), dir.join("ranks"));
+    geometry_and_mesh(case_file, &serial, "coarse");
+    copy_stages(&serial, &ranks);
+    let original = repo().join("cases").join(case_file);
+    let case = match edit {
+        Some(edit) => {
+            let text = std::fs::read_to_string(&original).unwrap();
+            let edited = edit(&text);
+            assert_ne!(edited, text, "the case's settings as this test expects");
+            let case = dir.join(case_file);
+            std::fs::write(&case, edited).unwrap();
+            case
+        }
+        None => original,
+    };
+    solve_serial(&case, simulation, &serial);
+    let solved = solve_on(2, &case, simulation, &ranks, &[]);
     assert!(
         solved.stdout.contains("on 2 MPI ranks"),
         "the run says it is distributed: {}",
         solved.stdout
     );
+    Runs {
+        dir,
+        case,
+        serial,
+        ranks,
+    }
+}
+
+impl Runs {
+    /// The two runs' fields of `simulation` at `file` agree to [`BOUND`].
+    fn assert_same(&self, what: &str, simulation: &str, file: &str) {
+        let (a, b) = (
+            fields(&self.serial, simulation),
+            fields(&self.ranks, simulation),
+        );
+        assert_same_fields(what, &a, &b, file, BOUND);
+    }
+}
+
+/// A simulation's fields folder under a run's folder.
+fn fields(run: &Path, simulation: &str) -> PathBuf {
+    run.join("coarse").join(simulation).join("fields")
+}
+
+#[test]
+fn the_steady_carotid_on_two_ranks_is_the_serial_solution() {
+    let runs = serial_and_two_ranks("distributed-carotid", "carotid.toml", None, "steady");
     // The extraction reads the two-rank run's files as the serial run's.
-    let o = distributed.to_str().unwrap();
     let extract = run(
         env!("CARGO_BIN_EXE_extract"),
-        &[case.to_str().unwrap(), "steady", "--out", o],
+        &[
+            runs.case.to_str().unwrap(),
+            "steady",
+            "--out",
+            runs.ranks.to_str().unwrap(),
+        ],
     );
     assert_eq!(
         extract.status, 0,
         "extract: {}{}",
         extract.stdout, extract.stderr
     );
-    let fields = |d: &Path| d.join("coarse").join("steady").join("fields");
-    assert_same_fields(
-        "steady carotid",
-        &fields(&serial),
-        &fields(&distributed),
-        "step_000001.vtu",
-        BOUND,
-    );
+    runs.assert_same("steady carotid", "steady", "step_000001.vtu");
 }
 
 #[test]
 fn ten_steps_of_the_tube_wave_on_two_ranks_are_the_serial_steps() {
-    let dir = scratch("distributed-tube");
-    let (serial, distributed) = (dir.join("serial"), dir.join("ranks"));
-    geometry_and_mesh("tube.toml", &serial, "coarse");
-    copy_stages(&serial, &distributed);
     // The wave's first 10 steps (1 ms); a checkpoint at step 5 for the restart below.
-    let text = std::fs::read_to_string(repo().join("cases").join("tube.toml")).unwrap();
-    let short = text
-        .replace("end = 0.012", "end = 0.001")
-        .replace("checkpoint_every = 40", "checkpoint_every = 5");
-    assert_ne!(
-        short, text,
-        "the wave's time and output settings as this test expects"
-    );
-    let (case, half) = (dir.join("tube.toml"), dir.join("half").join("tube.toml"));
-    std::fs::write(&case, &short).unwrap();
-    std::fs::create_dir_all(half.parent().unwrap()).unwrap();
-    std::fs::write(&half, short.replace("end = 0.001", "end = 0.0005")).unwrap();
-    solve_serial(&case, "wave", &serial);
-    solve_on(2, &case, "wave", &distributed, &[]);
-    let fields = |d: &Path| d.join("coarse").join("wave").join("fields");
-    assert_same_fields(
-        "tube wave, 2 ranks",
-        &fields(&serial),
-        &fields(&distributed),
-        "step_000010.vtu",
-        BOUND,
-    );
+    let short = |text: &str| {
+        text.replace("end = 0.012", "end = 0.001")
+            .replace("checkpoint_every = 40", "checkpoint_every = 5")
+    };
+    let runs = serial_and_two_ranks("distributed-tube", "tube.toml", Some(&short), "wave");
+    runs.assert_same("tube wave, 2 ranks", "wave", "step_000010.vtu");
 
     // Five steps on two ranks, then the last five resumed from its checkpoint on one.
-    let resumed = dir.join("resumed");
-    copy_stages(&serial, &resumed);
+    let text = std::fs::read_to_string(&runs.case).unwrap();
+    let half = runs.dir.join("half").join("tube.toml");
+    std::fs::create_dir_all(half.parent().unwrap()).unwrap();
+    std::fs::write(&half, text.replace("end = 0.001", "end = 0.0005")).unwrap();
+    let resumed = runs.dir.join("resumed");
+    copy_stages(&runs.serial, &resumed);
     std::fs::remove_dir_all(resumed.join("coarse").join("wave")).unwrap();
     solve_on(2, &half, "wave", &resumed, &[]);
-    solve_on(1, &case, "wave", &resumed, &["--restart"]);
+    solve_on(1, &runs.case, "wave", &resumed, &["--restart"]);
     assert_same_fields(
         "tube wave, 5 steps on 2 ranks + 5 on 1",
-        &fields(&serial),
-        &fields(&resumed),
+        &fields(&runs.serial, "wave"),
+        &fields(&resumed, "wave"),
         "step_000010.vtu",
         BOUND,
     );
@@ -205,37 +220,25 @@ fn ten_steps_of_the_tube_wave_on_two_ranks_are_the_serial_steps() {
 
 #[test]
 fn a_held_outlet_profile_on_two_ranks_is_the_serial_one() {
-    let dir = scratch("distributed-held");
-    let (serial, distributed) = (dir.join("serial"), dir.join("ranks"));
-    geometry_and_mesh("tube-flow.toml", &serial, "coarse");
-    copy_stages(&serial, &distributed);
     // Poiseuille flow into an outlet at a pressure that keeps a parabolic profile: two held
     // modes (the outlet's profile, whose amplitude carries the whole outflow, and the
     // pressure level), their equations on rows both ranks own.
-    let text = std::fs::read_to_string(repo().join("cases").join("tube-flow.toml")).unwrap();
-    let outlet =
-        "boundary.outlet = { velocity = { profile = \"parabolic\", flow = 3.141592653589793e-5 } }";
-    assert!(text.contains(outlet));
-    let held = text.replacen(
-        outlet,
-        "boundary.outlet = { pressure = 0.0, profile = \"parabolic\" }",
-        1,
+    let held = |text: &str| {
+        text.replacen(
+            "boundary.outlet = { velocity = { profile = \"parabolic\", flow = 3.141592653589793e-5 } }",
+            "boundary.outlet = { pressure = 0.0, profile = \"parabolic\" }",
+            1,
+        )
+    };
+    let runs = serial_and_two_ranks(
+        "distributed-held",
+        "tube-flow.toml",
+        Some(&held),
+        "poiseuille",
     );
-    let case = dir.join("tube-flow.toml");
-    std::fs::write(&case, &held).unwrap();
-    solve_serial(&case, "poiseuille", &serial);
-    let solved = solve_on(2, &case, "poiseuille", &distributed, &[]);
-    assert!(
-        solved.stdout.contains("on 2 MPI ranks"),
-        "{}",
-        solved.stdout
-    );
-    let fields = |d: &Path| d.join("coarse").join("poiseuille").join("fields");
-    assert_same_fields(
+    runs.assert_same(
         "tube-flow Poiseuille into a held outlet profile, 2 ranks",
-        &fields(&serial),
-        &fields(&distributed),
+        "poiseuille",
         "step_000001.vtu",
-        BOUND,
     );
 }

@@ -360,7 +360,30 @@ mod tests {
     use super::*;
     use crate::cube::unit_cube;
     use crate::dofmap::DofMap;
-    use pipeline::mesh::Region;
+    use pipeline::mesh::{Region, TaggedMesh};
+
+    /// The fluid unknowns of `mesh`: DOF map, pattern, assembler.
+    fn fluid_system(mesh: &TaggedMesh) -> (DofMap, SparsityPattern, Assembler) {
+        let regions = vec![Region::Fluid; mesh.tets.len()];
+        let dofs = DofMap::new(mesh.points.len(), &mesh.tets, &regions, &[Region::Fluid]);
+        let element_dofs =
+            |e: usize, out: &mut Vec<usize>| dofs.element_dofs(&mesh.tets[e], Region::Fluid, out);
+        let pattern = SparsityPattern::from_elements(dofs.n_dofs(), mesh.tets.len(), element_dofs);
+        let assembler = Assembler::new(mesh.points.len(), &mesh.tets);
+        (dofs, pattern, assembler)
+    }
+
+    /// Entries that depend on the element and the position, so that order matters.
+    fn order_dependent(e: usize, local: &mut LocalSystem) {
+        let n = local.dofs.len();
+        local.reset(n);
+        for (k, a) in local.matrix.iter_mut().enumerate() {
+            *a = ((e * 31 + k * 7) % 97) as f64 / 13.0 + 1e-3 * e as f64;
+        }
+        for (k, b) in local.rhs.iter_mut().enumerate() {
+            *b = ((e + k) % 11) as f64 / 3.0;
+        }
+    }
 
     /// Searching the rows (colour order) and taking the positions from a [`Scatter`] (sorted
     /// element order, row ownership) add the same numbers in different fixed orders: equal to
@@ -369,23 +392,10 @@ mod tests {
     #[test]
     fn scatter_assembly_is_reproducible_across_thread_counts() {
         let mesh = unit_cube(3);
-        let regions = vec![Region::Fluid; mesh.tets.len()];
-        let dofs = DofMap::new(mesh.points.len(), &mesh.tets, &regions, &[Region::Fluid]);
+        let (dofs, pattern, assembler) = fluid_system(&mesh);
         let element_dofs =
             |e: usize, out: &mut Vec<usize>| dofs.element_dofs(&mesh.tets[e], Region::Fluid, out);
-        let pattern = SparsityPattern::from_elements(dofs.n_dofs(), mesh.tets.len(), element_dofs);
-        let assembler = Assembler::new(mesh.points.len(), &mesh.tets);
-        // Entries that depend on the element and the position, so that order matters.
-        let fill = |e: usize, local: &mut LocalSystem| {
-            let n = local.dofs.len();
-            local.reset(n);
-            for (k, a) in local.matrix.iter_mut().enumerate() {
-                *a = ((e * 31 + k * 7) % 97) as f64 / 13.0 + 1e-3 * e as f64;
-            }
-            for (k, b) in local.rhs.iter_mut().enumerate() {
-                *b = ((e + k) % 11) as f64 / 3.0;
-            }
-        };
+        let fill = |e: usize, local: &mut LocalSystem| order_dependent(e, local);
         let mut a = (vec![0.0; pattern.nnz()], vec![0.0; pattern.n]);
         assembler.assemble(&pattern, &mut a.0, &mut a.1, |e, local| {
             element_dofs(e, &mut local.dofs);
@@ -430,22 +440,10 @@ mod tests {
     #[test]
     fn restricted_assemblies_add_up_to_the_whole() {
         let mesh = unit_cube(6);
-        let regions = vec![Region::Fluid; mesh.tets.len()];
-        let dofs = DofMap::new(mesh.points.len(), &mesh.tets, &regions, &[Region::Fluid]);
+        let (dofs, pattern, assembler) = fluid_system(&mesh);
         let element_dofs =
             |e: usize, out: &mut Vec<usize>| dofs.element_dofs(&mesh.tets[e], Region::Fluid, out);
-        let pattern = SparsityPattern::from_elements(dofs.n_dofs(), mesh.tets.len(), element_dofs);
-        let assembler = Assembler::new(mesh.points.len(), &mesh.tets);
-        let fill = |e: usize, _: &mut (), local: &mut LocalSystem| {
-            let n = local.dofs.len();
-            local.reset(n);
-            for (k, a) in local.matrix.iter_mut().enumerate() {
-                *a = ((e * 31 + k * 7) % 97) as f64 / 13.0 + 1e-3 * e as f64;
-            }
-            for (k, b) in local.rhs.iter_mut().enumerate() {
-                *b = ((e + k) % 11) as f64 / 3.0;
-            }
-        };
+        let fill = |e: usize, _: &mut (), local: &mut LocalSystem| order_dependent(e, local);
         let whole = Scatter::new(&pattern, mesh.tets.len(), element_dofs);
         let mut all = (vec![0.0; pattern.nnz()], vec![0.0; pattern.n]);
         assembler.assemble_with(&whole, &mut all.0, &mut all.1, || (), fill);

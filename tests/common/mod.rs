@@ -48,6 +48,39 @@ pub fn run_with_env(exe: &str, args: &[&str], env: &[(&str, &str)]) -> Stage {
     }
 }
 
+/// `mpirun -n RANKS solve CASE SIMULATION --out OUT EXTRA…` with the environment `env` besides
+/// one thread per rank (two ranks on two cores) and leave to run as root: the solve built with
+/// the `mpi` feature (`--features mpi`).
+pub fn mpirun_solve(
+    ranks: usize,
+    case: &Path,
+    simulation: &str,
+    out: &Path,
+    extra: &[&str],
+    env: &[(&str, &str)],
+) -> Stage {
+    let n = ranks.to_string();
+    let (c, o) = (case.to_str().unwrap(), out.to_str().unwrap());
+    let mut args = vec![
+        "--oversubscribe",
+        "-n",
+        &n,
+        env!("CARGO_BIN_EXE_solve"),
+        c,
+        simulation,
+        "--out",
+        o,
+    ];
+    args.extend_from_slice(extra);
+    let mut all = vec![
+        ("RAYON_NUM_THREADS", "1"),
+        ("OMPI_ALLOW_RUN_AS_ROOT", "1"),
+        ("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1"),
+    ];
+    all.extend_from_slice(env);
+    run_with_env("mpirun", &args, &all)
+}
+
 /// Run geometry then mesh for `case` into `dir` with `profile`; panic with their output if
 /// either fails.
 pub fn geometry_and_mesh(

@@ -64,25 +64,14 @@ fn solve_on(ranks: usize, case: &Path, simulation: &str, out: &Path) -> Figures 
     let _ = std::fs::remove_dir_all(&sim_dir);
     let view = out.join(format!("log_view_{simulation}_{ranks}.txt"));
     let options = format!("-log_view :{} -memory_view", view.display());
-    let n = ranks.to_string();
-    let (c, o) = (case.to_str().unwrap(), out.to_str().unwrap());
-    let env = [
-        ("RAYON_NUM_THREADS", "1"),
-        ("OMPI_ALLOW_RUN_AS_ROOT", "1"),
-        ("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1"),
-        ("PETSC_OPTIONS", options.as_str()),
-    ];
-    let args = [
-        "--oversubscribe",
-        "-n",
-        &n,
-        env!("CARGO_BIN_EXE_solve"),
-        c,
+    let r = mpirun_solve(
+        ranks,
+        case,
         simulation,
-        "--out",
-        o,
-    ];
-    let r = run_with_env("mpirun", &args, &env);
+        out,
+        &[],
+        &[("PETSC_OPTIONS", options.as_str())],
+    );
     assert_eq!(r.status, 0, "{}{}", r.stdout, r.stderr);
     let summary = r
         .stdout

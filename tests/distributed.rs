@@ -187,6 +187,30 @@ fn the_steady_carotid_on_two_ranks_is_the_serial_solution() {
         extract.stdout, extract.stderr
     );
     runs.assert_same("steady carotid", "steady", "step_000001.vtu");
+
+    // `iterative` on two ranks (PETSc's fieldsplit) against the same serial solution.
+    let text = std::fs::read_to_string(&runs.case).unwrap();
+    let direct = "solver = { linear = \"direct\", nonlinear_tolerance = 1e-8";
+    assert!(text.contains(direct), "the steady run's solver settings");
+    let iterative = runs.dir.join("iterative");
+    std::fs::create_dir_all(&iterative).unwrap();
+    let case = iterative.join("carotid.toml");
+    std::fs::write(
+        &case,
+        text.replacen(direct, &direct.replace("direct", "iterative"), 1),
+    )
+    .unwrap();
+    copy_stages(&runs.serial, &iterative);
+    std::fs::remove_dir_all(iterative.join("coarse").join("steady")).unwrap();
+    let solved = solve_on(2, &case, "steady", &iterative, &[]);
+    assert!(solved.stdout.contains("fieldsplit"), "{}", solved.stdout);
+    assert_same_fields(
+        "steady carotid, fieldsplit on 2 ranks",
+        &fields(&runs.serial, "steady"),
+        &fields(&iterative, "steady"),
+        "step_000001.vtu",
+        BOUND,
+    );
 }
 
 #[test]

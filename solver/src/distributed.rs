@@ -194,8 +194,10 @@ enum Kind {
     /// MUMPS's LU of an earlier matrix under FGMRES, refactored when it stops paying
     /// (`frozen-lu`, and `iterative` with a flexible wall, as in the serial run).
     Frozen,
-    /// FGMRES with PETSc's fieldsplit: the velocity block by hypre's BoomerAMG, the Schur
-    /// complement by its diagonal approximation (`iterative` on a rigid wall).
+    /// FGMRES with PETSc's fieldsplit, the serial block preconditioner's counterpart: upper
+    /// block triangular, the velocity block by block-Jacobi ILU(0) (a block per rank), the
+    /// Schur complement by B diag(A)⁻¹ Bᵀ under hypre's BoomerAMG (`iterative` on a rigid
+    /// wall).
     Fieldsplit,
 }
 
@@ -210,7 +212,7 @@ fn kind(method: LinearMethod) -> Result<(Kind, &'static str), String> {
         LinearMethod::FrozenLu => Ok((Kind::Frozen, "PETSc: FGMRES on frozen MUMPS LU")),
         LinearMethod::Iterative => Ok((
             Kind::Fieldsplit,
-            "PETSc: FGMRES, fieldsplit (BoomerAMG velocity, Schur)",
+            "PETSc: FGMRES, fieldsplit (ILU(0) velocity, BoomerAMG Schur)",
         )),
         LinearMethod::Split => Err(
             "solver.linear = \"split\" has no distributed form yet: use \"frozen-lu\" or \"direct\""
@@ -286,9 +288,10 @@ impl Distributed {
                 ("-pc_fieldsplit_schur_fact_type", "upper"),
                 ("-pc_fieldsplit_schur_precondition", "selfp"),
                 ("-fieldsplit_u_ksp_type", "preonly"),
-                ("-fieldsplit_u_pc_type", "hypre"),
+                ("-fieldsplit_u_pc_type", "bjacobi"),
+                ("-fieldsplit_u_sub_pc_type", "ilu"),
                 ("-fieldsplit_p_ksp_type", "preonly"),
-                ("-fieldsplit_p_pc_type", "jacobi"),
+                ("-fieldsplit_p_pc_type", "hypre"),
             ] {
                 petsc::option_default(name, value).map_err(fail)?;
             }
@@ -408,10 +411,15 @@ impl Distributed {
                 age.record(solved.iterations);
                 self.gather_whole()
             }
-            false => Err(LinearError::NotConverged {
-                residual: solved.residual,
-                iterations: solved.iterations,
-            }),
+            false => {
+                // PETSc gives the residual's norm; the error states it relative to ‖b‖.
+                let mut b = [local.iter().map(|v| v * v).sum::<f64>()];
+                sum_over_ranks(&mut b);
+                Err(LinearError::NotConverged {
+                    residual: solved.residual / b[0].sqrt().max(f64::MIN_POSITIVE),
+                    iterations: solved.iterations,
+                })
+            }
         };
         match coupled {
             true => self.coupled = Some((ksp, age)),

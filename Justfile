@@ -74,8 +74,8 @@ solve CASE *SIMULATIONS: build
         {{bin}}/solve cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} --force {{SIMULATIONS}}
     fi
 
-# The solve stage with the `mpi` feature, as target/release/solve-mpi (the serial `solve`
-# stays as it is: both builds share the target folder, so the serial one is linked again).
+# Both builds share the target folder, so the serial `solve` is linked again after it.
+# The solve stage with the `mpi` feature, as target/release/solve-mpi.
 build-mpi:
     cargo build --release -p tools --features mpi --bin solve
     cp {{bin}}/solve {{bin}}/solve-mpi
@@ -93,8 +93,9 @@ extract CASE *SIMULATIONS: build
 test:
     cargo test --release --workspace
 
-# The distributed solve on 2 MPI ranks against the serial solve (needs `tools/setup.sh --mpi`):
-# the coarse steady carotid, ten steps of the tube wave and a restart on one rank.
+# The coarse steady carotid (direct, fieldsplit), ten steps of the tube wave with a restart on
+# one rank, a held outlet profile (needs `tools/setup.sh --mpi`).
+# The distributed solve on 2 MPI ranks against the serial solve.
 test-mpi:
     cargo test --release -p solver --features mpi --lib distributed
     cargo test --release -p tools --features mpi --test distributed
@@ -133,9 +134,9 @@ bench-solver:
 bench-fsi:
     cargo bench -p solver --bench fsi_step
 
-# The distributed solve on 1 and 2 MPI ranks: assembly, solve and step times, memory and MPI
-# traffic per rank (strong scaling on the same mesh, weak on twice the unknowns), and the ghost
-# unknowns per rank on 2–64 ranks (prints; about 5 minutes; docs/distributed.md).
+# Assembly, solve and step times, memory and MPI traffic per rank (strong scaling on the same
+# mesh, weak on twice the unknowns), and the ghost unknowns per rank on 2–64 ranks
+# (docs/distributed.md). The distributed solve on 1 and 2 MPI ranks (prints; about 5 minutes).
 bench-mpi:
     cargo bench -p tools --features mpi --bench distributed
     cargo build --release -p tools --bins

@@ -135,8 +135,8 @@ bench-fsi:
     cargo bench -p solver --bench fsi_step
 
 # Assembly, solve and step times, memory and MPI traffic per rank (strong scaling on the same
-# mesh, weak on twice the unknowns), and the ghost unknowns per rank on 2–64 ranks
-# (docs/distributed.md). The distributed solve on 1 and 2 MPI ranks (prints; about 5 minutes).
+# mesh, weak on twice the unknowns), and the ghost unknowns per rank on 2–64 ranks.
+# The distributed solve on 1 and 2 MPI ranks (prints; about 5 minutes; docs/distributed.md).
 bench-mpi:
     cargo bench -p tools --features mpi --bench distributed
     cargo build --release -p tools --bins

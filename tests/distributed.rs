@@ -153,6 +153,15 @@ fn serial_and_two_ranks(
 }
 
 impl Runs {
+    /// A third folder `name` beside the two runs, with the mesh stage's files and no output
+    /// of `simulation` yet, for a further run.
+    fn fresh(&self, name: &str, simulation: &str) -> PathBuf {
+        let dir = self.dir.join(name);
+        copy_stages(&self.serial, &dir);
+        std::fs::remove_dir_all(dir.join("coarse").join(simulation)).unwrap();
+        dir
+    }
+
     /// The two runs' fields of `simulation` at `file` agree to [`BOUND`].
     fn assert_same(&self, what: &str, simulation: &str, file: &str) {
         let (a, b) = (
@@ -192,16 +201,13 @@ fn the_steady_carotid_on_two_ranks_is_the_serial_solution() {
     let text = std::fs::read_to_string(&runs.case).unwrap();
     let direct = "solver = { linear = \"direct\", nonlinear_tolerance = 1e-8";
     assert!(text.contains(direct), "the steady run's solver settings");
-    let iterative = runs.dir.join("iterative");
-    std::fs::create_dir_all(&iterative).unwrap();
+    let iterative = runs.fresh("iterative", "steady");
     let case = iterative.join("carotid.toml");
     std::fs::write(
         &case,
         text.replacen(direct, &direct.replace("direct", "iterative"), 1),
     )
     .unwrap();
-    copy_stages(&runs.serial, &iterative);
-    std::fs::remove_dir_all(iterative.join("coarse").join("steady")).unwrap();
     let solved = solve_on(2, &case, "steady", &iterative, &[]);
     assert!(solved.stdout.contains("fieldsplit"), "{}", solved.stdout);
     assert_same_fields(
@@ -228,9 +234,7 @@ fn ten_steps_of_the_tube_wave_on_two_ranks_are_the_serial_steps() {
     let half = runs.dir.join("half").join("tube.toml");
     std::fs::create_dir_all(half.parent().unwrap()).unwrap();
     std::fs::write(&half, text.replace("end = 0.001", "end = 0.0005")).unwrap();
-    let resumed = runs.dir.join("resumed");
-    copy_stages(&runs.serial, &resumed);
-    std::fs::remove_dir_all(resumed.join("coarse").join("wave")).unwrap();
+    let resumed = runs.fresh("resumed", "wave");
     solve_on(2, &half, "wave", &resumed, &[]);
     solve_on(1, &runs.case, "wave", &resumed, &["--restart"]);
     assert_same_fields(

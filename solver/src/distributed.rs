@@ -165,6 +165,19 @@ impl Layout {
         &self.order[self.start..self.start + self.rows]
     }
 
+    /// This rank's entries of `whole` (our numbering) into `local`, in PETSc's order.
+    pub fn take_local(&self, whole: &[f64], local: &mut Vec<f64>) {
+        local.clear();
+        local.extend(self.local().iter().map(|&d| whole[d]));
+    }
+
+    /// A whole vector in PETSc's order (`petsc`) into our numbering (`ours`).
+    pub fn unpermute(&self, petsc: &[f64], ours: &mut [f64]) {
+        for (&v, &d) in petsc.iter().zip(&self.order) {
+            ours[d] = v;
+        }
+    }
+
     /// The unknowns a rank needs but does not own: the other ranks' columns in its rows
     /// (what a ghost exchange of the iterate would carry), on `pattern`.
     pub fn ghosts(&self, pattern: &SparsityPattern) -> usize {
@@ -350,26 +363,13 @@ impl Distributed {
         Ok(ksp)
     }
 
-    /// This rank's entries of the whole vector `full` (our numbering) into `v`.
-    fn scatter_local(layout: &Layout, full: &[f64], v: &mut Vec<f64>) {
-        v.clear();
-        v.extend(layout.local().iter().map(|&d| full[d]));
-    }
-
     /// The whole of `x` on every rank, in our numbering.
     fn gather_whole(&mut self) -> Result<Vec<f64>, LinearError> {
         let n = self.layout.global.len();
-        let mut all = vec![0.0; n];
+        let (mut all, mut x) = (vec![0.0; n], vec![0.0; n]);
         self.gather.gather(&self.x, &mut all)?;
-        Ok(self
-            .layout
-            .order
-            .iter()
-            .enumerate()
-            .fold(vec![0.0; n], |mut x, (k, &d)| {
-                x[d] = all[k];
-                x
-            }))
+        self.layout.unpermute(&all, &mut x);
+        Ok(x)
     }
 
     /// Solve with the kept solver of `coupled` (made if there is none), reusing its factors
@@ -382,7 +382,7 @@ impl Distributed {
     ) -> Result<Vec<f64>, LinearError> {
         self.fill(values)?;
         let mut local = Vec::new();
-        Self::scatter_local(&self.layout, rhs, &mut local);
+        self.layout.take_local(rhs, &mut local);
         self.b.write(&local)?;
         let coupled = product.is_some();
         let kept = match coupled {
@@ -439,20 +439,18 @@ impl Distributed {
         };
         let (layout, gather) = (&self.layout, &self.gather);
         let n = layout.global.len();
+        // The products' work vectors, once per solve: gathered, ours, Op x, this rank's rows.
+        let work = std::cell::RefCell::new((vec![0.0; n], vec![0.0; n], vec![0.0; n], Vec::new()));
         // y = Op x: x gathered whole to every rank, Op applied there, this rank's rows kept.
         let apply = |x: &Local, y: &mut Local| -> bool {
-            let mut all = vec![0.0; n];
-            if gather.gather_local(x, &mut all).is_err() {
+            let (all, whole, out, local) = &mut *work.borrow_mut();
+            if gather.gather_local(x, all).is_err() {
                 return false;
             }
-            let mut whole = vec![0.0; n];
-            for (k, &d) in layout.order.iter().enumerate() {
-                whole[d] = all[k];
-            }
-            let mut out = vec![0.0; n];
-            operator(&whole, &mut out);
-            let local: Vec<f64> = layout.local().iter().map(|&d| out[d]).collect();
-            y.write(&local).is_ok()
+            layout.unpermute(all, whole);
+            operator(whole, out);
+            layout.take_local(out, local);
+            y.write(local).is_ok()
         };
         Ok(ksp.solve_shell(
             &self.shell,

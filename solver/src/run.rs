@@ -449,6 +449,8 @@ pub fn run_simulation(
 /// this rank's rows (crate::distributed).
 type Linear = (Box<dyn crate::linear::LinearSolver>, bool, Option<String>);
 
+// Without the `mpi` feature the held modes stay as they are.
+#[cfg_attr(not(feature = "mpi"), allow(unused_variables))]
 fn linear_solver(
     method: pipeline::case::LinearMethod,
     system: &mut FlowSystem,
@@ -473,6 +475,5 @@ fn linear_solver(
             Some(format!("{name} on {ranks}")),
         ));
     }
-    let _ = modes;
     Ok((strategy::build(method, system, pressure_fixed), true, None))
 }

@@ -222,7 +222,7 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
     let mut solution: Vec<f64> = Vec::new();
     for _ in 0..repeat {
         let t = Instant::now();
-        solver.preconditioner.refresh(&values).unwrap();
+        solver.preconditioner.refresh(&pattern, &values).unwrap();
         precond.push(t.elapsed().as_secs_f64());
         let t = Instant::now();
         let x = solver
@@ -246,7 +246,7 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
     solver.solve(&pattern, &v2, &r2).expect("FGMRES converges");
     let (kept_its, kept) = (solver.iterations, t.elapsed().as_secs_f64());
     let t = Instant::now();
-    solver.preconditioner.refresh(&v2).unwrap();
+    solver.preconditioner.refresh(&pattern, &v2).unwrap();
     let refresh = t.elapsed().as_secs_f64();
     let t = Instant::now();
     solver.solve(&pattern, &v2, &r2).expect("FGMRES converges");

@@ -535,8 +535,160 @@ fn factor_block(
     Ok(())
 }
 
+/// SIMPLE's approximation of the Schur complement (Patankar; PETSc's `selfp`),
+/// S̃ = C − B D⁻¹ G on the pressure block of [A G; B C], D the diagonal of the velocity block A,
+/// assembled and factored. Why: it is built from the matrix itself, so its boundary conditions
+/// are the openings' (an imposed or held velocity drops out with its row of G, a traction
+/// opening's velocity stays in), and at the fluid's time steps, where ρ c_m M dominates A, it is
+/// the pressure-correction Laplacian B (ρ c_m M)⁻¹ G. The Cahouet–Chabard operator's continuous
+/// Laplacian left FGMRES at 68–72 iterations a solve with the velocity block exact, SIMPLE at
+/// 9–20 (docs/solver.md).
+pub struct SimpleSchur {
+    n_velocity: usize,
+    pattern: SparsityPattern,
+    values: Vec<f64>,
+    /// A row held at its diagonal where S̃ is singular ([`constant_null_space`]).
+    pinned: Option<usize>,
+    lu: LuFactor,
+}
+
+impl SimpleSchur {
+    /// For the matrix (`pattern`, `values`) whose first `n_velocity` unknowns are velocity.
+    pub fn new(
+        pattern: &SparsityPattern,
+        values: &[f64],
+        n_velocity: usize,
+    ) -> Result<SimpleSchur, LinearError> {
+        let nv = n_velocity;
+        let np = pattern.n - nv;
+        let row_cols: Vec<Vec<u32>> = (0..np)
+            .into_par_iter()
+            .map(|i| {
+                let mut cols = Vec::new();
+                for k in pattern.row_ptr[nv + i]..pattern.row_ptr[nv + i + 1] {
+                    let c = pattern.cols[k] as usize;
+                    if c >= nv {
+                        cols.push((c - nv) as u32);
+                    } else {
+                        let g = pressure_columns(pattern, c, nv);
+                        cols.extend(pattern.cols[g].iter().map(|&j| j - nv as u32));
+                    }
+                }
+                cols.sort_unstable();
+                cols.dedup();
+                cols
+            })
+            .collect();
+        let mut row_ptr = Vec::with_capacity(np + 1);
+        row_ptr.push(0);
+        for r in &row_cols {
+            row_ptr.push(row_ptr.last().expect("one") + r.len());
+        }
+        let schur_pattern = SparsityPattern {
+            n: np,
+            row_ptr,
+            cols: row_cols.concat(),
+        };
+        let mut values_s = simple_values(pattern, values, nv, &schur_pattern);
+        let pinned = constant_null_space(&schur_pattern, &values_s).then_some(0);
+        pin(&schur_pattern, &mut values_s, pinned);
+        let lu = LuFactor::new(&schur_pattern, &values_s)?;
+        Ok(SimpleSchur {
+            n_velocity,
+            pattern: schur_pattern,
+            values: values_s,
+            pinned,
+            lu,
+        })
+    }
+
+    /// S̃ of new `values` on the same pattern, refactored on the kept ordering.
+    pub fn refresh(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+    ) -> Result<(), LinearError> {
+        self.values = simple_values(pattern, values, self.n_velocity, &self.pattern);
+        pin(&self.pattern, &mut self.values, self.pinned);
+        self.lu.refactor(&self.values)
+    }
+}
+
+/// Whether S̃ 1 = 0: with every boundary velocity imposed or held, G 1 (the gradient of a
+/// constant pressure) vanishes on every free row, and S̃ is singular by the constants. The flow
+/// then leaves the pressure's level to something else (the wall's compliance: the split's
+/// volume mode, eq. 28), and one row of S̃ held at its diagonal makes it invertible.
+fn constant_null_space(pattern: &SparsityPattern, values: &[f64]) -> bool {
+    let (mut sum, mut size) = (0.0f64, 0.0f64);
+    for i in 0..pattern.n {
+        let row = &values[pattern.row_ptr[i]..pattern.row_ptr[i + 1]];
+        sum = sum.max(row.iter().sum::<f64>().abs());
+        size = size.max(row.iter().map(|v| v.abs()).sum());
+    }
+    sum <= 1e-10 * size
+}
+
+/// Row `pinned` of S̃ reduced to its diagonal.
+fn pin(pattern: &SparsityPattern, values: &mut [f64], pinned: Option<usize>) {
+    if let Some(k) = pinned {
+        for at in pattern.row_ptr[k]..pattern.row_ptr[k + 1] {
+            if pattern.cols[at] as usize != k {
+                values[at] = 0.0;
+            }
+        }
+    }
+}
+
+/// The positions of row `row`'s pressure columns (those from `nv` on; columns are sorted).
+fn pressure_columns(pattern: &SparsityPattern, row: usize, nv: usize) -> std::ops::Range<usize> {
+    let (a, b) = (pattern.row_ptr[row], pattern.row_ptr[row + 1]);
+    a + pattern.cols[a..b].partition_point(|&c| (c as usize) < nv)..b
+}
+
+/// The values of C − B D⁻¹ G on `schur`'s pattern.
+fn simple_values(
+    pattern: &SparsityPattern,
+    values: &[f64],
+    nv: usize,
+    schur: &SparsityPattern,
+) -> Vec<f64> {
+    let mut out = vec![0.0; schur.nnz()];
+    let mut rows = Vec::with_capacity(schur.n);
+    let mut rest = &mut out[..];
+    for i in 0..schur.n {
+        let (head, tail) = rest.split_at_mut(schur.row_ptr[i + 1] - schur.row_ptr[i]);
+        rows.push(head);
+        rest = tail;
+    }
+    rows.into_par_iter().enumerate().for_each(|(i, row)| {
+        let cols = &schur.cols[schur.row_ptr[i]..schur.row_ptr[i + 1]];
+        let mut add = |j: u32, v: f64| {
+            let at = cols.binary_search(&j).expect("in the pattern");
+            row[at] += v;
+        };
+        for k in pattern.row_ptr[nv + i]..pattern.row_ptr[nv + i + 1] {
+            let c = pattern.cols[k] as usize;
+            if c >= nv {
+                add((c - nv) as u32, values[k]);
+            } else {
+                let d = pattern.position(c, c).map_or(0.0, |t| values[t]);
+                if d == 0.0 {
+                    continue;
+                }
+                let w = values[k] / d;
+                for g in pressure_columns(pattern, c, nv) {
+                    add(pattern.cols[g] - nv as u32, -w * values[g]);
+                }
+            }
+        }
+    });
+    out
+}
+
 /// The approximate inverse of the Schur complement S = −B A⁻¹ Bᵀ.
 pub enum Schur {
+    /// SIMPLE's S̃ = C − B D⁻¹ G, factored ([`SimpleSchur`]).
+    Simple(Box<SimpleSchur>),
     /// S̃⁻¹ r = d ∘ r: with d = −μ/(M_p)_ii, the steady (Stokes) approximation.
     Diagonal(Vec<f64>),
     /// Cahouet–Chabard, for A dominated by ρ c_m M at small time steps as well as by μ K:
@@ -550,8 +702,21 @@ pub enum Schur {
 }
 
 impl Schur {
+    /// SIMPLE's approximation for the matrix (`pattern`, `values`) whose first `n_velocity`
+    /// unknowns are velocity.
+    pub fn simple(
+        pattern: &SparsityPattern,
+        values: &[f64],
+        n_velocity: usize,
+    ) -> Result<Schur, LinearError> {
+        Ok(Schur::Simple(Box::new(SimpleSchur::new(
+            pattern, values, n_velocity,
+        )?)))
+    }
+
     fn apply(&self, r: &[f64], z: &mut [f64]) {
         match self {
+            Schur::Simple(s) => s.lu.solve_into(r, z),
             Schur::Diagonal(d) => {
                 for ((z, r), d) in z.iter_mut().zip(r).zip(d) {
                     *z = d * r;
@@ -604,10 +769,17 @@ impl BlockTriangular {
     }
 
     /// New `values` on the same pattern (the next Picard iteration or step): refactor the
-    /// velocity block and copy Bᵀ; the Schur approximation is kept.
-    pub fn refresh(&mut self, values: &[f64]) -> Result<(), LinearError> {
+    /// velocity block, copy Bᵀ and renew SIMPLE's Schur approximation (the others are kept).
+    pub fn refresh(
+        &mut self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+    ) -> Result<(), LinearError> {
         self.velocity.refactor(values)?;
         self.bt.refresh(values);
+        if let Schur::Simple(s) = &mut self.schur {
+            s.refresh(pattern, values)?;
+        }
         Ok(())
     }
 }

@@ -76,13 +76,13 @@ pub struct WallSplit {
 }
 
 impl WallSplit {
-    /// For the matrix (`pattern`, `values`) split by `partition`: P_F with the Schur
-    /// approximation `schur` and block-Jacobi ILU(0) in `ilu_blocks` blocks, A_WW factored.
+    /// For the matrix (`pattern`, `values`) split by `partition`: P_F with SIMPLE's Schur
+    /// approximation of the fluid's block and block-Jacobi ILU(0) in `ilu_blocks` blocks, A_WW
+    /// factored.
     pub fn new(
         pattern: &SparsityPattern,
         values: &[f64],
         partition: Partition,
-        schur: Schur,
         ilu_blocks: usize,
     ) -> Result<WallSplit, LinearError> {
         let (f, w) = (&partition.fluid, &partition.wall);
@@ -90,6 +90,7 @@ impl WallSplit {
         let nv = partition.fluid_velocity;
         let (fp, fv) = (&fluid_block.pattern, &fluid_block.values);
         let velocity = Ilu0::block_jacobi(fp, fv, nv, ilu_blocks)?;
+        let schur = Schur::simple(fp, fv, nv)?;
         let fluid = BlockTriangular::new(fp, fv, nv, velocity, schur);
         let wall_from_fluid = SubMatrix::new(pattern, values, w, f);
         let wall = wall_factor(&SubMatrix::new(pattern, values, w, w))?;
@@ -115,7 +116,8 @@ impl WallSplit {
         values: &[f64],
     ) -> Result<(), LinearError> {
         self.fluid_block.refresh(values);
-        self.fluid.refresh(&self.fluid_block.values)?;
+        self.fluid
+            .refresh(&self.fluid_block.pattern, &self.fluid_block.values)?;
         self.wall_from_fluid.refresh(values);
         self.volume_mode(pattern, values);
         Ok(())

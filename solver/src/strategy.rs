@@ -60,7 +60,7 @@ pub fn build(
             kept: None,
             tol: 0.0,
         }),
-        LinearMethod::Split => Box::new(split(system, pressure_fixed)),
+        LinearMethod::Split => Box::new(split(system)),
         LinearMethod::Iterative => Box::new(rigid(system, pressure_fixed)),
     }
 }
@@ -156,8 +156,8 @@ impl<P: Refreshed> BlockPreconditioned<P> {
 }
 
 impl Refreshed for BlockTriangular {
-    fn follow(&mut self, _pattern: &SparsityPattern, values: &[f64]) -> Result<(), LinearError> {
-        self.refresh(values)
+    fn follow(&mut self, pattern: &SparsityPattern, values: &[f64]) -> Result<(), LinearError> {
+        self.refresh(pattern, values)
     }
 }
 
@@ -179,24 +179,21 @@ fn rigid(system: &FlowSystem, pressure_fixed: &[u32]) -> BlockPreconditioned<Blo
     let pressure = PressureParts::new(system, pressure_fixed);
     BlockPreconditioned::new(Box::new(move |pattern, values, rho_cm| {
         let velocity = Ilu0::block_jacobi(pattern, values, nv, ILU_BLOCKS)?;
-        let schur = pressure.schur(rho_cm)?;
+        // A steady matrix has no mass term for SIMPLE's diagonal to stand for: μ M_p⁻¹ there.
+        let schur = match rho_cm > 0.0 {
+            true => Schur::simple(pattern, values, nv)?,
+            false => pressure.schur(rho_cm)?,
+        };
         Ok(BlockTriangular::new(pattern, values, nv, velocity, schur))
     }))
 }
 
 /// The flexible wall's split preconditioner (eq. 28) for `system`.
-fn split(system: &FlowSystem, pressure_fixed: &[u32]) -> BlockPreconditioned<WallSplit> {
+fn split(system: &FlowSystem) -> BlockPreconditioned<WallSplit> {
     let wall_node = system.wall_node.clone();
-    let pressure = PressureParts::new(system, pressure_fixed);
-    BlockPreconditioned::new(Box::new(move |pattern, values, rho_cm| {
+    BlockPreconditioned::new(Box::new(move |pattern, values, _rho_cm| {
         let partition = Partition::new(&wall_node, pattern.n);
-        WallSplit::new(
-            pattern,
-            values,
-            partition,
-            pressure.schur(rho_cm)?,
-            ILU_BLOCKS,
-        )
+        WallSplit::new(pattern, values, partition, ILU_BLOCKS)
     }))
 }
 

@@ -1,10 +1,10 @@
 //! Time steps of the flexible-wall solve (prints, asserts nothing): the paper's tube (D = 0.02 m,
 //! h = 0.002 m, L = 0.07 m here, E = 1e6 Pa, ν = 0.3, a 1333.2 Pa step at the inlet, Δt = 1e-4 s)
 //! at four gmsh sizes, rigid beside flexible, and the coarse carotid's pulsatile cases
-//! (`cases/carotid.toml`, three steps each from rest; the mesh is built in target/bench-out).
+//! (`cases/carotid.toml`, seven steps each from rest; the mesh is built in target/bench-out).
 //! Each flexible run twice, both by Newton with the mesh's motion in its matrix (eq. 27): on
-//! frozen LU factors of the whole system (the default) and on the split preconditioner
-//! (eq. 28, `linear = "split"`). For each: unknowns, median seconds per step after the first (which
+//! frozen LU factors of the whole system and on the split preconditioner (eq. 28), which
+//! `iterative` chooses from `solver::strategy::SPLIT_FROM` unknowns. For each: unknowns, median seconds per step after the first (which
 //! pays the first factorisation), nonlinear and linear iterations per step, the first step's
 //! seconds, peak memory (VmHWM, reset before each run); then the growth of the seconds per step
 //! and of the peak memory with the unknowns between the tube's sizes, as exponents of N.
@@ -84,10 +84,10 @@ fn bench(
 }
 
 /// `case` with `linear = "split"` in its flexible simulation's solver table.
-fn split(text: &str, sim: &str) -> String {
+fn with_linear(text: &str, sim: &str, linear: &str) -> String {
     text.replace(
         &format!("[simulation.{sim}]\n"),
-        &format!("[simulation.{sim}]\nsolver = {{ linear = \"split\" }}\n"),
+        &format!("[simulation.{sim}]\nsolver = {{ linear = \"{linear}\" }}\n"),
     )
 }
 
@@ -131,6 +131,8 @@ fn main() {
             &mesh,
             &sidecar,
         );
+        let frozen = with_linear(&text, "flexible", "frozen-lu");
+        let case = Case::parse(&frozen, &dir.join("tube.toml"), "tube").unwrap();
         let f = bench(
             &label,
             &case,
@@ -142,7 +144,8 @@ fn main() {
             &sidecar,
         );
         growth[0].1.push(f);
-        let case = Case::parse(&split(&text, "flexible"), &dir.join("tube.toml"), "tube").unwrap();
+        let split = with_linear(&text, "flexible", "split");
+        let case = Case::parse(&split, &dir.join("tube.toml"), "tube").unwrap();
         let f = bench(
             &label, &case, "flexible", "split", &dir, &dir, &mesh, &sidecar,
         );
@@ -165,15 +168,21 @@ fn main() {
         println!();
         let file: PathBuf = repo.join("cases").join("carotid.toml");
         let text = std::fs::read_to_string(&file).unwrap();
-        // Three steps of each pulsatile case, from rest.
+        // Seven steps of each pulsatile case, from rest into the systolic rise.
         let text = text
             .replace(", periodic = { tolerance = 0.01, max_cycles = 6 }", "")
-            .replace("end = 1.902", "end = 0.02853")
-            .replace("end = 3.804", "end = 0.02853")
+            .replace("end = 1.902", "end = 0.0666")
+            .replace("end = 3.804", "end = 0.0666")
             .replace("start = { from = \"pulsatile-rigid\", time = 1.902 }\n", "");
         let dir = out.join("carotid");
         for (how, text) in [
-            ("frozen LU", text.clone()),
+            (
+                "frozen LU",
+                text.replace(
+                    "solver = { max_nonlinear = 40 }",
+                    "solver = { max_nonlinear = 40, linear = \"frozen-lu\" }",
+                ),
+            ),
             (
                 "split",
                 text.replace(
@@ -181,13 +190,20 @@ fn main() {
                     "solver = { max_nonlinear = 40, linear = \"split\" }",
                 ),
             ),
+            (
+                "iterative",
+                text.replace(
+                    "solver = { linear = \"frozen-lu\" }",
+                    "solver = { linear = \"iterative\" }",
+                ),
+            ),
         ] {
             let case = Case::parse(&text, &file, "carotid").unwrap();
             let (mesh, sidecar) = build(&case, &dir);
-            let sims: &[&str] = if how == "frozen LU" {
-                &["pulsatile-rigid", "pulsatile-flexible"]
-            } else {
-                &["pulsatile-flexible"]
+            let sims: &[&str] = match how {
+                "frozen LU" => &["pulsatile-rigid", "pulsatile-flexible"],
+                "split" => &["pulsatile-flexible"],
+                _ => &["pulsatile-rigid"],
             };
             for sim in sims {
                 bench(

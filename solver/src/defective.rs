@@ -246,6 +246,47 @@ impl HeldModes {
         Ok((out, its))
     }
 
+    /// The responses of an earlier matrix of the step made the present one's: z_j += δ_j with
+    /// D δ_j = −D z_j on the free rows, to the relative residual `tolerance` of that defect;
+    /// and the linear iterations spent. Why: each iteration's matrix differs from the last (a
+    /// new iterate, and on a moving mesh a new geometry), and a response of the first one left
+    /// ‖D z_j‖ at ~5e-5 on the coarse flexible carotid, so that the correction it carried fell
+    /// short of J δ = r by 2e-3 to 9e-3 (docs/fsi.md): Newton then converges only linearly.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_responses(
+        &self,
+        pattern: &SparsityPattern,
+        values: &[f64],
+        coupling: Option<&MeshCoupling>,
+        fixed: &[bool],
+        linear: &mut dyn LinearSolver,
+        tolerance: f64,
+        responses: &mut [Vec<f64>],
+    ) -> Result<usize, String> {
+        linear.set_tolerance(tolerance);
+        let mut its = 0;
+        for z in responses.iter_mut() {
+            let mut b = vec![0.0; z.len()];
+            match coupling {
+                Some(c) => coupled_product(pattern, values, c, z, &mut b),
+                None => pattern.mul(values, z, &mut b),
+            }
+            for (bi, &f) in b.iter_mut().zip(fixed) {
+                *bi = if f { 0.0 } else { -*bi };
+            }
+            let delta = match coupling {
+                Some(c) => linear.solve_coupled(pattern, values, c, &b),
+                None => linear.solve(pattern, values, &b),
+            }
+            .map_err(|e| e.to_string())?;
+            its += linear.iterations();
+            for (zi, d) in z.iter_mut().zip(&delta) {
+                *zi += d;
+            }
+        }
+        Ok(its)
+    }
+
     /// The amplitudes' update δa (eq. 21) that makes the held modes' equations hold for
     /// x + dx + Σ δa_j z_j to first order: S δa = g − c, S_ij = e_i(J z_j), c_i = e_i(J dx),
     /// e_i the equation of mode i on the rows as assembled, J = A plus the mesh motion's

@@ -155,7 +155,10 @@ impl Nonlinear {
         // other unknowns free: refreshed when the matrix changes kind.
         let mut responses: Vec<Vec<f64>> = Vec::new();
         let response_tolerance = match system.solid {
-            Some(_) => ETA_MAX.max(settings.linear_tolerance),
+            Some(_) => std::env::var("SCRATCH_ETA_MAX")
+                .map(|s| s.parse().unwrap())
+                .unwrap_or(ETA_MAX)
+                .max(settings.linear_tolerance),
             None => settings.linear_tolerance,
         };
         let mut r = vec![0.0; x.len()];
@@ -457,8 +460,9 @@ fn mesh_coupling<'a>(
 /// The correction δx of the iterate: J δx = r to the relative residual `tolerance.0`, J the
 /// `matrix` plus the mesh motion's `coupling` while Newton runs on a moving mesh, plus the held
 /// modes' responses scaled to satisfy their equations; and the linear iterations. The
-/// responses are solved to `tolerance.1`: they are kept for the step's later iterations, whose
-/// held amplitudes they set, so an error in them would bound Newton's convergence.
+/// responses are solved to `tolerance.1` at a step's first matrix and brought to each later
+/// one's (`RESPONSE_UPDATE`): they set the held amplitudes, so an error in them, or a response of
+/// another matrix, would bound Newton's convergence.
 #[allow(clippy::too_many_arguments)]
 fn correction(
     linear: &mut dyn LinearSolver,
@@ -485,12 +489,28 @@ fn correction(
                 modes.responses(pattern, values, coupling, fixed, linear, tolerance.1)?;
             *responses = z;
             iterations += its;
+        } else {
+            iterations += modes.update_responses(
+                pattern,
+                values,
+                coupling,
+                fixed,
+                linear,
+                RESPONSE_UPDATE,
+                responses,
+            )?;
         }
         let da = modes.amplitude_update(pattern, kept, coupling, responses, &dx)?;
         HeldModes::add_responses(responses, &da, &mut dx);
     }
     Ok((dx, iterations))
 }
+
+/// The relative residual to which a step's later iterations bring the held modes' responses
+/// of its first matrix (`HeldModes::update_responses`): the defect they start from is already
+/// ~1e-4 of a fresh response's right-hand side, and 1e-2 of it took 49–112 FGMRES iterations a
+/// step against 56–131 at 1e-4 on the coarse flexible carotid, for the same Newton iterations.
+const RESPONSE_UPDATE: f64 = 1e-2;
 
 /// The loosest relative residual of a flexible step's linear solves (η_max of eq. 25), and the
 /// one its held modes' responses are solved to. Not 10⁻²: on the split (eq. 28), which stops
@@ -510,5 +530,8 @@ const ETA_MAX: f64 = 1e-4;
 /// 1e-8 of the inflow (its test's bound) to 2.4e-7.
 fn inexact(settings: &SolverSettings, contraction: f64, to_target: f64) -> f64 {
     let eta = 0.1 * contraction.max(to_target);
-    eta.min(ETA_MAX).max(settings.linear_tolerance)
+    let m: f64 = std::env::var("SCRATCH_ETA_MAX")
+        .map(|s| s.parse().unwrap())
+        .unwrap_or(ETA_MAX);
+    eta.min(m).max(settings.linear_tolerance)
 }

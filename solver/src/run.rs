@@ -67,7 +67,7 @@ pub struct Run<'m> {
     n_steps: usize,
     cycles: Option<Cycles>,
     /// Why the linear strategy is not the one the case names, where it is not.
-    linear_note: Option<&'static str>,
+    linear_note: Option<String>,
     /// What solves a distributed run (PETSc's solver and the ranks).
     engine: Option<String>,
     /// Faces of every opening, inlet first.
@@ -99,7 +99,12 @@ impl<'m> Run<'m> {
         let solid = sim.wall.elastic().map(|w| Solid::from(*w));
         let mut system = FlowSystem::new(mesh, fluid, solid);
         let mut modes = HeldModes::new(&system, &conditions, solid.is_none());
-        let (method, linear_note) = strategy::choose(sim.solver.linear, solid.is_some());
+        let (method, linear_note) = strategy::choose(
+            sim.solver.linear,
+            solid.is_some(),
+            system.n_dofs(),
+            distributed(),
+        );
         let pressure_fixed = conditions.pressure_level_vertices(mesh);
         // On several ranks, PETSc's solvers, and rank 0 writes.
         let (linear, writes, engine) =
@@ -385,7 +390,7 @@ impl<'m> Run<'m> {
     /// The run's first console line: its size and its linear strategy.
     pub fn describe(&self, name: &str) -> String {
         let system = &self.system;
-        let note = match self.linear_note {
+        let note = match &self.linear_note {
             Some(why) => format!(
                 " (linear = \"{}\" in the case: {why})",
                 self.sim.solver.linear.name()
@@ -442,6 +447,14 @@ pub fn run_simulation(
         run.initial = run.start(case, name, &sidecar, paths)?;
     }
     run.run_cycles(restart, &mut |_| {}, periodic)
+}
+
+/// Whether this process is one of MPI ranks that solve together.
+fn distributed() -> bool {
+    #[cfg(feature = "mpi")]
+    return petsc::world().is_some();
+    #[cfg(not(feature = "mpi"))]
+    false
 }
 
 /// The run's linear solver for `method`, whether this process writes the run's files, and

@@ -28,20 +28,39 @@ const ILU_BLOCKS: usize = 2;
 /// takes the same decisions, and gives the same numbers, every time.
 const FACTOR_COST: f64 = 25.0;
 
-/// The strategy a run uses for `method` as its case names it, and why it differs when it
-/// does. With a flexible wall, `iterative` runs on frozen factors: the rigid wall's block
-/// preconditioner alone leaves FGMRES at 100–250 iterations on the tube wave, and the split of
-/// eq. 28 (`split`), which converges, is slower than the frozen factors on the study's meshes
-/// (docs/fsi.md). `split` on a rigid wall has no wall to split.
-pub fn choose(method: LinearMethod, flexible: bool) -> (LinearMethod, Option<&'static str>) {
+/// From this many unknowns up, `iterative` with a flexible wall runs on the split (eq. 28)
+/// instead of frozen LU factors. Measured side by side (docs/fsi.md): on the 38,186-unknown
+/// tube wave the frozen factors took 0.65× the split's time; on the coarse carotid (99,121) the
+/// same; at the carotid's paper profile (283,248) 1.3× the split's, in 2.2× its memory, which
+/// grows as N^1.3 where the split's grows as N^1.05.
+pub const SPLIT_FROM: usize = 150_000;
+
+/// The strategy a run of `unknowns` uses for `method` as its case names it, and why it
+/// differs when it does. With a flexible wall, `iterative` runs on frozen factors below
+/// [`SPLIT_FROM`] unknowns and on the split of eq. 28 from there (on one process: the split
+/// has no `distributed` form yet); `split` on a rigid wall has no wall to split.
+pub fn choose(
+    method: LinearMethod,
+    flexible: bool,
+    unknowns: usize,
+    distributed: bool,
+) -> (LinearMethod, Option<String>) {
     match method {
-        LinearMethod::Iterative if flexible => (
+        LinearMethod::Iterative if flexible && distributed => (
             LinearMethod::FrozenLu,
-            Some("with a flexible wall, frozen factors; linear = \"split\" avoids factoring the whole system"),
+            Some("with a flexible wall on MPI ranks, frozen factors: the split runs on one process only".to_string()),
+        ),
+        LinearMethod::Iterative if flexible && unknowns < SPLIT_FROM => (
+            LinearMethod::FrozenLu,
+            Some(format!("with a flexible wall below {SPLIT_FROM} unknowns, frozen factors: faster there, where they fit")),
+        ),
+        LinearMethod::Iterative if flexible => (
+            LinearMethod::Split,
+            Some(format!("with a flexible wall from {SPLIT_FROM} unknowns, the fluid–wall split: no factorisation of the whole system")),
         ),
         LinearMethod::Split if !flexible => (
             LinearMethod::Iterative,
-            Some("a rigid wall has no wall block to split"),
+            Some("a rigid wall has no wall block to split".to_string()),
         ),
         m => (m, None),
     }

@@ -1,8 +1,9 @@
 //! The flexible wall's split preconditioner (eq. 28) against the direct LU on a short flexible
 //! tube whose openings are all held (a profiled pressure inlet, a prescribed outflow): the
 //! fluid's block is then singular with the lumen held, and only the volume mode joins the fluid
-//! to the wall. The same steps solved both ways must give the same fields, and FGMRES on the
-//! split must converge in few iterations per solve.
+//! to the wall. The same steps solved both ways must give the same fields, FGMRES on the
+//! split must converge in few iterations per solve, and Newton with exact solves at its own
+//! rate (the held modes' responses follow each iteration's matrix).
 
 mod common;
 
@@ -45,22 +46,19 @@ fn split_preconditioner_gives_the_direct_solution_in_few_iterations() {
     let velocity = difference(&a.solution[..nv], &b.solution[..nv]);
     let pressure = difference(&a.solution[nv..], &b.solution[nv..]);
     let displacement = difference(&a.displacement, &b.displacement);
+    let direct_newton: usize = direct.steps.iter().map(|s| s.nonlinear_iterations).sum();
     let (linear, nonlinear): (usize, usize) = split.steps.iter().fold((0, 0), |(l, n), s| {
         (l + s.linear_iterations, n + s.nonlinear_iterations)
     });
-    // Each step's first solve also finds the held modes' two responses.
-    let solves = nonlinear + 2 * split.steps.len();
+    // Each step's first iteration also finds the held modes' two responses, and each later
+    // one brings them to its matrix (two more solves).
+    let solves = 3 * nonlinear;
     let per_solve = linear as f64 / solves as f64;
     println!(
         "{} unknowns: velocity {velocity:.2e}, pressure {pressure:.2e}, displacement \
          {displacement:.2e} of their largest; split: {nonlinear} Newton iterations, {linear} \
-         FGMRES iterations ({per_solve:.1} a solve); direct: {} Newton iterations",
+         FGMRES iterations ({per_solve:.1} a solve); direct: {direct_newton} Newton iterations",
         split.n_dofs,
-        direct
-            .steps
-            .iter()
-            .map(|s| s.nonlinear_iterations)
-            .sum::<usize>()
     );
     for (name, d) in [
         ("velocity", velocity),
@@ -72,9 +70,17 @@ fn split_preconditioner_gives_the_direct_solution_in_few_iterations() {
             "{name} differs from the direct solution's by {d:.2e}"
         );
     }
-    // 16.1 a solve measured; 20.1 without the volume mode's correction.
+    // 8.2 a solve measured (SIMPLE's Schur approximation); 16.1 with Cahouet–Chabard's, 20.1
+    // without the volume mode's correction.
     assert!(
-        per_solve < 18.0,
+        per_solve < 10.0,
         "FGMRES took {per_solve:.1} iterations a solve on the split (eq. 28)"
+    );
+    // Exact solves, so Newton's rate is its own once the held modes' responses follow each
+    // iteration's matrix: 8 iterations for the 4 steps; 11 with the first matrix's responses.
+    assert!(
+        direct_newton <= 9,
+        "Newton took {direct_newton} iterations for {} steps with exact linear solves",
+        direct.steps.len()
     );
 }

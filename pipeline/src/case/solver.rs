@@ -5,8 +5,9 @@ use serde::Deserialize;
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum LinearMethod {
-    /// FGMRES with the block preconditioner on rigid walls (for any size), with the frozen LU
-    /// with a wall: the default.
+    /// FGMRES with the block preconditioner on rigid walls (for any size); with a wall, the
+    /// frozen LU on small systems and the split from `solver::strategy::SPLIT_FROM` unknowns:
+    /// the default.
     #[default]
     Iterative,
     /// FGMRES preconditioned by the LU factors of an earlier matrix of the run, refactored when
@@ -15,8 +16,9 @@ pub enum LinearMethod {
     FrozenLu,
     /// With a flexible wall, FGMRES on the fluid–wall split (docs/method.md eq. 28): the fluid by
     /// the block preconditioner, the wall by a Cholesky factor of its block, no factorisation
-    /// of the whole system. Half the frozen LU's memory at the carotid's paper profile, but
-    /// slower per step on the study's meshes (docs/fsi.md); on a rigid wall it is `iterative`.
+    /// of the whole system. At the carotid's paper profile 0.46× the frozen LU's memory and
+    /// 0.76× its time; on the coarse meshes no faster (docs/fsi.md); on a rigid wall it is
+    /// `iterative`.
     Split,
     /// Sparse LU: the reference, for small problems.
     Direct,

@@ -20,12 +20,12 @@ use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
 use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
+use linalg::{BlockTriangular, Fgmres, Ilu0, Schur};
+use linalg::{LinearSolver, LuFactor};
 use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use solver::fluid::{fluid_element, Fluid, History, Weights};
-use solver::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
-use solver::linear::{LinearSolver, LuFactor};
 use solver::strategy::pressure_operators;
 use solver::time::GeneralizedAlpha;
 use std::path::Path;
@@ -253,7 +253,7 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
     let (fresh_its, fresh) = (solver.iterations, t.elapsed().as_secs_f64());
     drop((v2, r2));
     if std::env::var("OSEEN_BENCH_PROFILE").is_ok() {
-        use solver::krylov::Preconditioner;
+        use linalg::Preconditioner;
         let x: Vec<f64> = (0..dofs.n_dofs()).map(|i| (i as f64).sin()).collect();
         let mut y = vec![0.0; x.len()];
         let time = |f: &mut dyn FnMut()| {

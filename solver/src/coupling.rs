@@ -14,9 +14,9 @@
 //! rows against its nodes' displacements) and E applied by the extension's factors inside
 //! each product.
 
-use crate::linear::Coupling;
 use crate::motion::MeshMotion;
 use fem::sparsity::SparsityPattern;
+use linalg::Coupling;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub struct MeshCoupling<'a> {

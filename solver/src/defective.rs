@@ -4,9 +4,9 @@
 
 use crate::boundary::Conditions;
 use crate::coupling::MeshCoupling;
-use crate::linear::{coupled_product, LinearSolver};
 use crate::system::{FlowSystem, Imposed};
 use fem::sparsity::SparsityPattern;
+use linalg::{coupled_product, LinearSolver};
 
 /// A direction of the solution that the linear solves hold fixed and a scalar equation of its
 /// own moves: x gains a·`vector`, and a is set by Σ_d w_d (b − A x)_d = 0 over `equation`'s

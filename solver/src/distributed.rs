@@ -9,10 +9,10 @@
 //! rank whole. What the serial run computes once per step on the whole state (the mesh's
 //! extension, the boundary's flows, the time update) each rank computes alike.
 
-use crate::linear::{LinearError, LinearSolver, Operator};
 use crate::strategy::FactorAge;
 use crate::system::FlowSystem;
 use fem::sparsity::SparsityPattern;
+use linalg::{LinearError, LinearSolver, Operator};
 use petsc::{Gather, Ksp, Local, Matrix, Shell, Vector};
 use pipeline::case::LinearMethod;
 

@@ -1,7 +1,7 @@
 //! Why a simulation could not run, or stopped: each a line naming the file, the field or the
 //! step, for the `solve` stage to print.
 
-use crate::linear::LinearError;
+use linalg::LinearError;
 use std::path::PathBuf;
 
 #[derive(Debug, thiserror::Error)]

@@ -10,7 +10,7 @@
 //! - Time ([`time`], [`state`]): generalized-α with the fluid's first-order and the wall's
 //!   second-order parameters, and the Newmark updates.
 //! - The solves: the nonlinear iteration of a step ([`nonlinear`]) over a linear strategy
-//!   chosen once per run ([`strategy`]) from the linear solvers ([`linear`], [`krylov`]); on
+//!   chosen once per run ([`strategy`]) from the linear solvers of the `linalg` crate; on
 //!   several MPI ranks, PETSc's behind the same interface (`distributed`, the `mpi` feature).
 //! - A simulation ([`run`]): where it starts ([`start`]), the time loop, and what it records
 //!   ([`recorder`], in the formats of [`output`]); why it could not ([`error`]).
@@ -28,15 +28,12 @@ pub mod defective;
 pub mod distributed;
 pub mod error;
 pub mod fluid;
-pub mod krylov;
-pub mod linear;
 pub mod motion;
 pub mod nonlinear;
 pub mod output;
 pub mod recorder;
 pub mod run;
 pub mod shape;
-pub mod split;
 pub mod start;
 pub mod state;
 pub mod strategy;

@@ -23,12 +23,12 @@
 //! of a step, and inside every Krylov iteration of Newton's solve (eq. 27), where an
 //! iterative solve would have to be exact to keep the operator fixed.
 
-use crate::linear::{LinearError, LuFactor};
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
 use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
+use linalg::{LinearError, LuFactor};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 
 /// The extension on a run's fluid mesh, with its matrix factored once: each solve, the

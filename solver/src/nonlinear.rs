@@ -16,13 +16,13 @@
 use crate::coupling::MeshCoupling;
 use crate::defective::{HeldModes, ModeRows};
 use crate::fluid::Weights;
-use crate::linear::{Coupling, LinearSolver};
 use crate::motion::MeshMotion;
 use crate::state::{IterationRecord, State, StepRecord};
 use crate::system::{FlowSystem, Imposed, StepData};
 use crate::time::{GeneralizedAlpha, TimeStep};
 use crate::wall::WallWeights;
 use fem::sparsity::SparsityPattern;
+use linalg::{Coupling, LinearSolver};
 use pipeline::case::SolverSettings;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;

@@ -460,7 +460,7 @@ fn distributed() -> bool {
 /// The run's linear solver for `method`, whether this process writes the run's files, and
 /// what solves a distributed run: on several MPI ranks, PETSc's, with `system` restricted to
 /// this rank's rows (crate::distributed).
-type Linear = (Box<dyn crate::linear::LinearSolver>, bool, Option<String>);
+type Linear = (Box<dyn linalg::LinearSolver>, bool, Option<String>);
 
 // Without the `mpi` feature the held modes stay as they are.
 #[cfg_attr(not(feature = "mpi"), allow(unused_variables))]

@@ -2,14 +2,14 @@
 //! solve, FGMRES with the block preconditioner, or FGMRES on the frozen LU factors of an
 //! earlier matrix. Each is a [`LinearSolver`] that keeps what it built between solves.
 
-use crate::krylov::{BlockTriangular, Fgmres, Ilu0, Preconditioner, Schur};
-use crate::linear::{DirectLu, LinearError, LinearSolver, LuFactor, Operator};
-use crate::split::{Partition, WallSplit};
 use crate::system::FlowSystem;
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
 use fem::sparsity::SparsityPattern;
+use linalg::{BlockTriangular, Fgmres, Ilu0, Preconditioner, Schur};
+use linalg::{DirectLu, LinearError, LinearSolver, LuFactor, Operator};
+use linalg::{Partition, WallSplit};
 use pipeline::case::LinearMethod;
 use pipeline::mesh::{Region, TaggedMesh};
 

@@ -11,10 +11,10 @@ use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
 use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
+use linalg::{DirectLu, LinearSolver};
 use nalgebra::{Matrix3, Vector3};
 use pipeline::mesh::Region;
 use solver::fluid::{fluid_element, Fluid, History, Stabilisation, Weights};
-use solver::linear::{DirectLu, LinearSolver};
 use solver::supg::add_supg;
 use std::f64::consts::PI;
 
@@ -346,7 +346,7 @@ fn stabilisation_orders_at_re_100() {
 /// a relative residual of 1e-12 must reproduce the LU solution to 1e-8.
 #[test]
 fn iterative_and_direct_solves_agree() {
-    use solver::krylov::{BlockTriangular, Fgmres, Ilu0, Schur};
+    use linalg::{BlockTriangular, Fgmres, Ilu0, Schur};
     let problem = Problem::new(4);
     let (mesh, dofs) = (&problem.mesh, &problem.dofs);
     let mut xk = vec![0.0; dofs.n_dofs()];

@@ -9,11 +9,11 @@ use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
 use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
+use linalg::{DirectLu, LinearSolver};
 use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use solver::fluid::{fluid_element, Fluid, History, Weights};
-use solver::linear::{DirectLu, LinearSolver};
 use std::path::Path;
 
 #[test]

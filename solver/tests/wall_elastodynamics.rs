@@ -9,10 +9,10 @@ mod common;
 
 use common::build_tube;
 use fem::sparsity::SparsityPattern;
+use linalg::LuFactor;
 use nalgebra::Vector3;
 use pipeline::mesh::{tri6_tangents, tri6_values, Region, SurfaceTag, TaggedMesh};
 use solver::fluid::Fluid;
-use solver::linear::LuFactor;
 use solver::state::State;
 use solver::system::{FlowSystem, StepData};
 use solver::time::GeneralizedAlpha;

@@ -11,9 +11,9 @@
 //!         x_W += A_WW⁻¹ (r − A x)_W,
 //! ```
 //!
-//! with P_F the rigid wall's block preconditioner ([`crate::krylov::BlockTriangular`]) on the
-//! fluid with the lumen's velocity held, and A_WW by a Cholesky factor made once. Why each
-//! piece:
+//! with P_F the block preconditioner ([`crate::block::BlockTriangular`]: ILU(0) and SIMPLE's
+//! Schur approximation of A_FF's own blocks) on the fluid with the lumen's velocity held, and
+//! A_WW by a Cholesky factor made once. Why each piece:
 //! - The wall is stiff against the fluid at the lumen (its rows' diagonal ~10⁵ the fluid's on
 //!   the carotid), so from the fluid's side the lumen is nearly held, and a sweep fluid then
 //!   wall converges, where the interface with the fluid (wall then fluid) is a poor split.
@@ -23,8 +23,11 @@
 //! - The wall is linear: A_WW changes only by the fluid's share of the lumen rows, so its
 //!   factor is kept for the run (the fluid's preconditioner is rebuilt for every matrix).
 
-use crate::krylov::{dot, BlockTriangular, Ilu0, Preconditioner, Schur};
+use crate::block::{BlockTriangular, Schur};
+use crate::fgmres::Preconditioner;
+use crate::ilu::Ilu0;
 use crate::linear::LinearError;
+use crate::vector::dot;
 use cholmod::Cholesky;
 use fem::sparsity::{SparsityPattern, SubMatrix};
 

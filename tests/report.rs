@@ -439,7 +439,7 @@ fn run_statistics_are_each_runs_own_log() {
     let root = scratch("report-run-statistics");
     let fx = report_fixture::study(&root, &repo());
     // The rigid run's log: one constant lumen volume, and a solver other than the case's
-    // `frozen-lu` (as a run-time override would leave it).
+    // `iterative` (as a run-time override would leave it).
     report_fixture::log_with(
         &fx.out.join("carotid/coarse/pulsatile-rigid/log.parquet"),
         200,
@@ -470,7 +470,7 @@ fn run_statistics_are_each_runs_own_log() {
     // The parameters say what the run ran on beside the case's setting.
     let solver = row(&html, "parameters", "simulation pulsatile-rigid: solver");
     assert!(
-        solver[1].starts_with("ran on direct (case setting: frozen-lu)"),
+        solver[1].starts_with("ran on direct (case setting: iterative)"),
         "{solver:?}"
     );
     let solver = row(&html, "parameters", "simulation pulsatile-flexible: solver");

@@ -178,7 +178,7 @@ fn main() {
         for (how, text) in [
             (
                 "frozen LU",
-                text.replace(
+                with_linear(&text, "pulsatile-rigid", "frozen-lu").replace(
                     "solver = { max_nonlinear = 40 }",
                     "solver = { max_nonlinear = 40, linear = \"frozen-lu\" }",
                 ),
@@ -190,13 +190,7 @@ fn main() {
                     "solver = { max_nonlinear = 40, linear = \"split\" }",
                 ),
             ),
-            (
-                "iterative",
-                text.replace(
-                    "solver = { linear = \"frozen-lu\" }",
-                    "solver = { linear = \"iterative\" }",
-                ),
-            ),
+            ("iterative", text.clone()),
         ] {
             let case = Case::parse(&text, &file, "carotid").unwrap();
             let (mesh, sidecar) = build(&case, &dir);

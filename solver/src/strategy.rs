@@ -29,10 +29,13 @@ const ILU_BLOCKS: usize = 2;
 const FACTOR_COST: f64 = 25.0;
 
 /// From this many unknowns up, `iterative` with a flexible wall runs on the split (eq. 28)
-/// instead of frozen LU factors. Measured side by side (docs/fsi.md): on the 38,186-unknown
-/// tube wave the frozen factors took 0.65× the split's time; on the coarse carotid (99,121) the
-/// same; at the carotid's paper profile (283,248) 1.3× the split's, in 2.2× its memory, which
-/// grows as N^1.3 where the split's grows as N^1.05.
+/// instead of frozen LU factors, for memory first: the frozen factors' peak grows as
+/// N^1.28–1.29 from 38k unknowns on, the split's as N^1.01–1.08 to 100k and N^1.34 beyond (the
+/// wall's Cholesky factor; `just bench-fsi`), 2.2–2.6× less at every size; at the carotid's
+/// paper profile (283,248) 6.35 GB against 2.92 GB. Time is mixed there
+/// (docs/fsi.md): the frozen factors took 0.65× the split's on the 38k tube wave and 0.68× on
+/// the 248k one (rarely refactored at Δt = 1e-4 s), the same on the coarse carotid (99k), and
+/// 1.3× the split's at its paper profile (refactored about every other step at Δt = T/100).
 pub const SPLIT_FROM: usize = 150_000;
 
 /// The strategy a run of `unknowns` uses for `method` as its case names it, and why it

@@ -19,7 +19,7 @@ pub const DT: f64 = 0.00951;
 /// The transient carotid runs of the fixture: name, whether the wall moves, the linear solver
 /// its log says it ran on.
 pub const TRANSIENT: [(&str, bool, &str); 3] = [
-    ("pulsatile-rigid", false, "frozen-lu"),
+    ("pulsatile-rigid", false, "iterative"),
     ("pulsatile-flexible", true, "frozen-lu"),
     ("pulsatile-windkessel", true, "split"),
 ];

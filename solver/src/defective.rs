@@ -207,7 +207,8 @@ impl HeldModes {
 
     /// The response (eq. 21) z_j = m_j + y_j of the imposed system D to a unit amplitude of held mode
     /// j (vector m_j): D y_j = −D m_j on the free rows, 0 on the held ones, to the relative
-    /// residual `tolerance`; and the linear iterations spent.
+    /// residual `tolerance`; and the linear iterations spent. It is m_j brought to D by
+    /// [`HeldModes::update_responses`].
     pub fn responses(
         &self,
         pattern: &SparsityPattern,
@@ -217,37 +218,23 @@ impl HeldModes {
         linear: &mut dyn LinearSolver,
         tolerance: f64,
     ) -> Result<(Vec<Vec<f64>>, usize), String> {
-        let n = fixed.len();
-        linear.set_tolerance(tolerance);
-        let mut its = 0;
-        let mut out = Vec::new();
-        for m in &self.modes {
-            let mut mode = vec![0.0; n];
-            m.add(&mut mode, 1.0);
-            let mut b = vec![0.0; n];
-            match coupling {
-                Some(c) => coupled_product(pattern, values, c, &mode, &mut b),
-                None => pattern.mul(values, &mode, &mut b),
-            }
-            for (bi, &f) in b.iter_mut().zip(fixed) {
-                *bi = if f { 0.0 } else { -*bi };
-            }
-            let mut z = match coupling {
-                Some(c) => linear.solve_coupled(pattern, values, c, &b),
-                None => linear.solve(pattern, values, &b),
-            }
-            .map_err(|e| e.to_string())?;
-            its += linear.iterations();
-            for (zi, p) in z.iter_mut().zip(&mode) {
-                *zi += p;
-            }
-            out.push(z);
-        }
+        let mut out: Vec<Vec<f64>> = self
+            .modes
+            .iter()
+            .map(|m| {
+                let mut mode = vec![0.0; fixed.len()];
+                m.add(&mut mode, 1.0);
+                mode
+            })
+            .collect();
+        let its = self.update_responses(
+            pattern, values, coupling, fixed, linear, tolerance, &mut out,
+        )?;
         Ok((out, its))
     }
 
-    /// The responses of an earlier matrix of the step made the present one's: z_j += δ_j with
-    /// D δ_j = −D z_j on the free rows, to the relative residual `tolerance` of that defect;
+    /// Responses made the present matrix's: z_j += δ_j with D δ_j = −D z_j on the free rows (0
+    /// on the held ones), to the relative residual `tolerance` of that defect;
     /// and the linear iterations spent. Why: each iteration's matrix differs from the last (a
     /// new iterate, and on a moving mesh a new geometry), and a response of the first one left
     /// ‖D z_j‖ at ~5e-5 on the coarse flexible carotid, so that the correction it carried fell

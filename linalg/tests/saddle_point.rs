@@ -3,7 +3,10 @@
 //! pressures coupled to the fluid's nodes, [A Bᵀ; B 0].
 
 use fem::sparsity::SparsityPattern;
-use linalg::{BlockTriangular, DirectLu, Fgmres, Ilu0, LinearSolver, Partition, Schur, WallSplit};
+use linalg::{
+    BlockTriangular, DirectLu, Fgmres, Ilu0, LinearSolver, Partition, Preconditioner, Schur,
+    WallSplit,
+};
 
 /// `nodes` velocity nodes on a line, each coupled to those within 2; `np` pressures, pressure k
 /// coupled to the fluid nodes i with i % np == k or (i + 1) % np == k. The velocity block is
@@ -71,66 +74,58 @@ fn largest_difference(x: &[f64], y: &[f64]) -> f64 {
         / big
 }
 
-#[test]
-fn block_triangular_with_simple_schur_gives_the_direct_solution() {
-    let (nodes, np) = (60, 25);
-    let (pattern, values, rhs) = saddle(nodes, np, &|_| true, 0.2);
-    let nv = 3 * nodes;
-    let exact = DirectLu::default().solve(&pattern, &values, &rhs).unwrap();
+/// FGMRES on `preconditioner` against the direct LU: asserts the solutions agree to 1e-8 of the
+/// largest and FGMRES took at most `bound` iterations.
+fn check_against_lu<P: Preconditioner>(
+    name: &str,
+    (pattern, values, rhs): &(SparsityPattern, Vec<f64>, Vec<f64>),
+    preconditioner: P,
+    bound: usize,
+) {
+    let exact = DirectLu::default().solve(pattern, values, rhs).unwrap();
     let mut fgmres = Fgmres {
-        preconditioner: BlockTriangular::new(
-            &pattern,
-            &values,
-            nv,
-            Ilu0::new(&pattern, &values, nv).unwrap(),
-            Schur::simple(&pattern, &values, nv).unwrap(),
-        ),
+        preconditioner,
         restart: 100,
         tol: 1e-10,
-        max_iterations: 200,
+        max_iterations: 300,
         iterations: 0,
     };
-    let x = fgmres.solve(&pattern, &values, &rhs).unwrap();
+    let x = fgmres.solve(pattern, values, rhs).unwrap();
     let d = largest_difference(&x, &exact);
-    println!(
-        "block triangular: {} iterations, {d:.2e} of the largest",
-        fgmres.iterations
-    );
+    let its = fgmres.iterations;
+    println!("{name}: {its} iterations, {d:.2e} of the largest");
     assert!(
         d < 1e-8,
-        "FGMRES differs from the LU by {d:.2e} of the largest"
+        "{name}: FGMRES differs from the LU by {d:.2e} of the largest"
+    );
+    assert!(its <= bound, "{name}: {its} iterations");
+}
+
+#[test]
+fn block_triangular_with_simple_schur_gives_the_direct_solution() {
+    let nodes = 60;
+    let system = saddle(nodes, 25, &|_| true, 0.2);
+    let (pattern, values, _) = &system;
+    let nv = 3 * nodes;
+    let preconditioner = BlockTriangular::new(
+        pattern,
+        values,
+        nv,
+        Ilu0::new(pattern, values, nv).unwrap(),
+        Schur::simple(pattern, values, nv).unwrap(),
     );
     // The inverse would converge in 1; ILU(0) with SIMPLE's approximation took 11.
-    assert!(fgmres.iterations <= 15, "{} iterations", fgmres.iterations);
+    check_against_lu("block triangular", &system, preconditioner, 15);
 }
 
 #[test]
 fn wall_split_gives_the_direct_solution() {
     // Nodes 0–29 fluid only, 30–39 shared (the lumen), 40–79 wall only.
     let nodes = 80;
-    let fluid = |i: usize| i < 40;
-    let (pattern, values, rhs) = saddle(nodes, 12, &fluid, 0.05);
+    let system = saddle(nodes, 12, &|i| i < 40, 0.05);
+    let (pattern, values, _) = &system;
     let wall_node: Vec<bool> = (0..nodes).map(|i| i >= 30).collect();
-    let exact = DirectLu::default().solve(&pattern, &values, &rhs).unwrap();
-    let split =
-        WallSplit::new(&pattern, &values, Partition::new(&wall_node, pattern.n), 2).unwrap();
-    let mut fgmres = Fgmres {
-        preconditioner: split,
-        restart: 100,
-        tol: 1e-10,
-        max_iterations: 300,
-        iterations: 0,
-    };
-    let x = fgmres.solve(&pattern, &values, &rhs).unwrap();
-    let d = largest_difference(&x, &exact);
-    println!(
-        "split: {} iterations, {d:.2e} of the largest",
-        fgmres.iterations
-    );
-    assert!(
-        d < 1e-8,
-        "FGMRES on the split differs from the LU by {d:.2e} of the largest"
-    );
+    let split = WallSplit::new(pattern, values, Partition::new(&wall_node, pattern.n), 2).unwrap();
     // 12 measured.
-    assert!(fgmres.iterations <= 15, "{} iterations", fgmres.iterations);
+    check_against_lu("split", &system, split, 15);
 }

@@ -152,13 +152,11 @@ impl Nonlinear {
         }
         self.modes.start(&mut x, &old.solution, &mut imposed);
         // Per held mode, the response z_j of the linear system to a unit amplitude, with the
-        // other unknowns free: refreshed when the matrix changes kind.
+        // other unknowns free: made at the step's first matrix, brought to each later one, and
+        // made anew when the matrix changes kind.
         let mut responses: Vec<Vec<f64>> = Vec::new();
         let response_tolerance = match system.solid {
-            Some(_) => std::env::var("SCRATCH_ETA_MAX")
-                .map(|s| s.parse().unwrap())
-                .unwrap_or(ETA_MAX)
-                .max(settings.linear_tolerance),
+            Some(_) => ETA_MAX.max(settings.linear_tolerance),
             None => settings.linear_tolerance,
         };
         let mut r = vec![0.0; x.len()];
@@ -530,8 +528,5 @@ const ETA_MAX: f64 = 1e-4;
 /// 1e-8 of the inflow (its test's bound) to 2.4e-7.
 fn inexact(settings: &SolverSettings, contraction: f64, to_target: f64) -> f64 {
     let eta = 0.1 * contraction.max(to_target);
-    let m: f64 = std::env::var("SCRATCH_ETA_MAX")
-        .map(|s| s.parse().unwrap())
-        .unwrap_or(ETA_MAX);
-    eta.min(m).max(settings.linear_tolerance)
+    eta.min(ETA_MAX).max(settings.linear_tolerance)
 }

@@ -25,7 +25,6 @@ use rayon::prelude::*;
 pub struct SimpleSchur {
     n_velocity: usize,
     pattern: SparsityPattern,
-    values: Vec<f64>,
     /// A row held at its diagonal where S̃ is singular ([`constant_null_space`]).
     pinned: Option<usize>,
     lu: LuFactor,
@@ -68,14 +67,13 @@ impl SimpleSchur {
             row_ptr,
             cols: row_cols.concat(),
         };
-        let mut values_s = simple_values(pattern, values, nv, &schur_pattern);
-        let pinned = constant_null_space(&schur_pattern, &values_s).then_some(0);
-        pin(&schur_pattern, &mut values_s, pinned);
-        let lu = LuFactor::new(&schur_pattern, &values_s)?;
+        let mut schur = simple_values(pattern, values, nv, &schur_pattern);
+        let pinned = constant_null_space(&schur_pattern, &schur).then_some(0);
+        pin(&schur_pattern, &mut schur, pinned);
+        let lu = LuFactor::new(&schur_pattern, &schur)?;
         Ok(SimpleSchur {
             n_velocity,
             pattern: schur_pattern,
-            values: values_s,
             pinned,
             lu,
         })
@@ -87,9 +85,9 @@ impl SimpleSchur {
         pattern: &SparsityPattern,
         values: &[f64],
     ) -> Result<(), LinearError> {
-        self.values = simple_values(pattern, values, self.n_velocity, &self.pattern);
-        pin(&self.pattern, &mut self.values, self.pinned);
-        self.lu.refactor(&self.values)
+        let mut schur = simple_values(pattern, values, self.n_velocity, &self.pattern);
+        pin(&self.pattern, &mut schur, self.pinned);
+        self.lu.refactor(&schur)
     }
 }
 
@@ -131,6 +129,11 @@ fn simple_values(
     nv: usize,
     schur: &SparsityPattern,
 ) -> Vec<f64> {
+    // D, once per velocity row (each appears in several pressure rows of B).
+    let diagonal: Vec<f64> = (0..nv)
+        .into_par_iter()
+        .map(|c| pattern.position(c, c).map_or(0.0, |t| values[t]))
+        .collect();
     let mut out = vec![0.0; schur.nnz()];
     let mut rows = Vec::with_capacity(schur.n);
     let mut rest = &mut out[..];
@@ -150,7 +153,7 @@ fn simple_values(
             if c >= nv {
                 add((c - nv) as u32, values[k]);
             } else {
-                let d = pattern.position(c, c).map_or(0.0, |t| values[t]);
+                let d = diagonal[c];
                 if d == 0.0 {
                     continue;
                 }

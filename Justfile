@@ -108,8 +108,10 @@ test-fast:
     cargo test --release -p fem --test poisson_mms
     cargo test --release -p solver --test navier_stokes_mms
 
-# Formatting, lints and the API docs, as CI runs them.
+# tools/check_docs.py: every file, test, recipe and equation number the docs name exists.
+# The docs' names, formatting, lints and the API docs, as CI runs them.
 lint:
+    python3 tools/check_docs.py
     cargo fmt --all -- --check
     cargo fmt --manifest-path petsc/Cargo.toml -- --check
     cargo clippy --release --workspace --all-targets -- -D warnings
@@ -130,7 +132,7 @@ bench-solver:
 
 # Time steps of the flexible-wall solve beside the rigid one, frozen LU factors beside the
 # split preconditioner (eq. 28): the tube at four sizes with the growth in N, and the coarse
-# carotid (prints; about 40 minutes).
+# carotid (prints; about 20 minutes, docs/fsi.md).
 bench-fsi:
     cargo bench -p solver --bench fsi_step
 

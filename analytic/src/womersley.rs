@@ -401,6 +401,31 @@ impl Womersley {
         self.modes.len()
     }
 
+    /// The Stokes layer of harmonic k ≥ 1, δ_k = √(2μ/(ρ k ω)) = √2 R/α_k \[m\]: the depth
+    /// over which its profile departs from plug flow at the wall.
+    pub fn stokes_layer(&self, k: usize) -> f64 {
+        (2.0 * self.viscosity / (self.density * k as f64 * self.omega)).sqrt()
+    }
+
+    /// The highest harmonic whose wall shear stress amplitude |τ_k| is at least `fraction` of
+    /// the history's peak max_t |τ(t)| (sampled at 64 points a period of the highest
+    /// harmonic), or None if none is: the harmonic whose Stokes layer a mesh must resolve for
+    /// the wall shear stress to within that fraction.
+    pub fn highest_significant_harmonic(&self, fraction: f64) -> Option<usize> {
+        let samples = 64 * self.modes.len().max(1);
+        let period = self.period();
+        let peak = (0..samples)
+            .map(|i| {
+                self.wall_shear_stress(period * i as f64 / samples as f64)
+                    .abs()
+            })
+            .fold(0.0f64, f64::max);
+        self.modes
+            .iter()
+            .rposition(|m| m.wall_shear_stress.norm() >= fraction * peak)
+            .map(|i| i + 1)
+    }
+
     /// Re Σ_{k≥1} c_k e^{ikωt} for the harmonic amplitudes chosen by `pick`, plus `mean`.
     fn sum(&self, t: f64, mean: f64, pick: impl Fn(&Mode) -> C64) -> f64 {
         mean + self
@@ -765,5 +790,40 @@ mod tests {
             // Forward flow at peak systole drags the wall forward.
             assert!(w.wall_shear_stress(0.109) > 0.0);
         }
+    }
+
+    /// The Stokes layer is √2 R/α_k; the significant harmonics are those the wall shear
+    /// stress history carries above the asked fraction of its peak.
+    #[test]
+    fn stokes_layers_and_the_significant_harmonics() {
+        let radius = 4e-3;
+        let mut flow = vec![C64::new(1e-6, 0.0); 4];
+        flow[1] = C64::from_polar(6e-7, 0.3);
+        flow[2] = C64::new(0.0, 0.0);
+        flow[3] = C64::from_polar(1e-10, 1.1);
+        let w = Womersley::new(radius, RHO, MU, 0.951, &flow).unwrap();
+        for k in 1..=3 {
+            let alpha_k = w.womersley_number() * (k as f64).sqrt();
+            let want = 2f64.sqrt() * radius / alpha_k;
+            assert!((w.stokes_layer(k) - want).abs() < 1e-14 * want);
+        }
+        // |τ_3| is about 1e-4 of the first harmonic's (at most √3 α/α of its flow ratio).
+        assert_eq!(w.highest_significant_harmonic(1e-2), Some(1));
+        assert_eq!(w.highest_significant_harmonic(1e-7), Some(3));
+        assert_eq!(
+            Womersley::new(radius, RHO, MU, 0.951, &flow[..1])
+                .unwrap()
+                .highest_significant_harmonic(1e-2),
+            None
+        );
+        // The carotid's inflow (ICA waveform, cycle mean 3.49e-6 m³/s, R = 4 mm).
+        let ica = Womersley::from_waveform(&ica().scaled(3.489e-6), 40, radius, RHO, MU).unwrap();
+        let n = ica.highest_significant_harmonic(1e-2).unwrap();
+        println!(
+            "ICA flow at α = {:.2}: harmonics to {n} carry ≥ 1% of the WSS peak, δ_{n} = {:.3} mm",
+            ica.womersley_number(),
+            1e3 * ica.stokes_layer(n)
+        );
+        assert!((5..=40).contains(&n), "{n}");
     }
 }

@@ -17,7 +17,7 @@ fn carotid_sections_and_sites_of_a_linear_field() {
     let case = Case::load(&repo.join("cases").join("carotid.toml")).unwrap();
     let dir = repo.join("target").join("test-out").join("extract-carotid");
     geometry::model(&case).build(&dir).unwrap();
-    meshing::run(&case, &dir, Profile::Coarse).unwrap();
+    meshing::run(&case, &dir, &dir, Profile::Coarse).unwrap();
     let m = dir.join("coarse");
     let mesh = TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap();
     let sidecar = Sidecar::read(&dir.join("geometry.json")).unwrap();

@@ -31,7 +31,8 @@ fn main() {
             for _ in 0..repeat {
                 let model = geometry::model(&case);
                 geo.push(model.build(&dir).expect("geometry"));
-                let (_, report) = meshing::run(&case, &dir, profile).expect("mesh");
+                let (_, report) =
+                    meshing::run(&case, &repo.join("cases"), &dir, profile).expect("mesh");
                 gm.push(report.gmsh_seconds);
                 tot.push(report.total_seconds);
                 last = Some(report);

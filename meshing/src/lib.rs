@@ -22,6 +22,9 @@ pub struct Sizes {
     pub sinus: Option<f64>,
     /// Tube only: on the lumen surface.
     pub lumen: Option<f64>,
+    /// Where `lumen` came from when the case sizes it by the Stokes layer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stokes: Option<StokesLumen>,
     /// Elements per 2π radians of surface curvature (gmsh's `MeshSizeFromCurvature`): the size
     /// follows the local vessel radius, so small branches and the fillet get enough elements
     /// around, and wall elements stay close to the wall's thickness in shape.
@@ -31,12 +34,85 @@ pub struct Sizes {
     pub smooth_high_order: bool,
 }
 
+/// The lumen's size from the flow (`[mesh] stokes_layer`): h = δ_N / elements, with
+/// δ_N = √(2ν/(N ω)) the Stokes layer of N, the highest harmonic of the simulation's flow
+/// waveforms whose wall shear stress amplitude (Womersley flow at the reference radius) is at
+/// least [`SIGNIFICANT`] of the history's peak.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct StokesLumen {
+    /// N.
+    pub harmonic: usize,
+    /// The fundamental's Womersley number R √(ωρ/μ).
+    pub womersley_number: f64,
+    /// δ_N \[m\].
+    pub layer: f64,
+    /// δ_N / elements \[m\].
+    pub size: f64,
+}
+
+/// The share of the wall shear stress's peak below which a harmonic is not resolved.
+pub const SIGNIFICANT: f64 = 0.01;
+
+/// [`StokesLumen`] of a case whose `[mesh] stokes_layer` is set (None otherwise), reading the
+/// named simulation's waveforms relative to `case_file_dir`: the thinnest layer over its
+/// openings' flows.
+pub fn stokes_lumen(case: &Case, case_file_dir: &Path) -> Result<Option<StokesLumen>, MeshError> {
+    let Some(want) = &case.mesh.stokes_layer else {
+        return Ok(None);
+    };
+    let (Some(sim), Some(fluid)) = (case.simulation.get(&want.simulation), &case.fluid) else {
+        return Err(MeshError::Input(format!(
+            "mesh.stokes_layer: no simulation '{}' with [fluid]",
+            want.simulation
+        )));
+    };
+    let radius = 0.5 * case.reference_diameter();
+    let mut thinnest: Option<StokesLumen> = None;
+    for (opening, condition) in &sim.boundary {
+        let Some(velocity) = &condition.velocity else {
+            continue;
+        };
+        let field = format!(
+            "simulation.{}.boundary.{opening}.velocity.flow",
+            want.simulation
+        );
+        let signal = pipeline::signal::TimeSignal::new(&velocity.flow, case_file_dir, &field)
+            .map_err(|e| MeshError::Input(e.to_string()))?;
+        let flow = analytic::womersley::Womersley::of_signal(
+            &signal,
+            radius,
+            fluid.density,
+            fluid.viscosity,
+        )
+        .map_err(|e| MeshError::Input(format!("{field}: {e}")))?;
+        let Some(n) = flow.highest_significant_harmonic(SIGNIFICANT) else {
+            continue;
+        };
+        let layer = flow.stokes_layer(n);
+        if thinnest.is_none_or(|t| layer < t.layer) {
+            thinnest = Some(StokesLumen {
+                harmonic: n,
+                womersley_number: flow.womersley_number(),
+                layer,
+                size: layer / want.elements,
+            });
+        }
+    }
+    thinnest.map(Some).ok_or_else(|| {
+        MeshError::Input(format!(
+            "mesh.stokes_layer: simulation '{}' has no pulsatile flow on an opening",
+            want.simulation
+        ))
+    })
+}
+
 /// The sizes of a profile, × the reference diameter, with the case's overrides.
 ///
 /// `paper` is tuned to the paper's element counts (tube: ~67,000 fluid and ~38,000 wall
 /// tetrahedra; carotid: ~28,000 and ~8,000); `coarse` so that a whole study runs in minutes on
 /// two cores. The benchmark (`cargo bench -p meshing`) prints what each gives.
-pub fn sizes(case: &Case, profile: Profile) -> Sizes {
+/// `stokes` (from [`stokes_lumen`]) gives the lumen's size where the case asks for it.
+pub fn sizes(case: &Case, profile: Profile, stokes: Option<StokesLumen>) -> Sizes {
     let d = case.reference_diameter();
     let m = &case.mesh;
     let (size, apex, sinus, per_turn) = match (case.geometry_kind(), profile) {
@@ -49,7 +125,8 @@ pub fn sizes(case: &Case, profile: Profile) -> Sizes {
         size: d * m.size.unwrap_or(size),
         apex: apex.map(|a| d * m.apex_size.unwrap_or(a)),
         sinus: sinus.map(|s| d * m.sinus_size.unwrap_or(s)),
-        lumen: m.lumen_size.map(|l| d * l),
+        lumen: m.lumen_size.map(|l| d * l).or(stokes.map(|s| s.size)),
+        stokes,
         per_turn,
         smooth_high_order: matches!(case.geometry_kind(), GeometryKind::Carotid(_)),
     }
@@ -171,9 +248,11 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> MeshError + '_ {
     }
 }
 
-/// Mesh a case whose geometry is in `case_dir`, writing into `case_dir/<profile>/`.
+/// Mesh a case whose geometry is in `case_dir`, writing into `case_dir/<profile>/`; the case's
+/// own files (waveforms) are relative to `case_file_dir`.
 pub fn run(
     case: &Case,
+    case_file_dir: &Path,
     case_dir: &Path,
     profile: Profile,
 ) -> Result<(TaggedMesh, MeshReport), MeshError> {
@@ -190,7 +269,7 @@ pub fn run(
     let dir = case_dir.join(profile.name());
     std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
     let files = MeshFiles::in_dir(&dir);
-    let sizes = sizes(case, profile);
+    let sizes = sizes(case, profile, stokes_lumen(case, case_file_dir)?);
     let brep_rel = Path::new("..").join("geometry.brep");
     let script = mesh_script(&brep_rel.to_string_lossy(), &sidecar, &sizes);
     let tmp_script = pipeline::atomic::temp_path(&files.script);

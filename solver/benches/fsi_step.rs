@@ -25,7 +25,7 @@ use common::{median, peak_memory_mib, reset_peak_memory};
 /// Geometry and coarse mesh of `case` in `dir`.
 fn build(case: &Case, dir: &Path) -> (TaggedMesh, Sidecar) {
     geometry::model(case).build(dir).unwrap();
-    meshing::run(case, dir, Profile::Coarse).unwrap();
+    meshing::run(case, dir, dir, Profile::Coarse).unwrap();
     let m = dir.join("coarse");
     (
         TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap(),

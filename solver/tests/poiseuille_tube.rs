@@ -1,8 +1,10 @@
 //! Steady Poiseuille flow in the rigid validation tube, on the coarse mesh the pipeline makes:
 //! parabolic velocity 2U(1 − r²/R²) at both openings, no-slip on the lumen, pressure pinned at
 //! one vertex; Stokes is exact for Poiseuille flow, whose convective term vanishes. The velocity
-//! must be within 1% of the exact profile at every node and the pressure drop between the mean
-//! inlet and outlet pressures within 1% of 8μLQ/(πR⁴).
+//! must be within 0.3% of the exact profile's peak at every node, the pressure drop between the
+//! mean inlet and outlet pressures within 0.15% of 8μLQ/(πR⁴), and the wall shear stress away
+//! from the ends within 1% on average (3% at every point) of 4μQ/(πR³): a few times what each
+//! measures, the curved wall's interpolation the only error.
 
 use fem::assembler::Assembler;
 use fem::dofmap::DofMap;
@@ -22,7 +24,7 @@ fn poiseuille_in_the_coarse_tube() {
     let case = Case::load(&repo.join("cases").join("tube.toml")).unwrap();
     let dir = repo.join("target").join("test-out").join("poiseuille");
     geometry::model(&case).build(&dir).unwrap();
-    meshing::run(&case, &dir, Profile::Coarse).unwrap();
+    meshing::run(&case, &dir, &dir, Profile::Coarse).unwrap();
     let mesh = TaggedMesh::read(
         &dir.join("coarse").join("mesh.vtu"),
         &dir.join("coarse").join("boundary.vtu"),
@@ -148,12 +150,17 @@ fn poiseuille_in_the_coarse_tube() {
     let dp_exact = analytic::poiseuille::pressure_drop(fluid.viscosity, l, q, r);
     let dp_err = (dp - dp_exact).abs() / dp_exact;
     println!("velocity: worst nodal error {:.3}% of the peak; pressure drop {dp:.5} Pa vs {dp_exact:.5} Pa ({:.3}%)", 100.0 * worst, 100.0 * dp_err);
+    // Measured: velocity 0.099% of the peak, pressure drop 0.040%.
     assert!(
-        worst < 0.01,
+        worst < 3e-3,
         "velocity off by {:.3}% of the peak",
         100.0 * worst
     );
-    assert!(dp_err < 0.01, "pressure drop off by {:.3}%", 100.0 * dp_err);
+    assert!(
+        dp_err < 1.5e-3,
+        "pressure drop off by {:.3}%",
+        100.0 * dp_err
+    );
 
     // Wall shear stress on the lumen away from the ends (a tube length's fifth), against
     // 4μQ/(πR³), at every face quadrature point and on average.
@@ -178,5 +185,11 @@ fn poiseuille_in_the_coarse_tube() {
         100.0 * mean_err,
         100.0 * worst_tau / tau_exact
     );
-    assert!(mean_err < 0.02, "mean WSS off by {:.2}%", 100.0 * mean_err);
+    // Measured: mean 0.310%, worst point 1.212%.
+    assert!(mean_err < 0.01, "mean WSS off by {:.2}%", 100.0 * mean_err);
+    assert!(
+        worst_tau < 0.03 * tau_exact,
+        "a point's WSS off by {:.2}%",
+        100.0 * worst_tau / tau_exact
+    );
 }

@@ -17,6 +17,18 @@ pub struct MeshSettings {
     /// Element size on the lumen surface, × D, growing by 0.3 per unit distance from it on
     /// both sides (tube only): resolves the Stokes layers that wall shear stress is read from.
     pub lumen_size: Option<f64>,
+    /// The lumen's size from the flow instead (tube only): `elements` across the Stokes layer
+    /// of the highest harmonic of `simulation`'s flow waveforms that carries 1% of the wall
+    /// shear stress's peak (docs/mesh.md).
+    pub stokes_layer: Option<StokesLayer>,
+}
+
+/// `stokes_layer = { simulation = "womersley", elements = 2.5 }`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StokesLayer {
+    pub simulation: String,
+    pub elements: f64,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]

@@ -24,7 +24,7 @@ pub use boundary::{
 pub use error::CaseError;
 pub use fluid::FluidProperties;
 pub use geometry::{Carotid, Geometry, GeometryKind, Tube};
-pub use mesh::{MeshSettings, Profile};
+pub use mesh::{MeshSettings, Profile, StokesLayer};
 pub use simulation::{
     AnalyticFlow, OutputSettings, Periodic, Simulation, Start, StartFrom, TimeSettings,
 };

@@ -37,6 +37,20 @@ pub enum AnalyticFlow<'a> {
 }
 
 impl Simulation {
+    /// The waveform files its conditions read (paths relative to the case file), in opening
+    /// order, velocity before pressure.
+    pub fn waveform_files(&self) -> Vec<&std::path::Path> {
+        self.boundary
+            .values()
+            .flat_map(|bc| [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()])
+            .flatten()
+            .filter_map(|signal| match signal {
+                Signal::Waveform(w) => Some(w.waveform.as_path()),
+                Signal::Constant(_) => None,
+            })
+            .collect()
+    }
+
     /// The period of the waveforms its conditions read (the longest, if they differ), `None`
     /// if it reads none; an error names a waveform file that cannot be read.
     pub fn period(&self, case_file_dir: &std::path::Path) -> Result<Option<f64>, String> {

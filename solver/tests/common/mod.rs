@@ -17,7 +17,7 @@ pub fn build_tube(name: &str, text: &str) -> (Case, PathBuf, TaggedMesh, Sidecar
     let dir = repo.join("target").join("test-out").join(name);
     let case = Case::parse(text, &dir.join(format!("{name}.toml")), name).unwrap();
     geometry::model(&case).build(&dir).unwrap();
-    meshing::run(&case, &dir, Profile::Coarse).unwrap();
+    meshing::run(&case, &dir, &dir, Profile::Coarse).unwrap();
     let m = dir.join("coarse");
     let mesh = TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap();
     let sidecar = Sidecar::read(&dir.join("geometry.json")).unwrap();

@@ -6,7 +6,7 @@
 //! `mesh_report.json` / `mesh_report.parquet`.
 
 use clap::Parser;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
 #[command(about = "Mesh a case's geometry with gmsh into tagged quadratic tetrahedra")]
@@ -30,11 +30,26 @@ fn main() {
     let dir = tools::case_dir(&case, args.out.as_deref());
     let profile = tools::profile(&case, args.profile.as_deref());
     let mesh_dir = dir.join(profile.name());
+    let case_file_dir = args.case.parent().unwrap_or(Path::new("."));
     let inputs = tools::stage_inputs("mesh", |i| {
-        i.value("profile", profile.name())
+        let mut i = i
+            .value("profile", profile.name())
             .case_tables(&args.case, &["name", "geometry", "mesh"])?
             .file(&dir.join("geometry.brep"))?
-            .file(&dir.join("geometry.json"))
+            .file(&dir.join("geometry.json"))?;
+        // A lumen sized from a simulation's flow: that simulation and its waveforms too.
+        if let Some(s) = &case.mesh.stokes_layer {
+            i = i.case_tables(
+                &args.case,
+                &["fluid", &format!("simulation.{}", s.simulation)],
+            )?;
+            if let Some(sim) = case.simulation.get(&s.simulation) {
+                for file in sim.waveform_files() {
+                    i = i.file(&case_file_dir.join(file))?;
+                }
+            }
+        }
+        Ok(i)
     });
     tools::verify_inputs(
         &inputs,
@@ -47,7 +62,8 @@ fn main() {
     if tools::up_to_date(&what, &mesh_dir, &inputs, args.force) {
         return;
     }
-    let (_, report) = meshing::run(&case, &dir, profile).unwrap_or_else(|e| tools::fail(e));
+    let (_, report) =
+        meshing::run(&case, case_file_dir, &dir, profile).unwrap_or_else(|e| tools::fail(e));
     print!("mesh {}", report.summary());
     let files = meshing::MeshFiles::in_dir(&mesh_dir);
     let outputs = [files.volume, files.boundary, files.msh, files.report_json];

@@ -12,7 +12,7 @@
 
 use clap::Parser;
 use extract::periodicity::{write_cycles, SiteWatch};
-use pipeline::case::{Case, Signal, Start};
+use pipeline::case::{Case, Start};
 use pipeline::stamp::Inputs;
 use pipeline::tables;
 use solver::run::{run_simulation, RunPaths};
@@ -160,13 +160,8 @@ fn solve_inputs(case_file: &Path, case: &Case, name: &str, paths: &RunPaths) -> 
                     i = i.file(&file)?;
                 }
             }
-            for bc in sim.boundary.values() {
-                let signals = [bc.velocity.as_ref().map(|v| &v.flow), bc.pressure.as_ref()];
-                for signal in signals.into_iter().flatten() {
-                    if let Signal::Waveform(w) = signal {
-                        i = i.file(&paths.case_file_dir.join(&w.waveform))?;
-                    }
-                }
+            for file in sim.waveform_files() {
+                i = i.file(&paths.case_file_dir.join(file))?;
             }
         }
         Ok(i)

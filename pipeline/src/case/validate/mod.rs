@@ -6,7 +6,7 @@ mod boundary;
 mod geometry;
 mod simulation;
 
-use super::{Case, FluidProperties, Geometry, MeshSettings};
+use super::{Case, FluidProperties, Geometry, MeshSettings, Signal};
 
 /// A fault: the dotted path of the field and what was expected.
 type Fault = (String, String);
@@ -31,6 +31,24 @@ pub(super) fn case(case: &Case) -> Result<(), Fault> {
     }
     for (name, sim) in &case.simulation {
         simulation::simulation(case, name, sim)?;
+    }
+    if let Some(s) = &case.mesh.stokes_layer {
+        let pulsatile = case.simulation.get(&s.simulation).is_some_and(|sim| {
+            sim.boundary.values().any(|b| {
+                b.velocity
+                    .as_ref()
+                    .is_some_and(|v| matches!(v.flow, Signal::Waveform(_)))
+            })
+        });
+        if !pulsatile {
+            return Err(field(
+                "mesh.stokes_layer.simulation",
+                format!(
+                    "'{}' must name a simulation with a flow waveform on an opening",
+                    s.simulation
+                ),
+            ));
+        }
     }
     Ok(())
 }
@@ -74,6 +92,27 @@ fn mesh(m: &MeshSettings, geometry: &Geometry) -> Result<(), Fault> {
             "mesh.lumen_size",
             "a lumen size applies to the tube only".into(),
         ));
+    }
+    if let Some(s) = &m.stokes_layer {
+        if geometry.carotid.is_some() {
+            return Err(field(
+                "mesh.stokes_layer",
+                "a lumen sized by the Stokes layer applies to the tube only".into(),
+            ));
+        }
+        if m.lumen_size.is_some() {
+            return Err(field(
+                "mesh.stokes_layer",
+                "give either lumen_size or stokes_layer, not both".into(),
+            ));
+        }
+        in_range(
+            "mesh.stokes_layer.elements",
+            s.elements,
+            0.5,
+            20.0,
+            "elements",
+        )?;
     }
     Ok(())
 }

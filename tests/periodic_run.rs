@@ -3,12 +3,13 @@
 //! measured to `periodicity.parquet`. Its site's WSS change must be what the extraction's
 //! `wss_history`, read afterwards from the same field files by another path, gives; its inflow
 //! change what the log gives; and the run must stop at the first cycle within the tolerance,
-//! or at its last cycle.
+//! or at its last cycle. The expected changes are computed here by a second implementation
+//! (the sample one period back by its index: ten steps a period), not by
+//! `pipeline::periodicity` again.
 
 mod common;
 
 use common::{run, scratch};
-use pipeline::periodicity::cycle_change;
 use pipeline::tables::{log, periodicity, wss_history};
 
 const GEOMETRY: &str = env!("CARGO_BIN_EXE_geometry");
@@ -24,6 +25,30 @@ const CASE: &str = "[geometry.tube]\ndiameter = 0.02\nlength = 0.03\nwall_thickn
     solver = { linear = \"direct\" }\n\
     boundary.inlet = { velocity = { profile = \"womersley\", flow = { waveform = \"pulse.txt\", scale = 3e-5 } } }\n\
     boundary.outlet = { pressure = 0.0 }\n";
+
+/// Steps a period: T = 0.02 s at Δt = 2 ms.
+const STEPS_PER_PERIOD: usize = 10;
+
+/// max |τ_k − τ_{k−m}| / max |τ_k| over the last period's samples k (m samples a period, the
+/// samples at every step from the first): the measure `time.periodic` documents, by index.
+fn change_by_index(points: &[(f64, f64)], period: f64) -> f64 {
+    let m = STEPS_PER_PERIOD;
+    let n = points.len();
+    let end = points[n - 1].0;
+    let last: Vec<usize> = (0..n)
+        .filter(|&k| points[k].0 >= end - period - 1e-12)
+        .collect();
+    let peak = last.iter().map(|&k| points[k].1.abs()).fold(0.0, f64::max);
+    let change = last
+        .iter()
+        .filter(|&&k| k >= m)
+        .map(|&k| {
+            assert!((points[k].0 - points[k - m].0 - period).abs() < 1e-12);
+            (points[k].1 - points[k - m].1).abs()
+        })
+        .fold(0.0, f64::max);
+    change / peak
+}
 
 fn column(df: &polars::prelude::DataFrame, name: &str) -> Vec<f64> {
     df.column(name)
@@ -139,17 +164,18 @@ fn the_solve_stage_measures_each_cycle_against_the_one_before() {
         };
         let i = row("mid");
         assert!((time[i] - end).abs() < 1e-9);
-        let want = cycle_change(&upto(&points), 0.02).unwrap();
-        println!(
-            "cycle {c}: mid {:.4}% (extraction {:.4}%), inflow {:.4}%",
-            100.0 * relative[i],
-            100.0 * want.change / want.peak,
-            100.0 * relative[row("inflow")]
-        );
-        assert!((relative[i] - want.change / want.peak).abs() < 1e-9 * (1.0 + relative[i]));
-        let want = cycle_change(&upto(&inflow), 0.02).unwrap();
+        let want = change_by_index(&upto(&points), 0.02);
         let j = row("inflow");
-        assert!((relative[j] - want.change / want.peak).abs() < 1e-12);
+        let want_inflow = change_by_index(&upto(&inflow), 0.02);
+        println!(
+            "cycle {c}: mid {:.4}% (by index from the extraction {:.4}%), inflow {:.4}% (by index {:.4}%)",
+            100.0 * relative[i],
+            100.0 * want,
+            100.0 * relative[j],
+            100.0 * want_inflow
+        );
+        assert!((relative[i] - want).abs() < 1e-9 * (1.0 + relative[i]));
+        assert!((relative[j] - want_inflow).abs() < 1e-12);
         // A rigid wall's lumen volume is not watched.
         assert!(!(0..cycle.len()).any(|k| quantity[k] == periodicity::LUMEN_VOLUME));
     }

@@ -31,6 +31,18 @@ use fem::sparsity::SparsityPattern;
 use linalg::{LinearError, LuFactor};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 
+/// The mesh velocity of eq. (17), v_m = (dⁿ⁺¹ − dⁿ)/Δt, into `w` (per velocity unknown) on
+/// the fluid's nodes; 0 elsewhere.
+pub fn mesh_velocity(fluid_node: &[bool], d: &[f64], d_old: &[f64], dt: f64, w: &mut [f64]) {
+    for (i, w) in w.iter_mut().enumerate() {
+        *w = if fluid_node[i / 3] {
+            (d[i] - d_old[i]) / dt
+        } else {
+            0.0
+        };
+    }
+}
+
 /// The extension on a run's fluid mesh, with its matrix factored once: each solve, the
 /// extension of an iterate's wall and Newton's product with the wall's motion (eq. 27), is
 /// then one pair of triangular sweeps.

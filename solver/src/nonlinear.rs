@@ -358,13 +358,13 @@ impl Nonlinear {
         let motion = self.motion.as_ref().expect("a flexible run moves its mesh");
         motion.extend(displacement);
         record.mesh_linear_iterations += 1;
-        for i in 0..displacement.len() {
-            mesh_velocity[i] = if system.fluid_node[i / 3] {
-                (displacement[i] - old.displacement[i]) / dt
-            } else {
-                0.0
-            };
-        }
+        crate::motion::mesh_velocity(
+            &system.fluid_node,
+            displacement,
+            &old.displacement,
+            dt,
+            mesh_velocity,
+        );
         let (jmin, cell) = system.min_jacobian(displacement);
         record.min_jacobian = jmin;
         record.min_jacobian_cell = cell;

@@ -1,9 +1,13 @@
 //! The ALE mesh motion on its own, on the coarse tube (no wall solve):
-//! - the geometric conservation law: a uniform flow is an exact discrete solution of a step
-//!   whatever the mesh does (a rigid translation, a rigid rotation, the extension of a bulging
-//!   wall), with the mesh velocity the displacement's rate: its residual vanishes to round-off;
+//! - a uniform flow is an exact discrete solution of a step whatever the mesh does (a rigid
+//!   translation, a rigid rotation, the extension of a bulging wall): its residual vanishes to
+//!   round-off. In this non-conservative ALE form that holds for any mesh velocity (∇v = 0), so
+//!   it checks the moving mesh's geometry, not the mesh velocity; no discrete geometric
+//!   conservation law on element volumes is enforced (docs/method.md);
 //! - Galilean invariance: a non-uniform flow on a mesh translating at velocity c, the flow
-//!   carried with it (v + c), has the residual of the same flow on the mesh at rest;
+//!   carried with it (v + c), has the residual of the same flow on the mesh at rest, with the
+//!   mesh velocity the solver's own (eq. 17, `motion::mesh_velocity`); a mesh velocity 1% off
+//!   changes that residual by far more than the tolerance, which the test also checks;
 //! - the extension (method.md eq. 16) keeps the openings planar when their normal component is
 //!   held, gives the lumen the wall's displacement, and carries a rigid translation of the wall
 //!   through the fluid exactly.
@@ -107,7 +111,7 @@ fn bulge(system: &FlowSystem, length: f64) -> Vec<f64> {
 }
 
 #[test]
-fn mesh_motion_conserves_uniform_flow_is_galilean_and_keeps_the_openings() {
+fn mesh_motion_keeps_uniform_flow_is_galilean_and_keeps_the_openings() {
     let (_, _, mesh, sidecar) = build_tube("mesh_motion", CASE);
     let axis = Vector3::from(sidecar.opening("inlet").unwrap().normal);
     assert!(
@@ -163,7 +167,7 @@ fn mesh_motion_conserves_uniform_flow_is_galilean_and_keeps_the_openings() {
     );
     assert!(shift_error < 1e-10 * c.norm(), "{shift_error:e} m");
 
-    // The geometric conservation law: a uniform flow on every motion, w = d/Δt (dⁿ = 0).
+    // A uniform flow on every motion, w = d/Δt (dⁿ = 0).
     let u = Vector3::new(0.1, 0.05, -0.02);
     let uniform = nodal(&system, &|_| u);
     let x = state(&system, &uniform).solution;
@@ -191,8 +195,9 @@ fn mesh_motion_conserves_uniform_flow_is_galilean_and_keeps_the_openings() {
             "uniform flow, {name}: residual {:.1e} of the inertia term",
             max_abs(&r) / scale
         );
+        // Measured 5.4e-16 to 6.8e-16.
         assert!(
-            max_abs(&r) < 1e-11 * scale,
+            max_abs(&r) < 1e-13 * scale,
             "{name}: residual {:e}",
             max_abs(&r)
         );
@@ -223,26 +228,35 @@ fn mesh_motion_conserves_uniform_flow_is_galilean_and_keeps_the_openings() {
     };
     let mut moving_old = old.clone();
     moving_old.solution = carried(&old.solution);
-    let w = nodal(&system, &|_| speed);
-    let moved = residual(
-        &system,
-        &carried(&x),
-        &moving_old,
-        &nodal(&system, &|_| c),
-        &w,
+    let d_translated = nodal(&system, &|_| c);
+    let mut w = vec![0.0; nv];
+    solver::motion::mesh_velocity(
+        &system.fluid_node,
+        &d_translated,
+        &vec![0.0; nv],
+        DT,
+        &mut w,
     );
-    let diff = still
-        .iter()
-        .zip(&moved)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let galilean = |w: &[f64]| {
+        let moved = residual(&system, &carried(&x), &moving_old, &d_translated, w);
+        still
+            .iter()
+            .zip(&moved)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            / max_abs(&still)
+    };
+    let diff = galilean(&w);
+    let off: Vec<f64> = w.iter().map(|v| 1.01 * v).collect();
+    let diff_off = galilean(&off);
     println!(
-        "non-uniform flow carried at {:.2} m/s: residual differs by {:.1e} of its largest entry",
+        "non-uniform flow carried at {:.2} m/s: residual differs by {diff:.1e} of its largest entry ({diff_off:.1e} with the mesh velocity 1% off)",
         speed.norm(),
-        diff / max_abs(&still)
     );
+    // Measured 5.6e-15; 1% off in the mesh velocity gives 2.1e-3.
+    let tolerance = 1e-12;
+    assert!(diff < tolerance, "{diff:e} of the residual");
     assert!(
-        diff < 1e-9 * max_abs(&still),
-        "{diff:e} of {:e}",
-        max_abs(&still)
+        diff_off > 1e3 * tolerance,
+        "a 1% error in the mesh velocity changes the residual by only {diff_off:e}"
     );
 }

@@ -2,9 +2,9 @@
 //! outlet, both openings keeping a parabolic profile whose flow is an unknown (the pressure
 //! imposed as the profile's mean). Poiseuille's law fixes the flow, Q = πR⁴Δp/(8μL), and the
 //! P2/P1 pair holds the parabola and the linear pressure exactly, so the computed flow must be
-//! within 1% of it (the curved wall's interpolation is the only error), the same at both
-//! openings (mass), and the velocity within 1% of 2U(1 − r²/R²) at points off the wall
-//! (r ≤ 0.6 R, in straight elements, where the sampling is exact).
+//! within 0.02% of it (the curved wall's interpolation is the only error), the same at both
+//! openings (mass, to 1e-13), and the velocity within 0.05% of the peak of 2U(1 − r²/R²) at
+//! points off the wall (r ≤ 0.6 R, in straight elements, where the sampling is exact).
 
 mod common;
 
@@ -56,14 +56,15 @@ fn a_pressure_drop_drives_poiseuille_flow_through_profiled_openings() {
         100.0 * worst,
         last.nonlinear_iterations
     );
+    // Measured: flow 0.005%, net outflow 8.6e-16, velocity 0.010% of the peak.
     assert!(
-        q_err < 0.01,
+        q_err < 2e-4,
         "flow off Poiseuille's by {:.3}%",
         100.0 * q_err
     );
-    assert!(mass < 1e-8, "net outflow {mass:e} of the inflow");
+    assert!(mass < 1e-13, "net outflow {mass:e} of the inflow");
     assert!(
-        worst < 0.01,
+        worst < 5e-4,
         "velocity off by {:.3}% of the peak",
         100.0 * worst
     );
@@ -93,7 +94,8 @@ fn a_series_resistance_shares_the_pressure_drop() {
         last.inflow,
         100.0 * q_err
     );
-    assert!(q_err < 0.01, "flow off by {:.3}%", 100.0 * q_err);
+    // Measured 0.002%.
+    assert!(q_err < 1e-4, "flow off by {:.3}%", 100.0 * q_err);
 }
 
 /// Time stepping under constant pressures from `start = "steady"` starts on the steady flow:
@@ -133,8 +135,9 @@ fn a_steady_start_starts_on_the_steady_flow() {
             "step {}: flow {:.6e} against the steady {q:.6e} ({err:.1e})",
             step.step, step.inflow
         );
+        // Measured 1.7e-16.
         assert!(
-            err < 1e-6,
+            err < 1e-13,
             "step {}: flow off the steady one by {err:e}",
             step.step
         );

@@ -50,18 +50,19 @@ fn wall_only(mesh: &TaggedMesh) -> TaggedMesh {
 }
 
 fn system(mesh: &TaggedMesh) -> FlowSystem<'_> {
-    supported_system(mesh, 0.0)
+    supported_system(mesh, 0.0, NU)
 }
 
-/// The wall with its `outer` surface held by a tissue support of stiffness `support` [Pa/m].
-fn supported_system(mesh: &TaggedMesh, support: f64) -> FlowSystem<'_> {
+/// The wall (Poisson ratio `nu`) with its `outer` surface held by a tissue support of
+/// stiffness `support` [Pa/m].
+fn supported_system(mesh: &TaggedMesh, support: f64, nu: f64) -> FlowSystem<'_> {
     let fluid = Fluid {
         density: 1000.0,
         viscosity: 4e-3,
     };
     let solid = Solid {
         support,
-        ..Solid::from_engineering(E, NU, RHO_S)
+        ..Solid::from_engineering(E, nu, RHO_S)
     };
     FlowSystem::new(mesh, fluid, Some(solid))
 }
@@ -115,18 +116,33 @@ fn radius(p: &[f64; 3]) -> f64 {
     (p[1] * p[1] + p[2] * p[2]).sqrt()
 }
 
-/// Uniform internal pressure on the lumen of a clamped tube. Clamped ends hold its length, so
-/// away from the ends (the bending layer decays over √(Rh) ≈ 4.5 mm) the state is plane
-/// strain: u_r(r) = (1 + ν)/E [(1 − 2ν) A r + B/r], A = p a²/(b² − a²), B = p a² b²/(b² − a²).
-/// The radial displacement of the lumen and outer nodes in the middle third must be within
-/// 3% of it.
+/// Uniform internal pressure on the lumen of a clamped tube. Away from the ends (the bending
+/// layer decays over √(Rh) ≈ 4.5 mm) the state is generalized plane strain, a uniform axial
+/// strain ε_z (zero in plane strain, which is u_r(r) = (1 + ν)/E [(1 − 2ν) A r + B/r],
+/// A = p a²/(b² − a²), B = p a² b²/(b² − a²)): the clamped ends hold the tube's length, but
+/// their bending layers take a little of it, so the middle third has a small ε_z of its own,
+/// fitted from its axial displacement. The radial displacement of the lumen and outer nodes
+/// there must be within 0.5% of the Lamé solution with that ε_z, every node within 2%.
 #[test]
 fn pressurised_tube_matches_the_lame_thick_cylinder() {
     let (p, a, b) = (1000.0, 0.01, 0.012);
     let big_a = p * a * a / (b * b - a * a);
     let big_b = p * a * a * b * b / (b * b - a * a);
     let exact = |r: f64| (1.0 + NU) / E * ((1.0 - 2.0 * NU) * big_a * r + big_b / r);
-    check_lame("lame", 0.0, p, [(a, exact(a)), (b, exact(b))]);
+    let general = supported_lame(p, a, b, 0.0, NU, 0.0);
+    for r in [a, b] {
+        assert!((general(r) - exact(r)).abs() < 1e-12 * exact(r));
+    }
+    check_lame("lame", 0.0, NU, p);
+}
+
+/// The same at the carotid's ν = 0.49, nearly incompressible: the P2 wall must not lock
+/// (a locking element is too stiff in the volume-changing radial strain). In plane strain
+/// (ε_z = 0) the middle third was 1.3% (lumen) and 1.9% (outer) above, at every mesh size
+/// (0.15, 0.1 and 0.075 D): the ends' ε_z, not the discretisation.
+#[test]
+fn a_nearly_incompressible_wall_matches_the_lame_thick_cylinder() {
+    check_lame("lame-049", 0.0, 0.49, 1000.0);
 }
 
 /// The same tube with its outer surface on a tissue support k_s = 2e7 Pa/m (about the wall's
@@ -135,38 +151,46 @@ fn pressurised_tube_matches_the_lame_thick_cylinder() {
 #[test]
 fn a_tissue_support_takes_its_share_of_the_load() {
     let (p, a, b, k) = (1000.0, 0.01, 0.012, 2e7);
-    let exact = supported_lame(p, a, b, k);
     println!(
-        "lumen: supported {:.4e} m against free {:.4e} m",
-        exact(a),
-        supported_lame(p, a, b, 0.0)(a)
+        "lumen in plane strain: supported {:.4e} m against free {:.4e} m",
+        supported_lame(p, a, b, k, NU, 0.0)(a),
+        supported_lame(p, a, b, 0.0, NU, 0.0)(a)
     );
-    check_lame("lame-support", k, p, [(a, exact(a)), (b, exact(b))]);
+    check_lame("lame-support", k, NU, p);
 }
 
-/// u_r(r) of the plane-strain thick cylinder under lumen pressure `p` with a support `k` on
-/// its outer surface: u_r = A r + B/r with
-/// [2(λ+μ), −2μ/a²; 2(λ+μ) + k b, −2μ/b² + k/b] (A, B) = (−p, 0).
-fn supported_lame(p: f64, a: f64, b: f64, k: f64) -> impl Fn(f64) -> f64 {
-    let lambda = E * NU / ((1.0 + NU) * (1.0 - 2.0 * NU));
-    let mu = E / (2.0 * (1.0 + NU));
+/// u_r(r) of the thick cylinder in generalized plane strain (axial strain `eps_z`) under lumen
+/// pressure `p` with a support `k` on its outer surface: u_r = A r + B/r,
+/// σ_rr = 2(λ+μ)A − 2μB/r² + λε_z, σ_rr(a) = −p, σ_rr(b) = −k u_r(b):
+/// [2(λ+μ), −2μ/a²; 2(λ+μ) + k b, −2μ/b² + k/b] (A, B) = (−p − λε_z, −λε_z).
+fn supported_lame(p: f64, a: f64, b: f64, k: f64, nu: f64, eps_z: f64) -> impl Fn(f64) -> f64 {
+    let lambda = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    let mu = E / (2.0 * (1.0 + nu));
     let m = nalgebra::Matrix2::new(
         2.0 * (lambda + mu),
         -2.0 * mu / (a * a),
         2.0 * (lambda + mu) + k * b,
         -2.0 * mu / (b * b) + k / b,
     );
-    let ab = m.lu().solve(&nalgebra::Vector2::new(-p, 0.0)).unwrap();
+    let ab = m
+        .lu()
+        .solve(&nalgebra::Vector2::new(
+            -p - lambda * eps_z,
+            -lambda * eps_z,
+        ))
+        .unwrap();
     move |r| ab[0] * r + ab[1] / r
 }
 
-/// Solve the wall alone under the lumen pressure `p` with ends clamped and `support` on
-/// `outer`; the mean radial displacement of the lumen and outer nodes in the middle third
-/// (and every node's) within 3% of `expected` [(radius, u_r)].
-fn check_lame(name: &str, support: f64, p: f64, expected: [(f64, f64); 2]) {
+/// Solve the wall (Poisson ratio `nu`) alone under the lumen pressure `p` with ends clamped
+/// and `support` on `outer`; the mean radial displacement of the lumen and outer nodes in the
+/// middle third within 0.5% (every node's within 2%) of [`supported_lame`] with the middle third's
+/// axial strain (the least-squares slope of its nodes' axial displacement).
+fn check_lame(name: &str, support: f64, nu: f64, p: f64) {
+    let (a, b) = (0.01, 0.012);
     let (_, _, full, _) = build_tube(name, TUBE);
     let mesh = wall_only(&full);
-    let s = supported_system(&mesh, support);
+    let s = supported_system(&mesh, support, nu);
     let (mut values, mut rhs) = assemble(&s, WallWeights::STATIC, None, &[]);
     // The pressure pushes the lumen outwards: lumen faces' normals point out of the fluid,
     // into the wall, so the load is +p n.
@@ -189,17 +213,31 @@ fn check_lame(name: &str, support: f64, p: f64, expected: [(f64, f64); 2]) {
     fix(&s.pattern, &mut values, &mut rhs, &ring_dofs(&full, &s));
     let u = LuFactor::new(&s.pattern, &values).unwrap().solve(&rhs);
 
-    for (tag, (r, want)) in [SurfaceTag::Lumen, SurfaceTag::Outer]
-        .into_iter()
-        .zip(expected)
-    {
+    let middle = |x: &[f64; 3]| (0.1 / 3.0..0.2 / 3.0).contains(&x[0]);
+    let axial: Vec<(f64, f64)> = (0..full.points.len() as u32)
+        .filter(|&n| middle(&full.points[n as usize]))
+        .filter_map(|n| {
+            let d = s.dofs.velocity_dof(n, 0)?;
+            Some((full.points[n as usize][0], u[d]))
+        })
+        .collect();
+    let (mx, mu) = axial
+        .iter()
+        .fold((0.0, 0.0), |(x, y), p| (x + p.0, y + p.1));
+    let (mx, mu) = (mx / axial.len() as f64, mu / axial.len() as f64);
+    let eps_z = axial.iter().map(|p| (p.0 - mx) * (p.1 - mu)).sum::<f64>()
+        / axial.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    let exact = supported_lame(p, a, b, support, nu, eps_z);
+    println!(
+        "{name}: ν = {nu}, the middle third's axial strain {eps_z:.3e} (radial strain at the lumen {:.3e})",
+        exact(a) / a
+    );
+    for (tag, r) in [(SurfaceTag::Lumen, a), (SurfaceTag::Outer, b)] {
+        let want = exact(r);
         let nodes: std::collections::BTreeSet<u32> = (0..full.faces.len())
             .filter(|&f| full.face_tags[f] == tag)
             .flat_map(|f| full.faces[f])
-            .filter(|&n| {
-                let x = full.points[n as usize][0];
-                (0.1 / 3.0..0.2 / 3.0).contains(&x)
-            })
+            .filter(|&n| middle(&full.points[n as usize]))
             .collect();
         let (mut sum, mut worst) = (0.0, 0.0f64);
         for &n in &nodes {
@@ -219,9 +257,11 @@ fn check_lame(name: &str, support: f64, p: f64, expected: [(f64, f64); 2]) {
             100.0 * worst,
             nodes.len()
         );
-        assert!(err.abs() < 0.03, "{}: {:.2}% off", tag.name(), 100.0 * err);
+        // Measured: means within 0.09% (ν = 0.49) and 0.02% (ν = 0.3); worst nodes 1.31%
+        // and 0.31%, the P2 field's scatter at one element through the wall.
+        assert!(err.abs() < 0.005, "{}: {:.2}% off", tag.name(), 100.0 * err);
         assert!(
-            worst < 0.03,
+            worst < 0.02,
             "{}: worst node {:.2}% off",
             tag.name(),
             100.0 * worst
@@ -230,7 +270,7 @@ fn check_lame(name: &str, support: f64, p: f64, expected: [(f64, f64); 2]) {
 }
 
 /// Free vibration from a small radial displacement, at rest, ends clamped. Energy
-/// ½ vᵀM v + ½ uᵀK u over 100 steps: conserved within 1% at ρ∞ = 1 (the trapezoidal rule), and
+/// ½ vᵀM v + ½ uᵀK u over 100 steps: conserved to round-off at ρ∞ = 1 (the trapezoidal rule), and
 /// dissipated at ρ∞ = 0.5 (not monotonically in this norm: generalized-α's dissipation is
 /// that of a modified energy, so the test compares the end with the start). The start
 /// u₀ ∝ r is not a mode of the thick wall, so much of its energy is in the through-thickness
@@ -345,9 +385,8 @@ fn free_vibration_conserves_energy_at_rho_inf_one_and_dissipates_below() {
         drift,
         100.0 * loss
     );
-    assert!(drift < 0.01, "ρ∞ = 1: energy drift {drift:.3e}");
-    assert!(
-        loss > 10.0 * drift.max(1e-6),
-        "ρ∞ = 0.5: lost only {loss:.3e}"
-    );
+    // Measured: drift 1.3e-14 (the trapezoidal rule conserves this energy exactly, so only
+    // round-off is left), loss 72%.
+    assert!(drift < 1e-12, "ρ∞ = 1: energy drift {drift:.3e}");
+    assert!(loss > 0.5, "ρ∞ = 0.5: lost only {loss:.3e}");
 }

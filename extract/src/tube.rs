@@ -111,7 +111,7 @@ pub fn wave_reference<'a>(
     let at_rest = sim.start == Start::Rest;
     let held = wall.ends == WallEnds::Clamped
         && wall.external_pressure == 0.0
-        && wall.support_stiffness == 0.0;
+        && case.support_stiffness(wall).value == 0.0;
     if !(outlet_free && at_rest && held && sim.time.is_some()) {
         return None;
     }

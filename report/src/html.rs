@@ -4,7 +4,7 @@
 
 use crate::table::{ReportError, Table};
 use crate::{Contents, Study, StudyCase};
-use pipeline::case::{Case, GeometryKind, Signal, Start, VelocityProfile};
+use pipeline::case::{Case, Derived, GeometryKind, Signal, Start, VelocityProfile};
 use std::fmt::Write;
 
 pub struct WaveSpeedRow {
@@ -270,7 +270,7 @@ fn parameters(c: &StudyCase, runs: &[RunRow]) -> Vec<(String, String)> {
             .iter()
             .find(|r| r.case == case.name && &r.name == name)
             .map(|r| r.linear_solvers.as_slice());
-        simulation_parameters(name, s, ran, &mut rows);
+        simulation_parameters(case, name, s, ran, &mut rows);
     }
     rows
 }
@@ -316,7 +316,7 @@ fn mesh_parameters(case: &Case, rows: &mut Vec<(String, String)>) {
     push(
         "mesh",
         format!(
-            "profile {} (case default){}{}{}{}",
+            "profile {} (case default){}{}{}{}{}",
             m.profile.name(),
             m.size.map(|v| format!(", size {v} D")).unwrap_or_default(),
             m.apex_size
@@ -327,6 +327,13 @@ fn mesh_parameters(case: &Case, rows: &mut Vec<(String, String)>) {
                 .unwrap_or_default(),
             m.lumen_size
                 .map(|v| format!(", lumen {v} D"))
+                .unwrap_or_default(),
+            m.stokes_layer
+                .as_ref()
+                .map(|l| format!(
+                    ", lumen {} elements across the Stokes layer of {}'s flow",
+                    l.elements, l.simulation
+                ))
                 .unwrap_or_default()
         ),
     );
@@ -349,6 +356,7 @@ fn fluid_parameters(case: &Case, rows: &mut Vec<(String, String)>) {
 
 /// A simulation's rows: its wall, time stepping (and start), solver, and each opening.
 fn simulation_parameters(
+    case: &Case,
     name: &str,
     s: &pipeline::case::Simulation,
     ran: Option<&[String]>,
@@ -356,7 +364,7 @@ fn simulation_parameters(
 ) {
     let mut push = |k: &str, v: String| rows.push((k.to_string(), v));
     let p = format!("simulation {name}");
-    push(&format!("{p}: wall"), wall_text(s));
+    push(&format!("{p}: wall"), wall_text(case, s));
     push(
         &format!("{p}: time"),
         match &s.time {
@@ -381,12 +389,16 @@ fn simulation_parameters(
     }
     push(&format!("{p}: solver"), solver_text(&s.solver, ran));
     for (opening, bc) in &s.boundary {
-        push(&format!("{p}: {opening}"), boundary_text(bc));
+        push(
+            &format!("{p}: {opening}"),
+            boundary_text(bc, case.resistance(s, opening, bc)),
+        );
     }
 }
 
-/// "rigid", or the elastic wall's material, ends, outer pressure and support.
-fn wall_text(s: &pipeline::case::Simulation) -> String {
+/// "rigid", or the elastic wall's material, ends, outer pressure and support (with the rule
+/// it was derived by, if any).
+fn wall_text(case: &Case, s: &pipeline::case::Simulation) -> String {
     match s.wall.elastic() {
         None => "rigid".to_string(),
         Some(w) => format!(
@@ -400,10 +412,13 @@ fn wall_text(s: &pipeline::case::Simulation) -> String {
             } else {
                 String::new()
             },
-            if w.support_stiffness != 0.0 {
-                format!(", tissue support {:.3e} Pa/m", w.support_stiffness)
-            } else {
-                String::new()
+            match case.support_stiffness(w) {
+                Derived { value: 0.0, .. } => String::new(),
+                Derived { value, rule: None } => format!(", tissue support {value:.3e} Pa/m"),
+                Derived {
+                    value,
+                    rule: Some(rule),
+                } => format!(", tissue support {value:.3e} Pa/m ({rule})"),
             }
         )
         .replace("Clamped", "clamped")
@@ -432,9 +447,9 @@ fn solver_text(v: &pipeline::case::SolverSettings, ran: Option<&[String]>) -> St
     )
 }
 
-/// What is imposed on an opening: velocity (profile, flow), pressure (profile, resistance), a
-/// Windkessel, or nothing.
-fn boundary_text(bc: &pipeline::case::BoundaryCondition) -> String {
+/// What is imposed on an opening: velocity (profile, flow), pressure (profile, the resistance
+/// `resistance` resolves to), a Windkessel, or nothing.
+fn boundary_text(bc: &pipeline::case::BoundaryCondition, resistance: Option<Derived>) -> String {
     if let Some(w) = &bc.windkessel {
         return format!(
             "Windkessel (RCR): R_p {:.3e} Pa·s/m³, C {:.3e} m³/Pa, R_d {:.3e} Pa·s/m³, P_d {} Pa{}",
@@ -459,9 +474,16 @@ fn boundary_text(bc: &pipeline::case::BoundaryCondition) -> String {
             bc.profile
                 .map(|v| format!(", {} profile", profile_name(v)))
                 .unwrap_or_default(),
-            bc.resistance
-                .map(|r| format!(", through a resistance of {r:.3e} Pa·s/m³"))
-                .unwrap_or_default()
+            match resistance {
+                None => String::new(),
+                Some(Derived { value, rule: None }) => {
+                    format!(", through a resistance of {value:.3e} Pa·s/m³")
+                }
+                Some(Derived {
+                    value,
+                    rule: Some(rule),
+                }) => format!(", through a resistance of {value:.3e} Pa·s/m³ ({rule})"),
+            }
         ),
         _ => "traction-free".into(),
     }

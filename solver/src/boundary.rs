@@ -162,8 +162,10 @@ impl Conditions {
                     faces,
                     pressure,
                     profile,
-                    resistance: windkessel
-                        .map_or(bc.resistance.unwrap_or(0.0), |w| w.effective_resistance()),
+                    resistance: windkessel.map_or_else(
+                        || case.resistance(sim, name, bc).map_or(0.0, |r| r.value),
+                        |w| w.effective_resistance(),
+                    ),
                     windkessel,
                 });
                 continue;

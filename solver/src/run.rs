@@ -96,7 +96,7 @@ impl<'m> Run<'m> {
         );
         let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)
             .map_err(SolveError::Input)?;
-        let solid = sim.wall.elastic().map(|w| Solid::from(*w));
+        let solid = sim.wall.elastic().map(|w| Solid::of(case, w));
         let mut system = FlowSystem::new(mesh, fluid, solid);
         let mut modes = HeldModes::new(&system, &conditions, solid.is_none());
         let (method, linear_note) = strategy::choose(
@@ -442,6 +442,9 @@ pub fn run_simulation(
     run.quiet = quiet || !run.writes();
     if !run.quiet {
         println!("{}", run.describe(name));
+        for (what, value, rule) in case.derived_values(name) {
+            println!("  {what} = {value}: {rule}");
+        }
     }
     if !restart {
         run.initial = run.start(case, name, &sidecar, paths)?;

@@ -46,10 +46,11 @@ impl Solid {
     }
 }
 
-impl From<pipeline::case::ElasticWall> for Solid {
-    fn from(w: pipeline::case::ElasticWall) -> Solid {
+impl Solid {
+    /// The wall `w` of a simulation of `case`, its tissue support resolved (eq. 22).
+    pub fn of(case: &pipeline::case::Case, w: &pipeline::case::ElasticWall) -> Solid {
         Solid {
-            support: w.support_stiffness,
+            support: case.support_stiffness(w).value,
             ..Solid::from_engineering(w.youngs_modulus, w.poisson_ratio, w.density)
         }
     }

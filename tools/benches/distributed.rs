@@ -247,7 +247,7 @@ fn main() {
         let p = out.join("coarse");
         let mesh = TaggedMesh::read(&p.join("mesh.vtu"), &p.join("boundary.vtu")).unwrap();
         let sim = case.simulation_named(simulation).unwrap();
-        let solid = sim.wall.elastic().map(|w| Solid::from(*w));
+        let solid = sim.wall.elastic().map(|w| Solid::of(&case, w));
         let system = FlowSystem::new(&mesh, Fluid::from(case.fluid.unwrap()), solid);
         let cells: Vec<String> = [2, 4, 8, 16, 32, 64]
             .iter()

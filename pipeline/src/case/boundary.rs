@@ -1,6 +1,7 @@
 //! `[simulation.NAME.boundary.OPENING]`: what is imposed on each opening, and the signals in
 //! time that carry it.
 
+use super::Resistance;
 use serde::Deserialize;
 use std::path::PathBuf;
 
@@ -18,9 +19,9 @@ pub struct BoundaryCondition {
     pub profile: Option<VelocityProfile>,
     /// With `pressure` and `profile`: a resistance R [Pa·s/m³] in series, so the opening sees
     /// p + R Q, Q the flow out through it (at an inlet, p − R Q_in). R = ρc/A, the vessel's
-    /// characteristic impedance, absorbs the pressure waves that reach the opening instead of
-    /// reflecting them back.
-    pub resistance: Option<f64>,
+    /// characteristic impedance (`"characteristic"` computes it), absorbs the pressure waves
+    /// that reach the opening instead of reflecting them back.
+    pub resistance: Option<Resistance>,
     /// With `profile`: the opening's pressure is a three-element Windkessel's (RCR) under the
     /// flow out through it (method.md eq. 29).
     pub windkessel: Option<Windkessel>,

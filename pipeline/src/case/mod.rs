@@ -9,6 +9,7 @@
 //! serde cannot, one function per table.
 
 mod boundary;
+mod derived;
 mod error;
 mod fluid;
 mod geometry;
@@ -21,6 +22,7 @@ mod wall;
 pub use boundary::{
     BoundaryCondition, Signal, VelocityCondition, VelocityProfile, WaveformSignal, Windkessel,
 };
+pub use derived::{Derived, Resistance, SupportStiffness};
 pub use error::CaseError;
 pub use fluid::FluidProperties;
 pub use geometry::{Carotid, Geometry, GeometryKind, Tube};

@@ -281,3 +281,84 @@ fn a_newline_quoted_from_the_file_stays_escaped() {
     let m = e.to_string();
     assert!(!m.contains('\n') && !m.contains('\r'), "{m}");
 }
+
+/// The carotid's flexible inlet, its resistance and tissue support as rules.
+fn derived_carotid(youngs_modulus: f64, resistance: &str, support: &str) -> Case {
+    let text = format!(
+        "[geometry.carotid]\n[fluid]\ndensity = 1410.0\nviscosity = 2.9e-3\n\
+         [simulation.f]\n\
+         wall = {{ youngs_modulus = {youngs_modulus:e}, poisson_ratio = 0.49, density = 1000.0, support_stiffness = {support} }}\n\
+         time = {{ dt = 0.01, end = 0.02 }}\n\
+         boundary.inlet = {{ pressure = 100.0, profile = \"parabolic\", resistance = {resistance} }}\n\
+         boundary.outlet_ica = {{ velocity = {{ profile = \"parabolic\", flow = 1e-6 }} }}\n\
+         boundary.outlet_eca = {{ velocity = {{ profile = \"parabolic\", flow = 1e-6 }} }}\n"
+    );
+    parse(&text).unwrap()
+}
+
+/// `resistance = "characteristic"` and `support_stiffness = { fraction_of_wall }` give the
+/// numbers the carotid case's comments derive by hand (1.29e8 Pa·s/m³ from c ≈ 4.6 m/s; Eh/R²
+/// at the CCA, 1.5e7 Pa/m), follow the wall (Z ∝ √E, k_s ∝ E), and leave a number alone.
+#[test]
+fn derived_values_follow_the_wall() {
+    let c = derived_carotid(3e5, "\"characteristic\"", "{ fraction_of_wall = 0.5 }");
+    let (sim, inlet) = (&c.simulation["f"], &c.simulation["f"].boundary["inlet"]);
+    let z = c.resistance(sim, "inlet", inlet).unwrap();
+    assert!((z.value / 1.29e8 - 1.0).abs() < 5e-3, "{z:?}");
+    assert!(z.rule.is_some());
+    let k = c.support_stiffness(sim.wall.elastic().unwrap());
+    assert!((k.value / (0.5 * 3e5 * 0.8e-3 / 0.004f64.powi(2)) - 1.0).abs() < 1e-12);
+    assert_eq!(c.derived_values("f").len(), 2);
+
+    let stiff = derived_carotid(1.2e6, "\"characteristic\"", "{ fraction_of_wall = 0.5 }");
+    let sim4 = &stiff.simulation["f"];
+    let z4 = stiff
+        .resistance(sim4, "inlet", &sim4.boundary["inlet"])
+        .unwrap();
+    assert!((z4.value / z.value - 2.0).abs() < 1e-12, "Z ∝ √E");
+    let k4 = stiff.support_stiffness(sim4.wall.elastic().unwrap());
+    assert!((k4.value / k.value - 4.0).abs() < 1e-12, "k_s ∝ E");
+
+    let given = derived_carotid(3e5, "1.29e8", "3e6");
+    let sim = &given.simulation["f"];
+    let r = given
+        .resistance(sim, "inlet", &sim.boundary["inlet"])
+        .unwrap();
+    assert_eq!((r.value, r.rule), (1.29e8, None));
+    assert_eq!(
+        given.support_stiffness(sim.wall.elastic().unwrap()).value,
+        3e6
+    );
+    assert!(given.derived_values("f").is_empty());
+}
+
+#[test]
+fn derived_values_refuse_what_they_cannot_derive() {
+    let base =
+        "[geometry.carotid]\n[fluid]\ndensity = 1410.0\nviscosity = 2.9e-3\n[simulation.f]\n";
+    let openings = "boundary.outlet_ica = { velocity = { profile = \"parabolic\", flow = 1e-6 } }\n\
+                    boundary.outlet_eca = { velocity = { profile = \"parabolic\", flow = 1e-6 } }\n";
+    let wall = "wall = { youngs_modulus = 3e5, poisson_ratio = 0.49, density = 1000.0 }\ntime = { dt = 0.01, end = 0.02 }\n";
+    for (text, expected) in [
+        (
+            format!("{base}{wall}boundary.inlet = {{ pressure = 1.0, profile = \"parabolic\", resistance = \"matched\" }}\n{openings}"),
+            "boundary.inlet.resistance",
+        ),
+        (
+            format!("{base}boundary.inlet = {{ pressure = 1.0, profile = \"parabolic\", resistance = \"characteristic\" }}\n{openings}"),
+            "boundary.inlet.resistance",
+        ),
+        (
+            format!("{base}wall = {{ youngs_modulus = 3e5, poisson_ratio = 0.49, density = 1000.0, support_stiffness = {{ fraction_of_wall = -1.0 }} }}\ntime = {{ dt = 0.01, end = 0.02 }}\nboundary.inlet = {{ pressure = 1.0 }}\n{openings}"),
+            "wall.support_stiffness.fraction_of_wall",
+        ),
+        (
+            format!("{base}wall = {{ youngs_modulus = 3e5, poisson_ratio = 0.49, density = 1000.0, support_stiffness = {{ share = 0.1 }} }}\ntime = {{ dt = 0.01, end = 0.02 }}\nboundary.inlet = {{ pressure = 1.0 }}\n{openings}"),
+            "support_stiffness",
+        ),
+    ] {
+        let line = parse(&text).unwrap_err().to_string();
+        assert!(line.contains(expected), "{line} should name {expected}");
+        assert!(!line.contains('\n'), "{line:?} is not one line");
+    }
+}

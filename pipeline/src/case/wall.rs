@@ -1,5 +1,6 @@
 //! `[simulation.NAME] wall`: rigid, or a linear elastic wall and what holds its ends.
 
+use super::SupportStiffness;
 use serde::Deserialize;
 use std::fmt;
 
@@ -30,9 +31,10 @@ pub struct ElasticWall {
     #[serde(default)]
     pub external_pressure: f64,
     /// Stiffness of the tissue around the artery [Pa/m]: `outer` is held to its reference
-    /// position by a distributed spring, traction −k_s u (Moireau et al. 2012). 0: free.
+    /// position by a distributed spring, traction −k_s u (Moireau et al. 2012). 0: free; or
+    /// `{ fraction_of_wall = f }` ([`Case::support_stiffness`](super::Case::support_stiffness)).
     #[serde(default)]
-    pub support_stiffness: f64,
+    pub support_stiffness: SupportStiffness,
 }
 
 /// What holds the wall's end rings (the wall's faces at the openings).

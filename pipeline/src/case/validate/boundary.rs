@@ -2,7 +2,9 @@
 //! together, finite signals, and flow rates that balance where they fix every opening.
 
 use super::{field, in_range, Fault};
-use crate::case::{BoundaryCondition, Signal, Simulation, VelocityProfile, WallModel, Windkessel};
+use crate::case::{
+    BoundaryCondition, Resistance, Signal, Simulation, VelocityProfile, WallModel, Windkessel,
+};
 
 /// Every opening's condition, then the balance of the flow rates (`p`: `simulation.NAME`).
 pub(super) fn boundary(p: &str, sim: &Simulation, openings: &[&str]) -> Result<(), Fault> {
@@ -47,7 +49,16 @@ fn condition<'a>(
                 "a resistance goes with pressure = ... and profile = ...".into(),
             ));
         }
-        in_range(&format!("{f}.resistance"), r, 0.0, 1e15, "Pa·s/m³")?;
+        match r {
+            Resistance::Given(r) => in_range(&format!("{f}.resistance"), r, 0.0, 1e15, "Pa·s/m³")?,
+            Resistance::Characteristic if sim.wall.elastic().is_none() => {
+                return Err(field(
+                    &format!("{f}.resistance"),
+                    "\"characteristic\" is the impedance of an elastic wall's vessel; this wall is rigid".into(),
+                ))
+            }
+            Resistance::Characteristic => {}
+        }
     }
     if bc.profile.is_some() && bc.pressure.is_none() {
         return Err(field(

@@ -2,7 +2,9 @@
 //! openings' conditions are [`super::boundary`]'s).
 
 use super::{boundary, field, in_range, Fault};
-use crate::case::{Case, OutputSettings, Simulation, SolverSettings, Start, TimeSettings};
+use crate::case::{
+    Case, OutputSettings, Simulation, SolverSettings, Start, SupportStiffness, TimeSettings,
+};
 
 /// One simulation: a name usable as a folder, then its tables in the file's order.
 pub(super) fn simulation(case: &Case, name: &str, sim: &Simulation) -> Result<(), Fault> {
@@ -179,14 +181,21 @@ fn wall(p: &str, sim: &Simulation) -> Result<(), Fault> {
                 "must be a finite number".into(),
             ));
         }
-        if !(w.support_stiffness.is_finite() && w.support_stiffness >= 0.0) {
-            return Err(field(
-                &format!("{p}.wall.support_stiffness"),
-                format!(
-                    "must be a finite stiffness ≥ 0 Pa/m, got {}",
-                    w.support_stiffness
-                ),
-            ));
+        match w.support_stiffness {
+            SupportStiffness::Given(k) if !(k.is_finite() && k >= 0.0) => {
+                return Err(field(
+                    &format!("{p}.wall.support_stiffness"),
+                    format!("must be a finite stiffness ≥ 0 Pa/m, got {k}"),
+                ));
+            }
+            SupportStiffness::FractionOfWall(f) => in_range(
+                &format!("{p}.wall.support_stiffness.fraction_of_wall"),
+                f,
+                0.0,
+                10.0,
+                "of the wall's ring stiffness",
+            )?,
+            SupportStiffness::Given(_) => {}
         }
         if sim.time.is_none() {
             return Err(field(

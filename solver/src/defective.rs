@@ -343,3 +343,76 @@ impl HeldModes {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use linalg::DirectLu;
+
+    /// One held mode on a small non-symmetric system: after the correction of eq. (21) the
+    /// free rows hold, the mode's equation holds with its series resistance, and the held
+    /// unknowns lie on the mode, so the eight equations of the eight unknowns are met.
+    #[test]
+    fn a_corrected_increment_meets_the_held_equation_and_the_free_rows() {
+        let n = 8;
+        // A chain of couplings (i, i+1), the last two unknowns the mode's.
+        let pattern = SparsityPattern::from_elements(n, n - 1, |e, out| {
+            out.clear();
+            out.extend([e, e + 1]);
+        });
+        let mut values = vec![0.0; pattern.nnz()];
+        for r in 0..n {
+            for k in pattern.row_ptr[r]..pattern.row_ptr[r + 1] {
+                let c = pattern.cols[k] as usize;
+                values[k] = if c == r {
+                    4.0 + 0.1 * r as f64
+                } else if c > r {
+                    -1.0
+                } else {
+                    -0.7
+                };
+            }
+        }
+        let b: Vec<f64> = (0..n)
+            .map(|i| 1.0 + 0.3 * i as f64 - 0.05 * (i * i) as f64)
+            .collect();
+        let (w, resistance, flux) = ([(6, 0.6), (7, 0.8)], 0.5, 1.3);
+        let modes = HeldModes::from_modes(vec![HeldMode {
+            vector: w.to_vec(),
+            equation: w.to_vec(),
+            held: vec![6, 7],
+            projects: true,
+            resistance,
+            flux,
+        }]);
+
+        let x0 = vec![0.0; n];
+        let kept = modes.keep_rows(&pattern, &values, &b, &x0);
+        let fixed: Vec<bool> = (0..n).map(|i| i >= 6).collect();
+        let (mut imposed, mut r) = (values.clone(), b.clone());
+        for i in 6..n {
+            pattern.fix_row(&mut imposed, &mut r, i, 0.0);
+        }
+        let mut lu = DirectLu::default();
+        let mut dx = lu.solve(&pattern, &imposed, &r).unwrap();
+        let (responses, _) = modes
+            .responses(&pattern, &imposed, None, &fixed, &mut lu, 1e-12)
+            .unwrap();
+        let da = modes
+            .amplitude_update(&pattern, &kept, None, &responses, &dx)
+            .unwrap();
+        HeldModes::add_responses(&responses, &da, &mut dx);
+
+        let mut ax = vec![0.0; n];
+        pattern.mul(&values, &dx, &mut ax);
+        let free = (0..6).map(|i| (b[i] - ax[i]).abs()).fold(0.0, f64::max);
+        let a = modes.modes[0].amplitude(&dx);
+        let equation: f64 = w.iter().map(|&(d, wd)| wd * (b[d] - ax[d])).sum::<f64>()
+            - resistance * flux * flux * a;
+        let off_mode = (dx[6] - 0.6 * a).abs().max((dx[7] - 0.8 * a).abs());
+        assert!(free < 1e-13, "free rows {free:e}");
+        assert!(equation.abs() < 1e-13, "the held equation {equation:e}");
+        assert!(off_mode < 1e-13, "off the mode by {off_mode:e}");
+        assert!(a.abs() > 0.1, "a trivial amplitude {a}");
+    }
+}

@@ -453,3 +453,41 @@ pub fn pressure_operators(
     );
     (pattern, lap, mass)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rule of `choose`, case by case: what the case names runs unless a wall, the size or
+    /// the ranks say otherwise, and every change says why.
+    #[test]
+    fn the_strategy_follows_the_wall_the_size_and_the_ranks() {
+        use LinearMethod::*;
+        let (small, large) = (SPLIT_FROM - 1, SPLIT_FROM);
+        let cases = [
+            // (named, flexible, unknowns, distributed) → runs
+            ((Iterative, false, large, false), Iterative),
+            ((Iterative, false, small, true), Iterative),
+            ((Iterative, true, small, false), FrozenLu),
+            ((Iterative, true, large, false), Split),
+            ((Iterative, true, large, true), FrozenLu),
+            ((Split, false, large, false), Iterative),
+            ((Split, true, small, false), Split),
+            ((FrozenLu, true, large, false), FrozenLu),
+            ((Direct, true, large, true), Direct),
+            ((Direct, false, small, false), Direct),
+        ];
+        for ((named, flexible, unknowns, distributed), runs) in cases {
+            let (chosen, why) = choose(named, flexible, unknowns, distributed);
+            assert_eq!(
+                chosen, runs,
+                "{named:?}, flexible {flexible}, {unknowns} unknowns, distributed {distributed}"
+            );
+            assert_eq!(
+                why.is_some(),
+                chosen != named,
+                "{named:?} → {chosen:?}: {why:?}"
+            );
+        }
+    }
+}

@@ -41,29 +41,12 @@ pub enum BuildError {
     },
 }
 
-/// The files the geometry stage writes into a case folder.
-pub struct GeometryFiles {
-    pub script: std::path::PathBuf,
-    pub brep: std::path::PathBuf,
-    pub sidecar: std::path::PathBuf,
-}
-
-impl GeometryFiles {
-    pub fn in_dir(dir: &std::path::Path) -> GeometryFiles {
-        GeometryFiles {
-            script: dir.join("geometry.geo"),
-            brep: dir.join("geometry.brep"),
-            sidecar: dir.join("geometry.json"),
-        }
-    }
-}
-
 impl Model {
     /// Run gmsh on the script to make `geometry.brep`, then write the script and the sidecar.
     /// Nothing is left in `dir` unless all three are written. Returns gmsh's time in seconds.
     pub fn build(&self, dir: &std::path::Path) -> Result<f64, BuildError> {
         use pipeline::{atomic, gmsh};
-        let files = GeometryFiles::in_dir(dir);
+        let files = pipeline::GeometryFiles::in_dir(dir);
         let io = |path: &std::path::Path| {
             let path = path.display().to_string();
             move |source| BuildError::Io { path, source }

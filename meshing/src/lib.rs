@@ -257,7 +257,7 @@ pub fn run(
     profile: Profile,
 ) -> Result<(TaggedMesh, MeshReport), MeshError> {
     let start = Instant::now();
-    let geo = geometry::GeometryFiles::in_dir(case_dir);
+    let geo = pipeline::GeometryFiles::in_dir(case_dir);
     if !geo.brep.exists() {
         return Err(MeshError::Input(format!(
             "{}: no geometry; run the geometry stage first (just geometry {})",

@@ -25,4 +25,4 @@ pub mod waveform;
 
 pub use case::{Case, CaseError};
 pub use mesh::{Region, SurfaceTag, TaggedMesh};
-pub use sidecar::Sidecar;
+pub use sidecar::{GeometryFiles, Sidecar};

@@ -156,3 +156,21 @@ mod tests {
         assert!(!e.contains('\n'));
     }
 }
+
+/// The files the geometry stage writes into a case folder: its gmsh script, the CAD model and
+/// this sidecar.
+pub struct GeometryFiles {
+    pub script: std::path::PathBuf,
+    pub brep: std::path::PathBuf,
+    pub sidecar: std::path::PathBuf,
+}
+
+impl GeometryFiles {
+    pub fn in_dir(dir: &std::path::Path) -> GeometryFiles {
+        GeometryFiles {
+            script: dir.join("geometry.geo"),
+            brep: dir.join("geometry.brep"),
+            sidecar: dir.join("geometry.json"),
+        }
+    }
+}

@@ -3,6 +3,20 @@
 /// max_t |τ(t) − τ(t − T)| / max_t |τ(t)| over the last cycle's samples t (`points` sorted by
 /// time, covering two cycles or more; τ(t − T) interpolated linearly): how far the run is from
 /// periodic. None when the samples do not reach back a full cycle.
+///
+/// ```
+/// use pipeline::periodicity::cycle_difference;
+///
+/// // Two cycles of 1 + sin(2πt) repeat; a drift of 0.1 a cycle shows as 0.1 against the last
+/// // cycle's peak (2.125 at t = 1.25).
+/// let samples = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+///     (0..=200).map(|k| (k as f64 / 100.0, f(k as f64 / 100.0))).collect()
+/// };
+/// let w = std::f64::consts::TAU;
+/// assert!(cycle_difference(&samples(&|t| 1.0 + (w * t).sin()), 1.0).unwrap() < 1e-12);
+/// let d = cycle_difference(&samples(&|t| 1.0 + (w * t).sin() + 0.1 * t), 1.0).unwrap();
+/// assert!((d - 0.1 / 2.125).abs() < 1e-4, "{d}");
+/// ```
 pub fn cycle_difference(points: &[(f64, f64)], period: f64) -> Option<f64> {
     let c = cycle_change(points, period)?;
     (c.peak > 0.0).then_some(c.change / c.peak)

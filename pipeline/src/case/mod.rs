@@ -71,6 +71,22 @@ impl Case {
     }
 
     /// Parse and validate case text; `file` is only used in messages, `stem` is the default name.
+    ///
+    /// ```
+    /// use pipeline::case::Case;
+    /// use std::path::Path;
+    ///
+    /// let file = Path::new("cases/t.toml");
+    /// let case = Case::parse("[geometry.tube]\ndiameter = 0.02\nlength = 0.1\n", file, "t").unwrap();
+    /// assert_eq!((case.name.as_str(), case.reference_diameter()), ("t", 0.02));
+    /// assert_eq!(case.openings(), ["inlet", "outlet"]);
+    ///
+    /// // A value out of range is one line naming the file and the field.
+    /// let e = Case::parse("[geometry.tube]\ndiameter = -1.0\n", file, "t").unwrap_err();
+    /// let line = e.to_string();
+    /// assert!(line.starts_with("cases/t.toml: geometry.tube.diameter"), "{line}");
+    /// assert!(!line.contains('\n'));
+    /// ```
     pub fn parse(text: &str, file: &Path, stem: &str) -> Result<Case, CaseError> {
         let de = toml::Deserializer::new(text);
         let mut case: Case = serde_path_to_error::deserialize(de).map_err(|e| {

@@ -13,15 +13,28 @@ use std::path::{Path, PathBuf};
 
 /// Geometry and coarse mesh of the tube case `text`, in `target/test-out/<name>`.
 pub fn build_tube(name: &str, text: &str) -> (Case, PathBuf, TaggedMesh, Sidecar) {
+    let (case, dir) = parse_case(name, text);
+    let (mesh, sidecar) = mesh_case(&case, &dir);
+    (case, dir, mesh, sidecar)
+}
+
+/// The case `text` as if in `target/test-out/<name>/<name>.toml`, and that folder (created).
+pub fn parse_case(name: &str, text: &str) -> (Case, PathBuf) {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let dir = repo.join("target").join("test-out").join(name);
+    std::fs::create_dir_all(&dir).unwrap();
     let case = Case::parse(text, &dir.join(format!("{name}.toml")), name).unwrap();
-    geometry::model(&case).build(&dir).unwrap();
-    meshing::run(&case, &dir, &dir, Profile::Coarse).unwrap();
+    (case, dir)
+}
+
+/// Geometry and coarse mesh of a case whose files (and outputs) are in `dir`.
+pub fn mesh_case(case: &Case, dir: &Path) -> (TaggedMesh, Sidecar) {
+    geometry::model(case).build(dir).unwrap();
+    meshing::run(case, dir, dir, Profile::Coarse).unwrap();
     let m = dir.join("coarse");
     let mesh = TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap();
     let sidecar = Sidecar::read(&dir.join("geometry.json")).unwrap();
-    (case, dir, mesh, sidecar)
+    (mesh, sidecar)
 }
 
 /// Where simulation `name` of a case built by [`build_tube`] in `dir` reads and writes: the

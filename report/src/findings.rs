@@ -4,23 +4,14 @@
 //! from them.
 
 use crate::figures::select::{compared, period, step_near};
-use crate::figures::{site_title, CAROTID_SITES, SECTION_A_PHASE};
-use crate::html::{escape, extremes, num, table, volume_text, RunRow};
+use crate::format::{escape, extremes, num, table, volume_text};
+use crate::study::{
+    site_title, Contents, Findings, RunRow, Study, StudyCase, CAROTID_SITES, SECTION_A_PHASE,
+};
 use crate::table::{ReportError, Table};
-use crate::{Contents, Study, StudyCase};
 use pipeline::periodicity::cycle_difference;
 use pipeline::tables::{log, openings, periodicity, profiles, wss_history};
 use std::fmt::Write;
-
-/// A runs-by-quantities table of one case, with the sentences drawn from it.
-pub struct Findings {
-    pub case: String,
-    /// The compared runs with a `wss_history` table or a log, in `figures::select::compared`'s order.
-    pub runs: Vec<String>,
-    /// (quantity, a cell per run).
-    pub rows: Vec<(String, Vec<String>)>,
-    pub sentences: Vec<String>,
-}
 
 /// The axial WSS of one site over one cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -2,52 +2,12 @@
 //! can be sent; each links to its SVG beside it in `figures/`), the case parameters, the
 //! validation tables and the run statistics.
 
+use crate::findings;
+use crate::format::{base64, escape, extremes, num, table, volume_text};
+use crate::study::{Contents, FigureOut, RunRow, Study, StudyCase, ValidationRow, WaveSpeedRow};
 use crate::table::{ReportError, Table};
-use crate::{Contents, Study, StudyCase};
 use pipeline::case::{Case, Derived, GeometryKind, Signal, Start, VelocityProfile};
 use std::fmt::Write;
-
-pub struct WaveSpeedRow {
-    pub simulation: String,
-    pub station: String,
-    pub z: f64,
-    pub arrival_time: f64,
-    /// The axisymmetric reference's arrival at the same station (`analytic::tube_wave`), NaN if
-    /// none.
-    pub reference_arrival_time: f64,
-    pub speed: f64,
-    pub reference_speed: f64,
-}
-
-pub struct ValidationRow {
-    pub source: String,
-    pub quantity: String,
-    pub measured: f64,
-    pub analytic: f64,
-    pub relative_error: f64,
-}
-
-pub struct RunRow {
-    pub case: String,
-    pub name: String,
-    pub simulation: String,
-    pub mesh: String,
-    pub steps: usize,
-    pub end_time: f64,
-    pub nonlinear_iterations: f64,
-    pub linear_iterations: f64,
-    pub assembly_seconds: f64,
-    pub solve_seconds: f64,
-    /// max |net outflow| / max |inflow| over the steps: how well mass is conserved.
-    pub mass_defect: f64,
-    /// The linear solvers the log says the steps ran on (`linear_solver`), in first-use order;
-    /// empty for a log without the column.
-    pub linear_solvers: Vec<String>,
-    /// The lumen volume's smallest and largest value over the steps \[m³\], if logged.
-    pub lumen_volume: Option<(f64, f64)>,
-    /// Flexible runs: smallest element Jacobian, interface iterations.
-    pub flexible: Option<String>,
-}
 
 /// Per simulation, from its `log.parquet` (and the mesh report for the mesh's size).
 pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
@@ -132,18 +92,6 @@ pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportErr
     Ok(())
 }
 
-/// The smallest and largest finite value, as they are (no widening: a constant stays one
-/// value); None without any.
-pub fn extremes(values: &[f64]) -> Option<(f64, f64)> {
-    values
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold(None, |r, &v| match r {
-            None => Some((v, v)),
-            Some((lo, hi)) => Some((f64::min(lo, v), f64::max(hi, v))),
-        })
-}
-
 /// The distinct values in the order they first appear.
 fn first_seen(values: Vec<String>) -> Vec<String> {
     let mut seen: Vec<String> = Vec::new();
@@ -153,25 +101,6 @@ fn first_seen(values: Vec<String>) -> Vec<String> {
         }
     }
     seen
-}
-
-/// "6.1414e-6 m³ (constant)" or "6.1e-6–6.2e-6 m³ (+1.6%)": a range as it was logged.
-pub fn volume_text((lo, hi): (f64, f64)) -> String {
-    if hi - lo <= 1e-12 * hi.abs() {
-        format!("{} m³ (constant)", sci(lo))
-    } else {
-        format!(
-            "{}–{} m³ ({:+.2}%)",
-            sci(lo),
-            sci(hi),
-            100.0 * (hi - lo) / lo.abs()
-        )
-    }
-}
-
-/// Five significant digits in scientific notation without a padded exponent: 6.1414e-6.
-fn sci(v: f64) -> String {
-    format!("{v:.4e}")
 }
 
 /// "n nodes, fluid k tets, wall m tets" from `mesh_report.json`, or "—".
@@ -195,45 +124,6 @@ fn mesh_summary(study: &Study, case: &Case) -> String {
         }
     }
     s
-}
-
-pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-/// Standard base64 (RFC 4648) of `bytes`, for the figures' data URIs.
-pub fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::with_capacity(bytes.len().div_ceil(3) * 4);
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
-        for k in 0..4 {
-            if k <= chunk.len() {
-                s.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
-}
-
-pub(crate) fn num(v: f64) -> String {
-    if !v.is_finite() {
-        "—".into()
-    } else if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) {
-        format!("{v:.4e}")
-    } else {
-        format!("{:.4}", v)
-    }
 }
 
 fn signal(s: &Signal, unit: &str) -> String {
@@ -514,28 +404,7 @@ var v=m[i].getAttribute('data-views');if(v){cover(m[i],v)}}else{\
 m[i].insertAdjacentHTML('afterend','<p class=\"broken\">This figure did not load.</p>')}}\
 document.documentElement.setAttribute('data-images',k+'/'+m.length)});";
 
-pub(crate) fn table(out: &mut String, head: &[&str], rows: &[Vec<String>], numeric_from: usize) {
-    out.push_str("<table><tr>");
-    for h in head {
-        let _ = write!(out, "<th>{}</th>", escape(h));
-    }
-    out.push_str("</tr>\n");
-    for r in rows {
-        out.push_str("<tr>");
-        for (k, v) in r.iter().enumerate() {
-            let class = if k >= numeric_from {
-                " class=\"n\""
-            } else {
-                ""
-            };
-            let _ = write!(out, "<td{class}>{}</td>", escape(v));
-        }
-        out.push_str("</tr>\n");
-    }
-    out.push_str("</table>\n");
-}
-
-fn figure(out: &mut String, f: &crate::FigureOut) -> Result<(), ReportError> {
+fn figure(out: &mut String, f: &FigureOut) -> Result<(), ReportError> {
     let png = std::fs::read(&f.png).map_err(|e| ReportError::file(&f.png, e))?;
     let svg = f
         .svg
@@ -572,7 +441,7 @@ fn figure(out: &mut String, f: &crate::FigureOut) -> Result<(), ReportError> {
 pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
     let mut s = String::new();
     heading(&mut s, study);
-    crate::findings::section(&mut s, &c.findings);
+    findings::section(&mut s, &c.findings);
     figures(&mut s, c)?;
     left_out(&mut s, &c.missing);
     validation(&mut s, c)?;
@@ -773,23 +642,5 @@ fn run_table(s: &mut String, runs: &[RunRow]) {
             &rows,
             5,
         );
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn base64_matches_rfc_4648_vectors() {
-        for (plain, coded) in [
-            ("", ""),
-            ("f", "Zg=="),
-            ("fo", "Zm8="),
-            ("foo", "Zm9v"),
-            ("foob", "Zm9vYg=="),
-            ("fooba", "Zm9vYmE="),
-            ("foobar", "Zm9vYmFy"),
-        ] {
-            assert_eq!(super::base64(plain.as_bytes()), coded);
-        }
     }
 }

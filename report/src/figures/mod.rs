@@ -11,31 +11,15 @@ mod validation;
 mod waveforms;
 
 use crate::plot;
+use crate::study::{Contents, FigureOut, Study, StudyCase};
 use crate::table::{ReportError, Table};
-use crate::{Contents, FigureOut, Study, StudyCase};
 use pipeline::case::GeometryKind;
 use std::path::Path;
 
 /// The instant of the tube's wall displacement (the paper's Fig. 3: t = 8.0 ms).
 pub const TUBE_INSTANT: f64 = 8.0e-3;
-/// The phase of the cycle of the section-A velocity field (the paper's Fig. 10: t/T = 0.03).
-pub const SECTION_A_PHASE: f64 = 0.03;
-/// WSS sites of the carotid, in the order the panels show them (the extract stage's names).
-pub const CAROTID_SITES: [&str; 5] = ["ica_outer_A", "ica_inner_A", "sinus_center", "apex", "cca"];
 
 const MM: f64 = 1e3;
-
-/// A site's name on the page and in the panels' titles.
-pub fn site_title(s: &str) -> &'static str {
-    match s {
-        "ica_outer_A" => "ICA outer (non-divider) wall, section A",
-        "ica_inner_A" => "ICA inner (divider) wall, section A",
-        "sinus_center" => "Centre of the sinus",
-        "apex" => "Apex",
-        "cca" => "CCA",
-        _ => "",
-    }
-}
 
 fn kind(c: &StudyCase) -> &'static str {
     match c.case.geometry_kind() {

@@ -1,6 +1,6 @@
 //! Which simulations of a case a figure shows, and which of their steps.
 
-use crate::{StudyCase, TRANSIENT};
+use crate::study::{StudyCase, TRANSIENT};
 use std::path::Path;
 
 /// The step whose time is nearest `target` (the last step if `target` is None).

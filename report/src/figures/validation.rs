@@ -2,9 +2,9 @@
 //! (the wave speed's rows come with its figure, [`super::tube::wave_speed`]).
 
 use crate::figures::{kind, missing};
+use crate::study::{Contents, Study, StudyCase, ValidationRow};
 use crate::table::{ReportError, Table};
 use crate::validation;
-use crate::{html, Contents, Study, StudyCase};
 use pipeline::tables::validation as validation_table;
 
 /// Poiseuille, Womersley and other checks the extract stage measured against analytic values.
@@ -32,7 +32,7 @@ pub fn table(study: &Study, c: &StudyCase, out: &mut Contents) -> Result<(), Rep
             t.f64(validation_table::RELATIVE_ERROR)?,
         );
         for i in 0..t.len() {
-            out.validation.push(html::ValidationRow {
+            out.validation.push(ValidationRow {
                 source: format!("{} {name}", c.case.name),
                 quantity: validation::label(&q[i]).to_string(),
                 measured: m[i],

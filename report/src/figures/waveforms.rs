@@ -3,8 +3,8 @@
 
 use crate::figures::save;
 use crate::plot::{LinePanel, Lines, Series};
+use crate::study::{Contents, StudyCase};
 use crate::table::ReportError;
-use crate::{Contents, StudyCase};
 use pipeline::signal::TimeSignal;
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -4,11 +4,11 @@
 
 use crate::figures::select::{compared, period};
 use crate::figures::{missing, save};
-use crate::html::extremes;
+use crate::format::extremes;
 use crate::plot::{ViewImage, Views};
+use crate::study::{Contents, Study, StudyCase};
 use crate::surface::{percentile, principal_axes, render, Surface, View};
 use crate::table::{ReportError, Table};
-use crate::{Contents, Study, StudyCase};
 use pipeline::tables::{log, sites};
 use pipeline::vtu::Grid;
 use std::path::{Path, PathBuf};

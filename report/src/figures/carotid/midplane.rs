@@ -4,8 +4,8 @@ use crate::figures::carotid::spacing;
 use crate::figures::select::steady;
 use crate::figures::{read_or_note, save, MM};
 use crate::plot::{Field, FieldPanel, Mark, Scale};
+use crate::study::{Contents, Study, StudyCase};
 use crate::table::ReportError;
-use crate::{Contents, Study, StudyCase};
 use pipeline::tables::midplane_pressure;
 use std::path::Path;
 

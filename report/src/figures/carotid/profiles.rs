@@ -3,8 +3,8 @@
 use crate::figures::select::steady;
 use crate::figures::{read_or_note, save};
 use crate::plot::{LinePanel, Lines, Series};
+use crate::study::{Contents, Study, StudyCase};
 use crate::table::ReportError;
-use crate::{Contents, Study, StudyCase};
 use pipeline::tables::profiles;
 use std::path::Path;
 

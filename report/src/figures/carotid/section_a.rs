@@ -3,10 +3,10 @@
 
 use crate::figures::carotid::spacing;
 use crate::figures::select::{compared, period, step_near};
-use crate::figures::{read_or_note, save, MM, SECTION_A_PHASE};
+use crate::figures::{read_or_note, save, MM};
 use crate::plot::{Field, FieldPanel, Mark, Scale};
+use crate::study::{Contents, Study, StudyCase, SECTION_A_PHASE};
 use crate::table::ReportError;
-use crate::{Contents, Study, StudyCase};
 use pipeline::tables::secondary;
 use std::path::Path;
 

@@ -4,8 +4,8 @@
 use crate::figures::select::{compared, period};
 use crate::figures::{read_or_note, save};
 use crate::plot::{LinePanel, Lines, Series};
+use crate::study::{Contents, Study, StudyCase};
 use crate::table::ReportError;
-use crate::{Contents, Study, StudyCase};
 use pipeline::signal::TimeSignal;
 use pipeline::tables::openings;
 use std::f64::consts::PI;

@@ -3,10 +3,10 @@
 //! means, beside what drives them: the inflow and the lumen's volume.
 
 use crate::figures::select::{compared, period};
-use crate::figures::{read_or_note, save, site_title as title, CAROTID_SITES};
+use crate::figures::{read_or_note, save};
 use crate::plot::{LinePanel, Lines, Series};
+use crate::study::{site_title as title, Contents, Study, StudyCase, CAROTID_SITES};
 use crate::table::ReportError;
-use crate::{Contents, Study, StudyCase};
 use pipeline::tables::{log, wss_history};
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -3,8 +3,8 @@
 use crate::figures::select::{flexible_simulations, step_near};
 use crate::figures::{read_or_note, save, MM, TUBE_INSTANT};
 use crate::plot::{LinePanel, Lines, Series};
+use crate::study::{Contents, Study, StudyCase};
 use crate::table::ReportError;
-use crate::{Contents, Study, StudyCase};
 use pipeline::tables::wall_radial;
 use std::path::Path;
 

@@ -4,9 +4,9 @@
 use crate::figures::select::flexible_simulations;
 use crate::figures::{read_or_note, save, MM};
 use crate::plot::{self, LinePanel, Lines, Series};
+use crate::study::{tube_dimensions, Contents, Study, StudyCase, ValidationRow, WaveSpeedRow};
 use crate::table::ReportError;
 use crate::validation;
-use crate::{html, Contents, Study, StudyCase};
 use pipeline::tables::wave_speed;
 use std::path::Path;
 
@@ -65,7 +65,7 @@ pub fn figure(
     dir: &Path,
     out: &mut Contents,
 ) -> Result<(), ReportError> {
-    let Some((d, h, _)) = crate::tube_dimensions(&c.case) else {
+    let Some((d, h, _)) = tube_dimensions(&c.case) else {
         return Ok(());
     };
     let rho = c
@@ -153,7 +153,7 @@ fn rows(
     let (fitted, reference) = (a.fitted(), a.reference());
     for i in 0..a.z.len() {
         let fit = Some(i) == a.fit_row;
-        out.wave_speeds.push(html::WaveSpeedRow {
+        out.wave_speeds.push(WaveSpeedRow {
             simulation: source.to_string(),
             station: if fit {
                 "fit (all stations)".into()
@@ -168,7 +168,7 @@ fn rows(
         });
     }
     if let Some(r) = reference {
-        out.validation.push(html::ValidationRow {
+        out.validation.push(ValidationRow {
             source: source.to_string(),
             quantity: "wave front (half-peak) speed vs the axisymmetric linear solution of \
                        this tube, same stations [m/s]"
@@ -179,7 +179,7 @@ fn rows(
         });
     }
     out.validation
-        .extend(analytic.iter().map(|a| html::ValidationRow {
+        .extend(analytic.iter().map(|a| ValidationRow {
             source: source.to_string(),
             quantity: format!("wave speed vs {} {} [m/s]", a.name, a.formula),
             measured: fitted.unwrap_or(f64::NAN),

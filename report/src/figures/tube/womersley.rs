@@ -2,8 +2,8 @@
 
 use crate::figures::{missing, save};
 use crate::plot::{LinePanel, Lines, Series};
+use crate::study::{Contents, Study, StudyCase};
 use crate::table::{ReportError, Table};
-use crate::{Contents, Study, StudyCase};
 use pipeline::case::AnalyticFlow;
 use pipeline::tables::womersley_wss;
 use std::path::Path;

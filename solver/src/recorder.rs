@@ -12,6 +12,7 @@ use crate::state::{IterationRecord, State, StepRecord};
 use crate::system::FlowSystem;
 use crate::time::TimeStep;
 use pipeline::case::OutputSettings;
+use pipeline::tables::{iterations, log};
 use pipeline::vtu::write_pvd;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -128,7 +129,7 @@ impl Recorder {
                 state.time
             ));
         }
-        let log = self.out.join("log.parquet");
+        let log = self.out.join(log::PATH);
         let mut steps = match log.exists() {
             true => read_step_table(&log)?,
             false => Vec::new(),
@@ -145,7 +146,7 @@ impl Recorder {
                 state.step
             ));
         }
-        let history = self.out.join("iterations.parquet");
+        let history = self.out.join(iterations::PATH);
         let mut iterations = match history.exists() {
             true => read_iteration_table(&history)?,
             false => Vec::new(),
@@ -271,11 +272,11 @@ impl Recorder {
         if !self.writes {
             return Ok(());
         }
-        let log = self.out.join("log.parquet");
+        let log = self.out.join(log::PATH);
         pipeline::table::write_parquet(&log, &mut step_table(&self.steps))
             .map_err(|e| written(&log, e))?;
         // The residual history of a restarted run starts at the restart.
-        let iterations = self.out.join("iterations.parquet");
+        let iterations = self.out.join(iterations::PATH);
         pipeline::table::write_parquet(&iterations, &mut iteration_table(&self.iterations))
             .map_err(|e| written(&iterations, e))
     }

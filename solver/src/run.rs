@@ -15,6 +15,7 @@ use crate::strategy;
 use crate::system::FlowSystem;
 use crate::time::{Integrator, TimeStep};
 use crate::wall::Solid;
+use crate::windkessel;
 use nalgebra::Vector3;
 use pipeline::case::{Case, Simulation};
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
@@ -232,11 +233,8 @@ impl<'m> Run<'m> {
             (false, Some(initial)) => initial.clone(),
             (false, None) => State::rest(n, nv, flexible),
         };
-        let capacitors: Vec<f64> = self
-            .conditions
-            .windkessels()
-            .map(|(_, w)| w.initial_pressure)
-            .collect();
+        let capacitors =
+            windkessel::initial_pressures(self.conditions.windkessels().map(|(_, w)| w));
         if !restart {
             state.windkessel = capacitors;
         } else if state.windkessel.len() != capacitors.len() {
@@ -299,7 +297,12 @@ impl<'m> Run<'m> {
                 Ok(solved) => solved,
                 Err(d) => return Err(self.recorder.diverged(&self.system, &state, &step, d)),
             };
-            let capacitors = self.capacitors(&state.windkessel, &outflows, &solved.solution);
+            let capacitors = windkessel::capacitors(
+                self.conditions.windkessels().map(|(_, w)| w),
+                &state.windkessel,
+                &outflows,
+                &self.windkessel_outflows(&solved.solution),
+            );
             state = state.advance(&step, solved.solution, solved.displacement, capacitors);
             observe(&state);
             let record = self.measured(&state, solved.record);
@@ -363,23 +366,13 @@ impl<'m> Run<'m> {
         })
     }
 
-    /// The outflow of `x` through each Windkessel outlet.
+    /// The outflow of `x` through each Windkessel outlet ([`windkessel::outflows`]).
     fn windkessel_outflows(&self, x: &[f64]) -> Vec<f64> {
-        self.conditions
+        let faces = self
+            .conditions
             .windkessels()
-            .map(|(o, _)| self.outflow(&o.faces, x))
-            .collect()
-    }
-
-    /// The capacitors' pressures after a step (eq. 29) from theirs and the outflows
-    /// `outflows` at its start, and the step's converged `solution`.
-    fn capacitors(&self, old: &[f64], outflows: &[f64], solution: &[f64]) -> Vec<f64> {
-        let new = self.windkessel_outflows(solution);
-        self.conditions
-            .windkessels()
-            .enumerate()
-            .map(|(k, (_, w))| w.advance(old[k], outflows[k], new[k]))
-            .collect()
+            .map(|(o, _)| o.faces.as_slice());
+        windkessel::outflows(faces, |f| self.outflow(f, x))
     }
 
     /// Whether this process writes the run's files and lines (on several ranks, rank 0 alone).

@@ -8,6 +8,10 @@
 //!
 //! and P_c^{n+1} = p₀ + Q^{n+1}/(2D). R_eff is the series resistance of the opening's held mode,
 //! in Newton's matrix (eq. 21); p₀ is the step's pressure load, known at its start.
+//!
+//! A run's outlets, in their order (`Conditions::windkessels`): their outflows ([`outflows`])
+//! and their capacitors' pressures at the start ([`initial_pressures`]) and after each step
+//! ([`capacitors`]).
 
 use analytic::windkessel::Rcr as Elements;
 use pipeline::case::Windkessel;
@@ -71,6 +75,33 @@ impl Rcr {
             None => self.distal_pressure + self.elements.distal * q_new,
         }
     }
+}
+
+/// The capacitors' pressures at a fresh run's start, one per outlet of `outlets`.
+pub fn initial_pressures<'r>(outlets: impl Iterator<Item = &'r Rcr>) -> Vec<f64> {
+    outlets.map(|w| w.initial_pressure).collect()
+}
+
+/// The outflow through each outlet, `flux` giving it through an outlet's `faces`.
+pub fn outflows<'f>(
+    faces: impl Iterator<Item = &'f [usize]>,
+    flux: impl Fn(&[usize]) -> f64,
+) -> Vec<f64> {
+    faces.map(flux).collect()
+}
+
+/// The capacitors' pressures after a step (eq. 29) from theirs, `old`, and the outflows at
+/// its start, `q_old`, and at its end, `q_new`: one of each per outlet of `outlets`, in order.
+pub fn capacitors<'r>(
+    outlets: impl Iterator<Item = &'r Rcr>,
+    old: &[f64],
+    q_old: &[f64],
+    q_new: &[f64],
+) -> Vec<f64> {
+    outlets
+        .enumerate()
+        .map(|(k, w)| w.advance(old[k], q_old[k], q_new[k]))
+        .collect()
 }
 
 #[cfg(test)]

@@ -1,5 +1,5 @@
 //! One implicit P2/P1 Oseen iteration in the rigid tube (prints, asserts nothing), the system
-//! of docs/linear-solvers.md: R = 0.01 m, L = 0.1 m, fluid only, Δt = 1e-3 s (generalized-α,
+//! docs/solver.md times: R = 0.01 m, L = 0.1 m, fluid only, Δt = 1e-3 s (generalized-α,
 //! ρ∞ = 0.5), ρ = 1000, μ = 4e-3, Poiseuille inflow and advecting velocity, no-slip wall,
 //! traction-free outlet, streamline upwind on. For each gmsh size it prints unknowns,
 //! nonzeros, assembly, preconditioner setup, FGMRES iterations to 1e-8 and solve time (medians

@@ -4,8 +4,10 @@
 mod common;
 
 use common::*;
+use fem::measure::Measure;
+use fem::shape::tri6_point;
 use nalgebra::Vector3;
-use pipeline::mesh::{tri6_point, Region, SurfaceTag, TaggedMesh};
+use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 

@@ -4,6 +4,7 @@
 mod common;
 
 use common::*;
+use fem::measure::Measure;
 use pipeline::mesh::{Region, SurfaceTag};
 
 const TAGS: [SurfaceTag; 6] = [

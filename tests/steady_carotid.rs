@@ -7,8 +7,8 @@
 mod common;
 
 use common::*;
+use fem::shape::tet10_values;
 use nalgebra::{Matrix3, Vector3};
-use pipeline::mesh::tet10_values;
 use pipeline::vtu::Grid;
 
 /// The velocity of the VTU's quadratic-tetrahedron field at `p` (the cell is found by the

@@ -2,8 +2,9 @@
 //! elements' bounding boxes, built once per geometry, and Newton inversion of the quadratic
 //! map x(ξ) = Σ_a N_a(ξ) x_a in the candidates.
 
+use fem::shape::{tet10_jacobian, tet10_values};
 use nalgebra::{Matrix3, Vector3};
-use pipeline::mesh::{tet10_jacobian, tet10_values, Point, Region, TaggedMesh};
+use pipeline::mesh::{Point, Region, TaggedMesh};
 
 /// How far outside [0, 1] a barycentric coordinate may be and the point still count as in
 /// the element: points on the wall (and on shared faces) are found.

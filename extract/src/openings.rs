@@ -2,9 +2,10 @@
 //! Q = ∫ v·n dA (n out of the domain: positive outflow), p̄ = ∫ p dA / ∫ dA with p the P1
 //! trace of the vertices' values.
 
+use fem::quadrature::QuadratureRule;
+use fem::shape::{tri6_tangents, tri6_values};
 use nalgebra::Vector3;
-use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag, TaggedMesh};
-use pipeline::quadrature::QuadratureRule;
+use pipeline::mesh::{SurfaceTag, TaggedMesh};
 
 /// (flow, mean pressure) on the faces tagged `tag` of `mesh` (at the step's positions).
 pub fn opening_flow(

@@ -12,9 +12,11 @@
 //! The projection is the default: it is the more accurate in Poiseuille flow (docs/extract.md).
 
 use crate::wss::WallShear;
+use fem::measure::Measure;
+use fem::quadrature::QuadratureRule;
+use fem::shape::{tri6_tangents, tri6_values};
 use nalgebra::Vector3;
-use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag, TaggedMesh};
-use pipeline::quadrature::QuadratureRule;
+use pipeline::mesh::{SurfaceTag, TaggedMesh};
 use pipeline::vtu::{Field, Grid, VTK_QUADRATIC_TRIANGLE};
 
 /// Relative residual of the projection's CG solves.

@@ -9,8 +9,9 @@
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
 use fem::quadrature::QuadratureRule;
+use fem::shape::{tri6_point, tri6_tangents};
 use nalgebra::{Matrix3, Vector3};
-use pipeline::mesh::{tri6_point, tri6_tangents, TaggedMesh, TET_FACES};
+use pipeline::mesh::{TaggedMesh, TET_FACES};
 
 /// Wall shear stress at the quadrature points of a face.
 pub struct FaceShear {

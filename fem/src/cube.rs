@@ -2,7 +2,8 @@
 //! six tetrahedra along its main diagonal (Kuhn), which conform across cubes; edge nodes at
 //! the edge midpoints.
 
-use pipeline::mesh::{affine_det, tet10_flipped, Point, Region, TaggedMesh, TET10_EDGES};
+use crate::shape::affine_det;
+use pipeline::mesh::{tet10_flipped, Point, Region, TaggedMesh, TET10_EDGES};
 use std::collections::HashMap;
 
 /// The unit cube as one fluid region, without boundary faces.
@@ -75,6 +76,7 @@ pub fn unit_cube(n: usize) -> TaggedMesh {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::measure::Measure;
 
     #[test]
     fn cube_is_conforming_and_fills_the_unit_volume() {

@@ -4,8 +4,9 @@
 //! weak-form terms are one line each over its arrays.
 
 use crate::quadrature::QuadratureRule;
+use crate::shape::{tet10_dn_dl, tet10_values};
 use nalgebra::{Matrix3, Vector3};
-pub use pipeline::mesh::{tet10_dn_dl, tet10_jacobian, tet10_values, Point, TET10_EDGES};
+use pipeline::mesh::{Point, TET10_EDGES};
 
 /// Reference-element data that do not depend on the element: basis values and barycentric
 /// gradients at each quadrature point.
@@ -144,6 +145,7 @@ impl ElementValues {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::shape::tet10_jacobian;
 
     /// The Hessians reproduce a quadratic's on a straight element, and on a curved one they
     /// are the derivatives of the gradients (central differences of the map's inverse).

@@ -1,5 +1,7 @@
 //! The finite-element core, one module a concept:
-//! [`quadrature`] (rules on the tetrahedron and triangle, from `pipeline`), [`element`] (the 10-node quadratic
+//! [`quadrature`] (rules on the tetrahedron and triangle), [`shape`] (the Tet10 and Tri6 shape
+//! functions, their derivatives, Jacobians and tangents), [`measure`] (the tagged mesh's curved
+//! volumes, areas and Jacobian ratios), [`element`] (the 10-node quadratic
 //! and 4-node linear tetrahedra and their values at quadrature points), [`dofmap`] (one P2
 //! velocity field over fluid ∪ wall nodes, P1 pressure on fluid vertices), [`sparsity`] (the CSR
 //! pattern built once per mesh, with each element's scatter positions) and [`assembler`]
@@ -40,6 +42,7 @@ pub mod assembler;
 pub mod cube;
 pub mod dofmap;
 pub mod element;
-/// Quadrature rules; they live with the mesh model, which measures curved elements with them.
-pub use pipeline::quadrature;
+pub mod measure;
+pub mod quadrature;
+pub mod shape;
 pub mod sparsity;

@@ -3,6 +3,7 @@
 
 use crate::tagging::{radius_ratio, TaggingStats};
 use crate::Sizes;
+use fem::measure::Measure;
 use pipeline::case::{Case, Profile};
 use pipeline::gmsh::GmshRun;
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};

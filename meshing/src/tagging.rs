@@ -2,9 +2,10 @@
 //! curved-element validity, and the boundary and interface faces with their surface tags.
 
 use crate::msh::MshTets;
+use fem::measure::curved_jacobian_ratio;
+use fem::shape::affine_det;
 use pipeline::mesh::{
-    affine_det, curved_jacobian_ratio, tet10_flipped, Point, Region, SurfaceTag, TaggedMesh,
-    TET10_EDGES, TET_FACES,
+    tet10_flipped, Point, Region, SurfaceTag, TaggedMesh, TET10_EDGES, TET_FACES,
 };
 use pipeline::Sidecar;
 use rayon::prelude::*;

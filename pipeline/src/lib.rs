@@ -14,7 +14,6 @@ pub mod gmsh;
 pub mod lock;
 pub mod mesh;
 pub mod periodicity;
-pub mod quadrature;
 pub mod sidecar;
 pub mod signal;
 pub mod stamp;

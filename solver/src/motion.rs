@@ -26,6 +26,7 @@
 use fem::assembler::{Assembler, Scatter};
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
+use fem::measure::Measure;
 use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
 use linalg::{LinearError, LuFactor};

@@ -348,8 +348,8 @@ impl<'m> FlowSystem<'m> {
                 let mut worst = f64::INFINITY;
                 for l in &self.reference.rule.points {
                     let l = [l[0], l[1], l[2], l[3]];
-                    let j0 = pipeline::mesh::tet10_jacobian(&x0, l).determinant();
-                    let j = pipeline::mesh::tet10_jacobian(&x, l).determinant();
+                    let j0 = fem::shape::tet10_jacobian(&x0, l).determinant();
+                    let j = fem::shape::tet10_jacobian(&x, l).determinant();
                     worst = worst.min(j / j0);
                 }
                 (worst, self.cells[e])
@@ -372,8 +372,7 @@ impl<'m> FlowSystem<'m> {
                     .iter()
                     .zip(&self.reference.rule.weights)
                     .map(|(l, w)| {
-                        w * pipeline::mesh::tet10_jacobian(&x, [l[0], l[1], l[2], l[3]])
-                            .determinant()
+                        w * fem::shape::tet10_jacobian(&x, [l[0], l[1], l[2], l[3]]).determinant()
                     })
                     .sum::<f64>()
             })

@@ -19,8 +19,9 @@ use crate::time::GeneralizedAlpha;
 use fem::assembler::LocalSystem;
 use fem::element::{ElementValues, ReferenceValues};
 use fem::quadrature::QuadratureRule;
+use fem::shape::{tri6_tangents, tri6_values};
 use nalgebra::Vector3;
-use pipeline::mesh::{tri6_tangents, tri6_values, SurfaceTag, TaggedMesh};
+use pipeline::mesh::{SurfaceTag, TaggedMesh};
 use std::collections::HashMap;
 
 /// A linear elastic solid: Lamé parameters \[Pa\] and density \[kg/m³\], and the stiffness of the

@@ -9,6 +9,7 @@
 use fem::assembler::Assembler;
 use fem::dofmap::DofMap;
 use fem::element::{ElementValues, ReferenceValues};
+use fem::measure::Measure;
 use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
 use linalg::{DirectLu, LinearSolver};

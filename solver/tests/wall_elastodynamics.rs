@@ -8,10 +8,11 @@
 mod common;
 
 use common::build_tube;
+use fem::shape::{tri6_tangents, tri6_values};
 use fem::sparsity::SparsityPattern;
 use linalg::LuFactor;
 use nalgebra::Vector3;
-use pipeline::mesh::{tri6_tangents, tri6_values, Region, SurfaceTag, TaggedMesh};
+use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use solver::fluid::Fluid;
 use solver::state::State;
 use solver::system::{FlowSystem, StepData};

@@ -3,6 +3,7 @@
 
 #![allow(dead_code)]
 
+use fem::measure::Measure;
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh, TET_FACES};
 use pipeline::Sidecar;
 use std::collections::HashMap;

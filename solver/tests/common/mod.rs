@@ -4,9 +4,10 @@
 #![allow(dead_code)]
 
 use fem::dofmap::DofMap;
+use fem::shape::tet10_values;
 use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
-use pipeline::mesh::{tet10_values, Region, TaggedMesh};
+use pipeline::mesh::{Region, TaggedMesh};
 use pipeline::sidecar::Sidecar;
 use solver::run::RunPaths;
 use std::path::{Path, PathBuf};

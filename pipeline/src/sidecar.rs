@@ -125,6 +125,24 @@ impl Sidecar {
     }
 }
 
+/// The files the geometry stage writes into a case folder: its gmsh script, the CAD model and
+/// this sidecar.
+pub struct GeometryFiles {
+    pub script: std::path::PathBuf,
+    pub brep: std::path::PathBuf,
+    pub sidecar: std::path::PathBuf,
+}
+
+impl GeometryFiles {
+    pub fn in_dir(dir: &std::path::Path) -> GeometryFiles {
+        GeometryFiles {
+            script: dir.join("geometry.geo"),
+            brep: dir.join("geometry.brep"),
+            sidecar: dir.join("geometry.json"),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -154,23 +172,5 @@ mod tests {
             "{e}"
         );
         assert!(!e.contains('\n'));
-    }
-}
-
-/// The files the geometry stage writes into a case folder: its gmsh script, the CAD model and
-/// this sidecar.
-pub struct GeometryFiles {
-    pub script: std::path::PathBuf,
-    pub brep: std::path::PathBuf,
-    pub sidecar: std::path::PathBuf,
-}
-
-impl GeometryFiles {
-    pub fn in_dir(dir: &std::path::Path) -> GeometryFiles {
-        GeometryFiles {
-            script: dir.join("geometry.geo"),
-            brep: dir.join("geometry.brep"),
-            sidecar: dir.join("geometry.json"),
-        }
     }
 }

@@ -816,8 +816,10 @@ mod tests {
                 .highest_significant_harmonic(1e-2),
             None
         );
-        // The carotid's inflow (ICA waveform, cycle mean 3.49e-6 m³/s, R = 4 mm).
-        let ica = Womersley::from_waveform(&ica().scaled(3.489e-6), 40, radius, RHO, MU).unwrap();
+        // The carotid case's inflow: the ICA waveform, cycle mean 3.49e-6 m³/s, R = 4 mm, its
+        // blood's ρ = 1410 kg/m³ and μ = 2.9e-3 Pa·s.
+        let ica =
+            Womersley::from_waveform(&ica().scaled(3.489e-6), 40, radius, 1410.0, 2.9e-3).unwrap();
         let n = ica.highest_significant_harmonic(1e-2).unwrap();
         println!(
             "ICA flow at α = {:.2}: harmonics to {n} carry ≥ 1% of the WSS peak, δ_{n} = {:.3} mm",

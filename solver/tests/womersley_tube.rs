@@ -1,8 +1,15 @@
-//! Womersley flow in the rigid tube: a flow rate of four harmonics at Womersley number 4,
-//! imposed as the Womersley profile at both openings. The fully developed solution is the
-//! analytic one everywhere, so the solver must reproduce it inside the tube: the centreline
-//! velocity at mid-length and the mean wall shear stress over the middle third within 2% (of
-//! their peaks) of the Bessel-function solution over the second period.
+//! Womersley flow in the rigid tube: a flow rate of four harmonics imposed as the Womersley
+//! profile at both openings. The fully developed solution is the analytic one everywhere, so
+//! the solver must reproduce it inside the tube: the centreline velocity at mid-length and the
+//! mean wall shear stress over the middle third within 1% (of their peaks) of the
+//! Bessel-function solution over the last period.
+//!
+//! The lumen is sized from the flow (`[mesh] stokes_layer`): 3 elements across the Stokes layer
+//! of the highest harmonic carrying 1% of the WSS peak, here the fourth, √2 R/(α√4). The 3 is
+//! a calibration: at α = 4, 1.76 elements a layer (0.05 D) gave 1.39% and 2.5 gave 0.73%, but
+//! at α = 8, 2.5 gave 1.06%, the fourth harmonic carrying more of the WSS there. The benchmark
+//! `womersley_wall_shear_stress_at_alpha_8_and_12` checks the rule where the layers are two and
+//! three times thinner (docs/mesh.md).
 //!
 //! The same run, every step written, goes through the extraction stage: its WSS history
 //! against the analytic one (`womersley_wall_shear_stress_history_through_the_extraction`).
@@ -10,11 +17,13 @@
 //! The run starts from the analytic state at t = 0 rather than from rest: the slowest viscous
 //! mode decays as exp(−j₀₁² ν t/R²), whose time constant is α²/(j₀₁² ω) ≈ 0.44 periods at
 //! α = 4, so a start from rest would still be off by about 10% at the start of the second period.
+//! From the analytic state the start's transient carries no net flow and is gone within a
+//! fifth of a period, so the run is 1.2 periods and the last period is read.
 
 mod common;
 
 use analytic::womersley::Womersley;
-use common::{build_tube, coarse_paths, evaluate_at, repo, validation_rows};
+use common::{coarse_paths, evaluate_at, mesh_case, parse_case, repo, validation_rows};
 use pipeline::case::Case;
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
 use pipeline::signal::TimeSignal;
@@ -25,10 +34,16 @@ use std::fmt::Write;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-/// Element size on the lumen, × D.
-const LUMEN_SIZE: f64 = 0.05;
+/// Elements across the Stokes layer of the highest significant harmonic, on the lumen.
+const PER_STOKES_LAYER: f64 = 3.0;
 
-/// Worst errors over the second period (centreline velocity, mean WSS) and their peaks, and
+/// Steps a period.
+const STEPS_PER_PERIOD: usize = 50;
+
+/// Periods run; the last is read.
+const PERIODS: f64 = 1.2;
+
+/// Worst errors over the last period (centreline velocity, mean WSS) and their peaks, and
 /// where the run's case and fields are.
 struct Errors {
     velocity: f64,
@@ -43,7 +58,7 @@ struct Errors {
 fn womersley_centreline_velocity_in_the_rigid_tube() {
     let e = simulate();
     assert!(
-        e.velocity < 0.02 * e.peak_velocity,
+        e.velocity < 0.01 * e.peak_velocity,
         "centreline velocity off by {:.2}%",
         100.0 * e.velocity / e.peak_velocity
     );
@@ -55,7 +70,7 @@ fn womersley_centreline_velocity_in_the_rigid_tube() {
 fn womersley_wall_shear_stress_in_the_rigid_tube() {
     let e = simulate();
     assert!(
-        e.shear < 0.02 * e.peak_shear,
+        e.shear < 0.01 * e.peak_shear,
         "WSS off by {:.2}%",
         100.0 * e.shear / e.peak_shear
     );
@@ -64,15 +79,40 @@ fn womersley_wall_shear_stress_in_the_rigid_tube() {
 /// The run both tests read, made once.
 fn simulate() -> &'static Errors {
     static ERRORS: OnceLock<Errors> = OnceLock::new();
-    ERRORS.get_or_init(run_womersley)
+    ERRORS.get_or_init(|| run_womersley(4.0, "womersley"))
 }
 
-fn run_womersley() -> Errors {
-    let (r, l, rho, mu, alpha) = (0.01, 0.02, 1000.0, 4e-3, 4.0);
+/// The benchmark of the sizing rule where the Stokes layers are thinner: the same flow and
+/// lumen rule at α = 8 and 12 (139,000 and about 320,000 fluid tetrahedra; at 2.5 elements a
+/// layer α = 12 took 52 min and 5.5 GB). Prints each error; fails above 1%.
+/// `WOMERSLEY_ALPHA=12` runs one of them.
+#[test]
+#[ignore]
+fn womersley_wall_shear_stress_at_alpha_8_and_12() {
+    let alphas: Vec<f64> = match std::env::var("WOMERSLEY_ALPHA") {
+        Ok(a) => vec![a.parse().expect("WOMERSLEY_ALPHA is a number")],
+        Err(_) => vec![8.0, 12.0],
+    };
+    for alpha in alphas {
+        let e = run_womersley(alpha, &format!("womersley-{alpha}"));
+        assert!(
+            e.shear < 0.01 * e.peak_shear && e.velocity < 0.01 * e.peak_velocity,
+            "α = {alpha}: WSS off by {:.2}%, centreline velocity by {:.2}%",
+            100.0 * e.shear / e.peak_shear,
+            100.0 * e.velocity / e.peak_velocity
+        );
+    }
+}
+
+/// Womersley flow at Womersley number `alpha` (the period set by it, R = 1 cm), its case
+/// and outputs in `target/test-out/<name>`.
+fn run_womersley(alpha: f64, name: &str) -> Errors {
+    let start = std::time::Instant::now();
+    let (r, l, rho, mu) = (0.01, 0.02, 1000.0, 4e-3);
     let omega = alpha * alpha * mu / (rho * r * r);
     let period = 2.0 * PI / omega;
     let q_mean = 0.05 * PI * r * r; // mean velocity 5 cm/s
-    let steps_per_period = 50;
+    let steps_per_period = STEPS_PER_PERIOD;
     let dt = period / steps_per_period as f64;
     let shape = |t: f64| {
         let w = omega * t;
@@ -90,17 +130,18 @@ fn run_womersley() -> Errors {
     );
     let text = format!(
         "[geometry.tube]\ndiameter = {}\nlength = {l}\nwall_thickness = 0.002\n\
-         [mesh]\nlumen_size = {LUMEN_SIZE}\n\
+         [mesh]\nstokes_layer = {{ simulation = \"womersley\", elements = {PER_STOKES_LAYER} }}\n\
          [fluid]\ndensity = {rho}\nviscosity = {mu}\n\
          [simulation.womersley]\ntime = {{ dt = {dt:e}, end = {:e} }}\n\
          output = {{ every = 1, checkpoint_every = 0 }}\n\
-         solver = {{ linear = \"frozen-lu\", nonlinear_tolerance = 1e-5 }}\n\
+         solver = {{ nonlinear_tolerance = 1e-5 }}\n\
          boundary.inlet = {{ {flow} }}\nboundary.outlet = {{ {flow} }}\n",
         2.0 * r,
-        2.0 * steps_per_period as f64 * dt
+        (PERIODS * steps_per_period as f64).round() * dt
     );
-    let (case, dir, mesh, sidecar) = build_tube("womersley", &text);
+    let (case, dir) = parse_case(name, &text);
     std::fs::write(dir.join("pulse.txt"), waveform).unwrap();
+    let (mesh, sidecar) = mesh_case(&case, &dir);
     let paths = coarse_paths(&dir, "womersley");
     let _ = std::fs::remove_dir_all(&paths.out_dir);
     let mut run = Run::new(&case, "womersley", &mesh, &sidecar, &paths).unwrap();
@@ -132,11 +173,18 @@ fn run_womersley() -> Errors {
     }
     run.initial = Some(initial);
 
+    let steps = (PERIODS * steps_per_period as f64).round() as usize;
     let (worst_u, worst_tau, peak_u, peak_tau) =
-        run_sampled(&mut run, &mesh, &exact, l, mu, steps_per_period);
+        run_sampled(&mut run, &mesh, &exact, l, mu, steps - steps_per_period);
+    let stokes = meshing::stokes_lumen(&case, &dir).unwrap().unwrap();
     println!(
-        "Womersley α = {alpha}, {} steps per period: centreline velocity error {:.3}% of its peak {:.4} m/s, mean WSS error {:.3}% of its peak {:.4} Pa (second period)",
-        steps_per_period,
+        "Womersley α = {alpha}, {steps_per_period} steps a period: lumen {:.4} D ({PER_STOKES_LAYER} elements across δ_{} = {:.4} R), {} fluid tetrahedra, {} unknowns, {:.0} s; centreline velocity error {:.3}% of its peak {:.4} m/s, mean WSS error {:.3}% of its peak {:.4} Pa (last period)",
+        stokes.size / (2.0 * r),
+        stokes.harmonic,
+        stokes.layer / r,
+        mesh.count_region(pipeline::mesh::Region::Fluid),
+        run.system.n_dofs(),
+        start.elapsed().as_secs_f64(),
         100.0 * worst_u / peak_u,
         peak_u,
         100.0 * worst_tau / peak_tau,
@@ -152,15 +200,16 @@ fn run_womersley() -> Errors {
     }
 }
 
-/// Run, observing after every step of the second period the centreline velocity at mid-length
-/// and the mean axial WSS over the middle third; returns the worst errors and the peaks.
+/// Run, observing after every step past `skip` (the last period) the centreline velocity at
+/// mid-length and the mean axial WSS over the middle third; returns the worst errors and the
+/// peaks.
 fn run_sampled(
     run: &mut Run,
     mesh: &TaggedMesh,
     exact: &Womersley,
     l: f64,
     mu: f64,
-    steps_per_period: usize,
+    skip: usize,
 ) -> (f64, f64, f64, f64) {
     let shear = extract::wss::WallShear::default();
     let middle: Vec<usize> = (0..mesh.faces.len())
@@ -176,7 +225,7 @@ fn run_sampled(
     let dofs = run.system.dofs.clone();
     let dofs = &dofs;
     let mut observe = |state: &State| {
-        if state.step <= steps_per_period {
+        if state.step <= skip {
             return;
         }
         let t = state.time;
@@ -201,13 +250,12 @@ fn run_sampled(
 }
 
 /// Womersley flow at α = 4 (four harmonics, 50 steps per period, from the analytic state: the
-/// run above), every step written and extracted: the mean axial WSS over
-/// the middle third against the analytic history over the second period, within 3% of its
-/// peak.
+/// run above), every step written and extracted: the mean axial WSS over the middle third
+/// against the analytic history over the last period, within 1% of its peak.
 ///
-/// On the tube refined at its lumen (`mesh.lumen_size` 0.05 D, 1 mm, against 3 mm inside):
-/// without it the error was 8.20% with either recovery, the P2 gradient's across the fourth
-/// harmonic's Stokes layer (√2 R/α₄ ≈ 0.18 R against h ≈ 0.3 R), which no recovery can change.
+/// On the tube refined at its lumen (3 elements across the fourth harmonic's Stokes layer):
+/// on the coarse tube (h ≈ 0.3 R) the error was 8.20% with either recovery, the P2 gradient's
+/// across that layer (√2 R/α₄ ≈ 0.18 R), which no recovery can change.
 #[test]
 fn womersley_wall_shear_stress_history_through_the_extraction() {
     use extract::surface::Recovery;
@@ -240,7 +288,7 @@ fn womersley_wall_shear_stress_history_through_the_extraction() {
             );
             if quantity == "wss_history_worst_error" && recovery == Recovery::Projection {
                 assert!(
-                    error < 0.03,
+                    error < 0.01,
                     "WSS history off by {:.2}% of its peak",
                     100.0 * error
                 );

@@ -109,9 +109,14 @@ test-fast:
     cargo test --release -p solver --test navier_stokes_mms
 
 # tools/check_docs.py: every file, test, recipe and equation number the docs name exists.
-# The docs' names, formatting, lints and the API docs, as CI runs them.
+# tools/check_module_cycles.py: no module of a workspace crate imports one that imports it back
+# (cargo-modules' graph; `bash tools/setup.sh --lint` installs it). The exception, until its
+# `Sizes` moves to a leaf module (issue 33): meshing::report imports the crate root's `Sizes`
+# while the root imports `report::MeshReport`.
+# The docs' names, module cycles, formatting, lints and the API docs, as CI runs them.
 lint:
     python3 tools/check_docs.py
+    python3 tools/check_module_cycles.py --known-cycle meshing
     cargo fmt --all -- --check
     cargo fmt --manifest-path petsc/Cargo.toml -- --check
     cargo clippy --release --workspace --all-targets -- -D warnings

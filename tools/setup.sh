@@ -6,15 +6,17 @@
 # pyarrow for the interoperability tests, Chromium for the report's test (headless, it loads
 # the page and checks that every figure decoded). With --mpi, also MPI (Open MPI) and PETSc
 # (with MUMPS and hypre) for the distributed solve (`just test-mpi`, `just ranks=2 solve`).
-# Safe to run again.
+# With --lint, also cargo-modules for `just lint`'s module-cycle check. Safe to run again.
 set -euo pipefail
 export PATH="$HOME/.cargo/bin:$PATH"
 
 mpi=false
+lint=false
 for arg in "$@"; do
     case "$arg" in
         --mpi) mpi=true ;;
-        *) echo "setup: unknown option $arg (expected --mpi)" >&2; exit 2 ;;
+        --lint) lint=true ;;
+        *) echo "setup: unknown option $arg (expected --mpi or --lint)" >&2; exit 2 ;;
     esac
 done
 
@@ -44,6 +46,13 @@ if ! command -v just >/dev/null 2>&1; then
     cargo install just --locked --quiet
 fi
 
+# cargo-modules 0.28 needs rustc 1.98; 0.27.0 builds with 1.95 (and its graph is what
+# tools/check_module_cycles.py reads).
+if $lint && ! cargo modules --version >/dev/null 2>&1; then
+    echo "setup: installing cargo-modules 0.27.0 (cargo; several minutes)"
+    cargo install cargo-modules --version 0.27.0 --locked --quiet
+fi
+
 if ! python3 -c "import meshio, pyarrow" >/dev/null 2>&1; then
     echo "setup: installing meshio and pyarrow (pip)"
     python3 -m pip install --quiet --disable-pip-version-check meshio pyarrow
@@ -58,4 +67,7 @@ esac
 echo "setup: gmsh $(gmsh --version 2>&1 | head -n1), $(just --version), meshio $(python3 -c 'import meshio; print(meshio.__version__)'), $(chromium --version 2>/dev/null | head -n1), BLAS ${blas##*/lib/}"
 if $mpi; then
     echo "setup: $(mpirun --version 2>&1 | head -n1), PETSc $(pkg-config --modversion PETSc)"
+fi
+if $lint; then
+    echo "setup: $(cargo modules --version)"
 fi

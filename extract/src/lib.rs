@@ -16,10 +16,12 @@
 // Index loops over nodes and components read like the formulas; iterator chains would not.
 #![allow(clippy::needless_range_loop)]
 
+mod error;
 pub mod fields;
 pub mod indices;
 pub mod locate;
 pub mod openings;
+mod options;
 pub mod periodicity;
 mod plan;
 pub mod sample;
@@ -43,56 +45,12 @@ use sampling::Sampling;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use step::{StepOutput, StepTables};
-use surface::{Lumen, Recovery};
+use surface::Lumen;
 use table::{Table, Value};
 use Value::{F, U};
 
-/// A failure, as one line naming the file (and the field) at fault.
-#[derive(Debug, thiserror::Error)]
-pub enum ExtractError {
-    #[error("{path}: {message}")]
-    Input { path: String, message: String },
-    #[error("{path}: cannot write: {message}")]
-    Output { path: String, message: String },
-    #[error("{0}")]
-    Other(String),
-}
-
-impl ExtractError {
-    pub fn input(path: &Path, message: impl Into<String>) -> ExtractError {
-        ExtractError::Input {
-            path: path.display().to_string(),
-            message: message.into(),
-        }
-    }
-
-    pub(crate) fn output(path: &Path, message: impl ToString) -> ExtractError {
-        ExtractError::Output {
-            path: path.display().to_string(),
-            message: message.to_string(),
-        }
-    }
-}
-
-/// Where an extraction reads.
-#[derive(Debug, Clone)]
-pub struct ExtractPaths {
-    /// The case file's folder (waveform files are relative to it).
-    pub case_file_dir: PathBuf,
-    /// The geometry stage's folder (`geometry.json`).
-    pub geometry_dir: PathBuf,
-    /// The mesh stage's folder (`mesh.vtu`, `boundary.vtu`).
-    pub mesh_dir: PathBuf,
-    /// The simulation's output folder; the extraction writes `extract/` in it.
-    pub sim_dir: PathBuf,
-}
-
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Options {
-    pub recovery: Recovery,
-    /// No progress lines.
-    pub quiet: bool,
-}
+pub use error::ExtractError;
+pub use options::{ExtractPaths, Options};
 
 /// What an extraction reports.
 #[derive(Debug, Clone)]

@@ -14,6 +14,7 @@ mod error;
 mod fluid;
 mod geometry;
 mod mesh;
+mod rule;
 mod simulation;
 mod solver;
 mod validate;
@@ -22,11 +23,11 @@ mod wall;
 pub use boundary::{
     BoundaryCondition, Signal, VelocityCondition, VelocityProfile, WaveformSignal, Windkessel,
 };
-pub use derived::{Derived, Resistance, SupportStiffness};
 pub use error::CaseError;
 pub use fluid::FluidProperties;
 pub use geometry::{Carotid, Geometry, GeometryKind, Tube};
 pub use mesh::{MeshSettings, Profile, StokesLayer};
+pub use rule::{Derived, Resistance, SupportStiffness};
 pub use simulation::{
     AnalyticFlow, OutputSettings, Periodic, Simulation, Start, StartFrom, TimeSettings,
 };

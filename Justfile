@@ -110,13 +110,11 @@ test-fast:
 
 # tools/check_docs.py: every file, test, recipe and equation number the docs name exists.
 # tools/check_module_cycles.py: no module of a workspace crate imports one that imports it back
-# (cargo-modules' graph; `bash tools/setup.sh --lint` installs it). The exception, until its
-# `Sizes` moves to a leaf module (issue 33): meshing::report imports the crate root's `Sizes`
-# while the root imports `report::MeshReport`.
+# (cargo-modules' graph; `bash tools/setup.sh --lint` installs it).
 # The docs' names, module cycles, formatting, lints and the API docs, as CI runs them.
 lint:
     python3 tools/check_docs.py
-    python3 tools/check_module_cycles.py --known-cycle meshing
+    python3 tools/check_module_cycles.py
     cargo fmt --all -- --check
     cargo fmt --manifest-path petsc/Cargo.toml -- --check
     cargo clippy --release --workspace --all-targets -- -D warnings

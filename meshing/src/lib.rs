@@ -5,50 +5,16 @@
 
 pub mod msh;
 pub mod report;
+mod sizes;
 pub mod tagging;
+
+pub use sizes::{Sizes, StokesLumen};
 
 use pipeline::case::{Case, GeometryKind, Profile};
 use pipeline::{gmsh, Sidecar, TaggedMesh};
 use report::MeshReport;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// Element sizes in metres.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Sizes {
-    pub size: f64,
-    /// Carotid only: at the apex and in the sinus.
-    pub apex: Option<f64>,
-    pub sinus: Option<f64>,
-    /// Tube only: on the lumen surface.
-    pub lumen: Option<f64>,
-    /// Where `lumen` came from when the case sizes it by the Stokes layer.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub stokes: Option<StokesLumen>,
-    /// Elements per 2π radians of surface curvature (gmsh's `MeshSizeFromCurvature`): the size
-    /// follows the local vessel radius, so small branches and the fillet get enough elements
-    /// around, and wall elements stay close to the wall's thickness in shape.
-    pub per_turn: u32,
-    /// Smooth the curved elements elastically (gmsh's `HighOrderOptimize = 3`): needed where a
-    /// thin wall meets curved surfaces (the carotid); the tube's elements are valid without.
-    pub smooth_high_order: bool,
-}
-
-/// The lumen's size from the flow (`[mesh] stokes_layer`): h = δ_N / elements, with
-/// δ_N = √(2ν/(N ω)) the Stokes layer of N, the highest harmonic of the simulation's flow
-/// waveforms whose wall shear stress amplitude (Womersley flow at the reference radius) is at
-/// least [`SIGNIFICANT`] of the history's peak.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct StokesLumen {
-    /// N.
-    pub harmonic: usize,
-    /// The fundamental's Womersley number R √(ωρ/μ).
-    pub womersley_number: f64,
-    /// δ_N \[m\].
-    pub layer: f64,
-    /// δ_N / elements \[m\].
-    pub size: f64,
-}
 
 /// The share of the wall shear stress's peak below which a harmonic is not resolved.
 pub const SIGNIFICANT: f64 = 0.01;

@@ -1,8 +1,8 @@
 //! The mesh report: counts per tag, volumes, areas, element quality and times, as JSON (for
 //! people and later stages) and as a Parquet table with a row per region and surface tag.
 
+use crate::sizes::Sizes;
 use crate::tagging::{radius_ratio, TaggingStats};
-use crate::Sizes;
 use fem::measure::Measure;
 use pipeline::case::{Case, Profile};
 use pipeline::gmsh::GmshRun;

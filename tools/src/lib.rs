@@ -18,6 +18,11 @@ pub fn load_case(path: &Path) -> Case {
     Case::load(path).unwrap_or_else(|e| fail(e))
 }
 
+/// The folder a case file's own relative paths (its waveforms) are read from: the file's.
+pub fn case_file_dir(case_file: &Path) -> PathBuf {
+    case_file.parent().map(PathBuf::from).unwrap_or_default()
+}
+
 /// The case's folder: `--out` if given, else `out/<case name>`.
 pub fn case_dir(case: &Case, out: Option<&Path>) -> PathBuf {
     out.map(Path::to_path_buf)

@@ -40,7 +40,7 @@ fn main() {
     let mesh_dir = dir.join(profile.name());
     for name in &names {
         let paths = ExtractPaths {
-            case_file_dir: args.case.parent().map(PathBuf::from).unwrap_or_default(),
+            case_file_dir: tools::case_file_dir(&args.case),
             geometry_dir: dir.clone(),
             mesh_dir: mesh_dir.clone(),
             sim_dir: mesh_dir.join(name),

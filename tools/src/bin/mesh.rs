@@ -6,7 +6,7 @@
 //! `mesh_report.json` / `mesh_report.parquet`.
 
 use clap::Parser;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Parser)]
 #[command(about = "Mesh a case's geometry with gmsh into tagged quadratic tetrahedra")]
@@ -30,7 +30,7 @@ fn main() {
     let dir = tools::case_dir(&case, args.out.as_deref());
     let profile = tools::profile(&case, args.profile.as_deref());
     let mesh_dir = dir.join(profile.name());
-    let case_file_dir = args.case.parent().unwrap_or(Path::new("."));
+    let case_file_dir = tools::case_file_dir(&args.case);
     let inputs = tools::stage_inputs("mesh", |i| {
         let mut i = i
             .value("profile", profile.name())
@@ -63,7 +63,7 @@ fn main() {
         return;
     }
     let (_, report) =
-        meshing::run(&case, case_file_dir, &dir, profile).unwrap_or_else(|e| tools::fail(e));
+        meshing::run(&case, &case_file_dir, &dir, profile).unwrap_or_else(|e| tools::fail(e));
     print!("mesh {}", report.summary());
     let files = meshing::MeshFiles::in_dir(&mesh_dir);
     let outputs = [files.volume, files.boundary, files.msh, files.report_json];

@@ -50,7 +50,7 @@ fn main() {
     let mesh_dir = dir.join(profile.name());
     for name in &names {
         let paths = RunPaths {
-            case_file_dir: args.case.parent().map(PathBuf::from).unwrap_or_default(),
+            case_file_dir: tools::case_file_dir(&args.case),
             geometry_dir: dir.clone(),
             mesh_dir: mesh_dir.clone(),
             out_dir: mesh_dir.join(name),

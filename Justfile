@@ -96,9 +96,11 @@ test:
 # The coarse steady carotid (direct, fieldsplit), ten steps of the tube wave with a restart on
 # one rank, a held outlet profile (needs `tools/setup.sh --mpi`).
 # The distributed solve on 2 MPI ranks against the serial solve.
+# `--workspace` keeps the dependencies' features those of `just test`, so only the crates above
+# the feature build again (with `-p`, polars builds a second time).
 test-mpi:
-    cargo test --release -p solver --features mpi --lib distributed
-    cargo test --release -p tools --features mpi --test distributed
+    cargo test --release --workspace --features solver/mpi --lib distributed
+    cargo test --release --workspace --features tools/mpi --test distributed
     cargo build --release -p tools --bins
 
 # The fast tier (no gmsh, structured meshes): every crate's unit tests, the Poisson and

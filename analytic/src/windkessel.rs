@@ -1,10 +1,14 @@
 //! The three-element Windkessel (RCR) in the frequency domain: its impedance
 //! Z(ω) = R_p + R_d/(1 + iωR_dC), the periodic pressure at the root of outlets in parallel
 //! under a periodic inflow, p(t) = P_d + Re Σ_k Z_∥(kω) Q̂_k e^{ikωt}, and the tuning of such a
-//! set to a diastolic and a systolic pressure (docs/windkessel.md).
+//! set to a diastolic and a systolic pressure (docs/windkessel.md), and a case's outlets so
+//! tuned ([`case_outlets`]).
 
 use nalgebra::Complex;
+use pipeline::case::{Case, Windkessel, WindkesselRule, WindkesselTune};
+use pipeline::signal::TimeSignal;
 use std::f64::consts::PI;
+use std::path::Path;
 
 /// One RCR: R_p, R_d [Pa·s/m³] and C [m³/Pa].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,11 +73,42 @@ pub fn capacitor_pressure(
 
 /// The smallest and largest pressure above P_d over a period, sampled at `n` instants.
 pub fn pressure_range(outlets: &[Rcr], flow: &[Complex<f64>], period: f64, n: usize) -> (f64, f64) {
-    (0..n)
-        .map(|i| periodic_pressure(outlets, flow, period, period * i as f64 / n as f64))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p), hi.max(p))
-        })
+    Samples::new(flow.len(), n).range(outlets, flow, period)
+}
+
+/// e^{ikωt_i} at `n` instants of a period, for harmonics 0 ..= k_max: the tuning evaluates
+/// the pressure at the same instants for thousands of outlet sets.
+struct Samples {
+    phases: Vec<Complex<f64>>,
+    harmonics: usize,
+}
+
+impl Samples {
+    fn new(harmonics: usize, n: usize) -> Samples {
+        let phases = (0..n)
+            .flat_map(|i| {
+                (0..harmonics)
+                    .map(move |k| Complex::from_polar(1.0, 2.0 * PI * (k * i) as f64 / n as f64))
+            })
+            .collect();
+        Samples { phases, harmonics }
+    }
+
+    /// [`pressure_range`] with Z_∥ q_k formed once per harmonic.
+    fn range(&self, outlets: &[Rcr], flow: &[Complex<f64>], period: f64) -> (f64, f64) {
+        let omega = 2.0 * PI / period;
+        let zq: Vec<Complex<f64>> = flow
+            .iter()
+            .enumerate()
+            .map(|(k, q)| parallel(outlets, k as f64 * omega) * q)
+            .collect();
+        self.phases
+            .chunks(self.harmonics)
+            .map(|e| zq.iter().zip(e).map(|(a, b)| (a * b).re).sum::<f64>())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p), hi.max(p))
+            })
+    }
 }
 
 /// Outlets tuned to a diastolic and a systolic pressure above P_d: outlet j keeps its
@@ -104,10 +139,13 @@ pub fn tune(
             })
             .collect()
     };
-    let samples = 2000;
+    let samples = Samples::new(flow.len(), 2000);
     let bisect = |mut lo: f64, mut hi: f64, f: &dyn Fn(f64) -> f64| -> f64 {
         for _ in 0..100 {
             let mid = 0.5 * (lo + hi);
+            if mid == lo || mid == hi {
+                break;
+            }
             if f(mid) > 0.0 {
                 hi = mid;
             } else {
@@ -119,14 +157,120 @@ pub fn tune(
     // The mean pressure whose minimum is `diastolic` at a given τ.
     let mean_for = |tau: f64| -> f64 {
         bisect(diastolic, diastolic + 10.0 * pulse, &|mean| {
-            pressure_range(&outlets(mean, tau), flow, period, samples).0 - diastolic
+            samples.range(&outlets(mean, tau), flow, period).0 - diastolic
         })
     };
     let tau = bisect(1e-4 * period, 1e2 * period, &|tau| {
-        let (lo, hi) = pressure_range(&outlets(mean_for(tau), tau), flow, period, samples);
+        let (lo, hi) = samples.range(&outlets(mean_for(tau), tau), flow, period);
         pulse - (hi - lo)
     });
     outlets(mean_for(tau), tau)
+}
+
+/// One millimetre of mercury \[Pa\] (conventional: 13.5951 g/cm³ × 9.80665 m/s² × 1 mm).
+pub const MMHG: f64 = 133.322387415;
+
+/// Harmonics of the inflow the 0D tuning keeps.
+const HARMONICS: usize = 100;
+
+/// The Windkessel of every opening of simulation `sim_name` that has one, in the case's order,
+/// with the rule its elements came from (None: given). Tuned outlets (`windkessel = { tune =
+/// ... }`) are [`tune`]d together under the inlet's flow waveform (read relative to
+/// `case_dir`): R_p the branch's characteristic impedance, pressures relative to the diastolic
+/// one (P_d = −p_dia), each capacitor at its periodic value at the run's start time.
+pub fn case_outlets(
+    case: &Case,
+    sim_name: &str,
+    case_dir: &Path,
+) -> Result<Vec<(String, Windkessel, Option<String>)>, String> {
+    let sim = &case.simulation[sim_name];
+    let tuned: Vec<(&String, &WindkesselTune)> = sim
+        .boundary
+        .iter()
+        .filter_map(|(o, bc)| match &bc.windkessel {
+            Some(WindkesselRule::Tune(t)) => Some((o, t)),
+            _ => None,
+        })
+        .collect();
+    let mut out: Vec<(String, Windkessel, Option<String>)> = sim
+        .boundary
+        .iter()
+        .filter_map(|(o, bc)| match bc.windkessel {
+            Some(WindkesselRule::Given(w)) => Some((o.clone(), w, None)),
+            _ => None,
+        })
+        .collect();
+    let Some(&(_, first)) = tuned.first() else {
+        return Ok(out);
+    };
+    // Validated: an elastic wall and the inlet's flow waveform.
+    let wall = sim
+        .wall
+        .elastic()
+        .ok_or("a tuned Windkessel needs an elastic wall")?;
+    let field = format!("simulation.{sim_name}.boundary.inlet.velocity.flow");
+    let inflow = sim
+        .boundary
+        .get("inlet")
+        .and_then(|bc| bc.velocity.as_ref())
+        .ok_or(format!("{field}: the tuning needs the inlet's flow"))?;
+    let TimeSignal::Waveform {
+        waveform,
+        scale,
+        offset,
+    } = TimeSignal::new(&inflow.flow, case_dir, &field)?
+    else {
+        return Err(format!("{field}: the tuning needs a flow waveform"));
+    };
+    let mut flow: Vec<Complex<f64>> = waveform
+        .fourier(HARMONICS)
+        .iter()
+        .map(|c| c * scale)
+        .collect();
+    flow[0] += offset;
+    let period = waveform.period();
+    let mean_flows: Vec<f64> = tuned.iter().map(|(_, t)| t.share * flow[0].re).collect();
+    let proximal = tuned
+        .iter()
+        .map(|(o, _)| {
+            case.characteristic_impedance(wall, o)
+                .map(|(z, _)| z)
+                .ok_or(format!("simulation.{sim_name}.boundary.{o}: no characteristic impedance (no fluid, or not an opening of this geometry)"))
+        })
+        .collect::<Result<Vec<f64>, String>>()?;
+    let [diastolic, systolic] = first.pressure_mmhg.map(|p| p * MMHG);
+    let outlets = tune(
+        &flow,
+        period,
+        &mean_flows,
+        &proximal,
+        diastolic,
+        systolic - diastolic,
+    );
+    let start = sim.start.time();
+    let tau = outlets[0].distal * outlets[0].capacitance;
+    let mean = outlets[0].distal * mean_flows[0] + outlets[0].proximal * mean_flows[0];
+    for (j, ((o, t), rcr)) in tuned.iter().zip(&outlets).enumerate() {
+        let p_c = capacitor_pressure(&outlets, j, &flow, period, start);
+        out.push((
+            o.to_string(),
+            Windkessel {
+                proximal_resistance: rcr.proximal,
+                capacitance: rcr.capacitance,
+                distal_resistance: rcr.distal,
+                distal_pressure: -diastolic,
+                initial_pressure: Some(p_c - diastolic),
+            },
+            Some(format!(
+                "tuned in the 0D model to {}–{} mmHg at the outlets' root under the inlet's flow, {} of its mean: R_p = ρc/A, R_dC = {tau:.4} s, mean pressure {:.2} mmHg; pressures relative to diastole",
+                first.pressure_mmhg[0],
+                first.pressure_mmhg[1],
+                t.share,
+                mean / MMHG
+            )),
+        ));
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -181,5 +325,79 @@ mod tests {
         let g: Vec<f64> = o.iter().map(|o| 1.0 / (o.proximal + o.distal)).collect();
         assert!((g[1] / (g[0] + g[1]) - 0.45).abs() < 1e-12);
         assert_eq!(o[0].proximal, 2.6e8);
+    }
+
+    /// The carotid case's tuned outlets: the 0D pressure at their root runs 80–120 mmHg under
+    /// the case's inflow, R_p is each branch's ρc/A (so it follows √E), the mean flow splits
+    /// 0.45 to the ECA, and the elements are those the case held by hand until 2026-12-24 (five
+    /// digits, printed by the same tuning then).
+    #[test]
+    fn the_carotid_case_tunes_its_outlets() {
+        let repo = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+        let file = repo.join("cases/carotid.toml");
+        let text = std::fs::read_to_string(&file).unwrap();
+        let case = Case::parse(&text, &file, "carotid").unwrap();
+        let cases = repo.join("cases");
+        let sim = "pulsatile-windkessel";
+        let outlets = case_outlets(&case, sim, &cases).unwrap();
+        let names: Vec<&str> = outlets.iter().map(|(o, ..)| o.as_str()).collect();
+        assert_eq!(names, ["outlet_eca", "outlet_ica"]);
+        assert!(outlets.iter().all(|(.., rule)| rule.is_some()));
+        let rcr: Vec<Rcr> = outlets
+            .iter()
+            .map(|(_, w, _)| Rcr {
+                proximal: w.proximal_resistance,
+                capacitance: w.capacitance,
+                distal: w.distal_resistance,
+            })
+            .collect();
+        let wall = case.simulation[sim].wall.elastic().unwrap();
+        for ((o, ..), r) in outlets.iter().zip(&rcr) {
+            let (z, _) = case.characteristic_impedance(wall, o).unwrap();
+            assert_eq!(r.proximal, z, "{o}");
+        }
+        let g: Vec<f64> = rcr.iter().map(|o| 1.0 / (o.proximal + o.distal)).collect();
+        assert!((g[0] / (g[0] + g[1]) - 0.45).abs() < 1e-12, "ECA share");
+        let w = pipeline::waveform::Waveform::read(cases.join("waveforms/ica_flow_normalized.txt"))
+            .unwrap();
+        let flow: Vec<Complex<f64>> = w
+            .fourier(HARMONICS)
+            .iter()
+            .map(|c| c * 3.489173117391217e-6)
+            .collect();
+        let (lo, hi) = pressure_range(&rcr, &flow, w.period(), 2000);
+        assert!(
+            (lo / MMHG - 80.0).abs() < 1e-6,
+            "diastole {} mmHg",
+            lo / MMHG
+        );
+        assert!(
+            (hi / MMHG - 120.0).abs() < 1e-6,
+            "systole {} mmHg",
+            hi / MMHG
+        );
+        // The case's former numbers (ECA, ICA): R_p, C, R_d and the capacitors' start above
+        // diastole; the pressures then used 133.322 Pa/mmHg, 2.9e-6 below the conventional one.
+        let by_hand = [
+            (3.84631e8, 6.19675e-11, 8.29144e9, -189.03),
+            (2.64061e8, 7.51769e-11, 6.83454e9, -147.54),
+        ];
+        for ((o, w, _), (r_p, c, r_d, p_c)) in outlets.iter().zip(by_hand) {
+            let close = |a: f64, b: f64| (a / b - 1.0).abs() < 2e-5;
+            assert!(
+                close(w.proximal_resistance, r_p),
+                "{o} R_p {}",
+                w.proximal_resistance
+            );
+            assert!(close(w.capacitance, c), "{o} C {}", w.capacitance);
+            assert!(
+                close(w.distal_resistance, r_d),
+                "{o} R_d {}",
+                w.distal_resistance
+            );
+            let p0 = w.initial_pressure.unwrap();
+            assert!((p0 - p_c).abs() < 0.05, "{o} P_c(0) {p0}");
+            assert!((w.distal_pressure + 80.0 * MMHG).abs() < 1e-9);
+        }
     }
 }

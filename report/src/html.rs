@@ -6,8 +6,9 @@ use crate::findings;
 use crate::format::{base64, escape, extremes, num, table, volume_text};
 use crate::study::{Contents, FigureOut, RunRow, Study, StudyCase, ValidationRow, WaveSpeedRow};
 use crate::table::{ReportError, Table};
-use pipeline::case::{Case, Derived, GeometryKind, Signal, Start, VelocityProfile};
+use pipeline::case::{Case, Derived, GeometryKind, Signal, Start, VelocityProfile, Windkessel};
 use std::fmt::Write;
+use std::path::Path;
 
 /// Per simulation, from its `log.parquet` (and the mesh report for the mesh's size).
 pub fn run_statistics(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
@@ -160,7 +161,9 @@ fn parameters(c: &StudyCase, runs: &[RunRow]) -> Vec<(String, String)> {
             .iter()
             .find(|r| r.case == case.name && &r.name == name)
             .map(|r| r.linear_solvers.as_slice());
-        simulation_parameters(case, name, s, ran, &mut rows);
+        let case_dir = c.file.parent().unwrap_or(Path::new(""));
+        let windkessels = analytic::windkessel::case_outlets(case, name, case_dir);
+        simulation_parameters(case, name, s, ran, windkessels, &mut rows);
     }
     rows
 }
@@ -250,6 +253,7 @@ fn simulation_parameters(
     name: &str,
     s: &pipeline::case::Simulation,
     ran: Option<&[String]>,
+    windkessels: Result<Vec<(String, Windkessel, Option<String>)>, String>,
     rows: &mut Vec<(String, String)>,
 ) {
     let mut push = |k: &str, v: String| rows.push((k.to_string(), v));
@@ -279,9 +283,17 @@ fn simulation_parameters(
     }
     push(&format!("{p}: solver"), solver_text(&s.solver, ran));
     for (opening, bc) in &s.boundary {
+        let windkessel = match (&bc.windkessel, &windkessels) {
+            (None, _) => None,
+            (Some(_), Ok(w)) => w
+                .iter()
+                .find(|(o, ..)| o == opening)
+                .map(|(_, w, rule)| Ok((w, rule))),
+            (Some(_), Err(e)) => Some(Err(e)),
+        };
         push(
             &format!("{p}: {opening}"),
-            boundary_text(bc, case.resistance(s, opening, bc)),
+            boundary_text(bc, case.resistance(s, opening, bc), windkessel),
         );
     }
 }
@@ -338,19 +350,30 @@ fn solver_text(v: &pipeline::case::SolverSettings, ran: Option<&[String]>) -> St
 }
 
 /// What is imposed on an opening: velocity (profile, flow), pressure (profile, the resistance
-/// `resistance` resolves to), a Windkessel, or nothing.
-fn boundary_text(bc: &pipeline::case::BoundaryCondition, resistance: Option<Derived>) -> String {
-    if let Some(w) = &bc.windkessel {
-        return format!(
-            "Windkessel (RCR): R_p {:.3e} Pa·s/m³, C {:.3e} m³/Pa, R_d {:.3e} Pa·s/m³, P_d {} Pa{}",
-            w.proximal_resistance,
-            w.capacitance,
-            w.distal_resistance,
-            num(w.distal_pressure),
-            bc.profile
-                .map(|v| format!(", {} profile", profile_name(v)))
-                .unwrap_or_default(),
-        );
+/// `resistance` resolves to), a Windkessel (the elements `windkessel` resolves to, with the
+/// rule they came from or why the tuning failed), or nothing.
+fn boundary_text(
+    bc: &pipeline::case::BoundaryCondition,
+    resistance: Option<Derived>,
+    windkessel: Option<Result<(&Windkessel, &Option<String>), &String>>,
+) -> String {
+    let profile = bc
+        .profile
+        .map(|v| format!(", {} profile", profile_name(v)))
+        .unwrap_or_default();
+    match windkessel {
+        Some(Ok((w, rule))) => {
+            return format!(
+                "Windkessel (RCR): R_p {:.3e} Pa·s/m³, C {:.3e} m³/Pa, R_d {:.3e} Pa·s/m³, P_d {} Pa{profile}{}",
+                w.proximal_resistance,
+                w.capacitance,
+                w.distal_resistance,
+                num(w.distal_pressure),
+                rule.as_ref().map(|r| format!(" ({r})")).unwrap_or_default(),
+            )
+        }
+        Some(Err(e)) => return format!("Windkessel (RCR), tuned in the 0D model{profile}: {e}"),
+        None => {}
     }
     match (&bc.velocity, &bc.pressure) {
         (Some(vel), _) => format!(

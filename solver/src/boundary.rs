@@ -75,6 +75,9 @@ pub struct Conditions {
     pub opening_held: Vec<(SurfaceTag, [bool; 3])>,
     /// Flexible wall: the pressure on the wall's `outer` faces.
     pub outer_pressure: Option<(Vec<usize>, f64)>,
+    /// What the conditions took from a rule rather than a number, as (what, value, rule): the
+    /// tuned Windkessels, for the log beside `Case::derived_values`.
+    pub derived: Vec<(String, String, String)>,
     rule: QuadratureRule,
 }
 
@@ -104,6 +107,7 @@ impl Conditions {
             viscosity: props.viscosity,
         };
         let rule = QuadratureRule::tri(4);
+        let windkessels = analytic::windkessel::case_outlets(case, sim_name, case_dir)?;
         let lumen: BTreeSet<u32> = faces_of(mesh, SurfaceTag::Lumen)
             .flat_map(|f| mesh.faces[f])
             .collect();
@@ -119,6 +123,20 @@ impl Conditions {
             end_rings: Vec::new(),
             opening_held: Vec::new(),
             outer_pressure: None,
+            derived: windkessels
+                .iter()
+                .filter_map(|(o, w, how)| {
+                    let value = format!(
+                        "R_p {:.5e} Pa·s/m³, C {:.5e} m³/Pa, R_d {:.5e} Pa·s/m³, P_d {:.2} Pa, P_c(0) {:.2} Pa",
+                        w.proximal_resistance,
+                        w.capacitance,
+                        w.distal_resistance,
+                        w.distal_pressure,
+                        w.initial_pressure.unwrap_or(w.distal_pressure)
+                    );
+                    Some((format!("boundary.{o}.windkessel"), value, how.clone()?))
+                })
+                .collect(),
             rule,
         };
         if let Some(wall) = sim.wall.elastic() {
@@ -150,10 +168,10 @@ impl Conditions {
                     )?),
                     None => None,
                 };
-                let windkessel = bc
-                    .windkessel
-                    .as_ref()
-                    .map(|w| Rcr::new(w, sim.time.map(|t| t.dt)));
+                let windkessel = windkessels
+                    .iter()
+                    .find(|(o, ..)| o == name)
+                    .map(|(_, w, _)| Rcr::new(w, sim.time.map(|t| t.dt)));
                 let pressure = match &bc.pressure {
                     Some(p) => TimeSignal::new(p, case_dir, &format!("{field}.pressure"))?,
                     None => TimeSignal::Constant(0.0),

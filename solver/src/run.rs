@@ -435,7 +435,8 @@ pub fn run_simulation(
     run.quiet = quiet || !run.writes();
     if !run.quiet {
         println!("{}", run.describe(name));
-        for (what, value, rule) in case.derived_values(name) {
+        let derived = case.derived_values(name);
+        for (what, value, rule) in derived.iter().chain(&run.conditions.derived) {
             println!("  {what} = {value}: {rule}");
         }
     }

@@ -22,6 +22,7 @@ mod wall;
 
 pub use boundary::{
     BoundaryCondition, Signal, VelocityCondition, VelocityProfile, WaveformSignal, Windkessel,
+    WindkesselRule, WindkesselTune,
 };
 pub use error::CaseError;
 pub use fluid::FluidProperties;

@@ -362,3 +362,68 @@ fn derived_values_refuse_what_they_cannot_derive() {
         assert!(!line.contains('\n'), "{line:?} is not one line");
     }
 }
+
+/// `windkessel = { tune = ... }` parses, and what the 0D tuning cannot work from is one line
+/// naming the field.
+#[test]
+fn tuned_windkessels_parse_and_refuse_what_they_cannot_tune() {
+    let base =
+        "[geometry.carotid]\n[fluid]\ndensity = 1410.0\nviscosity = 2.9e-3\n[simulation.f]\ntime = { dt = 0.01, end = 0.02 }\n";
+    let wall = "wall = { youngs_modulus = 3e5, poisson_ratio = 0.49, density = 1000.0 }\n";
+    let inlet = "boundary.inlet = { velocity = { profile = \"womersley\", flow = { waveform = \"w.txt\", scale = 3.5e-6 } } }\n";
+    let tune = |opening: &str, p: &str, share: f64| {
+        format!("boundary.{opening} = {{ profile = \"parabolic\", windkessel = {{ tune = {{ pressure_mmhg = {p}, share = {share} }} }} }}\n")
+    };
+    let ok = format!(
+        "{base}{wall}{inlet}{}{}",
+        tune("outlet_ica", "[80.0, 120.0]", 0.55),
+        tune("outlet_eca", "[80.0, 120.0]", 0.45)
+    );
+    let c = parse(&ok).unwrap();
+    assert_eq!(
+        c.simulation["f"].boundary["outlet_eca"].windkessel,
+        Some(WindkesselRule::Tune(WindkesselTune {
+            pressure_mmhg: [80.0, 120.0],
+            share: 0.45
+        }))
+    );
+    let given = "boundary.outlet_eca = { profile = \"parabolic\", windkessel = { proximal_resistance = 1e8, capacitance = 1e-10, distal_resistance = 1e9 } }\n";
+    for (text, expected) in [
+        (
+            format!("{base}{inlet}{}{}", tune("outlet_ica", "[80.0, 120.0]", 0.55), tune("outlet_eca", "[80.0, 120.0]", 0.45)),
+            "simulation.f.boundary.outlet_eca.windkessel.tune: the tuning takes R_p",
+        ),
+        (
+            format!("{base}{wall}boundary.inlet = {{ velocity = {{ flow = 3.5e-6 }} }}\n{}{}", tune("outlet_ica", "[80.0, 120.0]", 0.55), tune("outlet_eca", "[80.0, 120.0]", 0.45)),
+            "inlet's flow",
+        ),
+        (
+            format!("{base}{wall}{inlet}{}{given}", tune("outlet_ica", "[80.0, 120.0]", 0.55)),
+            "simulation.f.boundary.outlet_eca: the outlets share one 0D tuning",
+        ),
+        (
+            format!("{base}{wall}{inlet}{}{}", tune("outlet_ica", "[80.0, 120.0]", 0.55), tune("outlet_eca", "[80.0, 120.0]", 0.5)),
+            "simulation.f.boundary: the tuned outlets' shares",
+        ),
+        (
+            format!("{base}{wall}{inlet}{}{}", tune("outlet_ica", "[80.0, 120.0]", 0.55), tune("outlet_eca", "[80.0, 110.0]", 0.45)),
+            "outlet_ica.windkessel.tune.pressure_mmhg",
+        ),
+        (
+            format!("{base}{wall}{inlet}{}{}", tune("outlet_ica", "[120.0, 80.0]", 0.55), tune("outlet_eca", "[120.0, 80.0]", 0.45)),
+            "outlet_eca.windkessel.tune.pressure_mmhg",
+        ),
+        (
+            format!("{base}{wall}{inlet}{}boundary.outlet_eca = {{ profile = \"parabolic\", windkessel = {{ capacitance = 1e-10, tune = {{ pressure_mmhg = [80.0, 120.0], share = 0.45 }} }} }}\n", tune("outlet_ica", "[80.0, 120.0]", 0.55)),
+            "outlet_eca.windkessel: either tune",
+        ),
+        (
+            format!("{base}{wall}{inlet}{}boundary.outlet_eca = {{ profile = \"parabolic\", windkessel = {{ capacitance = 1e-10 }} }}\n", tune("outlet_ica", "[80.0, 120.0]", 0.55)),
+            "outlet_eca.windkessel: expected proximal_resistance",
+        ),
+    ] {
+        let line = parse(&text).unwrap_err().to_string();
+        assert!(line.contains(expected), "{line} should name {expected}");
+        assert!(!line.contains('\n'), "{line:?} is not one line");
+    }
+}

@@ -4,6 +4,7 @@
 use super::{field, in_range, Fault};
 use crate::case::{
     BoundaryCondition, Resistance, Signal, Simulation, VelocityProfile, WallModel, Windkessel,
+    WindkesselRule, WindkesselTune,
 };
 
 /// Every opening's condition, then the balance of the flow rates (`p`: `simulation.NAME`).
@@ -27,7 +28,84 @@ pub(super) fn boundary(p: &str, sim: &Simulation, openings: &[&str]) -> Result<(
             velocity_flows.push(v.flow.constant());
         }
     }
+    tuned(p, sim)?;
     balance(p, &velocity_flows, openings.len(), sim.wall)
+}
+
+/// Tuned Windkessels: every outlet takes one, with the same pressures and shares that sum to
+/// one, under an elastic wall (R_p = ρc/A) and the inlet's flow waveform.
+fn tuned(p: &str, sim: &Simulation) -> Result<(), Fault> {
+    let tunes: Vec<(&String, &WindkesselTune)> = sim
+        .boundary
+        .iter()
+        .filter_map(|(o, bc)| match bc.windkessel {
+            Some(WindkesselRule::Tune(ref t)) => Some((o, t)),
+            _ => None,
+        })
+        .collect();
+    let Some(&(first, t0)) = tunes.first() else {
+        return Ok(());
+    };
+    let f = format!("{p}.boundary.{first}.windkessel.tune");
+    if sim.wall.elastic().is_none() {
+        return Err(field(
+            &f,
+            "the tuning takes R_p as the branch's characteristic impedance, which needs an elastic wall; this wall is rigid".into(),
+        ));
+    }
+    let inflow = sim
+        .boundary
+        .get("inlet")
+        .and_then(|bc| bc.velocity.as_ref());
+    if !matches!(inflow, Some(v) if matches!(v.flow, Signal::Waveform(_))) {
+        return Err(field(
+            &f,
+            "the tuning runs the 0D model under the inlet's flow; expected boundary.inlet = { velocity = { flow = { waveform = ... } } }".into(),
+        ));
+    }
+    for (opening, bc) in &sim.boundary {
+        if opening != "inlet" && !matches!(bc.windkessel, Some(WindkesselRule::Tune(_))) {
+            return Err(field(
+                &format!("{p}.boundary.{opening}"),
+                format!("the outlets share one 0D tuning ({first}'s); expected windkessel = {{ tune = {{ ... }} }} here too"),
+            ));
+        }
+    }
+    for (opening, t) in &tunes {
+        let g = format!("{p}.boundary.{opening}.windkessel.tune");
+        in_range(
+            &format!("{g}.share"),
+            t.share,
+            1e-6,
+            1.0,
+            "of the mean inflow",
+        )?;
+        let [diastolic, systolic] = t.pressure_mmhg;
+        in_range(&format!("{g}.pressure_mmhg"), diastolic, 1.0, 300.0, "mmHg")?;
+        if !(systolic.is_finite() && systolic > diastolic && systolic <= 400.0) {
+            return Err(field(
+                &format!("{g}.pressure_mmhg"),
+                format!("[{diastolic}, {systolic}]: expected [diastolic, systolic] with diastolic < systolic ≤ 400 mmHg"),
+            ));
+        }
+        if t.pressure_mmhg != t0.pressure_mmhg {
+            return Err(field(
+                &format!("{g}.pressure_mmhg"),
+                format!(
+                    "{:?} where {first} has {:?}: the outlets' root has one pressure",
+                    t.pressure_mmhg, t0.pressure_mmhg
+                ),
+            ));
+        }
+    }
+    let total: f64 = tunes.iter().map(|(_, t)| t.share).sum();
+    if (total - 1.0).abs() > 1e-9 {
+        return Err(field(
+            &format!("{p}.boundary"),
+            format!("the tuned outlets' shares of the mean inflow sum to {total}; expected 1"),
+        ));
+    }
+    Ok(())
 }
 
 /// One opening's keys: exactly one of velocity, pressure and windkessel, a resistance only
@@ -95,9 +173,8 @@ fn condition<'a>(
     }
 }
 
-/// A Windkessel stands alone with a parabolic or plug profile, and its elements are positive
-/// (R_p may be 0) and finite.
-fn windkessel(f: &str, w: &Windkessel, bc: &BoundaryCondition) -> Result<(), Fault> {
+/// A Windkessel stands alone with a parabolic or plug profile, its elements given or tuned.
+fn windkessel(f: &str, w: &WindkesselRule, bc: &BoundaryCondition) -> Result<(), Fault> {
     if bc.velocity.is_some() || bc.pressure.is_some() || bc.resistance.is_some() {
         return Err(field(
             f,
@@ -113,7 +190,15 @@ fn windkessel(f: &str, w: &Windkessel, bc: &BoundaryCondition) -> Result<(), Fau
             ))
         }
     }
-    let w_f = format!("{f}.windkessel");
+    match w {
+        WindkesselRule::Given(w) => elements(&format!("{f}.windkessel"), w),
+        // Checked with the simulation's other outlets (`tuned`).
+        WindkesselRule::Tune(_) => Ok(()),
+    }
+}
+
+/// A given RCR's elements are positive (R_p may be 0) and finite.
+fn elements(w_f: &str, w: &Windkessel) -> Result<(), Fault> {
     in_range(
         &format!("{w_f}.proximal_resistance"),
         w.proximal_resistance,

@@ -432,6 +432,82 @@ fn the_page_leads_with_the_findings_and_ends_with_parameters_and_run_statistics(
         html.contains("negative for 67% in pulsatile-rigid, 67% in pulsatile-flexible, 67% in pulsatile-windkessel of the last cycle"),
         "the sentence drawn from the shares"
     );
+    // The findings name their mesh (the fixture's mesh report) and say no GCI is measured.
+    assert!(
+        html.contains("the coarse profile (52000 nodes, fluid 21000 tets, wall 9000 tets): none carries a mesh-convergence error (GCI)"),
+        "the findings' mesh"
+    );
+    // Rigid against flexible at the sinus centre: the fixture's τ = d·2.5 (0.6 + 0.4 sin φ),
+    // d = 1 rigid and 0.8 flexible, so a mean of 1.5 → 1.2 and a peak of 2.5 → 2.0, −20% each.
+    for (run, set_up) in [
+        (
+            "pulsatile-flexible",
+            "the paper's (Sec. 4.2): pressure at the inlet, the outlets' flows held",
+        ),
+        (
+            "pulsatile-windkessel",
+            "the inflow imposed at the inlet, RCR outlets",
+        ),
+    ] {
+        let r = row(&html, "rigid-flexible", run);
+        assert_eq!(r[1], set_up, "{r:?}");
+        assert_eq!(
+            r[2..6],
+            ["1.500 → 1.200", "-20%", "2.500 → 2.000", "-20%"],
+            "{r:?}"
+        );
+        assert!(r[6].contains("mesh (GCI): not measured"), "{r:?}");
+    }
+    assert!(
+        html.contains("pulsatile-flexible follows the paper's set-up"),
+        "which run is the paper's"
+    );
+    assert!(
+        html.contains("in pulsatile-flexible it fills through the inlet"),
+        "why the set-ups differ"
+    );
+}
+
+/// The report compares whatever transient simulations a case names: renamed runs keep their
+/// columns, rigid first, and their place in the rigid-against-flexible table.
+#[test]
+fn the_findings_compare_the_simulations_a_case_names() {
+    let root = scratch("report-names");
+    let fx = report_fixture::study(&root, &repo());
+    let file = fx.cases.join("carotid.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let renamed = [
+        ("pulsatile-rigid", "rigid-run"),
+        ("pulsatile-flexible", "paper-fsi"),
+        ("pulsatile-windkessel", "rcr-fsi"),
+    ];
+    let mut text = text;
+    for (old, new) in renamed {
+        text = text.replace(old, new);
+        let dir = fx.out.join("carotid/coarse");
+        std::fs::rename(dir.join(old), dir.join(new)).unwrap();
+    }
+    std::fs::write(&file, text).unwrap();
+    let stage = run_report(&fx, &[]);
+    assert_eq!(stage.status, 0, "{}{}", stage.stdout, stage.stderr);
+    let html = std::fs::read_to_string(report_dir(&fx).join("index.html")).unwrap();
+    let findings = &html[html.find("id=\"findings-table\"").unwrap()..];
+    let head = &findings[..findings.find("</tr>").unwrap()];
+    let at = |s: &str| {
+        head.find(&format!("<th>{s}</th>"))
+            .unwrap_or_else(|| panic!("no column {s}: {head}"))
+    };
+    assert!(
+        at("rigid-run") < at("paper-fsi") && at("paper-fsi") < at("rcr-fsi"),
+        "{head}"
+    );
+    assert_eq!(row(&html, "rigid-flexible", "paper-fsi")[3], "-20%");
+    assert_eq!(row(&html, "rigid-flexible", "rcr-fsi")[5], "-20%");
+    assert!(html.contains("paper-fsi follows the paper's set-up"));
+    assert!(
+        !html.contains("pulsatile-"),
+        "no fixed name is left on the page"
+    );
 }
 
 #[test]

@@ -9,6 +9,8 @@ use crate::study::{
     site_title, Contents, Findings, RunRow, Study, StudyCase, CAROTID_SITES, SECTION_A_PHASE,
 };
 use crate::table::{ReportError, Table};
+use analytic::windkessel::MMHG;
+use pipeline::case::{BoundaryCondition, GeometryKind, Simulation};
 use pipeline::periodicity::cycle_difference;
 use pipeline::tables::{log, openings, periodicity, profiles, wss_history};
 use std::fmt::Write;
@@ -73,6 +75,9 @@ impl Checked {
 /// What one run contributes: its sites over the last cycle, periodicity, section A, log.
 struct RunFindings {
     name: String,
+    /// Whether its wall moves, and its conditions' set-up.
+    flexible: bool,
+    set_up: SetUp,
     cycles: Option<f64>,
     sites: Vec<(&'static str, SiteCycle)>,
     /// (relative difference, site) of the worst site.
@@ -89,12 +94,62 @@ struct RunFindings {
     eca_share: Option<f64>,
 }
 
-/// One mmHg [Pa].
-const MMHG: f64 = 133.322;
+/// How a transient run's openings are driven, which sets how a flexible wall fills.
+#[derive(Debug, Clone, PartialEq)]
+enum SetUp {
+    /// The paper's (Sec. 4.2): a pressure at the inlet, every outlet's flow held.
+    Paper,
+    /// The inlet's flow imposed, every outlet a Windkessel.
+    InflowWindkessel,
+    /// Anything else, described.
+    Other(String),
+}
+
+impl SetUp {
+    fn of(sim: &Simulation) -> SetUp {
+        let kind = |bc: &BoundaryCondition| {
+            if bc.windkessel.is_some() {
+                "Windkessel"
+            } else if bc.pressure.is_some() {
+                "pressure"
+            } else if bc.velocity.is_some() {
+                "flow"
+            } else {
+                "traction-free"
+            }
+        };
+        let inlet = sim.boundary.get("inlet").map_or("traction-free", kind);
+        let outlets: Vec<&str> = sim
+            .boundary
+            .iter()
+            .filter(|(o, _)| o.as_str() != "inlet")
+            .map(|(_, bc)| kind(bc))
+            .collect();
+        let all = |k: &str| !outlets.is_empty() && outlets.iter().all(|o| *o == k);
+        match inlet {
+            "pressure" if all("flow") => SetUp::Paper,
+            "flow" if all("Windkessel") => SetUp::InflowWindkessel,
+            _ => SetUp::Other(format!("inlet: {inlet}; outlets: {}", outlets.join(", "))),
+        }
+    }
+
+    fn text(&self) -> String {
+        match self {
+            SetUp::Paper => {
+                "the paper's (Sec. 4.2): pressure at the inlet, the outlets' flows held".into()
+            }
+            SetUp::InflowWindkessel => "the inflow imposed at the inlet, RCR outlets".into(),
+            SetUp::Other(s) => s.clone(),
+        }
+    }
+}
 
 /// The findings of every carotid case with transient runs, into `out.findings`.
 pub fn all(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
     for c in &study.cases {
+        if !matches!(c.case.geometry_kind(), GeometryKind::Carotid(_)) {
+            continue;
+        }
         let names = compared(c);
         if names.is_empty() {
             continue;
@@ -106,7 +161,13 @@ pub fn all(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
             }
         }
         if !runs.is_empty() {
-            out.findings.push(tabulate(&c.case.name, &runs));
+            let mesh = out
+                .runs
+                .iter()
+                .find(|r| r.case == c.case.name)
+                .map_or("—".to_string(), |r| r.mesh.clone());
+            let mesh = format!("{} profile ({mesh})", study.profile);
+            out.findings.push(tabulate(&c.case.name, mesh, &runs));
         }
     }
     Ok(())
@@ -121,8 +182,11 @@ fn run(
 ) -> Result<Option<RunFindings>, ReportError> {
     let dir = study.simulation_dir(&c.case, name);
     let t_period = period(c, name);
+    let sim = &c.case.simulation[name];
     let mut r = RunFindings {
         name: name.into(),
+        flexible: sim.wall.elastic().is_some(),
+        set_up: SetUp::of(sim),
         cycles: None,
         sites: Vec::new(),
         periodicity: None,
@@ -274,7 +338,7 @@ fn run(
 }
 
 /// The table (a row per quantity, a column per run) and the sentences of one case.
-fn tabulate(case: &str, runs: &[RunFindings]) -> Findings {
+fn tabulate(case: &str, mesh: String, runs: &[RunFindings]) -> Findings {
     let mut rows: Vec<(String, Vec<String>)> = Vec::new();
     let mut row = |label: String, cell: &dyn Fn(&RunFindings) -> Option<String>| {
         let cells: Vec<String> = runs
@@ -361,12 +425,89 @@ fn tabulate(case: &str, runs: &[RunFindings]) -> Findings {
     row("lumen volume, over the run".into(), &|r| {
         r.lumen_volume.map(volume_text)
     });
+    let (rigid_flexible, set_ups) = rigid_against_flexible(runs);
     Findings {
         case: case.into(),
+        mesh,
         runs: runs.iter().map(|r| r.name.clone()).collect(),
         rows,
         sentences: sentences(runs),
+        rigid_flexible,
+        set_ups,
     }
+}
+
+/// Each flexible run against the first rigid one at the sinus centre (cycle-mean and peak
+/// axial WSS over the last cycle, the difference relative to the rigid value), with the
+/// uncertainty measured (the cycles' periodicity; no mesh convergence yet); and the sentences
+/// that say which run follows the paper and why the set-ups differ.
+fn rigid_against_flexible(runs: &[RunFindings]) -> (Vec<Vec<String>>, Vec<String>) {
+    let sinus = |r: &RunFindings| r.sites.iter().find(|x| x.0 == "sinus_center").map(|x| x.1);
+    let Some((rigid, r0)) = runs
+        .iter()
+        .find(|r| !r.flexible)
+        .and_then(|r| Some((r, sinus(r)?)))
+    else {
+        return (Vec::new(), Vec::new());
+    };
+    let percent = |a: f64, b: f64| {
+        if a == 0.0 {
+            "—".to_string()
+        } else {
+            format!("{:+.0}%", 100.0 * (b - a) / a.abs())
+        }
+    };
+    let periodicity = |r: &RunFindings| {
+        r.periodicity.map_or("not measured".to_string(), |(d, _)| {
+            format!("{:.1}%", 100.0 * d)
+        })
+    };
+    let mut rows = Vec::new();
+    for r in runs.iter().filter(|r| r.flexible) {
+        let Some(f) = sinus(r) else { continue };
+        rows.push(vec![
+            r.name.clone(),
+            r.set_up.text(),
+            format!("{:.3} → {:.3}", r0.mean, f.mean),
+            percent(r0.mean, f.mean),
+            format!("{:.3} → {:.3}", r0.peak, f.peak),
+            percent(r0.peak, f.peak),
+            format!(
+                "periodicity {} ({}), {} ({}) of a site's peak; mesh (GCI): not measured",
+                periodicity(rigid),
+                rigid.name,
+                periodicity(r),
+                r.name
+            ),
+        ]);
+    }
+    let mut set_ups = Vec::new();
+    let paper = runs.iter().find(|r| r.flexible && r.set_up == SetUp::Paper);
+    let inflow = runs
+        .iter()
+        .find(|r| r.flexible && r.set_up == SetUp::InflowWindkessel);
+    if let Some(p) = paper {
+        set_ups.push(format!(
+            "{} follows the paper's set-up (Sec. 4.2: pressure at the inlet, the outlets' flows held).",
+            p.name
+        ));
+    }
+    if let (Some(p), Some(q)) = (paper, inflow) {
+        let range = |r: &RunFindings| {
+            r.inflow.map_or("—".to_string(), |(lo, hi)| {
+                format!("{}–{} m³/s", num(lo), num(hi))
+            })
+        };
+        set_ups.push(format!(
+            "The two differ in how the distending wall is filled: with the outlets' flows held, in {} it fills through the inlet, whose inflow runs {} against {}'s {}; {} imposes the inflow, and its outlets' pressures take up the filling.",
+            p.name,
+            range(p),
+            rigid.name,
+            range(rigid),
+            q.name
+        ));
+    }
+    (rows, set_ups)
 }
 
 /// Sentences read off the numbers: where each run's axial WSS reverses and for how long, the
@@ -457,6 +598,11 @@ pub fn section(s: &mut String, findings: &[Findings]) {
     }
     for f in findings {
         let _ = writeln!(s, "<h3>{}: the transient runs</h3>", escape(&f.case));
+        let _ = writeln!(
+            s,
+            "<p>Every number below is from one mesh, the {}: none carries a mesh-convergence error (GCI), which has not been measured. Each run's periodicity is in its column.</p>",
+            escape(&f.mesh)
+        );
         if !f.sentences.is_empty() {
             s.push_str("<ul>\n");
             for line in &f.sentences {
@@ -474,6 +620,28 @@ pub fn section(s: &mut String, findings: &[Findings]) {
         s.push_str("<div id=\"findings-table\">");
         table(s, &head, &rows, 1);
         s.push_str("</div>\n");
+        if !f.rigid_flexible.is_empty() {
+            let _ = writeln!(s, "<h4>Rigid against flexible at the sinus centre</h4>");
+            if !f.set_ups.is_empty() {
+                s.push_str("<ul>\n");
+                for line in &f.set_ups {
+                    let _ = writeln!(s, "<li>{}</li>", escape(line));
+                }
+                s.push_str("</ul>\n");
+            }
+            let head = [
+                "flexible run",
+                "set-up",
+                "cycle-mean axial WSS [Pa], rigid → flexible",
+                "difference",
+                "peak axial WSS [Pa], rigid → flexible",
+                "difference",
+                "uncertainty",
+            ];
+            s.push_str("<div id=\"rigid-flexible\">");
+            table(s, &head, &f.rigid_flexible, 2);
+            s.push_str("</div>\n");
+        }
     }
 }
 

@@ -23,10 +23,7 @@ pub mod table;
 pub mod validation;
 
 use std::path::PathBuf;
-pub use study::{
-    tube_dimensions, waveform_files, Contents, FigureOut, Study, StudyCase, FLEXIBLE, RIGID,
-    TABLES, TRANSIENT, WINDKESSEL,
-};
+pub use study::{tube_dimensions, waveform_files, Contents, FigureOut, Study, StudyCase, TABLES};
 pub use table::ReportError;
 
 /// What a build wrote.

@@ -19,15 +19,6 @@ pub struct Study {
     pub cases: Vec<StudyCase>,
 }
 
-/// The names the report gives the paper's rigid and flexible pulsatile runs (Figs. 8–10), and
-/// the Windkessel run beside them.
-pub const RIGID: &str = "pulsatile-rigid";
-pub const FLEXIBLE: &str = "pulsatile-flexible";
-/// The flexible run driven by the inlet's flow with RCR (Windkessel) outlets.
-pub const WINDKESSEL: &str = "pulsatile-windkessel";
-/// The transient carotid runs the report compares, in the order of its columns and colours.
-pub const TRANSIENT: [&str; 3] = [RIGID, FLEXIBLE, WINDKESSEL];
-
 /// The tables the report reads, by their path in a simulation's folder (their columns:
 /// `pipeline::tables`).
 pub const TABLES: [&str; 12] = [
@@ -167,14 +158,22 @@ pub struct RunRow {
     pub flexible: Option<String>,
 }
 
-/// A runs-by-quantities table of one case, with the sentences drawn from it.
+/// A runs-by-quantities table of one case, with the sentences drawn from it, and its flexible
+/// runs against the rigid one at the sinus.
 pub struct Findings {
     pub case: String,
+    /// The mesh the runs share: its profile and what the mesh report counts.
+    pub mesh: String,
     /// The compared runs with a `wss_history` table or a log, in `figures::select::compared`'s order.
     pub runs: Vec<String>,
     /// (quantity, a cell per run).
     pub rows: Vec<(String, Vec<String>)>,
     pub sentences: Vec<String>,
+    /// A row per flexible run: its set-up, the sinus centre's cycle-mean and peak axial WSS
+    /// against the rigid run's with the differences, and their uncertainty.
+    pub rigid_flexible: Vec<Vec<String>>,
+    /// Which run follows the paper's set-up, and why the set-ups differ.
+    pub set_ups: Vec<String>,
 }
 
 /// The phase of the cycle of the section-A velocity field (the paper's Fig. 10: t/T = 0.03).

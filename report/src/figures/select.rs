@@ -1,6 +1,6 @@
 //! Which simulations of a case a figure shows, and which of their steps.
 
-use crate::study::{StudyCase, TRANSIENT};
+use crate::study::StudyCase;
 use std::path::Path;
 
 /// The step whose time is nearest `target` (the last step if `target` is None).
@@ -39,11 +39,16 @@ pub(super) fn steady(c: &StudyCase) -> Vec<&String> {
         .collect()
 }
 
-/// The transient runs the report compares ([`TRANSIENT`]: rigid, flexible, Windkessel),
-/// whichever the case has.
-pub(crate) fn compared(c: &StudyCase) -> Vec<&'static str> {
-    TRANSIENT
-        .into_iter()
-        .filter(|n| c.case.simulation.contains_key(*n))
-        .collect()
+/// The transient runs the report compares: the case's simulations whose conditions are
+/// periodic, the rigid ones first, each group in the case's order.
+pub(crate) fn compared(c: &StudyCase) -> Vec<&str> {
+    let mut names: Vec<&str> = c
+        .case
+        .simulation
+        .iter()
+        .filter(|(n, s)| s.time.is_some() && period(c, n).is_some())
+        .map(|(n, _)| n.as_str())
+        .collect();
+    names.sort_by_key(|n| c.case.simulation[*n].wall.elastic().is_some());
+    names
 }

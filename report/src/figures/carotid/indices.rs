@@ -52,7 +52,7 @@ const QUANTITIES: [Quantity; 3] = [
 
 /// A run's lumen surface with a field on it.
 struct Run {
-    simulation: &'static str,
+    simulation: String,
     surface: Surface,
     /// What the row's title adds (the step drawn).
     note: String,
@@ -92,7 +92,7 @@ pub fn figure(
 fn load(
     study: &Study,
     c: &StudyCase,
-    name: &'static str,
+    name: &str,
     q: &Quantity,
     extract: &Path,
     out: &mut Contents,
@@ -135,7 +135,7 @@ fn load(
     };
     let values = values.values.clone();
     Ok(Some(Run {
-        simulation: name,
+        simulation: name.to_string(),
         surface: Surface::from_tri6(grid.points, &grid.connectivity, values),
         note,
     }))

@@ -24,7 +24,7 @@ struct Sample {
 
 /// A run's section A at the drawn step.
 struct Section {
-    simulation: &'static str,
+    simulation: String,
     /// Time of the step [s].
     at: f64,
     /// Which step that is, for the caption.
@@ -55,7 +55,7 @@ pub fn figure(
 fn load(
     study: &Study,
     c: &StudyCase,
-    name: &'static str,
+    name: &str,
     out: &mut Contents,
 ) -> Result<Option<Section>, ReportError> {
     let cols = [
@@ -123,7 +123,7 @@ fn load(
         })
         .collect();
     Ok(Some(Section {
-        simulation: name,
+        simulation: name.to_string(),
         at,
         phase,
         cell,

@@ -14,7 +14,7 @@ use std::path::Path;
 /// A run's axial WSS [Pa] over its last cycle at each site it sampled, in [`CAROTID_SITES`]'
 /// order: (x, τ) sorted by x, x the phase t/T (or t without a period).
 struct History {
-    simulation: &'static str,
+    simulation: String,
     /// The run's colour: its place among the compared runs, present or not.
     colour: usize,
     x_label: String,
@@ -42,7 +42,7 @@ pub fn figure(
 fn load(
     study: &Study,
     c: &StudyCase,
-    name: &'static str,
+    name: &str,
     colour: usize,
     out: &mut Contents,
 ) -> Result<Option<History>, ReportError> {
@@ -92,7 +92,7 @@ fn load(
         volume.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
     Ok(Some(History {
-        simulation: name,
+        simulation: name.to_string(),
         colour,
         x_label,
         sites,
@@ -164,7 +164,7 @@ fn driver_panels(histories: &[History]) -> Vec<LinePanel> {
             .iter()
             .filter(|h| !pick(h).is_empty())
             .map(|h| Series {
-                label: h.simulation.into(),
+                label: h.simulation.clone(),
                 points: pick(h).clone(),
                 colour: h.colour,
                 markers: false,
@@ -197,7 +197,7 @@ fn site_panels(histories: Vec<History>) -> Vec<LinePanel> {
         x_label = h.x_label;
         for (s, points) in h.sites {
             per_site.entry(s).or_default().push(Series {
-                label: h.simulation.into(),
+                label: h.simulation.clone(),
                 points,
                 colour: h.colour,
                 markers: false,

@@ -89,6 +89,31 @@ report *CASES: build
 extract CASE *SIMULATIONS: build
     {{bin}}/extract cases/{{CASE}}.toml --out {{out}}/{{CASE}} --profile {{profile}} --force {{SIMULATIONS}}
 
+# A mesh and time-step convergence study of CASE's periodic runs (all, or those named, with the
+# runs they start from): three meshes refined by 1.3 at the case's Δt and three Δt (÷ 1, 2, 4)
+# on its mesh, each variant through the stages under out/convergence/CASE/runs/, then the table
+# (out/convergence/CASE/<profile>/convergence.parquet) and the report, which prints it with the
+# observed orders and GCIs (docs/convergence.md). `just convergence carotid pulsatile-rigid` is
+# the rigid half.
+convergence CASE *SIMULATIONS: build
+    #!/usr/bin/env bash
+    set -euo pipefail
+    root={{out}}/convergence/{{CASE}}
+    runs=$({{bin}}/convergence plan cases/{{CASE}}.toml {{SIMULATIONS}} --out {{out}})
+    prev=""
+    while read -r file sim; do
+        dir=$root/runs/$(basename "$file" .toml)
+        if [ "$file" != "$prev" ]; then
+            {{bin}}/geometry "$file" --out "$dir" {{force}}
+            {{bin}}/mesh "$file" --out "$dir" --profile {{profile}} {{force}}
+            prev=$file
+        fi
+        {{bin}}/solve "$file" "$sim" --out "$dir" --profile {{profile}} {{force}}
+        {{bin}}/extract "$file" "$sim" --out "$dir" --profile {{profile}} {{force}}
+    done <<< "$runs"
+    {{bin}}/convergence table "$root" --profile {{profile}}
+    {{bin}}/report --out {{out}} --profile {{profile}} --cases {{cases}} {{force}}
+
 # Every test, optimised (numeric code is too slow to test unoptimised).
 test:
     cargo test --release --workspace

@@ -555,3 +555,52 @@ fn run_statistics_are_each_runs_own_log() {
         "{solver:?}"
     );
 }
+
+/// A convergence study's table on the page: each quantity's observed order, Richardson's
+/// extrapolation and the fine level's GCI, from three levels with a known limit.
+#[test]
+fn the_convergence_table_gives_each_quantitys_order_and_gci() {
+    use polars::prelude::Column;
+    let root = scratch("report-convergence");
+    let fx = report_fixture::study(&root, &repo());
+    // f(h) = 1 + 0.3 h² at h = 1, 1/r, 1/r² (r = 1.3): p = 2, the limit 1, and a GCI of 1.25
+    // times the fine level's true error 0.3/r⁴/f₁ = 9.505%: 11.88%. A second row diverges.
+    let r: f64 = 1.3;
+    let f = |h: f64| 1.0 + 0.3 * h * h;
+    let text = |v: [&str; 2]| v.iter().map(|s| s.to_string()).collect::<Vec<String>>();
+    let dir = fx.out.join("convergence/carotid/coarse");
+    report_fixture::write(
+        &dir.join("convergence.parquet"),
+        vec![
+            Column::new("study".into(), text(["mesh", "time"])),
+            Column::new(
+                "simulation".into(),
+                text(["pulsatile-rigid", "pulsatile-rigid"]),
+            ),
+            Column::new(
+                "quantity".into(),
+                text([
+                    "sinus_center: cycle-mean axial WSS [Pa]",
+                    "section A: peak axial velocity at t/T = 0.03 [m/s]",
+                ]),
+            ),
+            Column::new("coarse".into(), vec![f(1.0), 1.0]),
+            Column::new("medium".into(), vec![f(1.0 / r), 1.01]),
+            Column::new("fine".into(), vec![f(1.0 / (r * r)), 1.1]),
+            Column::new("ratio".into(), vec![r, 2.0]),
+        ],
+    );
+    let stage = run_report(&fx, &[]);
+    assert_eq!(stage.status, 0, "{}{}", stage.stdout, stage.stderr);
+    let html = std::fs::read_to_string(report_dir(&fx).join("index.html")).unwrap();
+    let findings = html.find("id=\"findings\"").unwrap();
+    let convergence = html
+        .find("id=\"convergence\"")
+        .expect("a convergence section");
+    assert!(findings < convergence && convergence < html.find("<h2>Figures</h2>").unwrap());
+    let mesh = row(&html, "convergence-table", "mesh");
+    assert_eq!(mesh[2], "Centre of the sinus: cycle-mean axial WSS [Pa]");
+    assert_eq!(mesh[7..], ["2.00", "1.0000", "11.88%"], "{mesh:?}");
+    let time = row(&html, "convergence-table", "time");
+    assert_eq!(time[9], "not converging", "{time:?}");
+}

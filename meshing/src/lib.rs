@@ -77,7 +77,8 @@ pub fn stokes_lumen(case: &Case, case_file_dir: &Path) -> Result<Option<StokesLu
 /// `paper` is tuned to the paper's element counts (tube: ~67,000 fluid and ~38,000 wall
 /// tetrahedra; carotid: ~28,000 and ~8,000); `coarse` so that a whole study runs in minutes on
 /// two cores. The benchmark (`cargo bench -p meshing`) prints what each gives.
-/// `stokes` (from [`stokes_lumen`]) gives the lumen's size where the case asks for it.
+/// `stokes` (from [`stokes_lumen`]) gives the lumen's size where the case asks for it;
+/// `[mesh] refinement = r` divides every size by r and multiplies the elements per turn by r.
 pub fn sizes(case: &Case, profile: Profile, stokes: Option<StokesLumen>) -> Sizes {
     let d = case.reference_diameter();
     let m = &case.mesh;
@@ -87,13 +88,18 @@ pub fn sizes(case: &Case, profile: Profile, stokes: Option<StokesLumen>) -> Size
         (GeometryKind::Carotid(_), Profile::Coarse) => (0.25, Some(0.08), Some(0.18), 10),
         (GeometryKind::Carotid(_), Profile::Paper) => (0.15, Some(0.05), Some(0.12), 16),
     };
+    let r = m.refinement.unwrap_or(1.0);
     Sizes {
-        size: d * m.size.unwrap_or(size),
-        apex: apex.map(|a| d * m.apex_size.unwrap_or(a)),
-        sinus: sinus.map(|s| d * m.sinus_size.unwrap_or(s)),
-        lumen: m.lumen_size.map(|l| d * l).or(stokes.map(|s| s.size)),
+        size: d * m.size.unwrap_or(size) / r,
+        apex: apex.map(|a| d * m.apex_size.unwrap_or(a) / r),
+        sinus: sinus.map(|s| d * m.sinus_size.unwrap_or(s) / r),
+        lumen: m
+            .lumen_size
+            .map(|l| d * l)
+            .or(stokes.map(|s| s.size))
+            .map(|l| l / r),
         stokes,
-        per_turn,
+        per_turn: (per_turn as f64 * r).round() as u32,
         smooth_high_order: matches!(case.geometry_kind(), GeometryKind::Carotid(_)),
     }
 }

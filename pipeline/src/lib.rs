@@ -10,6 +10,7 @@
 
 pub mod atomic;
 pub mod case;
+pub mod convergence;
 pub mod gmsh;
 pub mod lock;
 pub mod mesh;

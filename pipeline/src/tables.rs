@@ -235,6 +235,21 @@ table! {
     }
 }
 
+table! {
+    /// A case's mesh and time-step convergence (`convergence table`, in
+    /// `out/convergence/<case>/<profile>/`): per study (`mesh` or `time`), simulation and
+    /// quantity, its values on three levels, coarse to fine, each refined by `ratio`.
+    convergence in "": "convergence.parquet" {
+        STUDY = "study",
+        SIMULATION = "simulation",
+        QUANTITY = "quantity",
+        COARSE = "coarse",
+        MEDIUM = "medium",
+        FINE = "fine",
+        RATIO = "ratio",
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

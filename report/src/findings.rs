@@ -14,6 +14,7 @@ use pipeline::case::{BoundaryCondition, GeometryKind, Simulation};
 use pipeline::periodicity::cycle_difference;
 use pipeline::tables::{log, openings, periodicity, profiles, wss_history};
 use std::fmt::Write;
+use std::path::Path;
 
 /// The axial WSS of one site over one cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -197,51 +198,10 @@ fn run(
         inlet_pressure: None,
         eca_share: None,
     };
-    let cols = [wss_history::SITE, wss_history::TIME, wss_history::WSS_AXIAL];
-    if let Some(t) = Table::read(&dir.join(wss_history::PATH), &cols)? {
-        let (site, time, wss) = (
-            t.str(wss_history::SITE)?,
-            t.f64(wss_history::TIME)?,
-            t.f64(wss_history::WSS_AXIAL)?,
-        );
-        let end = time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let first = time.iter().copied().fold(f64::INFINITY, f64::min);
-        for s in CAROTID_SITES {
-            let mut points: Vec<(f64, f64)> = (0..site.len())
-                .filter(|&i| site[i] == s)
-                .map(|i| (time[i], wss[i]))
-                .collect();
-            if points.is_empty() {
-                continue;
-            }
-            points.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let start = t_period.map_or(f64::NEG_INFINITY, |p| end - p);
-            let last: Vec<(f64, f64)> = points
-                .iter()
-                .copied()
-                .filter(|p| p.0 >= start - 1e-12)
-                .collect();
-            if let Some(sc) = site_cycle(&last) {
-                r.sites.push((s, sc));
-            }
-            if let Some(d) = t_period.and_then(|p| cycle_difference(&points, p)) {
-                if r.periodicity.is_none_or(|(w, _)| d > w) {
-                    r.periodicity = Some((d, s));
-                }
-            }
-        }
-        // The first sample is a step after the run's start: count that step in.
-        let second = time
-            .iter()
-            .copied()
-            .filter(|&t| t > first)
-            .fold(f64::INFINITY, f64::min);
-        let dt = if second.is_finite() {
-            second - first
-        } else {
-            0.0
-        };
-        r.cycles = t_period.map(|p| (end - first + dt) / p);
+    if let Some(h) = site_histories(&dir, t_period)? {
+        r.sites = h.sites;
+        r.periodicity = h.periodicity;
+        r.cycles = h.cycles;
     }
     let ccols = [
         periodicity::CYCLE,
@@ -264,35 +224,8 @@ fn run(
             });
         }
     }
-    let pcols = [
-        profiles::SECTION,
-        profiles::STEP,
-        profiles::TIME,
-        profiles::AXIAL_VELOCITY,
-        profiles::INSIDE,
-    ];
-    if let (Some(t), Some(p)) = (Table::read(&dir.join(profiles::PATH), &pcols)?, t_period) {
-        let (section, step, time, u, inside) = (
-            t.str(profiles::SECTION)?,
-            t.i64(profiles::STEP)?,
-            t.f64(profiles::TIME)?,
-            t.f64(profiles::AXIAL_VELOCITY)?,
-            t.flag(profiles::INSIDE)?,
-        );
-        let end = time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        if end >= p {
-            let start = end - p;
-            if let Some((s, ts)) = step_near(&step, &time, Some(start + SECTION_A_PHASE * p)) {
-                let peak = (0..step.len())
-                    .filter(|&i| step[i] == s && section[i] == "A" && inside[i])
-                    .map(|i| u[i])
-                    .filter(|v| v.is_finite())
-                    .fold(f64::NEG_INFINITY, f64::max);
-                if peak.is_finite() {
-                    r.section_a = Some((peak, (ts - start) / p));
-                }
-            }
-        }
+    if let Some(p) = t_period {
+        r.section_a = section_a(&dir, p)?;
     }
     let ocols = [
         openings::OPENING,
@@ -335,6 +268,112 @@ fn run(
         .and_then(|l| l.lumen_volume);
     let has_any = !r.sites.is_empty() || r.inflow.is_some() || r.section_a.is_some();
     Ok(has_any.then_some(r))
+}
+
+/// A run's WSS sites over its last cycle, from `wss_history`: each site's cycle, the worst
+/// site's cycle-to-cycle difference, and how many periods the histories cover.
+pub struct SiteHistories {
+    pub sites: Vec<(&'static str, SiteCycle)>,
+    pub periodicity: Option<(f64, &'static str)>,
+    pub cycles: Option<f64>,
+}
+
+/// [`SiteHistories`] of the run in `dir` (None without its `wss_history` table); `period`
+/// None reads the whole history as its cycle.
+pub fn site_histories(
+    dir: &Path,
+    period: Option<f64>,
+) -> Result<Option<SiteHistories>, ReportError> {
+    let cols = [wss_history::SITE, wss_history::TIME, wss_history::WSS_AXIAL];
+    let Some(t) = Table::read(&dir.join(wss_history::PATH), &cols)? else {
+        return Ok(None);
+    };
+    let (site, time, wss) = (
+        t.str(wss_history::SITE)?,
+        t.f64(wss_history::TIME)?,
+        t.f64(wss_history::WSS_AXIAL)?,
+    );
+    let mut h = SiteHistories {
+        sites: Vec::new(),
+        periodicity: None,
+        cycles: None,
+    };
+    let end = time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let first = time.iter().copied().fold(f64::INFINITY, f64::min);
+    for s in CAROTID_SITES {
+        let mut points: Vec<(f64, f64)> = (0..site.len())
+            .filter(|&i| site[i] == s)
+            .map(|i| (time[i], wss[i]))
+            .collect();
+        if points.is_empty() {
+            continue;
+        }
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let start = period.map_or(f64::NEG_INFINITY, |p| end - p);
+        let last: Vec<(f64, f64)> = points
+            .iter()
+            .copied()
+            .filter(|p| p.0 >= start - 1e-12)
+            .collect();
+        if let Some(sc) = site_cycle(&last) {
+            h.sites.push((s, sc));
+        }
+        if let Some(d) = period.and_then(|p| cycle_difference(&points, p)) {
+            if h.periodicity.is_none_or(|(w, _)| d > w) {
+                h.periodicity = Some((d, s));
+            }
+        }
+    }
+    // The first sample is a step after the run's start: count that step in.
+    let second = time
+        .iter()
+        .copied()
+        .filter(|&t| t > first)
+        .fold(f64::INFINITY, f64::min);
+    let dt = if second.is_finite() {
+        second - first
+    } else {
+        0.0
+    };
+    h.cycles = period.map(|p| (end - first + dt) / p);
+    Ok(Some(h))
+}
+
+/// Section A's peak axial velocity in the last cycle of the run in `dir`, at the step nearest
+/// the phase [`SECTION_A_PHASE`], with the phase it was sampled at; None without the
+/// `profiles` table or a whole cycle.
+pub fn section_a(dir: &Path, period: f64) -> Result<Option<(f64, f64)>, ReportError> {
+    let pcols = [
+        profiles::SECTION,
+        profiles::STEP,
+        profiles::TIME,
+        profiles::AXIAL_VELOCITY,
+        profiles::INSIDE,
+    ];
+    let Some(t) = Table::read(&dir.join(profiles::PATH), &pcols)? else {
+        return Ok(None);
+    };
+    let (section, step, time, u, inside) = (
+        t.str(profiles::SECTION)?,
+        t.i64(profiles::STEP)?,
+        t.f64(profiles::TIME)?,
+        t.f64(profiles::AXIAL_VELOCITY)?,
+        t.flag(profiles::INSIDE)?,
+    );
+    let end = time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if end < period {
+        return Ok(None);
+    }
+    let start = end - period;
+    let Some((s, ts)) = step_near(&step, &time, Some(start + SECTION_A_PHASE * period)) else {
+        return Ok(None);
+    };
+    let peak = (0..step.len())
+        .filter(|&i| step[i] == s && section[i] == "A" && inside[i])
+        .map(|i| u[i])
+        .filter(|v| v.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    Ok(peak.is_finite().then_some((peak, (ts - start) / period)))
 }
 
 /// The table (a row per quantity, a column per run) and the sentences of one case.

@@ -2,6 +2,7 @@
 //! can be sent; each links to its SVG beside it in `figures/`), the case parameters, the
 //! validation tables and the run statistics.
 
+use crate::convergence;
 use crate::findings;
 use crate::format::{base64, escape, extremes, num, table, volume_text};
 use crate::study::{Contents, FigureOut, RunRow, Study, StudyCase, ValidationRow, WaveSpeedRow};
@@ -465,6 +466,7 @@ pub fn page(study: &Study, c: &Contents) -> Result<String, ReportError> {
     let mut s = String::new();
     heading(&mut s, study);
     findings::section(&mut s, &c.findings);
+    convergence::section(&mut s, study)?;
     figures(&mut s, c)?;
     left_out(&mut s, &c.missing);
     validation(&mut s, c)?;

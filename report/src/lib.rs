@@ -6,12 +6,14 @@
 //! input is missing is left out and the page says which file was missing, while a table that
 //! lacks a column is an error. Figures are drawn by [`plot`]; the page is [`html`].
 //!
-//! The modules import one way, from the page down: [`html`] (the page) uses [`findings`],
-//! which uses [`figures`]' choice of runs and steps; the figures use [`plot`] and [`surface`];
+//! The modules import one way, from the page down: [`html`] (the page) uses
+//! [`convergence`] (a convergence study's table) and [`findings`], which uses [`figures`]'
+//! choice of runs and steps; the figures use [`plot`] and [`surface`];
 //! all of them use the leaves: [`study`] (the study, the shared row types and site names),
 //! [`format`](mod@format) (the page's formatting helpers), [`table`] (reading the tables) and
 //! [`validation`].
 
+pub mod convergence;
 pub mod figures;
 pub mod findings;
 pub mod format;

@@ -21,6 +21,10 @@ pub struct MeshSettings {
     /// of the highest harmonic of `simulation`'s flow waveforms that carries 1% of the wall
     /// shear stress's peak (docs/mesh.md).
     pub stokes_layer: Option<StokesLayer>,
+    /// Every size above ÷ this factor and the elements per turn of curvature × it (default
+    /// 1): the levels of a mesh-convergence study, each the one before refined by the same
+    /// ratio (`convergence plan`).
+    pub refinement: Option<f64>,
 }
 
 /// `stokes_layer = { simulation = "womersley", elements = 2.5 }`.

@@ -81,6 +81,15 @@ fn mesh(m: &MeshSettings, geometry: &Geometry) -> Result<(), Fault> {
             in_range(name, v, 0.01, 2.0, "× the reference diameter")?;
         }
     }
+    if let Some(r) = m.refinement {
+        in_range(
+            "mesh.refinement",
+            r,
+            0.25,
+            8.0,
+            "(a factor on every size's inverse)",
+        )?;
+    }
     if geometry.tube.is_some() && (m.apex_size.is_some() || m.sinus_size.is_some()) {
         return Err(field(
             "mesh.apex_size",

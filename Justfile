@@ -103,10 +103,11 @@ test-mpi:
     cargo test --release --workspace --features tools/mpi --test distributed
     cargo build --release -p tools --bins
 
-# The fast tier (no gmsh, structured meshes): every crate's unit tests, the Poisson and
-# Navier–Stokes convergence orders, FGMRES against LU, frozen factors and a held mode.
+# The fast tier (no gmsh, structured meshes): every crate's unit tests but the solver's on the
+# gmsh tube (its `tube_tests` modules), the Poisson and Navier–Stokes convergence orders, FGMRES
+# against LU, frozen factors and a held mode.
 test-fast:
-    cargo test --release --workspace --lib
+    cargo test --release --workspace --lib -- --skip tube_tests
     cargo test --release -p fem --test poisson_mms
     cargo test --release -p solver --test navier_stokes_mms
 

@@ -12,7 +12,7 @@ mod common;
 use common::*;
 use pipeline::case::Case;
 use pipeline::vtu::Grid;
-use solver::run::{run_simulation, RunPaths};
+use solver::{run_simulation, RunPaths};
 use std::path::{Path, PathBuf};
 
 /// `mpirun -n RANKS solve CASE SIMULATION --out OUT EXTRA…`, which must succeed.

@@ -20,8 +20,7 @@ mod common;
 
 use common::*;
 use pipeline::vtu::Grid;
-use solver::output::{read_iteration_table, read_step_table, write_checkpoint};
-use solver::state::{State, StepRecord};
+use solver::{read_iteration_table, read_step_table, write_checkpoint, State, StepRecord};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Check that what README.md and docs/*.md name still exists (`just lint` runs it).
 
-- repository paths (`solver/tests/mesh_motion.rs`, `cases/carotid.toml`, `docs/analysis/`):
+- repository paths (`solver/tests/fsi_tube.rs`, `cases/carotid.toml`, `docs/analysis/`):
   a token whose first component is a top-level folder of the repository. Not checked:
   placeholders (`<case>`, `CASE`, `step_NNNNNN.vtu`, `*`), what git ignores, the stages'
   outputs (`extract/indices.vtu` is a simulation's `extract/` folder, not the crate's: a

@@ -12,7 +12,7 @@ fuzz_target!(|data: &[u8]| {
     };
     let path = Path::new("checkpoint_000001.bin");
     let (n_dofs, n_velocity) = (*n_dofs as usize, *n_velocity as usize);
-    match solver::output::parse_checkpoint(file, path, n_dofs, n_velocity, flexible & 1 == 1) {
+    match solver::parse_checkpoint(file, path, n_dofs, n_velocity, flexible & 1 == 1) {
         Err(m) => assert!(
             m.starts_with("checkpoint_000001.bin: ") && !m.contains(['\n', '\r']),
             "{m}"

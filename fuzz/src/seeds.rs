@@ -8,7 +8,7 @@
 use hemo_fuzz as _;
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use pipeline::vtu::Grid;
-use solver::state::State;
+use solver::State;
 use std::path::{Path, PathBuf};
 
 libfuzzer_sys::fuzz_target!(
@@ -164,7 +164,7 @@ fn seeds() -> bool {
     ];
     for (k, (sizes, state)) in states.iter().enumerate() {
         let p = std::env::temp_dir().join(format!("hemo-fuzz-ck-{}-{k}.bin", std::process::id()));
-        solver::output::write_checkpoint(&p, state).unwrap();
+        solver::write_checkpoint(&p, state).unwrap();
         let bytes = std::fs::read(&p).unwrap();
         std::fs::remove_file(&p).unwrap();
         write(

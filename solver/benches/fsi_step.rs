@@ -15,7 +15,7 @@
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::TaggedMesh;
 use pipeline::sidecar::Sidecar;
-use solver::run::{Run, RunPaths};
+use solver::{Run, RunPaths};
 use std::path::{Path, PathBuf};
 
 mod common;
@@ -62,8 +62,8 @@ fn bench(
     run.quiet = true;
     let summary = run.run(false).unwrap();
     let steps = &summary.steps;
-    let seconds = |r: &solver::state::StepRecord| r.assembly_seconds + r.solve_seconds;
-    let later = |f: &dyn Fn(&solver::state::StepRecord) -> f64| -> f64 {
+    let seconds = |r: &solver::StepRecord| r.assembly_seconds + r.solve_seconds;
+    let later = |f: &dyn Fn(&solver::StepRecord) -> f64| -> f64 {
         median(steps[1..].iter().map(f).collect())
     };
     let figures = Figures {

@@ -25,9 +25,7 @@ use linalg::{LinearSolver, LuFactor};
 use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
-use solver::fluid::{fluid_element, Fluid, History, Weights};
-use solver::strategy::pressure_operators;
-use solver::time::GeneralizedAlpha;
+use solver::{fluid_element, pressure_operators, Fluid, GeneralizedAlpha, History, Weights};
 use std::path::Path;
 use std::time::Instant;
 
@@ -75,7 +73,7 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
     };
     let (r, u_mean, dt) = (0.01, 0.1, 1e-3);
     let ga = GeneralizedAlpha::first_order(0.5);
-    let weights = Weights::generalized_alpha(&ga, dt, solver::fluid::Stabilisation::Upwind);
+    let weights = Weights::generalized_alpha(&ga, dt, pipeline::case::Stabilisation::Upwind);
     let poiseuille = |x: &[f64; 3]| 2.0 * u_mean * (1.0 - (x[1] * x[1] + x[2] * x[2]) / (r * r));
 
     let cells: Vec<usize> = (0..mesh.tets.len())

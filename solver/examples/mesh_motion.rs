@@ -7,10 +7,7 @@
 
 use pipeline::mesh::TaggedMesh;
 use pipeline::vtu::Grid;
-use solver::fluid::Fluid;
-use solver::motion::MeshMotion;
-use solver::system::FlowSystem;
-use solver::wall::Solid;
+use solver::{FlowSystem, Fluid, MeshMotion, Solid};
 use std::path::Path;
 
 fn main() {

@@ -25,7 +25,6 @@ use std::path::Path;
 
 /// One opening where the velocity is imposed.
 pub struct VelocityOpening {
-    pub name: String,
     pub faces: Vec<usize>,
     /// The opening's nodes off the lumen (the rim is no-slip) and their radial positions r/R.
     pub nodes: Vec<u32>,
@@ -46,7 +45,6 @@ pub struct VelocityOpening {
 
 /// One opening loaded by a pressure, as the traction −p n.
 pub struct PressureOpening {
-    pub name: String,
     pub faces: Vec<usize>,
     pub pressure: TimeSignal,
     /// The velocity's shape there when the case gives one (its flow signal is unused: the
@@ -61,20 +59,20 @@ pub struct PressureOpening {
 
 /// Every condition of a simulation on its mesh.
 pub struct Conditions {
-    pub velocity: Vec<VelocityOpening>,
-    pub pressure: Vec<PressureOpening>,
+    pub(crate) velocity: Vec<VelocityOpening>,
+    pub(crate) pressure: Vec<PressureOpening>,
     /// Lumen nodes held at rest (rigid wall).
     pub no_slip: Vec<u32>,
     /// The fluid vertex whose pressure is fixed at 0 when every opening is velocity-driven.
-    pub pressure_pin: Option<u32>,
+    pub(crate) pressure_pin: Option<u32>,
     /// Faces of the openings left traction-free.
-    pub traction_free: Vec<usize>,
+    pub(crate) traction_free: Vec<usize>,
     /// Flexible wall: the end rings' held velocity components (node, component), at rest,
     /// and which components of each opening's nodes the mesh motion holds.
-    pub end_rings: Vec<(u32, usize)>,
-    pub opening_held: Vec<(SurfaceTag, [bool; 3])>,
+    pub(crate) end_rings: Vec<(u32, usize)>,
+    pub(crate) opening_held: Vec<(SurfaceTag, [bool; 3])>,
     /// Flexible wall: the pressure on the wall's `outer` faces.
-    pub outer_pressure: Option<(Vec<usize>, f64)>,
+    pub(crate) outer_pressure: Option<(Vec<usize>, f64)>,
     rule: QuadratureRule,
 }
 
@@ -88,7 +86,7 @@ impl Conditions {
     /// Resolve a simulation's conditions on `mesh`, with the openings' geometry from the
     /// geometry sidecar and waveform files relative to `case_dir`. Errors are one line naming
     /// the case field or the file.
-    pub fn new(
+    pub(crate) fn new(
         case: &Case,
         sim_name: &str,
         sim: &Simulation,
@@ -159,7 +157,6 @@ impl Conditions {
                     None => TimeSignal::Constant(0.0),
                 };
                 conditions.pressure.push(PressureOpening {
-                    name: name.to_string(),
                     faces,
                     pressure,
                     profile,
@@ -244,7 +241,7 @@ impl Conditions {
     }
 
     /// Which components of the mesh's nodes on opening `tag` the mesh motion holds.
-    pub fn mesh_held(&self, tag: SurfaceTag) -> [bool; 3] {
+    pub(crate) fn mesh_held(&self, tag: SurfaceTag) -> [bool; 3] {
         self.opening_held
             .iter()
             .find(|(t, _)| *t == tag)
@@ -254,7 +251,7 @@ impl Conditions {
     /// The fluid vertices where the pressure level is set: those of the openings whose velocity
     /// is free under a traction, else one vertex of a profiled pressure opening (whose
     /// equation sets the level through it, [`crate::defective::HeldMode`]), else the pinned one.
-    pub fn pressure_level_vertices(&self, mesh: &TaggedMesh) -> Vec<u32> {
+    pub(crate) fn pressure_level_vertices(&self, mesh: &TaggedMesh) -> Vec<u32> {
         let mut fixed: Vec<u32> = self
             .free_traction_faces()
             .iter()
@@ -270,7 +267,7 @@ impl Conditions {
     }
 
     /// A vertex of the first profiled pressure opening, if there is one.
-    pub fn profiled_level_vertex(&self, mesh: &TaggedMesh) -> Option<u32> {
+    pub(crate) fn profiled_level_vertex(&self, mesh: &TaggedMesh) -> Option<u32> {
         self.pressure
             .iter()
             .find(|o| o.profile.is_some())
@@ -279,7 +276,7 @@ impl Conditions {
 
     /// The faces of the openings loaded by a traction whose velocity is free there:
     /// pressure-driven without a profile, and traction-free.
-    pub fn free_traction_faces(&self) -> Vec<usize> {
+    pub(crate) fn free_traction_faces(&self) -> Vec<usize> {
         self.pressure
             .iter()
             .filter(|o| o.profile.is_none())
@@ -312,7 +309,7 @@ impl Conditions {
 
     /// Every imposed nodal velocity at time `t`: the openings' profiles, then no-slip, which
     /// wins on the rims.
-    pub fn velocity_values(&self, mesh: &TaggedMesh, t: f64) -> Vec<(u32, Vector3<f64>)> {
+    pub(crate) fn velocity_values(&self, mesh: &TaggedMesh, t: f64) -> Vec<(u32, Vector3<f64>)> {
         let mut out = Vec::new();
         for o in &self.velocity {
             out.extend(o.nodes.iter().copied().zip(o.values(self, mesh, t)));
@@ -322,7 +319,7 @@ impl Conditions {
     }
 
     /// The Windkessels of the pressure openings, in their order.
-    pub fn windkessels(&self) -> impl Iterator<Item = (&PressureOpening, &Rcr)> {
+    pub(crate) fn windkessels(&self) -> impl Iterator<Item = (&PressureOpening, &Rcr)> {
         self.pressure
             .iter()
             .filter_map(|o| o.windkessel.as_ref().map(|w| (o, w)))
@@ -331,7 +328,12 @@ impl Conditions {
     /// Each pressure opening's load over the step to `t`: its signal at t, or for a
     /// Windkessel p₀ of eq. (29) from its capacitor's pressure and outflow at the step's start
     /// (`capacitors`, `outflows`: one per Windkessel, in order).
-    pub fn opening_pressures(&self, t: f64, capacitors: &[f64], outflows: &[f64]) -> Vec<f64> {
+    pub(crate) fn opening_pressures(
+        &self,
+        t: f64,
+        capacitors: &[f64],
+        outflows: &[f64],
+    ) -> Vec<f64> {
         let mut k = 0;
         self.pressure
             .iter()
@@ -349,7 +351,7 @@ impl Conditions {
     /// (one per pressure opening): rhs_(a,c) −= p ∫ N_a n_c dA.
     /// The wall's outer pressure, if any, is applied the same way on `outer` (its normal
     /// points out of the wall).
-    pub fn add_tractions(
+    pub(crate) fn add_tractions(
         &self,
         mesh: &TaggedMesh,
         dofs: &DofMap,
@@ -375,7 +377,7 @@ impl Conditions {
     /// N_d = ∫ φ_a n_c dA over `faces` (n outward) per velocity unknown d = (a, c), one entry
     /// per face node and quadrature point: the flux out of a nodal velocity x is Σ N_d x_d,
     /// and a pressure p loads the momentum rows with −p N.
-    pub fn normal_integrals(
+    pub(crate) fn normal_integrals(
         &self,
         mesh: &TaggedMesh,
         dofs: &DofMap,
@@ -455,7 +457,6 @@ impl VelocityOpening {
             _ => None,
         };
         let mut opening = VelocityOpening {
-            name: name.to_string(),
             faces,
             nodes,
             radii,

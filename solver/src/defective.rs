@@ -130,6 +130,7 @@ impl HeldModes {
     }
 
     /// Held modes built by hand (tests), for one process.
+    #[cfg(test)]
     pub fn from_modes(modes: Vec<HeldMode>) -> HeldModes {
         HeldModes { modes, sum: None }
     }
@@ -140,6 +141,7 @@ impl HeldModes {
 
     /// One rank's share of a distributed system: each mode's equation keeps the rows this
     /// rank owns (the others' rows are not assembled here), and `sum` adds the ranks' shares.
+    #[cfg(feature = "mpi")]
     pub fn distribute(&mut self, owned: &[bool], sum: fn(&mut [f64])) {
         for m in &mut self.modes {
             m.equation.retain(|&(d, _)| owned[d]);
@@ -347,7 +349,10 @@ impl HeldModes {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::cube;
     use linalg::DirectLu;
+    use nalgebra::Vector3;
+    use pipeline::case::Stabilisation;
 
     /// One held mode on a small non-symmetric system: after the correction of eq. (21) the
     /// free rows hold, the mode's equation holds with its series resistance, and the held
@@ -414,5 +419,112 @@ mod tests {
         assert!(equation.abs() < 1e-13, "the held equation {equation:e}");
         assert!(off_mode < 1e-13, "off the mode by {off_mode:e}");
         assert!(a.abs() > 0.1, "a trivial amplitude {a}");
+    }
+
+    /// A held mode (eq. 20–21) on the unit cube's steady Oseen system about rest
+    /// (`test_support::cube`, driven by its boundary): the velocity on a set of unknowns keeps
+    /// the shape m, its amplitude set by mᵀ(b − A x) = 0 over those rows. One correction from
+    /// the conditions (x₀ the boundary's velocity, 0 inside, as a step starts) gives x = a m on
+    /// the mode's unknowns, b − A x = 0 on every other free row and the mode's own equation
+    /// satisfied, each to round-off.
+    #[test]
+    fn held_mode_correction_satisfies_its_equation() {
+        let mesh = fem::cube::unit_cube(3);
+        let system = FlowSystem::new(&mesh, cube::FLUID, None);
+        let (dofs, pattern) = (&system.dofs, &system.pattern);
+        let imposed = cube::imposed(&system);
+        let (assembled, rhs) = cube::steady_system(
+            &system,
+            &imposed,
+            &vec![0.0; dofs.n_dofs()],
+            Stabilisation::Upwind,
+            false,
+        );
+        // The mode: the x-velocity of the interior nodes on the plane x = 0.5, shaped as the
+        // manufactured one (as an opening's profile: the x-momentum rows either side still set
+        // the pressure).
+        let boundary: std::collections::HashSet<u32> =
+            cube::boundary_nodes(&mesh).into_iter().collect();
+        let mut vector: Vec<(usize, f64)> = (0..mesh.points.len() as u32)
+            .filter(|n| !boundary.contains(n) && (mesh.points[*n as usize][0] - 0.5).abs() < 1e-9)
+            .filter_map(|n| {
+                dofs.velocity_dof(n, 0)
+                    .map(|d| (d, cube::u_exact(&Vector3::from(mesh.points[n as usize]))[0]))
+            })
+            .collect();
+        let norm = vector.iter().map(|(_, w)| w * w).sum::<f64>().sqrt();
+        vector.iter_mut().for_each(|(_, w)| *w /= norm);
+        let modes = HeldModes::from_modes(vec![HeldMode {
+            held: vector.iter().map(|&(d, _)| d).collect(),
+            equation: vector.clone(),
+            vector: vector.clone(),
+            projects: true,
+            resistance: 0.0,
+            flux: 0.0,
+        }]);
+        let mut x0 = vec![0.0; dofs.n_dofs()];
+        for &(d, v) in &imposed.values {
+            x0[d] = v;
+        }
+        let kept = modes.keep_rows(pattern, &assembled, &rhs, &x0);
+        // The system the linear solves see: the mode's unknowns held at their start.
+        let (mut values, mut b) = (assembled.clone(), rhs.clone());
+        let mut fixed: Vec<bool> = (0..dofs.n_dofs())
+            .map(|row| {
+                let (s, e) = (pattern.row_ptr[row], pattern.row_ptr[row + 1]);
+                (s..e).all(|k| {
+                    values[k]
+                        == if pattern.cols[k] as usize == row {
+                            1.0
+                        } else {
+                            0.0
+                        }
+                })
+            })
+            .collect();
+        for &(d, _) in &vector {
+            pattern.fix_row(&mut values, &mut b, d, 0.0);
+            fixed[d] = true;
+        }
+        let mut r = vec![0.0; dofs.n_dofs()];
+        pattern.mul(&values, &x0, &mut r);
+        for d in 0..r.len() {
+            r[d] = if fixed[d] { 0.0 } else { b[d] - r[d] };
+        }
+        let mut lu = DirectLu::default();
+        let mut dx = lu.solve(pattern, &values, &r).unwrap();
+        let (responses, _) = modes
+            .responses(pattern, &values, None, &fixed, &mut lu, 1e-12)
+            .unwrap();
+        let da = modes
+            .amplitude_update(pattern, &kept, None, &responses, &dx)
+            .unwrap();
+        HeldModes::add_responses(&responses, &da, &mut dx);
+        let x: Vec<f64> = x0.iter().zip(&dx).map(|(x, d)| x + d).collect();
+        // On the mode's unknowns, x is a multiple of its shape.
+        let a = modes.modes[0].amplitude(&x);
+        let off_shape = vector
+            .iter()
+            .map(|&(d, w)| (x[d] - a * w).abs())
+            .fold(0.0, f64::max);
+        // The assembled residual: zero on the free rows, orthogonal to the mode on its rows.
+        let mut ax = vec![0.0; dofs.n_dofs()];
+        pattern.mul(&assembled, &x, &mut ax);
+        let res: Vec<f64> = rhs.iter().zip(&ax).map(|(b, ax)| b - ax).collect();
+        let scale = rhs.iter().map(|b| b * b).sum::<f64>().sqrt();
+        let held: std::collections::HashSet<usize> = vector.iter().map(|&(d, _)| d).collect();
+        let free = (0..res.len())
+            .filter(|d| !fixed[*d] && !held.contains(d))
+            .map(|d| res[d].abs())
+            .fold(0.0, f64::max);
+        let equation: f64 = vector.iter().map(|&(d, w)| w * res[d]).sum();
+        println!("held mode: amplitude {a:.4e}, off-shape {off_shape:.1e}, free rows {free:.1e}, mode equation {equation:.1e} (‖b‖ {scale:.1e})");
+        assert!(a.abs() > 1e-6 * scale, "the mode moved: amplitude {a:e}");
+        assert!(off_shape <= 1e-12 * a.abs());
+        assert!(free <= 1e-10 * scale, "free rows {free:e}");
+        assert!(
+            equation.abs() <= 1e-10 * scale,
+            "mode equation {equation:e}"
+        );
     }
 }

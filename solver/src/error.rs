@@ -4,6 +4,7 @@
 use linalg::LinearError;
 use std::path::PathBuf;
 
+/// Why a run could not start, or stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum SolveError {
     /// A stage input is missing, malformed or not this run's (the mesh, the sidecar, a

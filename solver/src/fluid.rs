@@ -57,6 +57,7 @@ pub struct Weights {
 }
 
 impl Weights {
+    /// A steady solve's: no mass term, convection and viscosity on the new velocity alone.
     pub const STEADY: Weights = Weights {
         mass: 0.0,
         history: 0.0,
@@ -68,7 +69,7 @@ impl Weights {
 
     /// The fluid's weights of `step`: eq. (12) for a generalized-α step, the steady ones
     /// otherwise.
-    pub fn of(step: &crate::time::TimeStep) -> Self {
+    pub(crate) fn of(step: &crate::time::TimeStep) -> Self {
         match &step.integrator {
             Some(i) => Weights::generalized_alpha(&i.fluid, i.dt, step.stabilisation),
             None => Weights {
@@ -103,6 +104,7 @@ pub struct History {
 }
 
 impl History {
+    /// At rest: the last step of a steady solve.
     pub const ZERO: History = History {
         velocity: [Vector3::new(0.0, 0.0, 0.0); 10],
         acceleration: [Vector3::new(0.0, 0.0, 0.0); 10],
@@ -129,6 +131,8 @@ pub fn mean_speed(
 }
 
 /// Streamline-upwind parameter τ = α h_e/(2|β|_e) of eq. (5) for one element.
+// The reference weak form's (weak_form.rs); the kernel takes τ with its derivatives.
+#[cfg(test)]
 pub fn upwind_tau(fluid: &Fluid, volume: f64, mean_speed: f64) -> f64 {
     upwind_tau_derivatives(fluid, volume, mean_speed).0
 }

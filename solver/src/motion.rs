@@ -184,6 +184,7 @@ impl MeshMotion {
         self.dofs.n_velocity()
     }
 
+    /// Whether the extension has no unknowns (a mesh without fluid).
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -220,3 +221,8 @@ impl MeshMotion {
         self.lu.solve(&b)
     }
 }
+
+// The extension and the moving mesh's assembly on the coarse tube: gmsh meshes it, so
+// `just test-fast` skips the `tube_tests` modules.
+#[cfg(test)]
+mod tube_tests;

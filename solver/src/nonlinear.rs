@@ -65,7 +65,7 @@ pub struct Diverged {
 }
 
 /// The residual at an iterate and Newton's product there with a direction
-/// ([`Nonlinear::linearisation`]).
+/// ([`Run::linearisation`](crate::Run::linearisation)).
 pub struct Linearisation {
     pub iterate: Vec<f64>,
     pub residual: Vec<f64>,

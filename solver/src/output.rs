@@ -155,7 +155,7 @@ pub fn iteration_table(rows: &[IterationRecord]) -> DataFrame {
     .expect("columns of equal length")
 }
 
-/// Read back a residual history written by [`iteration_table`].
+/// Read back a residual history a run wrote (`iterations.parquet`).
 pub fn read_iteration_table(path: &Path) -> Result<Vec<IterationRecord>, String> {
     let df = pipeline::table::read_parquet(path)?;
     let bad = |e: PolarsError| format!("{}: not a residual history: {e}", path.display());
@@ -201,7 +201,7 @@ fn reals(
     pipeline::table::reals(df, name).map_err(bad)
 }
 
-/// Read back a step log written by [`step_table`].
+/// Read back a step log a run wrote (`log.parquet`).
 pub fn read_step_table(path: &Path) -> Result<Vec<StepRecord>, String> {
     let df = pipeline::table::read_parquet(path)?;
     let bad = |e: PolarsError| format!("{}: not a solver log: {e}", path.display());

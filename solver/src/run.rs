@@ -49,7 +49,8 @@ struct Cycles {
     max_cycles: usize,
 }
 
-/// What a finished run reports.
+/// What a finished run reports: its last state, the log's rows of the steps it took, its
+/// unknowns and its wall-clock seconds.
 pub struct Summary {
     pub state: State,
     pub steps: Vec<StepRecord>,
@@ -57,9 +58,13 @@ pub struct Summary {
     pub seconds: f64,
 }
 
+/// One simulation of a case on a mesh already read, set up once ([`Run::new`]) and run to its
+/// end or on through its cycles: the discretisation, the conditions on the mesh, the nonlinear
+/// and linear solvers with what they keep from step to step, and what it records.
 pub struct Run<'m> {
     pub(crate) sim: Simulation,
     pub system: FlowSystem<'m>,
+    /// The simulation's conditions resolved on the mesh.
     pub conditions: Conditions,
     pub(crate) nonlinear: Nonlinear,
     recorder: Recorder,
@@ -73,6 +78,7 @@ pub struct Run<'m> {
     engine: Option<String>,
     /// Faces of every opening, inlet first.
     openings: Vec<(String, Vec<usize>)>,
+    /// No console lines (a rank other than 0 is quiet whatever this says).
     pub quiet: bool,
     /// The state at t = 0 of a fresh run (default: at rest).
     pub initial: Option<State>,
@@ -316,8 +322,9 @@ impl<'m> Run<'m> {
     }
 
     /// The residual of the step after `old` at the iterate `x` (its conditions imposed on it
-    /// first) and Newton's product with `direction`, for checking Newton's matrix against
-    /// differences of the residual ([`Nonlinear::linearisation`]).
+    /// first) and Newton's product with `direction` (eq. 27 with a moving wall, eq. 23
+    /// without), for checking Newton's matrix against differences of the residual; the held
+    /// modes' equations are left out.
     pub fn linearisation(
         &mut self,
         old: &State,

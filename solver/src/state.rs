@@ -44,7 +44,7 @@ impl State {
     /// The state after `step` converged to `solution` with the mesh at `displacement` and the
     /// capacitors at `windkessel`: each side's acceleration by eq. (10) with its own γ, from
     /// the same velocity. A steady step keeps the accelerations.
-    pub fn advance(
+    pub(crate) fn advance(
         self,
         step: &TimeStep,
         solution: Vec<f64>,

@@ -457,6 +457,8 @@ pub fn pressure_operators(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::cube;
+    use pipeline::case::Stabilisation;
 
     /// The rule of `choose`, case by case: what the case names runs unless a wall, the size or
     /// the ranks say otherwise, and every change says why.
@@ -489,5 +491,41 @@ mod tests {
                 "{named:?} → {chosen:?}: {why:?}"
             );
         }
+    }
+
+    /// The relative 2-norm difference of two vectors.
+    fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
+        let diff: f64 = a.iter().zip(b).map(|(a, b)| (a - b).powi(2)).sum();
+        (diff / b.iter().map(|b| b * b).sum::<f64>()).sqrt()
+    }
+
+    /// Frozen factors: FGMRES on the LU factors of one Oseen matrix solves another (linearised
+    /// about a different velocity) to the LU solution of that one, in more than one iteration (the
+    /// factors are an earlier matrix's); renewed, they are the new matrix's and take one. On the
+    /// unit cube's steady problem (`test_support::cube`), with streamline upwind.
+    #[test]
+    fn frozen_factors_precondition_a_later_matrix() {
+        let mesh = fem::cube::unit_cube(3);
+        let system = FlowSystem::new(&mesh, cube::FLUID, None);
+        let imposed = cube::imposed(&system);
+        let pattern = &system.pattern;
+        let mut xk = cube::interpolate(&system, cube::u_exact);
+        let (first, rhs) =
+            cube::steady_system(&system, &imposed, &xk, Stabilisation::Upwind, false);
+        xk.iter_mut().for_each(|x| *x *= 1.5);
+        let (later, _) = cube::steady_system(&system, &imposed, &xk, Stabilisation::Upwind, false);
+        let exact = DirectLu::default().solve(pattern, &later, &rhs).unwrap();
+        let mut frozen = FrozenFactors::default();
+        frozen.set_tolerance(1e-12);
+        frozen.solve(pattern, &first, &rhs).unwrap();
+        let x = frozen.solve(pattern, &later, &rhs).unwrap();
+        let stale = frozen.iterations();
+        frozen.renew(0.0);
+        let y = frozen.solve(pattern, &later, &rhs).unwrap();
+        let fresh = frozen.iterations();
+        println!("frozen factors: {stale} iterations on a later matrix, {fresh} renewed");
+        assert!(relative_difference(&x, &exact) <= 1e-8);
+        assert!(relative_difference(&y, &exact) <= 1e-8);
+        assert!(stale > 1 && fresh == 1, "{stale} then {fresh} iterations");
     }
 }

@@ -23,31 +23,36 @@ use fem::sparsity::SparsityPattern;
 use nalgebra::Vector3;
 use pipeline::mesh::{Region, TaggedMesh};
 
+/// A run's discretisation of `mesh`: the DOF map and sparsity pattern of its fluid (and of a
+/// flexible wall), built once, and the element colouring its assembly uses; the fluid's volume
+/// and the mesh's Jacobian check where a displacement puts it.
 pub struct FlowSystem<'m> {
+    /// The tagged mesh (reference positions).
     pub mesh: &'m TaggedMesh,
+    /// P2 velocity on the solved regions' nodes, then P1 pressure on the fluid's vertices.
     pub dofs: DofMap,
     pub fluid: Fluid,
     /// The wall's material when the wall is flexible.
     pub solid: Option<Solid>,
     /// The tetrahedra that carry velocity (the fluid's, then the wall's): mesh indices, nodes,
     /// regions.
-    pub cells: Vec<usize>,
-    pub tets: Vec<[u32; 10]>,
-    pub regions: Vec<Region>,
+    pub(crate) cells: Vec<usize>,
+    pub(crate) tets: Vec<[u32; 10]>,
+    pub(crate) regions: Vec<Region>,
     /// Which velocity nodes belong to a fluid element, and which to a wall element (the
     /// lumen's belong to both).
-    pub fluid_node: Vec<bool>,
+    pub(crate) fluid_node: Vec<bool>,
     pub wall_node: Vec<bool>,
     pub pattern: SparsityPattern,
     assembler: Assembler,
     scatter: Scatter,
     /// The quadrature's reference values (degree 5).
-    pub reference: ReferenceValues,
+    pub(crate) reference: ReferenceValues,
     /// The tissue support's S_ij = k_s ∫ N_i N_j dA over each wall cell's `outer` faces (by
     /// position in `cells`; empty without a support).
     support: std::collections::HashMap<usize, Box<[[f64; 10]; 10]>>,
     /// This rank's share when the solve is distributed (None: the whole system).
-    pub distribution: Option<Distribution>,
+    pub(crate) distribution: Option<Distribution>,
 }
 
 /// One rank's share of a distributed system: the rows it assembles and owns, and the sum over
@@ -65,6 +70,23 @@ pub struct Imposed {
     pub values: Vec<(usize, f64)>,
     /// Which rows are imposed.
     pub fixed: Vec<bool>,
+}
+
+#[cfg(test)]
+impl Imposed {
+    /// The imposed values `values` on `n_dofs` unknowns, with no tractions (a mesh without
+    /// openings).
+    pub(crate) fn values(values: Vec<(usize, f64)>, n_dofs: usize) -> Imposed {
+        let mut fixed = vec![false; n_dofs];
+        for &(d, _) in &values {
+            fixed[d] = true;
+        }
+        Imposed {
+            traction: Vec::new(),
+            values,
+            fixed,
+        }
+    }
 }
 
 /// What one step's assembly needs besides the iterate: the last step's state and the time
@@ -140,16 +162,13 @@ impl<'m> FlowSystem<'m> {
 
     /// Assemble only the rows where `owned` is true, their elements and the layer that
     /// borders them ([`Scatter::restrict`]); `sum` adds up the ranks' partial sums.
-    pub fn distribute(&mut self, owned: Vec<bool>, sum: fn(&mut [f64])) {
+    #[cfg(feature = "mpi")]
+    pub(crate) fn distribute(&mut self, owned: Vec<bool>, sum: fn(&mut [f64])) {
         self.scatter.restrict(&owned);
         self.distribution = Some(Distribution { owned, sum });
     }
 
-    /// The elements one assembly computes (the parts' and ranks' borders counted twice).
-    pub fn computed_elements(&self) -> usize {
-        self.scatter.computed()
-    }
-
+    /// The unknowns: velocities, then pressures.
     pub fn n_dofs(&self) -> usize {
         self.dofs.n_dofs()
     }
@@ -168,7 +187,7 @@ impl<'m> FlowSystem<'m> {
 
     /// The nodes of element `e` where the mesh is: reference positions plus `displacement`
     /// (per velocity unknown; empty: the reference).
-    pub fn element_nodes(&self, e: usize, displacement: &[f64]) -> [[f64; 3]; 10] {
+    pub(crate) fn element_nodes(&self, e: usize, displacement: &[f64]) -> [[f64; 3]; 10] {
         let mut x = self.mesh.tet_nodes(self.cells[e]);
         if !displacement.is_empty() {
             let d = self.nodal(displacement, &self.tets[e]);
@@ -216,7 +235,7 @@ impl<'m> FlowSystem<'m> {
     /// β = v_k − v_m on the moving mesh, or with `newton` Newton's matrix at a fixed mesh (the
     /// mesh's part is [`FlowSystem::assemble_shape`]). Wall elements: eq. (13) on the reference
     /// configuration.
-    pub fn assemble(
+    pub(crate) fn assemble(
         &self,
         iterate: &[f64],
         step: &StepData,
@@ -296,7 +315,13 @@ impl<'m> FlowSystem<'m> {
     /// displacement), at the iterate `x` (velocity and pressure) where `step` puts the mesh;
     /// `inverse_dt` is v_m's 1/Δt (17). The wall's rows are zero: its elements stay on the
     /// reference configuration.
-    pub fn assemble_shape(&self, x: &[f64], step: &StepData, inverse_dt: f64, values: &mut [f64]) {
+    pub(crate) fn assemble_shape(
+        &self,
+        x: &[f64],
+        step: &StepData,
+        inverse_dt: f64,
+        values: &mut [f64],
+    ) {
         let nv = self.dofs.n_velocity();
         let mut scratch = vec![0.0; x.len()];
         self.assembler.assemble_with(
@@ -384,7 +409,7 @@ impl<'m> FlowSystem<'m> {
     /// tractions as loads (the pressure openings' from `pressures`, one each), the imposed velocities, the wall's held end rings and the pinned
     /// pressure as values (in order: no-slip wins on the rims). Computed once per step;
     /// [`FlowSystem::add_loads`] and [`FlowSystem::fix_rows`] apply it after each assembly.
-    pub fn imposed(&self, conditions: &Conditions, t: f64, pressures: &[f64]) -> Imposed {
+    pub(crate) fn imposed(&self, conditions: &Conditions, t: f64, pressures: &[f64]) -> Imposed {
         let mut load = vec![0.0; self.n_dofs()];
         conditions.add_tractions(self.mesh, &self.dofs, pressures, &mut load);
         let traction = load
@@ -417,14 +442,14 @@ impl<'m> FlowSystem<'m> {
     }
 
     /// Add the tractions of `imposed` to the right-hand side.
-    pub fn add_loads(&self, imposed: &Imposed, rhs: &mut [f64]) {
+    pub(crate) fn add_loads(&self, imposed: &Imposed, rhs: &mut [f64]) {
         for &(d, l) in &imposed.traction {
             rhs[d] += l;
         }
     }
 
     /// Replace the imposed rows by identity rows with the imposed values on the right.
-    pub fn fix_rows(&self, imposed: &Imposed, values: &mut [f64], rhs: &mut [f64]) {
+    pub(crate) fn fix_rows(&self, imposed: &Imposed, values: &mut [f64], rhs: &mut [f64]) {
         for &(d, v) in &imposed.values {
             self.pattern.fix_row(values, rhs, d, v);
         }

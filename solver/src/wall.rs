@@ -247,6 +247,11 @@ pub fn support_matrices(
     out
 }
 
+// The wall alone through the system's assembly on the coarse tube (Lamé, free vibration):
+// gmsh meshes it, so `just test-fast` skips the `tube_tests` modules.
+#[cfg(test)]
+mod tube_tests;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,7 +1,7 @@
 //! `parse_checkpoint` on bytes that are not a checkpoint of the run: one-line errors naming the
 //! file, and nothing allocated for counts the bytes cannot hold.
 
-use solver::output::parse_checkpoint;
+use solver::parse_checkpoint;
 use std::path::Path;
 
 /// A checkpoint's header and first count, as `write_checkpoint` lays them out.

@@ -45,13 +45,13 @@ fn poiseuille_wall_shear_stress_through_the_extraction() {
          boundary.inlet = {{ {flow} }}\nboundary.outlet = {{ {flow} }}\n"
     ));
     let (case, dir, _, _) = build_tube("extract-poiseuille", &text);
-    let run_paths = solver::run::RunPaths {
+    let run_paths = solver::RunPaths {
         case_file_dir: dir.clone(),
         geometry_dir: dir.clone(),
         mesh_dir: dir.join("coarse"),
         out_dir: dir.join("coarse").join("poiseuille"),
     };
-    solver::run::run_simulation(&case, "poiseuille", &run_paths, false, true, &mut |_| {
+    solver::run_simulation(&case, "poiseuille", &run_paths, false, true, &mut |_| {
         Ok(true)
     })
     .unwrap();

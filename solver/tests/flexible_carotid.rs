@@ -19,8 +19,7 @@ use pipeline::case::{Case, Profile};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use pipeline::sidecar::Sidecar;
 use pipeline::signal::TimeSignal;
-use solver::run::{Run, RunPaths};
-use solver::state::State;
+use solver::{Run, RunPaths, State};
 
 const SIMULATION: &str = "pulsatile-windkessel";
 const STEPS: usize = 4;

@@ -8,7 +8,7 @@
 mod common;
 
 use common::{build_tube, coarse_paths};
-use solver::run::{Run, Summary};
+use solver::{Run, Summary};
 
 fn tube(linear: &str) -> String {
     format!(

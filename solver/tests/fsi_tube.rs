@@ -16,8 +16,7 @@ use analytic::tube_wave;
 use analytic::wave_speed::{self, Axial};
 use common::{build_tube, coarse_paths};
 use pipeline::mesh::SurfaceTag;
-use solver::run::Run;
-use solver::state::State;
+use solver::{Run, State};
 
 const P_STEP: f64 = 1333.2;
 

@@ -13,9 +13,9 @@ use fem::quadrature::QuadratureRule;
 use fem::sparsity::SparsityPattern;
 use linalg::{DirectLu, LinearSolver};
 use nalgebra::{Matrix3, Vector3};
+use pipeline::case::Stabilisation;
 use pipeline::mesh::Region;
-use solver::fluid::{fluid_element, Fluid, History, Stabilisation, Weights};
-use solver::supg::add_supg;
+use solver::{add_supg, fluid_element, Fluid, History, Weights};
 use std::f64::consts::PI;
 
 const FLUID: Fluid = Fluid {
@@ -430,146 +430,5 @@ fn iterative_and_direct_solves_agree() {
         diff <= 1e-8 * size,
         "relative difference {:.2e}",
         diff / size
-    );
-}
-
-/// The relative 2-norm difference of two vectors.
-fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
-    let diff: f64 = a.iter().zip(b).map(|(a, b)| (a - b).powi(2)).sum();
-    (diff / b.iter().map(|b| b * b).sum::<f64>()).sqrt()
-}
-
-/// Frozen factors: FGMRES on the LU factors of one Oseen matrix solves another (linearised
-/// about a different velocity) to the LU solution of that one, in more than one iteration (the
-/// factors are an earlier matrix's); renewed, they are the new matrix's and take one.
-#[test]
-fn frozen_factors_precondition_a_later_matrix() {
-    use solver::strategy::FrozenFactors;
-    let problem = Problem::new(3);
-    let dofs = &problem.dofs;
-    let mut xk = vec![0.0; dofs.n_dofs()];
-    for n in 0..problem.mesh.points.len() as u32 {
-        let u = u_exact(&Vector3::from(problem.mesh.points[n as usize]));
-        for c in 0..3 {
-            xk[dofs.velocity_dof(n, c).unwrap()] = u[c];
-        }
-    }
-    let (first, rhs) = problem.system(&xk, Stabilisation::Upwind);
-    xk.iter_mut().for_each(|x| *x *= 1.5);
-    let (later, _) = problem.system(&xk, Stabilisation::Upwind);
-    let exact = DirectLu::default()
-        .solve(&problem.pattern, &later, &rhs)
-        .unwrap();
-    let mut frozen = FrozenFactors::default();
-    frozen.set_tolerance(1e-12);
-    frozen.solve(&problem.pattern, &first, &rhs).unwrap();
-    let x = frozen.solve(&problem.pattern, &later, &rhs).unwrap();
-    let stale = frozen.iterations();
-    frozen.renew(0.0);
-    let y = frozen.solve(&problem.pattern, &later, &rhs).unwrap();
-    let fresh = frozen.iterations();
-    println!("frozen factors: {stale} iterations on a later matrix, {fresh} renewed");
-    assert!(relative_difference(&x, &exact) <= 1e-8);
-    assert!(relative_difference(&y, &exact) <= 1e-8);
-    assert!(stale > 1 && fresh == 1, "{stale} then {fresh} iterations");
-}
-
-/// A held mode (eq. 20–21): the velocity on a set of unknowns keeps the shape m, its amplitude
-/// set by mᵀ(b − A x) = 0 over those rows. One correction from x = 0 on the Oseen system gives
-/// x = a m on the mode's unknowns, b − A x = 0 on every other free row and the mode's own
-/// equation satisfied, each to round-off.
-#[test]
-fn held_mode_correction_satisfies_its_equation() {
-    use solver::defective::{HeldMode, HeldModes};
-    let problem = Problem::new(3);
-    let dofs = &problem.dofs;
-    let pattern = &problem.pattern;
-    let (assembled, rhs) = problem.system(&vec![0.0; dofs.n_dofs()], Stabilisation::Upwind);
-    // The mode: the x-velocity of the interior nodes on the plane x = 0.5, shaped as the exact
-    // one (as an opening's profile: the x-momentum rows either side still set the pressure).
-    let boundary: std::collections::HashSet<u32> = problem.boundary.iter().copied().collect();
-    let mut vector: Vec<(usize, f64)> = (0..problem.mesh.points.len() as u32)
-        .filter(|n| {
-            !boundary.contains(n) && (problem.mesh.points[*n as usize][0] - 0.5).abs() < 1e-9
-        })
-        .filter_map(|n| {
-            dofs.velocity_dof(n, 0).map(|d| {
-                (
-                    d,
-                    u_exact(&Vector3::from(problem.mesh.points[n as usize]))[0],
-                )
-            })
-        })
-        .collect();
-    let norm = vector.iter().map(|(_, w)| w * w).sum::<f64>().sqrt();
-    vector.iter_mut().for_each(|(_, w)| *w /= norm);
-    let modes = HeldModes::from_modes(vec![HeldMode {
-        held: vector.iter().map(|&(d, _)| d).collect(),
-        equation: vector.clone(),
-        vector: vector.clone(),
-        projects: true,
-        resistance: 0.0,
-        flux: 0.0,
-    }]);
-    let x0 = vec![0.0; dofs.n_dofs()];
-    let kept = modes.keep_rows(pattern, &assembled, &rhs, &x0);
-    // The system the linear solves see: the mode's unknowns held at their start.
-    let (mut values, mut b) = (assembled.clone(), rhs.clone());
-    let mut fixed: Vec<bool> = (0..dofs.n_dofs())
-        .map(|row| {
-            let (s, e) = (pattern.row_ptr[row], pattern.row_ptr[row + 1]);
-            (s..e).all(|k| {
-                values[k]
-                    == if pattern.cols[k] as usize == row {
-                        1.0
-                    } else {
-                        0.0
-                    }
-            })
-        })
-        .collect();
-    for &(d, _) in &vector {
-        pattern.fix_row(&mut values, &mut b, d, 0.0);
-        fixed[d] = true;
-    }
-    let mut r = vec![0.0; dofs.n_dofs()];
-    pattern.mul(&values, &x0, &mut r);
-    for d in 0..r.len() {
-        r[d] = if fixed[d] { 0.0 } else { b[d] - r[d] };
-    }
-    let mut lu = DirectLu::default();
-    let mut dx = lu.solve(pattern, &values, &r).unwrap();
-    let (responses, _) = modes
-        .responses(pattern, &values, None, &fixed, &mut lu, 1e-12)
-        .unwrap();
-    let da = modes
-        .amplitude_update(pattern, &kept, None, &responses, &dx)
-        .unwrap();
-    HeldModes::add_responses(&responses, &da, &mut dx);
-    let x = dx;
-    // On the mode's unknowns, x is a multiple of its shape.
-    let a = modes.modes[0].amplitude(&x);
-    let off_shape = vector
-        .iter()
-        .map(|&(d, w)| (x[d] - a * w).abs())
-        .fold(0.0, f64::max);
-    // The assembled residual: zero on the free rows, orthogonal to the mode on its rows.
-    let mut ax = vec![0.0; dofs.n_dofs()];
-    pattern.mul(&assembled, &x, &mut ax);
-    let res: Vec<f64> = rhs.iter().zip(&ax).map(|(b, ax)| b - ax).collect();
-    let scale = rhs.iter().map(|b| b * b).sum::<f64>().sqrt();
-    let held: std::collections::HashSet<usize> = vector.iter().map(|&(d, _)| d).collect();
-    let free = (0..res.len())
-        .filter(|d| !fixed[*d] && !held.contains(d))
-        .map(|d| res[d].abs())
-        .fold(0.0, f64::max);
-    let equation: f64 = vector.iter().map(|&(d, w)| w * res[d]).sum();
-    println!("held mode: amplitude {a:.4e}, off-shape {off_shape:.1e}, free rows {free:.1e}, mode equation {equation:.1e} (‖b‖ {scale:.1e})");
-    assert!(a.abs() > 1e-6 * scale, "the mode moved: amplitude {a:e}");
-    assert!(off_shape <= 1e-12 * a.abs());
-    assert!(free <= 1e-10 * scale, "free rows {free:e}");
-    assert!(
-        equation.abs() <= 1e-10 * scale,
-        "mode equation {equation:e}"
     );
 }

@@ -5,8 +5,7 @@
 mod common;
 
 use common::{build_tube, coarse_paths};
-use solver::run::Run;
-use solver::state::State;
+use solver::{Run, State};
 
 #[test]
 fn newton_matrix_is_the_derivative_of_the_moving_mesh_residual() {

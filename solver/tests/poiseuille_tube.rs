@@ -16,7 +16,7 @@ use linalg::{DirectLu, LinearSolver};
 use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
-use solver::fluid::{fluid_element, Fluid, History, Weights};
+use solver::{fluid_element, Fluid, History, Weights};
 use std::path::Path;
 
 #[test]

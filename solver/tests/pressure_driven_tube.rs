@@ -11,7 +11,7 @@ mod common;
 use common::{build_tube, coarse_paths, evaluate_at};
 use fem::dofmap::DofMap;
 use pipeline::mesh::Region;
-use solver::run::run_simulation;
+use solver::run_simulation;
 
 const CASE: &str = "[geometry.tube]\ndiameter = 0.02\nlength = 0.04\nwall_thickness = 0.002\n\
      [fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\

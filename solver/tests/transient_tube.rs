@@ -12,8 +12,7 @@ mod common;
 
 use common::{build_tube, coarse_paths};
 use pipeline::case::Case;
-use solver::output::{read_checkpoint, read_step_table};
-use solver::run::run_simulation;
+use solver::{read_checkpoint, read_step_table, run_simulation};
 
 const STEPS: usize = 6;
 
@@ -241,7 +240,7 @@ fn a_periodic_run_goes_on_a_cycle_at_a_time_until_its_check_says_periodic() {
         let _ = std::fs::remove_dir_all(dir.join("coarse").join(sub));
     }
     let mut asked = Vec::new();
-    let mut second_yes = |s: &solver::state::State| {
+    let mut second_yes = |s: &solver::State| {
         asked.push(s.step);
         Ok(asked.len() == 2)
     };
@@ -258,7 +257,7 @@ fn a_periodic_run_goes_on_a_cycle_at_a_time_until_its_check_says_periodic() {
     assert_eq!(yes.state.step, 12);
 
     let mut asked = Vec::new();
-    let mut never = |s: &solver::state::State| {
+    let mut never = |s: &solver::State| {
         asked.push(s.step);
         Ok(false)
     };
@@ -278,7 +277,7 @@ fn a_periodic_run_goes_on_a_cycle_at_a_time_until_its_check_says_periodic() {
 
     // Resumed from its last checkpoint (step 15, past `end`): it finishes cycle 4 and asks.
     let mut asked = Vec::new();
-    let mut never = |s: &solver::state::State| {
+    let mut never = |s: &solver::State| {
         asked.push(s.step);
         Ok(false)
     };

@@ -15,7 +15,7 @@ use common::{build_tube, coarse_paths};
 use extract::openings::opening_flow;
 use nalgebra::Vector3;
 use pipeline::mesh::SurfaceTag;
-use solver::run::Run;
+use solver::Run;
 use std::f64::consts::PI;
 
 const RADIUS: f64 = 0.01;

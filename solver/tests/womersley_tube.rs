@@ -27,8 +27,7 @@ use common::{coarse_paths, evaluate_at, mesh_case, parse_case, repo, validation_
 use pipeline::case::Case;
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
 use pipeline::signal::TimeSignal;
-use solver::run::Run;
-use solver::state::State;
+use solver::{Run, State};
 use std::f64::consts::PI;
 use std::fmt::Write;
 use std::path::PathBuf;

@@ -16,10 +16,7 @@ mod common;
 use common::*;
 use pipeline::case::Case;
 use pipeline::mesh::TaggedMesh;
-use solver::distributed::Layout;
-use solver::fluid::Fluid;
-use solver::system::FlowSystem;
-use solver::wall::Solid;
+use solver::{FlowSystem, Fluid, Layout, Solid};
 use std::path::Path;
 
 struct Figures {

@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::{Region, TaggedMesh};
 use pipeline::sidecar::Sidecar;
-use solver::run::RunPaths;
+use solver::RunPaths;
 use std::path::{Path, PathBuf};
 
 /// Geometry and coarse mesh of the tube case `text`, in `target/test-out/<name>`.

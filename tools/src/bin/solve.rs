@@ -15,7 +15,7 @@ use extract::periodicity::{write_cycles, SiteWatch};
 use pipeline::case::{Case, Start};
 use pipeline::stamp::Inputs;
 use pipeline::tables;
-use solver::run::{run_simulation, RunPaths};
+use solver::{run_simulation, RunPaths};
 use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
@@ -154,7 +154,7 @@ fn solve_inputs(case_file: &Path, case: &Case, name: &str, paths: &RunPaths) -> 
         if let Some(sim) = case.simulation.get(name) {
             // The checkpoint it starts from: rerun when that run changes it.
             if let Start::From(from) = &sim.start {
-                let file = solver::start::start_checkpoint(case, from, &paths.mesh_dir);
+                let file = solver::start_checkpoint(case, from, &paths.mesh_dir);
                 // A missing one is the run's error to report, with what to run first.
                 if file.exists() {
                     i = i.file(&file)?;

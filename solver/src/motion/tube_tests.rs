@@ -6,23 +6,22 @@
 //!   conservation law on element volumes is enforced (docs/method.md);
 //! - Galilean invariance: a non-uniform flow on a mesh translating at velocity c, the flow
 //!   carried with it (v + c), has the residual of the same flow on the mesh at rest, with the
-//!   mesh velocity the solver's own (eq. 17, `motion::mesh_velocity`); a mesh velocity 1% off
+//!   mesh velocity the solver's own (eq. 17, [`mesh_velocity`]); a mesh velocity 1% off
 //!   changes that residual by far more than the tolerance, which the test also checks;
 //! - the extension (method.md eq. 16) keeps the openings planar when their normal component is
 //!   held, gives the lumen the wall's displacement, and carries a rigid translation of the wall
 //!   through the fluid exactly.
 
-mod common;
-
-use common::build_tube;
+use super::{mesh_velocity, MeshMotion};
+use crate::fluid::{Fluid, Weights};
+use crate::state::State;
+use crate::system::{FlowSystem, StepData};
+use crate::test_support::build_tube;
+use crate::time::Integrator;
+use crate::wall::WallWeights;
 use nalgebra::{Rotation3, Vector3};
+use pipeline::case::Stabilisation;
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
-use solver::fluid::{Fluid, Weights};
-use solver::motion::MeshMotion;
-use solver::state::State;
-use solver::system::{FlowSystem, StepData};
-use solver::time::Integrator;
-use solver::wall::WallWeights;
 
 const CASE: &str = "[geometry.tube]\ndiameter = 0.02\nlength = 0.03\nwall_thickness = 0.002\n\
     [fluid]\ndensity = 1000.0\nviscosity = 4e-3\n";
@@ -43,7 +42,7 @@ fn residual(system: &FlowSystem, x: &[f64], old: &State, d: &[f64], w: &[f64]) -
     let i = Integrator::new(DT, 0.5);
     let data = StepData {
         old: Some(old),
-        weights: Weights::generalized_alpha(&i.fluid, DT, solver::fluid::Stabilisation::Upwind),
+        weights: Weights::generalized_alpha(&i.fluid, DT, Stabilisation::Upwind),
         wall_weights: WallWeights::STATIC,
         wall_history: &[],
         mesh_displacement: d,
@@ -230,7 +229,7 @@ fn mesh_motion_keeps_uniform_flow_is_galilean_and_keeps_the_openings() {
     moving_old.solution = carried(&old.solution);
     let d_translated = nodal(&system, &|_| c);
     let mut w = vec![0.0; nv];
-    solver::motion::mesh_velocity(
+    mesh_velocity(
         &system.fluid_node,
         &d_translated,
         &vec![0.0; nv],

@@ -5,19 +5,17 @@
 //! Both use the paper's tube wall (D = 0.02 m, h = 0.002 m, L = 0.1 m, E = 1e6 Pa, ν = 0.3,
 //! ρ_s = 1000 kg/m³) with clamped end rings.
 
-mod common;
-
-use common::build_tube;
+use super::{Solid, WallWeights};
+use crate::fluid::{Fluid, Weights};
+use crate::state::State;
+use crate::system::{FlowSystem, StepData};
+use crate::test_support::build_tube;
+use crate::time::GeneralizedAlpha;
 use fem::shape::{tri6_tangents, tri6_values};
 use fem::sparsity::SparsityPattern;
 use linalg::LuFactor;
 use nalgebra::Vector3;
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
-use solver::fluid::Fluid;
-use solver::state::State;
-use solver::system::{FlowSystem, StepData};
-use solver::time::GeneralizedAlpha;
-use solver::wall::{Solid, WallWeights};
 
 const TUBE: &str = "[geometry.tube]\ndiameter = 0.02\nlength = 0.1\nwall_thickness = 0.002\n";
 const E: f64 = 1e6;
@@ -97,7 +95,7 @@ fn assemble(
     let mut rhs = vec![0.0; s.n_dofs()];
     let data = StepData {
         old,
-        weights: solver::fluid::Weights::STEADY,
+        weights: Weights::STEADY,
         wall_weights: w,
         wall_history: history,
         mesh_displacement: &[],

@@ -530,3 +530,178 @@ fn inexact(settings: &SolverSettings, contraction: f64, to_target: f64) -> f64 {
     let eta = 0.1 * contraction.max(to_target);
     eta.min(ETA_MAX).max(settings.linear_tolerance)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fluid::Fluid;
+    use crate::test_support::cube;
+    use linalg::DirectLu;
+    use pipeline::case::{LinearMethod, Stabilisation};
+
+    /// ρ = 1, μ = 0.01: Re ≈ 100 on the unit cube, where convection makes the steady problem
+    /// nonlinear enough for Picard's and Newton's rates to differ.
+    const CONVECTIVE: Fluid = Fluid {
+        density: 1.0,
+        viscosity: 0.01,
+    };
+
+    /// The unit cube's steady problem (`test_support::cube`, 3³ cubes, 1,093 unknowns) at
+    /// Re ≈ 100, solved from rest to 1e-12 of its first residual: Newton taking over from
+    /// Picard with `newton`, Picard throughout without. The linear solves are direct, so that
+    /// each rate is the iteration's own.
+    fn solve(
+        stabilisation: Stabilisation,
+        newton: bool,
+        max_nonlinear: usize,
+    ) -> Result<Converged, Diverged> {
+        let mesh = fem::cube::unit_cube(3);
+        let system = FlowSystem::new(&mesh, CONVECTIVE, None);
+        let settings = SolverSettings {
+            nonlinear_tolerance: 1e-12,
+            max_nonlinear,
+            newton,
+            linear: LinearMethod::Direct,
+            linear_tolerance: 1e-12,
+            stabilisation,
+        };
+        let linear: Box<dyn LinearSolver> = Box::new(DirectLu::default());
+        let modes = HeldModes::from_modes(Vec::new());
+        let mut nonlinear = Nonlinear::new(&system, settings, (linear, "direct"), modes, None);
+        let old = State::rest(system.n_dofs(), system.dofs.n_velocity(), false);
+        let step = TimeStep::steady(1, stabilisation);
+        nonlinear.solve(&system, cube::imposed(&system), &old, &step)
+    }
+
+    /// [`solve`] in at most 60 iterations.
+    fn converged(stabilisation: Stabilisation, newton: bool) -> Converged {
+        solve(stabilisation, newton, 60).unwrap_or_else(|d| panic!("{}", d.message))
+    }
+
+    /// The residuals of a history relative to its first.
+    fn relative(history: &[IterationRecord]) -> Vec<f64> {
+        history
+            .iter()
+            .map(|h| h.residual / history[0].residual)
+            .collect()
+    }
+
+    fn printed(r: &[f64]) -> String {
+        let r: Vec<String> = r.iter().map(|r| format!("{r:.2e}")).collect();
+        r.join(", ")
+    }
+
+    /// Newton's iteration (eq. 23) takes over at the first residual below `NEWTON_SWITCH` of
+    /// the step's first and converges quadratically from there under each stabilisation (its
+    /// derivative carries the upwind weight's and SUPG's τ): the relative residuals meet
+    /// ρ_{k+1} ≤ 2 ρ_k² while above round-off (1e-12). Measured: ρ_{k+1}/ρ_k² 0.38 and 0.20
+    /// (upwind), 0.76, 0.66 and 0.67 (SUPG), 0.19 and 0.75 (none), in 6, 7 and 6 iterations. A
+    /// term missing from Newton's matrix leaves the rate linear, and ρ_{k+1}/ρ_k² then grows as
+    /// ρ_k falls.
+    #[test]
+    fn newton_converges_quadratically_once_it_takes_over() {
+        for stabilisation in [
+            Stabilisation::Upwind,
+            Stabilisation::Supg,
+            Stabilisation::Galerkin,
+        ] {
+            let r = relative(&converged(stabilisation, true).history);
+            let switch = r.iter().position(|&r| r < NEWTON_SWITCH).unwrap();
+            let quadratic: Vec<f64> = (switch..r.len() - 1)
+                .filter(|&k| r[k + 1] > 1e-12)
+                .map(|k| r[k + 1] / (r[k] * r[k]))
+                .collect();
+            println!(
+                "{}: {} iterations, Newton's from iteration {switch}; relative residuals {}; ρ_k+1/ρ_k² {}",
+                stabilisation.name(),
+                r.len() - 1,
+                printed(&r),
+                printed(&quadratic)
+            );
+            assert!(
+                quadratic.len() >= 2,
+                "{}: too few Newton steps to tell",
+                stabilisation.name()
+            );
+            assert!(
+                quadratic.iter().all(|&c| c <= 2.0),
+                "{}: not quadratic: ρ_k+1/ρ_k² {}",
+                stabilisation.name(),
+                printed(&quadratic)
+            );
+        }
+    }
+
+    /// Picard's iteration (Oseen's matrix at the last iterate) converges linearly: after its
+    /// first two iterations each contracts the residual by a factor between 0.1 and 0.9
+    /// (measured 0.21–0.67, upwind). It is Newton's iteration until Newton takes over (the same
+    /// residuals, bit for bit), and both reach the same solution (within 1e-9; measured
+    /// 1.2e-13), Newton in under a third of Picard's iterations (measured 6 against 31).
+    #[test]
+    fn picard_converges_linearly_to_newtons_solution() {
+        let picard = converged(Stabilisation::Upwind, false);
+        let newton = converged(Stabilisation::Upwind, true);
+        let (p, n) = (relative(&picard.history), relative(&newton.history));
+        let rates: Vec<f64> = p.windows(2).skip(2).map(|w| w[1] / w[0]).collect();
+        let switch = n.iter().position(|&r| r < NEWTON_SWITCH).unwrap();
+        let diff: f64 = picard
+            .solution
+            .iter()
+            .zip(&newton.solution)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let size = newton.solution.iter().map(|a| a * a).sum::<f64>().sqrt();
+        println!(
+            "Picard: {} iterations, rates {}; Newton: {} iterations; solutions differ by {:.1e} of their size",
+            p.len() - 1,
+            printed(&rates),
+            n.len() - 1,
+            diff / size
+        );
+        assert!(
+            rates.iter().all(|&c| (0.1..=0.9).contains(&c)),
+            "not linear: rates {}",
+            printed(&rates)
+        );
+        assert_eq!(
+            p[..=switch],
+            n[..=switch],
+            "the iterations part before the switch"
+        );
+        assert!(
+            3 * (n.len() - 1) < p.len() - 1,
+            "Newton {} against Picard {} iterations",
+            n.len() - 1,
+            p.len() - 1
+        );
+        assert!(
+            diff <= 1e-9 * size,
+            "the solutions differ by {:.1e}",
+            diff / size
+        );
+    }
+
+    /// A step that runs out of iterations stops as diverged, saying so with its residuals: one
+    /// per iteration tried, the first included.
+    #[test]
+    fn a_step_out_of_iterations_stops_with_its_residuals() {
+        let Err(d) = solve(Stabilisation::Upwind, false, 3) else {
+            panic!("Picard converged to 1e-12 in 3 iterations");
+        };
+        println!("{}", d.message);
+        assert_eq!(d.history.len(), 4);
+        let trail: Vec<String> = d
+            .history
+            .iter()
+            .map(|h| format!("{:.2e}", h.residual))
+            .collect();
+        assert_eq!(
+            d.message,
+            format!(
+                "no convergence to 1e-12 in 3 nonlinear iterations (residuals {})",
+                trail.join(", ")
+            )
+        );
+    }
+}

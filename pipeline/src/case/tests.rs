@@ -374,10 +374,18 @@ fn tuned_windkessels_parse_and_refuse_what_they_cannot_tune() {
     let tune = |opening: &str, p: &str, share: f64| {
         format!("boundary.{opening} = {{ profile = \"parabolic\", windkessel = {{ tune = {{ pressure_mmhg = {p}, share = {share} }} }} }}\n")
     };
+    // Both outlets tuned: (pressures, share) of the ICA, then of the ECA.
+    let both = |ica: (&str, f64), eca: (&str, f64)| {
+        format!(
+            "{}{}",
+            tune("outlet_ica", ica.0, ica.1),
+            tune("outlet_eca", eca.0, eca.1)
+        )
+    };
+    let normal = "[80.0, 120.0]";
     let ok = format!(
-        "{base}{wall}{inlet}{}{}",
-        tune("outlet_ica", "[80.0, 120.0]", 0.55),
-        tune("outlet_eca", "[80.0, 120.0]", 0.45)
+        "{base}{wall}{inlet}{}",
+        both((normal, 0.55), (normal, 0.45))
     );
     let c = parse(&ok).unwrap();
     assert_eq!(
@@ -390,11 +398,11 @@ fn tuned_windkessels_parse_and_refuse_what_they_cannot_tune() {
     let given = "boundary.outlet_eca = { profile = \"parabolic\", windkessel = { proximal_resistance = 1e8, capacitance = 1e-10, distal_resistance = 1e9 } }\n";
     for (text, expected) in [
         (
-            format!("{base}{inlet}{}{}", tune("outlet_ica", "[80.0, 120.0]", 0.55), tune("outlet_eca", "[80.0, 120.0]", 0.45)),
+            format!("{base}{inlet}{}", both((normal, 0.55), (normal, 0.45))),
             "simulation.f.boundary.outlet_eca.windkessel.tune: the tuning takes R_p",
         ),
         (
-            format!("{base}{wall}boundary.inlet = {{ velocity = {{ flow = 3.5e-6 }} }}\n{}{}", tune("outlet_ica", "[80.0, 120.0]", 0.55), tune("outlet_eca", "[80.0, 120.0]", 0.45)),
+            format!("{base}{wall}boundary.inlet = {{ velocity = {{ flow = 3.5e-6 }} }}\n{}", both((normal, 0.55), (normal, 0.45))),
             "inlet's flow",
         ),
         (
@@ -402,15 +410,15 @@ fn tuned_windkessels_parse_and_refuse_what_they_cannot_tune() {
             "simulation.f.boundary.outlet_eca: the outlets share one 0D tuning",
         ),
         (
-            format!("{base}{wall}{inlet}{}{}", tune("outlet_ica", "[80.0, 120.0]", 0.55), tune("outlet_eca", "[80.0, 120.0]", 0.5)),
+            format!("{base}{wall}{inlet}{}", both((normal, 0.55), (normal, 0.5))),
             "simulation.f.boundary: the tuned outlets' shares",
         ),
         (
-            format!("{base}{wall}{inlet}{}{}", tune("outlet_ica", "[80.0, 120.0]", 0.55), tune("outlet_eca", "[80.0, 110.0]", 0.45)),
+            format!("{base}{wall}{inlet}{}", both((normal, 0.55), ("[80.0, 110.0]", 0.45))),
             "outlet_ica.windkessel.tune.pressure_mmhg",
         ),
         (
-            format!("{base}{wall}{inlet}{}{}", tune("outlet_ica", "[120.0, 80.0]", 0.55), tune("outlet_eca", "[120.0, 80.0]", 0.45)),
+            format!("{base}{wall}{inlet}{}", both(("[120.0, 80.0]", 0.55), ("[120.0, 80.0]", 0.45))),
             "outlet_eca.windkessel.tune.pressure_mmhg",
         ),
         (

@@ -129,7 +129,12 @@ fn plan(file: &Path, named: &[String], out: &Path, ratio: f64) {
     }
     let plan = Plan {
         case: case.name.clone(),
-        case_file: file.display().to_string(),
+        // Absolute, so that the table is made from any folder.
+        case_file: file
+            .canonicalize()
+            .unwrap_or_else(|_| file.to_path_buf())
+            .display()
+            .to_string(),
         mesh_ratio: ratio,
         time_ratio: TIME_RATIO,
         simulations,

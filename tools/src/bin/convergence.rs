@@ -90,6 +90,13 @@ fn plan(file: &Path, named: &[String], out: &Path, ratio: f64) {
         // The runs it starts from, first.
         let mut chain = vec![name.clone()];
         while let pipeline::case::Start::From(f) = &case.simulation[chain.last().unwrap()].start {
+            if chain.contains(&f.from) {
+                tools::fail(format!(
+                    "{}: the starts of {} run in a circle",
+                    file.display(),
+                    chain.join(", ")
+                ));
+            }
             chain.push(f.from.clone());
         }
         for s in chain.into_iter().rev() {

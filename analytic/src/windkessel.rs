@@ -167,6 +167,67 @@ pub fn tune(
     outlets(mean_for(tau), tau)
 }
 
+/// The inlet's flow waveform of simulation `sim_name` as its mean and harmonics (read
+/// relative to `case_dir`), and its period.
+pub fn inflow(
+    case: &Case,
+    sim_name: &str,
+    case_dir: &Path,
+) -> Result<(Vec<Complex<f64>>, f64), String> {
+    let sim = &case.simulation[sim_name];
+    let field = format!("simulation.{sim_name}.boundary.inlet.velocity.flow");
+    let inflow = sim
+        .boundary
+        .get("inlet")
+        .and_then(|bc| bc.velocity.as_ref())
+        .ok_or(format!("{field}: the 0D model needs the inlet's flow"))?;
+    let TimeSignal::Waveform {
+        waveform,
+        scale,
+        offset,
+    } = TimeSignal::new(&inflow.flow, case_dir, &field)?
+    else {
+        return Err(format!("{field}: the 0D model needs a flow waveform"));
+    };
+    let mut flow: Vec<Complex<f64>> = waveform
+        .fourier(HARMONICS)
+        .iter()
+        .map(|c| c * scale)
+        .collect();
+    flow[0] += offset;
+    Ok((flow, waveform.period()))
+}
+
+/// The periodic state at `t` of outlets in parallel whose common root also holds the
+/// artery's compliance C_a (`compliance`, m³/Pa): the root pressure and each capacitor's, above
+/// P_d. Harmonic by harmonic, p̂ = q̂/(iωC_a + Σ 1/Z_j) and P̂_c,j = p̂ (1 − R_p,j/Z_j).
+pub fn compliant_root(
+    outlets: &[Rcr],
+    compliance: f64,
+    flow: &[Complex<f64>],
+    period: f64,
+    t: f64,
+) -> (f64, Vec<f64>) {
+    let omega = 2.0 * PI / period;
+    let mut root = 0.0;
+    let mut capacitors = vec![0.0; outlets.len()];
+    for (k, q) in flow.iter().enumerate() {
+        let kw = k as f64 * omega;
+        let admittance = Complex::new(0.0, kw * compliance)
+            + outlets
+                .iter()
+                .map(|o| Complex::new(1.0, 0.0) / o.impedance(kw))
+                .sum::<Complex<f64>>();
+        let e = Complex::from_polar(1.0, kw * t);
+        let p = q / admittance;
+        root += (p * e).re;
+        for (c, o) in capacitors.iter_mut().zip(outlets) {
+            *c += (p * (Complex::new(1.0, 0.0) - o.proximal / o.impedance(kw)) * e).re;
+        }
+    }
+    (root, capacitors)
+}
+
 /// One millimetre of mercury \[Pa\] (conventional: 13.5951 g/cm³ × 9.80665 m/s² × 1 mm).
 pub const MMHG: f64 = 133.322387415;
 
@@ -208,27 +269,7 @@ pub fn case_outlets(
         .wall
         .elastic()
         .ok_or("a tuned Windkessel needs an elastic wall")?;
-    let field = format!("simulation.{sim_name}.boundary.inlet.velocity.flow");
-    let inflow = sim
-        .boundary
-        .get("inlet")
-        .and_then(|bc| bc.velocity.as_ref())
-        .ok_or(format!("{field}: the tuning needs the inlet's flow"))?;
-    let TimeSignal::Waveform {
-        waveform,
-        scale,
-        offset,
-    } = TimeSignal::new(&inflow.flow, case_dir, &field)?
-    else {
-        return Err(format!("{field}: the tuning needs a flow waveform"));
-    };
-    let mut flow: Vec<Complex<f64>> = waveform
-        .fourier(HARMONICS)
-        .iter()
-        .map(|c| c * scale)
-        .collect();
-    flow[0] += offset;
-    let period = waveform.period();
+    let (flow, period) = inflow(case, sim_name, case_dir)?;
     let mean_flows: Vec<f64> = tuned.iter().map(|(_, t)| t.share * flow[0].re).collect();
     let proximal = tuned
         .iter()
@@ -296,6 +337,80 @@ mod tests {
             ((hi - lo) / 2.0 - amp).abs() < 1e-4 * amp,
             "{} {amp}",
             (hi - lo) / 2.0
+        );
+    }
+
+    /// The root's compliance in the time domain: C_a dp/dt = q − Σ (p − P_c,j)/R_p,j and
+    /// C_j dP_c,j/dt = (p − P_c,j)/R_p,j − P_c,j/R_d,j (RK4), from the state the frequency domain
+    /// gives at t = 0, stays on it through a period; with C_a = 0 the state is the parallel
+    /// outlets' ([`periodic_pressure`], [`capacitor_pressure`]).
+    #[test]
+    fn a_compliant_root_is_periodic_in_the_time_domain() {
+        let o = [
+            Rcr {
+                proximal: 2.6e8,
+                capacitance: 7.5e-11,
+                distal: 6.8e9,
+            },
+            Rcr {
+                proximal: 3.8e8,
+                capacitance: 6.2e-11,
+                distal: 8.3e9,
+            },
+        ];
+        let flow = [
+            Complex::new(3.5e-6, 0.0),
+            Complex::new(1.0e-6, -2.0e-6),
+            Complex::new(-0.5e-6, 0.6e-6),
+        ];
+        let period = 0.951;
+        let (p0, pc0) = compliant_root(&o, 0.0, &flow, period, 0.3);
+        assert!((p0 - periodic_pressure(&o, &flow, period, 0.3)).abs() < 1e-9 * p0);
+        for (j, pc) in pc0.iter().enumerate() {
+            assert!((pc - capacitor_pressure(&o, j, &flow, period, 0.3)).abs() < 1e-9 * pc);
+        }
+        let c_a = 2e-10;
+        let q = |t: f64| -> f64 {
+            flow.iter()
+                .enumerate()
+                .map(|(k, q)| (q * Complex::from_polar(1.0, 2.0 * PI * k as f64 * t / period)).re)
+                .sum()
+        };
+        let rate = |t: f64, x: &[f64; 3]| -> [f64; 3] {
+            let out: Vec<f64> = (0..2).map(|j| (x[0] - x[j + 1]) / o[j].proximal).collect();
+            [
+                (q(t) - out[0] - out[1]) / c_a,
+                (out[0] - x[1] / o[0].distal) / o[0].capacitance,
+                (out[1] - x[2] / o[1].distal) / o[1].capacitance,
+            ]
+        };
+        let (p, pc) = compliant_root(&o, c_a, &flow, period, 0.0);
+        let mut x = [p, pc[0], pc[1]];
+        let n = 20_000;
+        let h = period / n as f64;
+        let mut worst: f64 = 0.0;
+        for i in 0..n {
+            let t = i as f64 * h;
+            let add = |x: &[f64; 3], k: &[f64; 3], s: f64| std::array::from_fn(|c| x[c] + s * k[c]);
+            let k1 = rate(t, &x);
+            let k2 = rate(t + h / 2.0, &add(&x, &k1, h / 2.0));
+            let k3 = rate(t + h / 2.0, &add(&x, &k2, h / 2.0));
+            let k4 = rate(t + h, &add(&x, &k3, h));
+            x = std::array::from_fn(|c| {
+                x[c] + h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
+            });
+            let (p, pc) = compliant_root(&o, c_a, &flow, period, t + h);
+            let exact = [p, pc[0], pc[1]];
+            worst = worst.max(
+                (0..3)
+                    .map(|c| (x[c] - exact[c]).abs() / exact[c].abs())
+                    .fold(0.0, f64::max),
+            );
+        }
+        // Measured: 3.7e-15.
+        assert!(
+            worst < 1e-13,
+            "time domain off the periodic state by {worst:e}"
         );
     }
 

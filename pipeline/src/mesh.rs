@@ -146,6 +146,31 @@ impl TaggedMesh {
     pub fn count_tag(&self, tag: SurfaceTag) -> usize {
         self.face_tags.iter().filter(|&&t| t == tag).count()
     }
+
+    /// The tetrahedra of `region` alone, with the faces they own; node numbers kept.
+    pub fn region_only(&self, region: Region) -> TaggedMesh {
+        let keep: Vec<usize> = (0..self.tets.len())
+            .filter(|&t| self.regions[t] == region)
+            .collect();
+        let mut new_index = vec![u32::MAX; self.tets.len()];
+        for (i, &t) in keep.iter().enumerate() {
+            new_index[t] = i as u32;
+        }
+        let faces: Vec<usize> = (0..self.faces.len())
+            .filter(|&f| new_index[self.face_cells[f] as usize] != u32::MAX)
+            .collect();
+        TaggedMesh {
+            points: self.points.clone(),
+            tets: keep.iter().map(|&t| self.tets[t]).collect(),
+            regions: vec![region; keep.len()],
+            faces: faces.iter().map(|&f| self.faces[f]).collect(),
+            face_tags: faces.iter().map(|&f| self.face_tags[f]).collect(),
+            face_cells: faces
+                .iter()
+                .map(|&f| new_index[self.face_cells[f] as usize])
+                .collect(),
+        }
+    }
 }
 
 /// The same 10-node tetrahedron with vertices 1 and 2 swapped (and the edge nodes that follow

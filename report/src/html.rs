@@ -7,7 +7,9 @@ use crate::findings;
 use crate::format::{base64, escape, extremes, num, table, volume_text};
 use crate::study::{Contents, FigureOut, RunRow, Study, StudyCase, ValidationRow, WaveSpeedRow};
 use crate::table::{ReportError, Table};
-use pipeline::case::{Case, Derived, GeometryKind, Signal, Start, VelocityProfile, Windkessel};
+use pipeline::case::{
+    Case, Derived, GeometryKind, Signal, Start, VelocityProfile, WallStart, Windkessel,
+};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -278,7 +280,15 @@ fn simulation_parameters(
             match &s.start {
                 Start::Rest => "at rest".into(),
                 Start::Steady => "the steady flow at t = 0".into(),
-                Start::From(f) => format!("{}'s state at t = {} s", f.from, num(f.time)),
+                Start::From(f) => format!(
+                    "{}'s state at t = {} s{}",
+                    f.from,
+                    num(f.time),
+                    match f.wall {
+                        WallStart::Rest => "",
+                        WallStart::Loaded => ", the wall loaded by the 0D model's root pressure there with the artery's compliance (the solve's log gives C_a, the load and the capacitors)",
+                    }
+                ),
             },
         );
     }

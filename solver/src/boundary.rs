@@ -343,6 +343,17 @@ impl Conditions {
             .filter_map(|o| o.windkessel.as_ref().map(|w| (o, w)))
     }
 
+    /// The Windkessels' capacitors' pressures at a fresh run's start, in their order.
+    pub(crate) fn set_initial_capacitors(&mut self, pressures: &[f64]) {
+        let outlets = self
+            .pressure
+            .iter_mut()
+            .filter_map(|o| o.windkessel.as_mut());
+        for (w, &p) in outlets.zip(pressures) {
+            w.initial_pressure = p;
+        }
+    }
+
     /// Each pressure opening's load over the step to `t`: its signal at t, or for a
     /// Windkessel p₀ of eq. (29) from its capacitor's pressure and outflow at the step's start
     /// (`capacitors`, `outflows`: one per Windkessel, in order).

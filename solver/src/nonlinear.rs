@@ -111,6 +111,11 @@ fn wall_terms(system: &FlowSystem, old: &State, step: &TimeStep) -> (WallWeights
 }
 
 impl Nonlinear {
+    /// The fluid mesh's motion, for a flexible wall.
+    pub(crate) fn motion(&self) -> Option<&MeshMotion> {
+        self.motion.as_ref()
+    }
+
     pub fn new(
         system: &FlowSystem,
         settings: SolverSettings,

@@ -30,7 +30,7 @@ pub use geometry::{Carotid, Geometry, GeometryKind, Tube};
 pub use mesh::{MeshSettings, Profile, StokesLayer};
 pub use rule::{Derived, Resistance, SupportStiffness};
 pub use simulation::{
-    AnalyticFlow, OutputSettings, Periodic, Simulation, Start, StartFrom, TimeSettings,
+    AnalyticFlow, OutputSettings, Periodic, Simulation, Start, StartFrom, TimeSettings, WallStart,
 };
 pub use solver::{LinearMethod, SolverSettings, Stabilisation};
 pub use wall::{ElasticWall, WallEnds, WallModel};

@@ -130,7 +130,7 @@ pub enum Start {
     /// periodic one.
     Steady,
     /// At t = T, the state of another simulation of the case at T, read from its checkpoint;
-    /// a flexible wall starting from a rigid one starts at rest.
+    /// a flexible wall starting from a rigid one starts as its `wall` says.
     From(StartFrom),
 }
 
@@ -141,6 +141,22 @@ pub struct StartFrom {
     pub from: String,
     /// Its time \[s\], where it wrote a checkpoint; this run's steps start there.
     pub time: f64,
+    /// How a flexible wall new to the run starts (default: at rest).
+    #[serde(default)]
+    pub wall: WallStart,
+}
+
+/// How a flexible wall starts from a rigid run's state: `wall = "rest"` or `"loaded"`.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum WallStart {
+    /// Undeformed, at rest: the mesh's state, at the reference (diastolic) pressure.
+    #[default]
+    Rest,
+    /// At rest, displaced by a uniform lumen pressure: the Windkessels' root pressure at the
+    /// start in the 0D model with the artery's compliance, the capacitors at their values
+    /// there (docs/windkessel.md, "A loaded start").
+    Loaded,
 }
 
 impl Start {

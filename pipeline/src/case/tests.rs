@@ -115,7 +115,8 @@ fn a_start_from_a_checkpoint_parses() {
         c.simulation["s"].start,
         Start::From(StartFrom {
             from: "a".into(),
-            time: 0.1
+            time: 0.1,
+            wall: WallStart::Rest,
         })
     );
 }
@@ -219,6 +220,18 @@ fn simulation_errors_name_the_field() {
         (
             format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"a\", time = 0.005 }\n"),
             "simulation.s.start.time",
+        ),
+        (
+            format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"a\", time = 0.1, wall = \"loaded\" }\n"),
+            "simulation.s.start.wall: \"loaded\": a rigid wall",
+        ),
+        (
+            format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"a\", time = 0.1, wall = \"loaded\" }\nwall = { youngs_modulus = 1e6, poisson_ratio = 0.3, density = 1e3 }\n"),
+            "simulation.s.start.wall: \"loaded\": the load is the Windkessels'",
+        ),
+        (
+            format!("{TUBE_FLOW}{}{}", STARTED, "start = { from = \"a\", time = 0.1, wall = \"bent\" }\n"),
+            "simulation.s.start",
         ),
         (
             format!("{TUBE_FLOW}[simulation.s.time]\ndt = 0.01\nend = 1.0\nperiodic = {{ max_cycles = 3, tolerance = 0.0 }}\n[simulation.s.boundary.inlet]\nvelocity = {{ flow = {{ waveform = \"w.txt\" }} }}\n"),

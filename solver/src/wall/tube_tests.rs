@@ -22,32 +22,6 @@ const E: f64 = 1e6;
 const NU: f64 = 0.3;
 const RHO_S: f64 = 1000.0;
 
-/// The wall of the tube mesh alone (the fluid's tetrahedra and the faces they own dropped;
-/// node numbers kept).
-fn wall_only(mesh: &TaggedMesh) -> TaggedMesh {
-    let keep: Vec<usize> = (0..mesh.tets.len())
-        .filter(|&t| mesh.regions[t] == Region::Wall)
-        .collect();
-    let mut new_index = vec![u32::MAX; mesh.tets.len()];
-    for (i, &t) in keep.iter().enumerate() {
-        new_index[t] = i as u32;
-    }
-    let faces: Vec<usize> = (0..mesh.faces.len())
-        .filter(|&f| new_index[mesh.face_cells[f] as usize] != u32::MAX)
-        .collect();
-    TaggedMesh {
-        tets: keep.iter().map(|&t| mesh.tets[t]).collect(),
-        regions: keep.iter().map(|&t| mesh.regions[t]).collect(),
-        faces: faces.iter().map(|&f| mesh.faces[f]).collect(),
-        face_tags: faces.iter().map(|&f| mesh.face_tags[f]).collect(),
-        face_cells: faces
-            .iter()
-            .map(|&f| new_index[mesh.face_cells[f] as usize])
-            .collect(),
-        ..mesh.clone()
-    }
-}
-
 fn system(mesh: &TaggedMesh) -> FlowSystem<'_> {
     supported_system(mesh, 0.0, NU)
 }
@@ -188,7 +162,7 @@ fn supported_lame(p: f64, a: f64, b: f64, k: f64, nu: f64, eps_z: f64) -> impl F
 fn check_lame(name: &str, support: f64, nu: f64, p: f64) {
     let (a, b) = (0.01, 0.012);
     let (_, _, full, _) = build_tube(name, TUBE);
-    let mesh = wall_only(&full);
+    let mesh = full.region_only(Region::Wall);
     let s = supported_system(&mesh, support, nu);
     let (mut values, mut rhs) = assemble(&s, WallWeights::STATIC, None, &[]);
     // The pressure pushes the lumen outwards: lumen faces' normals point out of the fluid,
@@ -277,7 +251,7 @@ fn check_lame(name: &str, support: f64, nu: f64, p: f64) {
 #[test]
 fn free_vibration_conserves_energy_at_rho_inf_one_and_dissipates_below() {
     let (_, _, full, _) = build_tube("energy", TUBE);
-    let mesh = wall_only(&full);
+    let mesh = full.region_only(Region::Wall);
     let s = system(&mesh);
     let nv = s.dofs.n_velocity();
     let rings = ring_dofs(&full, &s);

@@ -4,6 +4,7 @@
 use super::{boundary, field, in_range, Fault};
 use crate::case::{
     Case, OutputSettings, Simulation, SolverSettings, Start, SupportStiffness, TimeSettings,
+    WallStart,
 };
 
 /// One simulation: a name usable as a folder, then its tables in the file's order.
@@ -133,6 +134,23 @@ fn start(case: &Case, name: &str, sim: &Simulation) -> Result<(), Fault> {
                 from.from
             ),
         ));
+    }
+    if from.wall == WallStart::Loaded {
+        let why = if sim.wall.elastic().is_none() {
+            Some("a rigid wall has no load to start under")
+        } else if source.wall.elastic().is_some() {
+            Some("the source's wall is elastic: its own displacement carries over")
+        } else if !sim.boundary.values().any(|bc| bc.windkessel.is_some()) {
+            Some("the load is the Windkessels' root pressure; this run has no Windkessel outlet")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            return Err(field(
+                &format!("{f}.wall"),
+                format!("\"loaded\": {why}; use \"rest\""),
+            ));
+        }
     }
     let on_steps = |dt: f64| (from.time / dt - (from.time / dt).round()).abs() < 1e-6;
     let step = (from.time / ts.dt).round() as usize;

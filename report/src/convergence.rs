@@ -27,12 +27,16 @@ pub struct Gci {
     pub gci: f64,
     /// ε₃₂/ε₂₁ < 0: the levels oscillate, and p and the GCI are only indicative.
     pub oscillatory: bool,
+    /// p > 2q, q the scheme's formal order: the levels are not in the asymptotic range (the
+    /// error falls faster than any term of the scheme's), so the extrapolation and the GCI
+    /// use p = q, a bound rather than an estimate.
+    pub above_formal: bool,
 }
 
-/// [`Gci`] of `f` = [coarse, medium, fine], each level refined by `ratio` > 1. Identical
-/// levels converge with GCI 0; two equal levels beside a third, or an order ≤ 0 (the levels
-/// diverge), give NaN for the order's consequences.
-pub fn gci(f: [f64; 3], ratio: f64) -> Gci {
+/// [`Gci`] of `f` = [coarse, medium, fine], each level refined by `ratio` > 1, for a scheme of
+/// formal order `formal`. Identical levels converge with GCI 0; two equal levels beside a
+/// third, or an order ≤ 0 (the levels diverge), give NaN for the order's consequences.
+pub fn gci(f: [f64; 3], ratio: f64, formal: f64) -> Gci {
     let (e32, e21) = (f[0] - f[1], f[1] - f[2]);
     if e32 == 0.0 && e21 == 0.0 {
         return Gci {
@@ -40,11 +44,13 @@ pub fn gci(f: [f64; 3], ratio: f64) -> Gci {
             extrapolated: f[2],
             gci: 0.0,
             oscillatory: false,
+            above_formal: false,
         };
     }
     let order = (e32 / e21).abs().ln().abs() / ratio.ln();
     let grows = e32.abs() <= e21.abs();
-    let rp = ratio.powf(order);
+    let above_formal = order > 2.0 * formal;
+    let rp = ratio.powf(if above_formal { formal } else { order });
     let (extrapolated, gci) = if order.is_finite() && order > 0.0 && !grows {
         let scale = if f[2] != 0.0 { f[2].abs() } else { 1.0 };
         (
@@ -59,6 +65,16 @@ pub fn gci(f: [f64; 3], ratio: f64) -> Gci {
         extrapolated,
         gci,
         oscillatory: e32 * e21 < 0.0,
+        above_formal,
+    }
+}
+
+/// The scheme's formal order for a quantity of a study: the P2 velocity's O(h³) and its
+/// gradient's (the WSS) O(h²) in the mesh study, generalized-α's O(Δt²) in the time study.
+pub fn formal_order(study: &str, quantity: &str) -> f64 {
+    match study {
+        "mesh" if quantity.contains("velocity") => 3.0,
+        _ => 2.0,
     }
 }
 
@@ -237,7 +253,7 @@ pub fn section(s: &mut String, study: &Study) -> Result<(), ReportError> {
         );
         let _ = writeln!(
             s,
-            "<p>Three levels each, coarse to fine (`just convergence`, {}): the observed order p, Richardson's extrapolation and the fine level's grid convergence index GCI = 1.25 |f₁ − f₂|/|f₁| / (rᵖ − 1). Where the levels oscillate or diverge the row says so and the GCI is not an error bar.</p>",
+            "<p>Three levels each, coarse to fine (`just convergence`, {}): the observed order p, Richardson's extrapolation and the fine level's grid convergence index GCI = 1.25 |f₁ − f₂|/|f₁| / (rᵖ − 1). Where the levels oscillate or diverge the row says so and the GCI is not an error bar. Where p is above twice the scheme's formal order q (the mesh study: 2 for the WSS, 3 for the velocity; the time study: 2) the levels are not in the asymptotic range, and the extrapolation and the GCI use p = q.</p>",
             escape(&dir(study, &c.case.name).display().to_string())
         );
         let head = [
@@ -265,11 +281,18 @@ pub fn section(s: &mut String, study: &Study) -> Result<(), ReportError> {
                     format!("{:.4}", r.levels[2]),
                     format!("{:.3}", r.ratio),
                     if g.order.is_finite() {
-                        format!(
-                            "{:.2}{}",
-                            g.order,
-                            if g.oscillatory { " (oscillating)" } else { "" }
-                        )
+                        let notes: Vec<&str> = [
+                            (g.oscillatory, "oscillating"),
+                            (g.above_formal, "above 2q: not asymptotic"),
+                        ]
+                        .iter()
+                        .filter_map(|(on, note)| on.then_some(*note))
+                        .collect();
+                        if notes.is_empty() {
+                            format!("{:.2}", g.order)
+                        } else {
+                            format!("{:.2} ({})", g.order, notes.join("; "))
+                        }
                     } else {
                         "—".into()
                     },
@@ -279,7 +302,11 @@ pub fn section(s: &mut String, study: &Study) -> Result<(), ReportError> {
                         "—".into()
                     },
                     if g.gci.is_finite() {
-                        format!("{:.2}%", 100.0 * g.gci)
+                        format!(
+                            "{:.2}%{}",
+                            100.0 * g.gci,
+                            if g.above_formal { " (with p = q)" } else { "" }
+                        )
                     } else {
                         "not converging".into()
                     },
@@ -328,7 +355,7 @@ fn read(study: &Study, c: &StudyCase) -> Result<Option<Vec<Row>>, ReportError> {
                 quantity: q[i].clone(),
                 levels: [f3[i], f2[i], f1[i]],
                 ratio: r[i],
-                gci: gci([f3[i], f2[i], f1[i]], r[i]),
+                gci: gci([f3[i], f2[i], f1[i]], r[i], formal_order(&st[i], &q[i])),
             })
             .collect(),
     ))
@@ -345,7 +372,7 @@ mod tests {
         let r = 1.3f64;
         let f = |h: f64| 1.0 + 0.3 * h * h;
         let levels = [f(1.0), f(1.0 / r), f(1.0 / (r * r))];
-        let g = gci(levels, r);
+        let g = gci(levels, r, 2.0);
         assert!((g.order - 2.0).abs() < 1e-9, "{g:?}");
         assert!((g.extrapolated - 1.0).abs() < 1e-12, "{g:?}");
         let true_error = (levels[2] - 1.0) / levels[2];
@@ -361,16 +388,22 @@ mod tests {
         let r = 2.0f64;
         let f = |h: f64| 2.0 - 0.1 * h - 0.05 * h * h;
         let levels = [f(1.0), f(0.5), f(0.25)];
-        let g = gci(levels, r);
+        let g = gci(levels, r, 2.0);
         assert!(g.order > 1.0 && g.order < 2.0, "{g:?}");
         assert!(
             (g.extrapolated - 2.0).abs() < 0.25 * (levels[2] - 2.0).abs(),
             "{g:?}"
         );
-        let o = gci([1.0, 1.1, 1.05], r);
+        let o = gci([1.0, 1.1, 1.05], r, 2.0);
         assert!(o.oscillatory && (o.order - 1.0).abs() < 1e-12, "{o:?}");
-        let d = gci([1.0, 1.01, 1.1], r);
+        let d = gci([1.0, 1.01, 1.1], r, 2.0);
         assert!(d.gci.is_nan() && d.extrapolated.is_nan(), "{d:?}");
-        assert_eq!(gci([0.5; 3], r).gci, 0.0);
+        assert_eq!(gci([0.5; 3], r, 2.0).gci, 0.0);
+        // The apex's mean WSS on the rigid carotid (docs/convergence.md): p = 9.5 against
+        // q = 2, so the GCI takes p = 2: 1.25 |ε₂₁/f₁| / (r² − 1), not the 0.6% of p = 9.5.
+        let apex = gci([0.1827, 0.4566, 0.4340], 1.3, 2.0);
+        assert!(apex.above_formal && apex.oscillatory, "{apex:?}");
+        let bound = 1.25 * (0.0226 / 0.4340) / (1.69 - 1.0);
+        assert!((apex.gci - bound).abs() < 1e-12, "{apex:?} against {bound}");
     }
 }

@@ -456,7 +456,12 @@ fn the_page_leads_with_the_findings_and_ends_with_parameters_and_run_statistics(
             ["1.500 → 1.200", "-20%", "2.500 → 2.000", "-20%"],
             "{r:?}"
         );
-        assert!(r[6].contains("mesh (GCI): not measured"), "{r:?}");
+        assert!(
+            r[6].contains(&format!(
+                "mesh: pulsatile-rigid not in a mesh study; {run} not in a mesh study"
+            )),
+            "{r:?}"
+        );
     }
     assert!(
         html.contains("pulsatile-flexible follows the paper's set-up"),
@@ -564,30 +569,33 @@ fn the_convergence_table_gives_each_quantitys_order_and_gci() {
     let root = scratch("report-convergence");
     let fx = report_fixture::study(&root, &repo());
     // f(h) = 1 + 0.3 h² at h = 1, 1/r, 1/r² (r = 1.3): p = 2, the limit 1, and a GCI of 1.25
-    // times the fine level's true error 0.3/r⁴/f₁ = 9.505%: 11.88%. A second row diverges.
+    // times the fine level's true error 0.3/r⁴/f₁ = 9.505%: 11.88%. The peak is
+    // g(h) = 2 + 0.2 h², its limit 2. A third row diverges.
     let r: f64 = 1.3;
     let f = |h: f64| 1.0 + 0.3 * h * h;
-    let text = |v: [&str; 2]| v.iter().map(|s| s.to_string()).collect::<Vec<String>>();
+    let g = |h: f64| 2.0 + 0.2 * h * h;
+    let text = |v: [&str; 3]| v.iter().map(|s| s.to_string()).collect::<Vec<String>>();
     let dir = fx.out.join("convergence/carotid/coarse");
     report_fixture::write(
         &dir.join("convergence.parquet"),
         vec![
-            Column::new("study".into(), text(["mesh", "time"])),
+            Column::new("study".into(), text(["mesh", "mesh", "time"])),
             Column::new(
                 "simulation".into(),
-                text(["pulsatile-rigid", "pulsatile-rigid"]),
+                text(["pulsatile-rigid", "pulsatile-rigid", "pulsatile-rigid"]),
             ),
             Column::new(
                 "quantity".into(),
                 text([
                     "sinus_center: cycle-mean axial WSS [Pa]",
+                    "sinus_center: peak axial WSS [Pa]",
                     "section A: peak axial velocity at t/T = 0.03 [m/s]",
                 ]),
             ),
-            Column::new("coarse".into(), vec![f(1.0), 1.0]),
-            Column::new("medium".into(), vec![f(1.0 / r), 1.01]),
-            Column::new("fine".into(), vec![f(1.0 / (r * r)), 1.1]),
-            Column::new("ratio".into(), vec![r, 2.0]),
+            Column::new("coarse".into(), vec![f(1.0), g(1.0), 1.0]),
+            Column::new("medium".into(), vec![f(1.0 / r), g(1.0 / r), 1.01]),
+            Column::new("fine".into(), vec![f(1.0 / (r * r)), g(1.0 / (r * r)), 1.1]),
+            Column::new("ratio".into(), vec![r, r, 2.0]),
         ],
     );
     let stage = run_report(&fx, &[]);
@@ -603,4 +611,16 @@ fn the_convergence_table_gives_each_quantitys_order_and_gci() {
     assert_eq!(mesh[7..], ["2.00", "1.0000", "11.88%"], "{mesh:?}");
     let time = row(&html, "convergence-table", "time");
     assert_eq!(time[9], "not converging", "{time:?}");
+    // The findings take the rigid run's distance from the extrapolation: the coarse level
+    // f(1) = 1.3 is 30% off the limit 1, g(1) = 2.2 10% off 2.
+    assert!(html.contains("the mesh study below (its coarse level this mesh) gives the GCI of pulsatile-rigid's numbers"));
+    let r = row(&html, "rigid-flexible", "pulsatile-flexible");
+    assert!(
+        r[6].contains("mesh: pulsatile-rigid 30% (mean) and 10% (peak) off the mesh study's extrapolation, whose finest level has a GCI of 11.9% and"),
+        "{r:?}"
+    );
+    assert!(
+        r[6].ends_with("pulsatile-flexible not in a mesh study"),
+        "{r:?}"
+    );
 }

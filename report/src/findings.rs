@@ -5,6 +5,7 @@
 
 use crate::figures::select::{compared, period, step_near};
 use crate::format::{escape, extremes, num, table, volume_text};
+use crate::gci::{mean_wss, peak_wss, Row};
 use crate::study::{
     site_title, Contents, Findings, RunRow, Study, StudyCase, CAROTID_SITES, SECTION_A_PHASE,
 };
@@ -168,7 +169,9 @@ pub fn all(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
                 .find(|r| r.case == c.case.name)
                 .map_or("—".to_string(), |r| r.mesh.clone());
             let mesh = format!("{} profile ({mesh})", study.profile);
-            out.findings.push(tabulate(&c.case.name, mesh, &runs));
+            let levels = crate::gci::read(study, c)?.unwrap_or_default();
+            out.findings
+                .push(tabulate(&c.case.name, mesh, &runs, &levels));
         }
     }
     Ok(())
@@ -377,7 +380,7 @@ pub fn section_a(dir: &Path, period: f64) -> Result<Option<(f64, f64)>, ReportEr
 }
 
 /// The table (a row per quantity, a column per run) and the sentences of one case.
-fn tabulate(case: &str, mesh: String, runs: &[RunFindings]) -> Findings {
+fn tabulate(case: &str, mesh: String, runs: &[RunFindings], levels: &[Row]) -> Findings {
     let mut rows: Vec<(String, Vec<String>)> = Vec::new();
     let mut row = |label: String, cell: &dyn Fn(&RunFindings) -> Option<String>| {
         let cells: Vec<String> = runs
@@ -464,10 +467,17 @@ fn tabulate(case: &str, mesh: String, runs: &[RunFindings]) -> Findings {
     row("lumen volume, over the run".into(), &|r| {
         r.lumen_volume.map(volume_text)
     });
-    let (rigid_flexible, set_ups) = rigid_against_flexible(runs);
+    let (rigid_flexible, set_ups) = rigid_against_flexible(runs, levels);
+    let mut mesh_study: Vec<String> = levels
+        .iter()
+        .filter(|l| l.study == "mesh" && runs.iter().any(|r| r.name == l.simulation))
+        .map(|l| l.simulation.clone())
+        .collect();
+    mesh_study.dedup();
     Findings {
         case: case.into(),
         mesh,
+        mesh_study,
         runs: runs.iter().map(|r| r.name.clone()).collect(),
         rows,
         sentences: sentences(runs),
@@ -478,9 +488,10 @@ fn tabulate(case: &str, mesh: String, runs: &[RunFindings]) -> Findings {
 
 /// Each flexible run against the first rigid one at the sinus centre (cycle-mean and peak
 /// axial WSS over the last cycle, the difference relative to the rigid value), with the
-/// uncertainty measured (the cycles' periodicity; no mesh convergence yet); and the sentences
-/// that say which run follows the paper and why the set-ups differ.
-fn rigid_against_flexible(runs: &[RunFindings]) -> (Vec<Vec<String>>, Vec<String>) {
+/// uncertainty measured (the cycles' periodicity, and each run's distance from the mesh
+/// study's extrapolation where `levels` has it); and the sentences that say which run follows
+/// the paper and why the set-ups differ.
+fn rigid_against_flexible(runs: &[RunFindings], levels: &[Row]) -> (Vec<Vec<String>>, Vec<String>) {
     let sinus = |r: &RunFindings| r.sites.iter().find(|x| x.0 == "sinus_center").map(|x| x.1);
     let Some((rigid, r0)) = runs
         .iter()
@@ -512,11 +523,13 @@ fn rigid_against_flexible(runs: &[RunFindings]) -> (Vec<Vec<String>>, Vec<String
             format!("{:.3} → {:.3}", r0.peak, f.peak),
             percent(r0.peak, f.peak),
             format!(
-                "periodicity {} ({}), {} ({}) of a site's peak; mesh (GCI): not measured",
+                "periodicity {} ({}), {} ({}) of a site's peak; mesh: {}; {}",
                 periodicity(rigid),
                 rigid.name,
                 periodicity(r),
-                r.name
+                r.name,
+                mesh_error(rigid, levels),
+                mesh_error(r, levels)
             ),
         ]);
     }
@@ -551,6 +564,45 @@ fn rigid_against_flexible(runs: &[RunFindings]) -> (Vec<Vec<String>>, Vec<String
 
 /// Sentences read off the numbers: where each run's axial WSS reverses and for how long, the
 /// cycle means at the sinus against the first run's, and how periodic each run is.
+/// How far run `r`'s sinus-centre WSS on this mesh is from the mesh study's extrapolation,
+/// with the study's GCI on its finest level, or that no study measured it.
+fn mesh_error(r: &RunFindings, levels: &[Row]) -> String {
+    let find = |q: String| {
+        levels
+            .iter()
+            .find(|l| l.study == "mesh" && l.simulation == r.name && l.quantity == q)
+    };
+    let (Some(mean), Some(peak)) = (
+        find(mean_wss("sinus_center")),
+        find(peak_wss("sinus_center")),
+    ) else {
+        return format!("{} not in a mesh study", r.name);
+    };
+    let off = |l: &Row| {
+        let e = l.gci.extrapolated;
+        if e.is_finite() && e != 0.0 {
+            format!("{:.0}%", 100.0 * (l.levels[0] - e).abs() / e.abs())
+        } else {
+            "—".into()
+        }
+    };
+    let gci = |l: &Row| {
+        if l.gci.gci.is_finite() {
+            format!("{:.1}%", 100.0 * l.gci.gci)
+        } else {
+            "not converging".into()
+        }
+    };
+    format!(
+        "{} {} (mean) and {} (peak) off the mesh study's extrapolation, whose finest level has a GCI of {} and {}",
+        r.name,
+        off(mean),
+        off(peak),
+        gci(mean),
+        gci(peak)
+    )
+}
+
 fn sentences(runs: &[RunFindings]) -> Vec<String> {
     let mut out = Vec::new();
     for s in CAROTID_SITES {
@@ -637,9 +689,17 @@ pub fn section(s: &mut String, findings: &[Findings]) {
     }
     for f in findings {
         let _ = writeln!(s, "<h3>{}: the transient runs</h3>", escape(&f.case));
+        let measured = if f.mesh_study.is_empty() {
+            "none carries a mesh-convergence error (GCI), which has not been measured".to_string()
+        } else {
+            format!(
+                "the mesh study below (its coarse level this mesh) gives the GCI of {}'s numbers; the others carry none",
+                f.mesh_study.join(", ")
+            )
+        };
         let _ = writeln!(
             s,
-            "<p>Every number below is from one mesh, the {}: none carries a mesh-convergence error (GCI), which has not been measured. Each run's periodicity is in its column.</p>",
+            "<p>Every number below is from one mesh, the {}: {measured}. Each run's periodicity is in its column.</p>",
             escape(&f.mesh)
         );
         if !f.sentences.is_empty() {

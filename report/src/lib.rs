@@ -17,6 +17,7 @@ pub mod convergence;
 pub mod figures;
 pub mod findings;
 pub mod format;
+pub mod gci;
 pub mod html;
 pub mod plot;
 pub mod study;

@@ -164,6 +164,8 @@ pub struct Findings {
     pub case: String,
     /// The mesh the runs share: its profile and what the mesh report counts.
     pub mesh: String,
+    /// The runs a mesh-convergence study of the case covers.
+    pub mesh_study: Vec<String>,
     /// The compared runs with a `wss_history` table or a log, in `figures::select::compared`'s order.
     pub runs: Vec<String>,
     /// (quantity, a cell per run).

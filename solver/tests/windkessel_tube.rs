@@ -40,16 +40,13 @@ fn case_text(outlet: &str, periods: f64) -> String {
     )
 }
 
-/// Q/Q₀ = 1 + ½ sin ωt, one closed period finely sampled.
-fn write_sine(dir: &std::path::Path) {
+/// `shape(t)` over one closed period of `period`, finely sampled, as `sine.txt` in `dir`.
+fn write_waveform(dir: &std::path::Path, period: f64, shape: impl Fn(f64) -> f64) {
     let n = 4000;
     let text: String = (0..=n)
         .map(|k| {
-            let t = PERIOD * k as f64 / n as f64;
-            format!(
-                "{t:.15e} {:.15e}\n",
-                1.0 + 0.5 * (2.0 * PI * t / PERIOD).sin()
-            )
+            let t = period * k as f64 / n as f64;
+            format!("{t:.15e} {:.15e}\n", shape(t))
         })
         .collect();
     std::fs::create_dir_all(dir).unwrap();
@@ -71,7 +68,12 @@ fn run(name: &str, outlet: &str, periods: f64) -> Sampled {
         .parent()
         .unwrap()
         .to_path_buf();
-    write_sine(&repo.join("target").join("test-out").join(name));
+    // Q/Q₀ = 1 + ½ sin ωt.
+    write_waveform(
+        &repo.join("target").join("test-out").join(name),
+        PERIOD,
+        |t| 1.0 + 0.5 * (2.0 * PI * t / PERIOD).sin(),
+    );
     let (case, dir, mesh, sidecar) = build_tube(name, &text);
     let paths = coarse_paths(&dir, "pulse");
     let _ = std::fs::remove_dir_all(&paths.out_dir);
@@ -255,7 +257,7 @@ fn a_loaded_wall_starts_the_windkessel_tube_on_its_periodic_volume() {
     );
     let name = "windkessel_loaded";
     let (case, dir) = common::parse_case(name, &text);
-    write_waveform(&dir, period);
+    write_waveform(&dir, period, |t| 1.0 - 0.5 * (2.0 * PI * t / period).cos());
     let (mesh, sidecar) = common::mesh_case(&case, &dir);
     for sim in ["rigid", "loaded"] {
         let _ = std::fs::remove_dir_all(coarse_paths(&dir, sim).out_dir);
@@ -316,21 +318,6 @@ fn a_loaded_wall_starts_the_windkessel_tube_on_its_periodic_volume() {
         "the loaded start's volume drifts {:.3}% of its swing",
         100.0 * drift
     );
-}
-
-/// Q/Q₀ = 1 − ½ cos(2πt/T), one closed period finely sampled, as `sine.txt` in `dir`.
-fn write_waveform(dir: &std::path::Path, period: f64) {
-    let n = 4000;
-    let text: String = (0..=n)
-        .map(|k| {
-            let t = period * k as f64 / n as f64;
-            format!(
-                "{t:.15e} {:.15e}\n",
-                1.0 - 0.5 * (2.0 * PI * t / period).cos()
-            )
-        })
-        .collect();
-    std::fs::write(dir.join("sine.txt"), text).unwrap();
 }
 
 /// The 0D model's root-pressure change over the first period from `t0` with the wall at rest

@@ -8,6 +8,7 @@
 
 pub mod carotid;
 mod script;
+pub mod surface;
 pub mod tube;
 
 use pipeline::case::{Case, GeometryKind};

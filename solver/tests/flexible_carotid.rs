@@ -34,7 +34,10 @@ fn case_text() -> String {
         .expect("the case has the Windkessel simulation");
     let (head, section) = text.split_at(at);
     let section = section
-        .replace("start = { from = \"pulsatile-rigid\", time = 1.902 }\n", "")
+        .replace(
+            "start = { from = \"pulsatile-rigid\", time = 1.902, wall = \"loaded\" }\n",
+            "",
+        )
         .replace("end = 3.804", &format!("end = {:e}", STEPS as f64 * DT));
     assert!(!section.contains("start ="), "the start is removed");
     format!("{head}{section}")

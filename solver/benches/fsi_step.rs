@@ -173,7 +173,11 @@ fn main() {
             .replace(", periodic = { tolerance = 0.01, max_cycles = 6 }", "")
             .replace("end = 1.902", "end = 0.0666")
             .replace("end = 3.804", "end = 0.0666")
-            .replace("start = { from = \"pulsatile-rigid\", time = 1.902 }\n", "");
+            .replace("start = { from = \"pulsatile-rigid\", time = 1.902 }\n", "")
+            .replace(
+                "start = { from = \"pulsatile-rigid\", time = 1.902, wall = \"loaded\" }\n",
+                "",
+            );
         let dir = out.join("carotid");
         for (how, text) in [
             (

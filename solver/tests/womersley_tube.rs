@@ -82,8 +82,8 @@ fn simulate() -> &'static Errors {
 }
 
 /// The benchmark of the sizing rule where the Stokes layers are thinner: the same flow and
-/// lumen rule at α = 8 and 12 (139,000 and about 320,000 fluid tetrahedra; at 2.5 elements a
-/// layer α = 12 took 52 min and 5.5 GB). Prints each error; fails above 1%.
+/// lumen rule at α = 8 and 12 (139,000 and 322,000 fluid tetrahedra; α = 12 took 72 min and
+/// 8.1 GB: docs/mesh.md). Prints each error; fails above 1%.
 /// `WOMERSLEY_ALPHA=12` runs one of them.
 #[test]
 #[ignore]

@@ -303,6 +303,70 @@ impl LumenSurface {
         })
     }
 
+    /// The surface with its flat caps removed, for a closed surface whose openings are capped:
+    /// a cap is a connected set of triangles whose normals lie within `flat` (radians) of its
+    /// first triangle's, every triangle beside it turned by at least `rim` from that normal
+    /// (a cap meets the wall at a sharp edge; a flat strip of a smooth wall does not).
+    pub fn without_caps(&self, flat: f64, rim: f64) -> Result<LumenSurface, String> {
+        let n = self.triangles.len();
+        let normal = |t: usize| {
+            let [a, b, c] = self.triangles[t].map(|i| self.vertex(i));
+            (b - a).cross(&(c - a)).normalize()
+        };
+        let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for uses in self.edges().values() {
+            if let [(a, _), (b, _)] = uses[..] {
+                neighbours[a].push(b);
+                neighbours[b].push(a);
+            }
+        }
+        let mut region = vec![usize::MAX; n];
+        let mut cap = vec![false; n];
+        let mut caps = 0;
+        for seed in 0..n {
+            if region[seed] != usize::MAX {
+                continue;
+            }
+            let n0 = normal(seed);
+            let (mut members, mut stack) = (vec![seed], vec![seed]);
+            region[seed] = seed;
+            while let Some(t) = stack.pop() {
+                for &u in &neighbours[t] {
+                    if region[u] == usize::MAX && normal(u).dot(&n0) >= flat.cos() {
+                        region[u] = seed;
+                        members.push(u);
+                        stack.push(u);
+                    }
+                }
+            }
+            let sharp = members.iter().all(|&t| {
+                neighbours[t]
+                    .iter()
+                    .all(|&u| region[u] == seed || normal(u).dot(&n0) <= rim.cos())
+            });
+            if sharp {
+                caps += 1;
+                for t in members {
+                    cap[t] = true;
+                }
+            }
+        }
+        if caps == 0 {
+            return Err(format!(
+                "closed, and no flat cap: no set of triangles within {:.1}° of one normal meets the rest at {:.1}° or more",
+                flat.to_degrees(),
+                rim.to_degrees()
+            ));
+        }
+        Ok(LumenSurface {
+            points: self.points.clone(),
+            triangles: (0..n)
+                .filter(|&t| !cap[t])
+                .map(|t| self.triangles[t])
+                .collect(),
+        })
+    }
+
     /// The boundary loops: chains of the edges on one triangle, each in the order its
     /// triangles run it.
     pub fn boundary_loops(&self) -> Result<Vec<Vec<u32>>, String> {
@@ -604,6 +668,40 @@ mod tests {
         }
         let o = flipped.openings(&names(l), 1e-3, 1.0).unwrap();
         assert!(o.iter().find(|o| o.name == "inlet").unwrap().normal[0] < -0.999_999);
+    }
+
+    /// The tube closed by a fan of triangles at each end: its two flat caps are found and
+    /// removed, leaving the open tube and its two openings; the open tube has no cap to find.
+    #[test]
+    fn flat_caps_are_removed_to_open_a_closed_surface() {
+        let (r, l, m) = (0.004, 0.04, 24);
+        let open = tube(r, l, m, 30);
+        let mut closed = open.clone();
+        for (ring, x) in [(0, 0.0), (29, l)] {
+            let centre = closed.points.len() as u32;
+            closed.points.push([x, 0.0, 0.0]);
+            for i in 0..m {
+                let (a, b) = ((ring * m + i) as u32, (ring * m + (i + 1) % m) as u32);
+                // Outward: −x at the inlet, +x at the outlet.
+                closed.triangles.push(if ring == 0 {
+                    [centre, b, a]
+                } else {
+                    [centre, a, b]
+                });
+            }
+        }
+        closed.check().unwrap();
+        assert!(closed
+            .openings(&names(l), 1e-3, 1.0)
+            .unwrap_err()
+            .starts_with("closed"));
+        let (flat, rim) = (5f64.to_radians(), 45f64.to_radians());
+        let opened = closed.without_caps(flat, rim).unwrap();
+        assert_eq!(opened.triangles, open.triangles);
+        let o = opened.openings(&names(l), 1e-3, 1.0).unwrap();
+        assert_eq!(o.len(), 2);
+        let e = open.without_caps(flat, rim).unwrap_err();
+        assert!(e.contains("no flat cap"), "{e}");
     }
 
     /// One fault each, each one line naming it.

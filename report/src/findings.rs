@@ -562,8 +562,6 @@ fn rigid_against_flexible(runs: &[RunFindings], levels: &[Row]) -> (Vec<Vec<Stri
     (rows, set_ups)
 }
 
-/// Sentences read off the numbers: where each run's axial WSS reverses and for how long, the
-/// cycle means at the sinus against the first run's, and how periodic each run is.
 /// How far run `r`'s sinus-centre WSS on this mesh is from the mesh study's extrapolation,
 /// with the study's GCI on its finest level, or that no study measured it.
 fn mesh_error(r: &RunFindings, levels: &[Row]) -> String {
@@ -603,6 +601,8 @@ fn mesh_error(r: &RunFindings, levels: &[Row]) -> String {
     )
 }
 
+/// Sentences read off the numbers: where each run's axial WSS reverses and for how long, the
+/// cycle means at the sinus against the first run's, and how periodic each run is.
 fn sentences(runs: &[RunFindings]) -> Vec<String> {
     let mut out = Vec::new();
     for s in CAROTID_SITES {

@@ -111,11 +111,6 @@ fn wall_terms(system: &FlowSystem, old: &State, step: &TimeStep) -> (WallWeights
 }
 
 impl Nonlinear {
-    /// The fluid mesh's motion, for a flexible wall.
-    pub(crate) fn motion(&self) -> Option<&MeshMotion> {
-        self.motion.as_ref()
-    }
-
     pub fn new(
         system: &FlowSystem,
         settings: SolverSettings,
@@ -133,6 +128,11 @@ impl Nonlinear {
             rhs: vec![0.0; system.n_dofs()],
             shape: Vec::new(),
         }
+    }
+
+    /// The fluid mesh's motion, for a flexible wall.
+    pub(crate) fn motion(&self) -> Option<&MeshMotion> {
+        self.motion.as_ref()
     }
 
     /// Solve `step` from the last state `old` under the conditions of its time, `imposed`.

@@ -170,14 +170,14 @@ impl Run<'_> {
         // C_a and p₀ depend on each other, and the volume on the load's square: the load acts
         // on the displaced lumen (as the fluid's does) and the volume grows by the strain's
         // square, a few % at the carotid's distension. A fixed point, from the linear C_a.
-        let mut compliance = wall.linear_compliance(mesh, self);
+        let mut compliance = wall.linear_compliance(self);
         let linear = compliance;
         let (mut load, mut capacitors) = (0.0, Vec::new());
         for _ in 0..6 {
             let (root, c) =
                 windkessel::compliant_root(&elements, compliance, &flow, period, state.time);
             (load, capacitors) = (root + distal[0] - outer, c);
-            state.displacement = wall.displacement(mesh, self, &state.displacement, load);
+            state.displacement = wall.displacement(self, &state.displacement, load);
             motion.extend(&mut state.displacement);
             compliance = (self.system.fluid_volume(&state.displacement) - rest) / load;
         }
@@ -246,22 +246,30 @@ fn carry_over(from: &DofMap, state: &State, to: &DofMap, flexible: bool) -> Stat
     out.step = state.step;
     out.time = state.time;
     let wall = flexible && !state.displacement.is_empty();
-    for node in 0..from.velocity_node.len() as u32 {
-        for c in 0..3 {
-            if let (Some(a), Some(b)) = (from.velocity_dof(node, c), to.velocity_dof(node, c)) {
-                out.solution[b] = state.solution[a];
-                out.acceleration[b] = state.acceleration[a];
-                if wall {
-                    out.displacement[b] = state.displacement[a];
-                    out.wall_acceleration[b] = state.wall_acceleration[a];
-                }
-            }
+    for (a, b) in shared_velocity_dofs(from, to) {
+        out.solution[b] = state.solution[a];
+        out.acceleration[b] = state.acceleration[a];
+        if wall {
+            out.displacement[b] = state.displacement[a];
+            out.wall_acceleration[b] = state.wall_acceleration[a];
         }
+    }
+    for node in 0..from.velocity_node.len() as u32 {
         if let (Some(a), Some(b)) = (from.pressure_dof(node), to.pressure_dof(node)) {
             out.solution[b] = state.solution[a];
         }
     }
     out
+}
+
+/// The velocity unknowns two numberings of one mesh share, node by node: (`from`'s, `to`'s).
+fn shared_velocity_dofs<'d>(
+    from: &'d DofMap,
+    to: &'d DofMap,
+) -> impl Iterator<Item = (usize, usize)> + 'd {
+    (0..from.velocity_node.len() as u32).flat_map(move |node| {
+        (0..3).filter_map(move |c| Some((from.velocity_dof(node, c)?, to.velocity_dof(node, c)?)))
+    })
 }
 
 /// The wall alone, static, factored once: K u = p N (eq. 13 with the static weights; N_d =
@@ -315,18 +323,18 @@ impl<'w> StaticWall<'w> {
     }
 
     /// C_a = N·u₁ \[m³/Pa\] with u₁ = K⁻¹N on the undeformed lumen.
-    fn linear_compliance(&self, mesh: &TaggedMesh, run: &Run) -> f64 {
+    fn linear_compliance(&self, run: &Run) -> f64 {
         let n = run
             .conditions
-            .normal_integrals(mesh, &self.system.dofs, &self.lumen);
+            .normal_integrals(run.system.mesh, &self.system.dofs, &self.lumen);
         let u = self.solve(&n, 1.0);
         n.iter().map(|&(d, v)| v * u[d]).sum()
     }
 
     /// The wall's displacement under the lumen pressure `p` acting on the lumen displaced by
     /// `displacement` (both per velocity unknown of the run's system; zero off the wall).
-    fn displacement(&self, mesh: &TaggedMesh, run: &Run, displacement: &[f64], p: f64) -> Vec<f64> {
-        let dofs = &run.system.dofs;
+    fn displacement(&self, run: &Run, displacement: &[f64], p: f64) -> Vec<f64> {
+        let (mesh, dofs) = (run.system.mesh, &run.system.dofs);
         let moved = |n: u32| -> [f64; 3] {
             let x = mesh.points[n as usize];
             std::array::from_fn(|c| x[c] + dofs.velocity_dof(n, c).map_or(0.0, |d| displacement[d]))
@@ -340,15 +348,8 @@ impl<'w> StaticWall<'w> {
             .normal_integrals(&deformed, &self.system.dofs, &self.lumen);
         let u = self.solve(&n, p);
         let mut out = vec![0.0; dofs.n_velocity()];
-        for node in 0..mesh.points.len() as u32 {
-            for c in 0..3 {
-                if let (Some(a), Some(b)) = (
-                    self.system.dofs.velocity_dof(node, c),
-                    dofs.velocity_dof(node, c),
-                ) {
-                    out[b] = u[a];
-                }
-            }
+        for (a, b) in shared_velocity_dofs(&self.system.dofs, dofs) {
+            out[b] = u[a];
         }
         out
     }

@@ -43,7 +43,7 @@ pub fn validation(
     let fluid = case.fluid.expect("validated");
     let radius = match case.geometry_kind() {
         GeometryKind::Tube(t) => 0.5 * t.diameter,
-        GeometryKind::Carotid(_) => unreachable!("tube only"),
+        GeometryKind::Carotid(_) | GeometryKind::Surface(_) => unreachable!("tube only"),
     };
     let middle = |f: usize| {
         let x = mesh.face_nodes(f);

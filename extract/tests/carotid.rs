@@ -16,7 +16,10 @@ fn carotid_sections_and_sites_of_a_linear_field() {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let case = Case::load(&repo.join("cases").join("carotid.toml")).unwrap();
     let dir = repo.join("target").join("test-out").join("extract-carotid");
-    geometry::model(&case).build(&dir).unwrap();
+    geometry::model(&case, std::path::Path::new("."))
+        .unwrap()
+        .build(&dir)
+        .unwrap();
     meshing::run(&case, &dir, &dir, Profile::Coarse).unwrap();
     let m = dir.join("coarse");
     let mesh = TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap();

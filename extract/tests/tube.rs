@@ -43,7 +43,10 @@ const SYNTHETIC: &str = "[simulation.steady]\nboundary.inlet = { pressure = 0.0 
 fn build(name: &str, text: &str) -> (Case, PathBuf, TaggedMesh, Sidecar) {
     let dir = repo().join("target").join("test-out").join(name);
     let case = Case::parse(text, &dir.join(format!("{name}.toml")), name).unwrap();
-    geometry::model(&case).build(&dir).unwrap();
+    geometry::model(&case, std::path::Path::new("."))
+        .unwrap()
+        .build(&dir)
+        .unwrap();
     meshing::run(&case, &dir, &dir, Profile::Coarse).unwrap();
     let m = dir.join("coarse");
     let mesh = TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap();

@@ -301,7 +301,7 @@ pub fn model(c: &Carotid) -> Model {
         "BooleanFragments{{ Volume{{{outer}}}; Delete; }}{{ Volume{{{lumen}}}; Delete; }}"
     ));
     Model {
-        script: s.text,
+        body: crate::Body::Cad(s.text),
         sidecar: sidecar(&k, outer_scale),
     }
 }

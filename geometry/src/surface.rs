@@ -1,10 +1,14 @@
-//! A lumen surface from segmentation (issue 32's first step, not yet a case kind): STL (ASCII
-//! or binary) or VTK PolyData (`.vtp`, legacy `.vtk`), scaled to metres, its vertices welded,
-//! checked (every edge on one or two triangles, the triangles oriented alike, none crossing
-//! another) and its openings found: the boundary loops, each fitted by a plane and named by the
-//! nearest of the case's points (docs/geometry.md, "A surface of your own").
+//! A lumen surface from segmentation (`[geometry.surface]`): STL (ASCII or binary) or VTK
+//! PolyData (`.vtp`, legacy `.vtk`), scaled to metres, its vertices welded, checked (every edge
+//! on one or two triangles, the triangles oriented alike, none crossing another), its openings
+//! found (the boundary loops, each fitted by a plane and named by the nearest of the case's
+//! points) and closed by flat caps for the mesh stage (docs/geometry.md, "A surface of your
+//! own").
 
+use crate::{Body, Model};
 use nalgebra::Vector3;
+use pipeline::case::Surface;
+use pipeline::sidecar::{self, Sidecar};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -527,6 +531,164 @@ impl LumenSurface {
             })
             .sum();
         surface + caps
+    }
+}
+
+/// The model of a case's surface (`file` relative to `case_file_dir`): read in its unit,
+/// opened where capped, checked, its openings found and named (inlet first, then the outlets
+/// in the case's order), and closed by flat caps. The sidecar gives each opening's plane and
+/// lumen radius, the inlet's diameter as the reference, and the closed lumen's volume and
+/// wall area as the nominal measures the mesh is checked against; `outer_radius` bounds the
+/// wall's ring in the opening's plane (the lumen's farthest loop vertex plus twice the thickest
+/// wall there can be).
+pub fn model(s: &Surface, case_file_dir: &Path) -> Result<Model, SurfaceError> {
+    let path = case_file_dir.join(&s.file);
+    let fail = |fault: String| SurfaceError {
+        file: path.display().to_string(),
+        fault,
+    };
+    let mut surface = read(&path, s.unit.metres())?;
+    if let Some(caps) = &s.caps {
+        surface = surface
+            .without_caps(caps.flat.to_radians(), caps.rim.to_radians())
+            .map_err(fail)?;
+    }
+    surface.check().map_err(fail)?;
+    let scale = s.unit.metres();
+    let names: Vec<(String, [f64; 3])> = std::iter::once(("inlet".to_string(), s.inlet))
+        .chain(s.outlets.iter().map(|(n, p)| (n.clone(), *p)))
+        .map(|(n, p)| (n, p.map(|x| x * scale)))
+        .collect();
+    let found = surface
+        .openings(&names, s.planarity, s.reach)
+        .map_err(fail)?;
+    // Inlet first, then the outlets in the case's order.
+    let openings: Vec<Opening> = names
+        .iter()
+        .map(|(n, _)| found.iter().find(|o| &o.name == n).expect("named").clone())
+        .collect();
+    let closed = surface.closed(&openings);
+    let sidecar = Sidecar {
+        kind: "surface".into(),
+        reference_diameter: 2.0 * openings[0].radius,
+        openings: openings
+            .iter()
+            .map(|o| {
+                let far = o
+                    .loop_vertices
+                    .iter()
+                    .map(|&v| {
+                        (Vector3::from(closed.points[v as usize]) - Vector3::from(o.centre)).norm()
+                    })
+                    .fold(0.0, f64::max);
+                let thickest = s
+                    .wall_thickness
+                    .unwrap_or_else(|| s.wall_thickness_ratio.unwrap_or(0.0) * 4.0 * far);
+                sidecar::Opening {
+                    name: o.name.clone(),
+                    center: o.centre,
+                    normal: o.normal,
+                    lumen_radius: o.radius,
+                    outer_radius: far + 2.0 * thickest,
+                }
+            })
+            .collect(),
+        centerlines: Vec::new(),
+        apex: None,
+        sections: Vec::new(),
+        refinements: Vec::new(),
+        nominal: sidecar::Nominal {
+            fluid_volume: Some(closed.volume()),
+            wall_volume: None,
+            lumen_area: Some(closed.lumen_area()),
+        },
+    };
+    Ok(Model {
+        body: Body::Surface(closed),
+        sidecar,
+    })
+}
+
+/// A lumen closed over its openings, as the mesh stage takes it: every triangle's normal out of
+/// the lumen.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Closed {
+    pub points: Vec<[f64; 3]>,
+    pub lumen: Vec<[u32; 3]>,
+    /// Each opening's flat cap, in the openings' order.
+    pub caps: Vec<Vec<[u32; 3]>>,
+}
+
+impl LumenSurface {
+    /// The lumen closed by a flat cap over each of `openings` (found on this surface): the
+    /// loop's vertices moved onto the opening's fitted plane (by at most its planarity × radius),
+    /// so that cap and wall meet in one plane the mesh stage can tag, and the cap a fan from
+    /// the loop's centre. The triangles are turned so that the normals point out of the lumen.
+    pub fn closed(&self, openings: &[Opening]) -> Closed {
+        let outward = self.enclosed_volume(openings) > 0.0;
+        let mut points = self.points.clone();
+        let lumen = self
+            .triangles
+            .iter()
+            .map(|&[a, b, c]| if outward { [a, b, c] } else { [a, c, b] })
+            .collect();
+        let mut caps = Vec::new();
+        for o in openings {
+            let (c, n) = (Vector3::from(o.centre), Vector3::from(o.normal));
+            for &v in &o.loop_vertices {
+                let x = Vector3::from(points[v as usize]);
+                points[v as usize] = (x - (x - c).dot(&n) * n).into();
+            }
+            let centre = points.len() as u32;
+            points.push(o.centre);
+            let l = &o.loop_vertices;
+            // The loop runs as its wall triangles run it; the cap runs it the other way.
+            let cap = (0..l.len())
+                .map(|k| {
+                    let (a, b) = (l[k], l[(k + 1) % l.len()]);
+                    if outward {
+                        [centre, b, a]
+                    } else {
+                        [centre, a, b]
+                    }
+                })
+                .collect();
+            caps.push(cap);
+        }
+        Closed {
+            points,
+            lumen,
+            caps,
+        }
+    }
+}
+
+impl Closed {
+    fn triangle(&self, t: &[u32; 3]) -> [Vector3<f64>; 3] {
+        t.map(|i| Vector3::from(self.points[i as usize]))
+    }
+
+    /// The enclosed volume, ⅓ ∮ x·n dA over the lumen and the caps.
+    pub fn volume(&self) -> f64 {
+        self.lumen
+            .iter()
+            .chain(self.caps.iter().flatten())
+            .map(|t| {
+                let [a, b, c] = self.triangle(t);
+                a.dot(&b.cross(&c)) / 6.0
+            })
+            .sum()
+    }
+
+    /// The lumen's (wall's) area, the caps' left out.
+    pub fn lumen_area(&self) -> f64 {
+        self.lumen
+            .iter()
+            .map(|t| {
+                let [a, b, c] = self.triangle(t);
+                0.5 * (b - a).cross(&(c - a)).norm()
+            })
+            .sum()
     }
 }
 

@@ -60,7 +60,7 @@ pub fn model(t: &Tube) -> Model {
         },
     };
     Model {
-        script: s.text,
+        body: crate::Body::Cad(s.text),
         sidecar,
     }
 }

@@ -29,7 +29,7 @@ fn main() {
             let (mut gm, mut tot, mut geo) = (vec![], vec![], vec![]);
             let mut last = None;
             for _ in 0..repeat {
-                let model = geometry::model(&case);
+                let model = geometry::model(&case, &repo.join("cases")).expect("model");
                 geo.push(model.build(&dir).expect("geometry"));
                 let (_, report) =
                     meshing::run(&case, &repo.join("cases"), &dir, profile).expect("mesh");

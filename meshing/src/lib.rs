@@ -3,6 +3,7 @@
 //! ([`tagging`]), checks it, and writes `mesh.vtu`, `boundary.vtu`, the gmsh file and the mesh
 //! report (JSON and Parquet).
 
+pub mod layer;
 pub mod msh;
 pub mod report;
 mod sizes;
@@ -87,6 +88,8 @@ pub fn sizes(case: &Case, profile: Profile, stokes: Option<StokesLumen>) -> Size
         (GeometryKind::Tube(_), Profile::Paper) => (0.065, None, None, 0),
         (GeometryKind::Carotid(_), Profile::Coarse) => (0.25, Some(0.08), Some(0.18), 10),
         (GeometryKind::Carotid(_), Profile::Paper) => (0.15, Some(0.05), Some(0.12), 16),
+        (GeometryKind::Surface(_), Profile::Coarse) => (0.25, None, None, 0),
+        (GeometryKind::Surface(_), Profile::Paper) => (0.15, None, None, 0),
     };
     let r = m.refinement.unwrap_or(1.0);
     Sizes {
@@ -171,6 +174,38 @@ pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
     s
 }
 
+/// The shells a surface case's volumes are meshed in, in the profile folder.
+const SHELLS: &str = "shells.msh";
+
+/// A surface case's lumen remeshed at `sizes` by gmsh (`surface.geo` → `surface.msh`, its log
+/// `surface.log`) and the
+/// wall's shells built around it ([`layer::shells`]), written as `dir/shells.msh`.
+fn wall_shells(case: &Case, sidecar: &Sidecar, sizes: &Sizes, dir: &Path) -> Result<(), MeshError> {
+    let script = dir.join("surface.geo");
+    let remeshed = dir.join("surface.msh");
+    let geometry = Path::new("..").join("geometry.msh");
+    let log = dir.join("surface.log");
+    std::fs::write(
+        &script,
+        layer::remesh_script(&geometry.to_string_lossy(), sizes.size),
+    )
+    .map_err(io_err(&script))?;
+    gmsh::run(
+        Path::new("surface.geo"),
+        &["-2", "-format", "msh22", "-o", "surface.msh"],
+        dir,
+        &log,
+    )?;
+    let text = std::fs::read_to_string(&remeshed).map_err(io_err(&remeshed))?;
+    let (points, triangles) = gmsh::read_triangles(&text)
+        .map_err(|e| MeshError::Input(format!("{}: {e}", remeshed.display())))?;
+    let thickness = |d: f64| case.wall_thickness(d);
+    let shells = layer::shells(&points, &triangles, sidecar, &thickness)
+        .map_err(|e| MeshError::Input(format!("{}: {e}", remeshed.display())))?;
+    let path = dir.join(SHELLS);
+    gmsh::write_triangles(&path, &shells.points, &shells.patches()).map_err(io_err(&path))
+}
+
 /// The files of the mesh stage in a profile folder.
 pub struct MeshFiles {
     pub volume: PathBuf,
@@ -230,20 +265,30 @@ pub fn run(
 ) -> Result<(TaggedMesh, MeshReport), MeshError> {
     let start = Instant::now();
     let geo = pipeline::GeometryFiles::in_dir(case_dir);
-    if !geo.brep.exists() {
+    let surface = matches!(case.geometry_kind(), GeometryKind::Surface(_));
+    let model = if surface { &geo.surface } else { &geo.brep };
+    if !model.exists() {
         return Err(MeshError::Input(format!(
             "{}: no geometry; run the geometry stage first (just geometry {})",
-            geo.brep.display(),
+            model.display(),
             case.name
         )));
     }
     let sidecar = Sidecar::read(&geo.sidecar).map_err(MeshError::Input)?;
+    let mut case = case.clone();
+    case.measure(&sidecar);
+    let case = &case;
     let dir = case_dir.join(profile.name());
     std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
     let files = MeshFiles::in_dir(&dir);
     let sizes = sizes(case, profile, stokes_lumen(case, case_file_dir)?);
-    let brep_rel = Path::new("..").join("geometry.brep");
-    let script = mesh_script(&brep_rel.to_string_lossy(), &sidecar, &sizes);
+    let script = if surface {
+        wall_shells(case, &sidecar, &sizes, &dir)?;
+        layer::volume_script(SHELLS, sidecar.openings.len(), sizes.size)
+    } else {
+        let brep_rel = Path::new("..").join("geometry.brep");
+        mesh_script(&brep_rel.to_string_lossy(), &sidecar, &sizes)
+    };
     let tmp_script = pipeline::atomic::temp_path(&files.script);
     let tmp_msh = pipeline::atomic::temp_path(&files.msh);
     let cleanup = || {

@@ -119,3 +119,101 @@ pub fn run(
         warnings,
     })
 }
+
+/// A triangulated surface in patches as gmsh's MSH 2.2 ASCII, each patch an elementary (and
+/// physical) surface of its own id, the points shared and exact (`{:e}` reads back the same
+/// double): gmsh takes the patches as discrete surfaces a script can bound volumes with.
+/// Written to a temporary file and renamed.
+pub fn write_triangles(
+    path: &Path,
+    points: &[[f64; 3]],
+    patches: &[(i32, &[[u32; 3]])],
+) -> std::io::Result<()> {
+    use std::fmt::Write;
+    let mut s = String::from("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n");
+    writeln!(s, "{}", points.len()).unwrap();
+    for (i, p) in points.iter().enumerate() {
+        writeln!(s, "{} {:e} {:e} {:e}", i + 1, p[0], p[1], p[2]).unwrap();
+    }
+    let count: usize = patches.iter().map(|(_, t)| t.len()).sum();
+    writeln!(s, "$EndNodes\n$Elements\n{count}").unwrap();
+    let mut id = 0;
+    for (tag, triangles) in patches {
+        for t in *triangles {
+            id += 1;
+            let [a, b, c] = t.map(|v| v + 1);
+            writeln!(s, "{id} 2 2 {tag} {tag} {a} {b} {c}").unwrap();
+        }
+    }
+    s.push_str("$EndElements\n");
+    crate::atomic::write(path, s.as_bytes())
+}
+
+/// Points, and triangles (indices into them) each with its elementary surface.
+pub type Triangles = (Vec<[f64; 3]>, Vec<([u32; 3], i32)>);
+
+/// The triangles of MSH 2.2 ASCII text (`-format msh22`) with each one's elementary surface,
+/// the points in the file's order; errors are one line.
+pub fn read_triangles(text: &str) -> Result<Triangles, String> {
+    let mut lines = text.lines();
+    let mut ids = std::collections::HashMap::new();
+    let (mut points, mut triangles) = (Vec::new(), Vec::new());
+    let bad = |l: &str| format!("malformed line '{}'", l.escape_debug());
+    while let Some(line) = lines.next() {
+        match line.trim() {
+            "$Nodes" => {
+                let n: usize = lines
+                    .next()
+                    .and_then(|l| l.trim().parse().ok())
+                    .ok_or("expected the number of nodes after $Nodes")?;
+                for _ in 0..n {
+                    let l = lines.next().ok_or("truncated $Nodes")?;
+                    let f: Vec<&str> = l.split_whitespace().collect();
+                    let num = |k: usize| f.get(k).and_then(|x| x.parse::<f64>().ok());
+                    let (Some(id), Some(x), Some(y), Some(z)) = (
+                        f.first().and_then(|x| x.parse::<u64>().ok()),
+                        num(1),
+                        num(2),
+                        num(3),
+                    ) else {
+                        return Err(bad(l));
+                    };
+                    ids.insert(id, points.len() as u32);
+                    points.push([x, y, z]);
+                }
+            }
+            "$Elements" => {
+                let n: usize = lines
+                    .next()
+                    .and_then(|l| l.trim().parse().ok())
+                    .ok_or("expected the number of elements after $Elements")?;
+                for _ in 0..n {
+                    let l = lines.next().ok_or("truncated $Elements")?;
+                    let f: Vec<u64> = l
+                        .split_whitespace()
+                        .map(|x| x.parse::<u64>().map_err(|_| bad(l)))
+                        .collect::<Result<_, _>>()?;
+                    if f.get(1) != Some(&2) {
+                        continue;
+                    }
+                    let ntags = f.get(2).map(|&n| n as usize).ok_or_else(|| bad(l))?;
+                    let (Some(&entity), Some(nodes)) = (f.get(4), f.get(3 + ntags..)) else {
+                        return Err(bad(l));
+                    };
+                    if ntags < 2 || nodes.len() != 3 {
+                        return Err(bad(l));
+                    }
+                    let mut t = [0u32; 3];
+                    for (k, id) in nodes.iter().enumerate() {
+                        t[k] = *ids
+                            .get(id)
+                            .ok_or_else(|| format!("a triangle refers to missing node {id}"))?;
+                    }
+                    triangles.push((t, entity as i32));
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok((points, triangles))
+}

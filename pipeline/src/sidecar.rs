@@ -9,7 +9,7 @@ pub type Point = [f64; 3];
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Sidecar {
-    /// `tube` or `carotid`.
+    /// `tube`, `carotid` or `surface`.
     pub kind: String,
     /// Diameter that mesh sizes are relative to (tube D or CCA D) \[m\].
     pub reference_diameter: f64,
@@ -125,11 +125,12 @@ impl Sidecar {
     }
 }
 
-/// The files the geometry stage writes into a case folder: its gmsh script, the CAD model and
-/// this sidecar.
+/// The files the geometry stage writes into a case folder: its gmsh script and the CAD model
+/// (parametric kinds) or the closed lumen surface (a surface of your own), and this sidecar.
 pub struct GeometryFiles {
     pub script: std::path::PathBuf,
     pub brep: std::path::PathBuf,
+    pub surface: std::path::PathBuf,
     pub sidecar: std::path::PathBuf,
 }
 
@@ -138,6 +139,7 @@ impl GeometryFiles {
         GeometryFiles {
             script: dir.join("geometry.geo"),
             brep: dir.join("geometry.brep"),
+            surface: dir.join("geometry.msh"),
             sidecar: dir.join("geometry.json"),
         }
     }

@@ -202,6 +202,18 @@ fn geometry_parameters(case: &Case, rows: &mut Vec<(String, String)>) {
                 push(k, num(v));
             }
         }
+        GeometryKind::Surface(s) => {
+            push("geometry", format!("lumen surface {}", s.file.display()));
+            push(
+                "outlets",
+                s.outlets.keys().cloned().collect::<Vec<_>>().join(", "),
+            );
+            match (s.wall_thickness, s.wall_thickness_ratio) {
+                (Some(h), _) => push("wall thickness [m]", num(h)),
+                (_, Some(r)) => push("wall thickness / diameter", num(r)),
+                _ => {}
+            }
+        }
     }
 }
 

@@ -199,6 +199,6 @@ pub fn site_title(s: &str) -> &'static str {
 pub fn tube_dimensions(case: &Case) -> Option<(f64, f64, f64)> {
     match case.geometry_kind() {
         GeometryKind::Tube(t) => Some((t.diameter, t.wall_thickness, t.length)),
-        GeometryKind::Carotid(_) => None,
+        GeometryKind::Carotid(_) | GeometryKind::Surface(_) => None,
     }
 }

@@ -24,7 +24,10 @@ use common::{median, peak_memory_mib, reset_peak_memory};
 
 /// Geometry and coarse mesh of `case` in `dir`.
 fn build(case: &Case, dir: &Path) -> (TaggedMesh, Sidecar) {
-    geometry::model(case).build(dir).unwrap();
+    geometry::model(case, std::path::Path::new("."))
+        .unwrap()
+        .build(dir)
+        .unwrap();
     meshing::run(case, dir, dir, Profile::Coarse).unwrap();
     let m = dir.join("coarse");
     (

@@ -62,7 +62,10 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
         .join("target")
         .join("bench-out")
         .join(format!("oseen-tube-{size_mm}mm"));
-    geometry::model(&case).build(&dir).unwrap();
+    geometry::model(&case, std::path::Path::new("."))
+        .unwrap()
+        .build(&dir)
+        .unwrap();
     meshing::run(&case, &dir, &dir, Profile::Coarse).unwrap();
     let p = dir.join("coarse");
     let mesh = TaggedMesh::read(&p.join("mesh.vtu"), &p.join("boundary.vtu")).unwrap();

@@ -13,7 +13,10 @@ pub(crate) fn build_tube(name: &str, text: &str) -> (Case, PathBuf, TaggedMesh, 
     let dir = repo.join("target").join("test-out").join(name);
     std::fs::create_dir_all(&dir).unwrap();
     let case = Case::parse(text, &dir.join(format!("{name}.toml")), name).unwrap();
-    geometry::model(&case).build(&dir).unwrap();
+    geometry::model(&case, std::path::Path::new("."))
+        .unwrap()
+        .build(&dir)
+        .unwrap();
     meshing::run(&case, &dir, &dir, Profile::Coarse).unwrap();
     let m = dir.join("coarse");
     let mesh = TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap();

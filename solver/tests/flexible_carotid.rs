@@ -74,7 +74,10 @@ fn a_moving_wall_conserves_mass_and_volume_and_keeps_newmark() {
     let _ = std::fs::remove_dir_all(&dir);
     let cases = repo().join("cases");
     let case = Case::parse(&case_text(), &cases.join("carotid.toml"), "carotid").unwrap();
-    geometry::model(&case).build(&dir).unwrap();
+    geometry::model(&case, std::path::Path::new("."))
+        .unwrap()
+        .build(&dir)
+        .unwrap();
     meshing::run(&case, &cases, &dir, Profile::Coarse).unwrap();
     let m = dir.join("coarse");
     let mesh = TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap();

@@ -24,7 +24,10 @@ fn poiseuille_in_the_coarse_tube() {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let case = Case::load(&repo.join("cases").join("tube.toml")).unwrap();
     let dir = repo.join("target").join("test-out").join("poiseuille");
-    geometry::model(&case).build(&dir).unwrap();
+    geometry::model(&case, std::path::Path::new("."))
+        .unwrap()
+        .build(&dir)
+        .unwrap();
     meshing::run(&case, &dir, &dir, Profile::Coarse).unwrap();
     let mesh = TaggedMesh::read(
         &dir.join("coarse").join("mesh.vtu"),

@@ -20,6 +20,7 @@ impl Case {
                 "outlet_eca" => Some(c.eca_diameter * c.cca_diameter),
                 _ => None,
             },
+            GeometryKind::Surface(s) => s.measured.iter().find(|(n, _)| n == name).map(|o| o.1),
         }
     }
 
@@ -28,6 +29,9 @@ impl Case {
         match self.geometry_kind() {
             GeometryKind::Tube(t) => t.wall_thickness,
             GeometryKind::Carotid(c) => c.wall_thickness_ratio * diameter,
+            GeometryKind::Surface(s) => s
+                .wall_thickness
+                .unwrap_or_else(|| s.wall_thickness_ratio.unwrap_or(0.0) * diameter),
         }
     }
 

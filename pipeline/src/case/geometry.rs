@@ -1,6 +1,9 @@
-//! `[geometry]`: the straight tube or the carotid bifurcation, exactly one of them.
+//! `[geometry]`: the straight tube, the carotid bifurcation or a lumen surface of your own,
+//! exactly one of them.
 
 use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
 
 /// Exactly one of the geometry kinds.
 #[derive(Debug, Clone, Deserialize, PartialEq, Default)]
@@ -8,6 +11,7 @@ use serde::Deserialize;
 pub struct Geometry {
     pub tube: Option<Tube>,
     pub carotid: Option<Carotid>,
+    pub surface: Option<Surface>,
 }
 
 /// The straight flexible tube of the validation case (the paper's Sec. 3).
@@ -91,9 +95,96 @@ impl Default for Carotid {
     }
 }
 
+/// A lumen surface of your own (from segmentation), as STL (ASCII or binary) or VTK PolyData
+/// (`.vtp`, legacy `.vtk`): open at its openings, or closed by flat caps (`caps`). Each opening
+/// is named by a point near its centre; the wall is a layer extruded outward from the lumen.
+/// Points are in the file's unit (docs/geometry.md, "A surface of your own").
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Surface {
+    /// The surface file, relative to the case file.
+    pub file: PathBuf,
+    /// The file's length unit.
+    #[serde(default)]
+    pub unit: LengthUnit,
+    /// A point near the inlet's centre.
+    pub inlet: [f64; 3],
+    /// Each outlet by its name (the boundary conditions' `boundary.NAME`), a point near its centre.
+    pub outlets: BTreeMap<String, [f64; 3]>,
+    /// A wall of constant thickness \[m\]; or give `wall_thickness_ratio`.
+    pub wall_thickness: Option<f64>,
+    /// A wall this fraction of the local lumen diameter thick.
+    pub wall_thickness_ratio: Option<f64>,
+    /// How far an opening's loop may leave its fitted plane, × its radius.
+    #[serde(default = "Surface::default_planarity")]
+    pub planarity: f64,
+    /// How far a point may be from the centre of the opening it names, × that opening's radius.
+    #[serde(default = "Surface::default_reach")]
+    pub reach: f64,
+    /// A closed surface's flat caps, to be removed so that its openings appear.
+    pub caps: Option<Caps>,
+    /// The openings' lumen diameters \[m\], inlet first, as the geometry stage measured them
+    /// (its sidecar's); filled by [`crate::case::Case::measure`].
+    #[serde(skip)]
+    pub measured: Vec<(String, f64)>,
+}
+
+impl Surface {
+    fn default_planarity() -> f64 {
+        0.05
+    }
+
+    fn default_reach() -> f64 {
+        1.0
+    }
+}
+
+/// How the flat caps of a closed surface are told from its wall \[degrees\]: a cap's triangles
+/// are within `flat` of one normal, and every neighbour across its rim is turned by at least `rim`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Caps {
+    #[serde(default = "Caps::default_flat")]
+    pub flat: f64,
+    #[serde(default = "Caps::default_rim")]
+    pub rim: f64,
+}
+
+impl Caps {
+    fn default_flat() -> f64 {
+        5.0
+    }
+
+    fn default_rim() -> f64 {
+        45.0
+    }
+}
+
+/// The length unit of a surface file.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum LengthUnit {
+    #[default]
+    M,
+    Cm,
+    Mm,
+}
+
+impl LengthUnit {
+    /// Metres per unit.
+    pub fn metres(self) -> f64 {
+        match self {
+            LengthUnit::M => 1.0,
+            LengthUnit::Cm => 1e-2,
+            LengthUnit::Mm => 1e-3,
+        }
+    }
+}
+
 /// The geometry, resolved to one kind.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum GeometryKind<'a> {
     Tube(&'a Tube),
     Carotid(&'a Carotid),
+    Surface(&'a Surface),
 }

@@ -26,7 +26,7 @@ pub use boundary::{
 };
 pub use error::CaseError;
 pub use fluid::FluidProperties;
-pub use geometry::{Carotid, Geometry, GeometryKind, Tube};
+pub use geometry::{Caps, Carotid, Geometry, GeometryKind, LengthUnit, Surface, Tube};
 pub use mesh::{MeshSettings, Profile, StokesLayer};
 pub use rule::{Derived, Resistance, SupportStiffness};
 pub use simulation::{
@@ -134,9 +134,14 @@ impl Case {
 
     /// The one geometry kind of this case.
     pub fn geometry_kind(&self) -> GeometryKind<'_> {
-        match (&self.geometry.tube, &self.geometry.carotid) {
-            (Some(t), None) => GeometryKind::Tube(t),
-            (None, Some(c)) => GeometryKind::Carotid(c),
+        match (
+            &self.geometry.tube,
+            &self.geometry.carotid,
+            &self.geometry.surface,
+        ) {
+            (Some(t), None, None) => GeometryKind::Tube(t),
+            (None, Some(c), None) => GeometryKind::Carotid(c),
+            (None, None, Some(s)) => GeometryKind::Surface(s),
             _ => unreachable!("validated: exactly one geometry kind"),
         }
     }
@@ -146,15 +151,35 @@ impl Case {
         match self.geometry_kind() {
             GeometryKind::Tube(t) => t.diameter,
             GeometryKind::Carotid(c) => c.cca_diameter,
+            GeometryKind::Surface(_) => self
+                .opening_diameter("inlet")
+                .expect("a surface case is measured (Case::measure) before its diameters are used"),
+        }
+    }
+
+    /// Take a surface's measures from its geometry sidecar: the openings' lumen diameters
+    /// (nothing to take for the parametric kinds, whose diameters are the case's).
+    pub fn measure(&mut self, sidecar: &crate::Sidecar) {
+        if let Some(s) = &mut self.geometry.surface {
+            s.measured = sidecar
+                .openings
+                .iter()
+                .map(|o| (o.name.clone(), 2.0 * o.lumen_radius))
+                .collect();
         }
     }
 
     /// The openings of this case's geometry, inlet first.
-    pub fn openings(&self) -> &'static [&'static str] {
-        match self.geometry_kind() {
-            GeometryKind::Tube(_) => &["inlet", "outlet"],
-            GeometryKind::Carotid(_) => &["inlet", "outlet_ica", "outlet_eca"],
-        }
+    pub fn openings(&self) -> Vec<String> {
+        let names: Vec<&str> = match self.geometry_kind() {
+            GeometryKind::Tube(_) => vec!["inlet", "outlet"],
+            GeometryKind::Carotid(_) => vec!["inlet", "outlet_ica", "outlet_eca"],
+            GeometryKind::Surface(s) => {
+                let outlets = s.outlets.keys().map(String::as_str);
+                std::iter::once("inlet").chain(outlets).collect()
+            }
+        };
+        names.into_iter().map(String::from).collect()
     }
 }
 

@@ -448,3 +448,85 @@ fn tuned_windkessels_parse_and_refuse_what_they_cannot_tune() {
         assert!(!line.contains('\n'), "{line:?} is not one line");
     }
 }
+
+/// A surface case parses with its openings in the case's order (inlet first) and its defaults;
+/// each fault is one line naming its field.
+#[test]
+fn a_surface_case_parses_and_refuses_what_it_cannot_mesh() {
+    let base =
+        "[geometry.surface]\nfile = \"artery.stl\"\nunit = \"mm\"\ninlet = [0.0, 0.0, 0.0]\n";
+    let ok = format!(
+        "{base}outlets = {{ lca = [1.0, 0.0, 0.0], branch_2 = [0.0, 1.0, 0.0] }}\nwall_thickness_ratio = 0.1\n"
+    );
+    let c = parse(&ok).unwrap();
+    assert_eq!(c.openings(), ["inlet", "branch_2", "lca"]);
+    let s = c.geometry.surface.as_ref().unwrap();
+    assert_eq!(s.unit.metres(), 1e-3);
+    assert_eq!((s.planarity, s.reach), (0.05, 1.0));
+    let one = "outlets = { a = [1.0, 0.0, 0.0] }\n";
+    let cases = [
+        (
+            format!("{base}{one}"),
+            "geometry.surface.wall_thickness: give one of",
+        ),
+        (
+            format!("{base}{one}wall_thickness = 1e-3\nwall_thickness_ratio = 0.1\n"),
+            "geometry.surface.wall_thickness: give one of",
+        ),
+        (
+            format!("{base}outlets = {{}}\nwall_thickness = 1e-3\n"),
+            "geometry.surface.outlets: expected at least one outlet",
+        ),
+        (
+            format!("{base}outlets = {{ inlet = [1.0, 0.0, 0.0] }}\nwall_thickness = 1e-3\n"),
+            "geometry.surface.outlets.inlet",
+        ),
+        (
+            format!("{base}outlets = {{ \"ICA\" = [1.0, 0.0, 0.0] }}\nwall_thickness = 1e-3\n"),
+            "geometry.surface.outlets.ICA",
+        ),
+        (
+            format!("{base}outlets = {{ a_ring = [1.0, 0.0, 0.0] }}\nwall_thickness = 1e-3\n"),
+            "geometry.surface.outlets.a_ring",
+        ),
+        (
+            format!("{base}{one}wall_thickness_ratio = 0.6\n"),
+            "geometry.surface.wall_thickness_ratio",
+        ),
+        (
+            format!("{base}{one}wall_thickness = 1e-3\nplanarity = 0.0\n"),
+            "geometry.surface.planarity",
+        ),
+        (
+            format!("{base}{one}wall_thickness = 1e-3\ncaps = {{ flat = 10.0, rim = 5.0 }}\n"),
+            "geometry.surface.caps.rim",
+        ),
+        (
+            format!(
+                "{}{one}wall_thickness = 1e-3\n",
+                base.replace("artery.stl", "artery.obj")
+            ),
+            "geometry.surface.file",
+        ),
+        (
+            format!(
+                "{}{one}wall_thickness = 1e-3\n",
+                base.replace("\"mm\"", "\"inch\"")
+            ),
+            "geometry.surface.unit",
+        ),
+        (
+            format!("[geometry.tube]\n{base}{one}wall_thickness = 1e-3\n"),
+            "found [geometry.tube] and [geometry.surface]",
+        ),
+        (
+            format!("{base}{one}wall_thickness = 1e-3\n[mesh]\napex_size = 0.1\n"),
+            "mesh.apex_size",
+        ),
+    ];
+    for (text, expected) in cases {
+        let line = parse(&text).unwrap_err().to_string();
+        assert!(line.contains(expected), "{line} should contain {expected}");
+        assert!(!line.contains('\n'), "{line:?} is not one line");
+    }
+}

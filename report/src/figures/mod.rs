@@ -25,6 +25,7 @@ fn kind(c: &StudyCase) -> &'static str {
     match c.case.geometry_kind() {
         GeometryKind::Tube(_) => "tube",
         GeometryKind::Carotid(_) => "carotid",
+        GeometryKind::Surface(_) => "surface",
     }
 }
 
@@ -37,10 +38,11 @@ pub fn all(study: &Study, dir: &Path, out: &mut Contents) -> Result<(), ReportEr
                 tube::wave_speed::figure(study, c, dir, out)?;
                 tube::womersley::figure(study, c, dir, out)?;
             }
-            _ => {
+            "carotid" => {
                 carotid::profiles::figure(study, c, dir, out)?;
                 carotid::midplane::figure(study, c, dir, out)?;
             }
+            _ => {}
         }
         waveforms::figure(c, dir, out)?;
         if kind(c) == "carotid" {

@@ -30,7 +30,10 @@ pub fn parse_case(name: &str, text: &str) -> (Case, PathBuf) {
 
 /// Geometry and coarse mesh of a case whose files (and outputs) are in `dir`.
 pub fn mesh_case(case: &Case, dir: &Path) -> (TaggedMesh, Sidecar) {
-    geometry::model(case).build(dir).unwrap();
+    geometry::model(case, std::path::Path::new("."))
+        .unwrap()
+        .build(dir)
+        .unwrap();
     meshing::run(case, dir, dir, Profile::Coarse).unwrap();
     let m = dir.join("coarse");
     let mesh = TaggedMesh::read(&m.join("mesh.vtu"), &m.join("boundary.vtu")).unwrap();

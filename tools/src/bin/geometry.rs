@@ -1,8 +1,10 @@
-//! `geometry CASE.toml`: the parametric artery of a case, as a CAD model gmsh can mesh.
+//! `geometry CASE.toml`: the artery of a case, as gmsh will mesh it.
 //!
-//! Writes into the case folder `geometry.geo` (the OpenCASCADE script, openable in gmsh),
-//! `geometry.brep` (the CAD model: lumen and wall volumes sharing the lumen surface) and
-//! `geometry.json` (the sidecar: openings, centerlines, apex, section planes).
+//! For the parametric kinds, writes into the case folder `geometry.geo` (the OpenCASCADE
+//! script, openable in gmsh), `geometry.brep` (the CAD model: lumen and wall volumes sharing
+//! the lumen surface) and `geometry.json` (the sidecar: openings, centerlines, apex, section
+//! planes). For a surface of your own, `geometry.msh` (the checked lumen closed by flat caps
+//! over its named openings) and the sidecar.
 
 use clap::Parser;
 use std::path::PathBuf;
@@ -24,18 +26,22 @@ fn main() {
     let args = Args::parse();
     let case = tools::load_case(&args.case);
     let dir = tools::case_dir(&case, args.out.as_deref());
+    let case_file_dir = tools::case_file_dir(&args.case);
     let inputs = tools::stage_inputs("geometry", |i| {
-        i.case_tables(&args.case, &["name", "geometry"])
+        let i = i.case_tables(&args.case, &["name", "geometry"])?;
+        match &case.geometry.surface {
+            Some(s) => i.file(&case_file_dir.join(&s.file)),
+            None => Ok(i),
+        }
     });
     let what = format!("geometry {}", case.name);
     let _lock = tools::lock_folder(&dir, &what);
     if tools::up_to_date(&what, &dir, &inputs, args.force) {
         return;
     }
-    let model = geometry::model(&case);
+    let model = geometry::model(&case, &case_file_dir).unwrap_or_else(|e| tools::fail(e));
     let seconds = model.build(&dir).unwrap_or_else(|e| tools::fail(e));
-    let outputs = ["geometry.geo", "geometry.brep", "geometry.json"].map(|f| dir.join(f));
-    tools::record_stamp(&dir, &inputs, &outputs);
+    tools::record_stamp(&dir, &inputs, &model.outputs(&dir));
     println!(
         "geometry {}: {} in {:.1} s -> {}",
         case.name,

@@ -1,7 +1,8 @@
-//! `[geometry.tube]` and `[geometry.carotid]`: dimensions in range and a body gmsh can build.
+//! `[geometry.tube]`, `[geometry.carotid]` and `[geometry.surface]`: dimensions in range, a
+//! body gmsh can build, and openings a case can name.
 
 use super::{field, in_range, Fault};
-use crate::case::{Carotid, Tube};
+use crate::case::{Carotid, Surface, Tube};
 
 /// The tube: D from 0.1 mm to 1 m, 1 to 100 diameters long, a wall thinner than the radius.
 pub(super) fn tube(t: &Tube) -> Result<(), Fault> {
@@ -114,6 +115,86 @@ pub(super) fn carotid(c: &Carotid) -> Result<(), Fault> {
                 c.bend_radius
             ),
         ));
+    }
+    Ok(())
+}
+
+/// A surface: a file the reader knows by its extension, an outlet at least, names a boundary
+/// condition can use, finite points, one wall thickness and tolerances in range.
+pub(super) fn surface(s: &Surface) -> Result<(), Fault> {
+    let p = "geometry.surface.";
+    let f = |n: &str| format!("{p}{n}");
+    let ext = s
+        .file
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase());
+    if !matches!(ext.as_deref(), Some("stl" | "vtp" | "vtk")) {
+        return Err(field(
+            &f("file"),
+            format!("'{}' must end in .stl, .vtp or .vtk", s.file.display()),
+        ));
+    }
+    if s.outlets.is_empty() {
+        return Err(field(&f("outlets"), "expected at least one outlet".into()));
+    }
+    if s.inlet.iter().any(|x| !x.is_finite()) {
+        return Err(field(
+            &f("inlet"),
+            format!("{:?} must be a finite point", s.inlet),
+        ));
+    }
+    for (name, point) in &s.outlets {
+        let key = f(&format!("outlets.{name}"));
+        let word = !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
+        if !word || name == "inlet" || name.ends_with("_ring") {
+            return Err(field(
+                &key,
+                format!(
+                    "'{name}' must use only lower-case letters, digits and '_', be other than \
+                     'inlet' and not end in '_ring'"
+                ),
+            ));
+        }
+        if point.iter().any(|x| !x.is_finite()) {
+            return Err(field(&key, format!("{point:?} must be a finite point")));
+        }
+    }
+    match (s.wall_thickness, s.wall_thickness_ratio) {
+        (Some(h), None) => in_range(&f("wall_thickness"), h, 1e-6, 0.1, "m")?,
+        (None, Some(r)) => in_range(
+            &f("wall_thickness_ratio"),
+            r,
+            0.01,
+            0.4,
+            "(× the local lumen diameter)",
+        )?,
+        _ => {
+            return Err(field(
+                &f("wall_thickness"),
+                "give one of wall_thickness [m] and wall_thickness_ratio".into(),
+            ))
+        }
+    }
+    in_range(
+        &f("planarity"),
+        s.planarity,
+        1e-4,
+        0.5,
+        "(× the opening's radius)",
+    )?;
+    in_range(&f("reach"), s.reach, 0.01, 10.0, "(× the opening's radius)")?;
+    if let Some(c) = &s.caps {
+        in_range(&f("caps.flat"), c.flat, 0.01, 30.0, "degrees")?;
+        in_range(
+            &f("caps.rim"),
+            c.rim,
+            c.flat,
+            90.0,
+            "degrees (at least caps.flat)",
+        )?;
     }
     Ok(())
 }

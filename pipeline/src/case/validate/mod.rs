@@ -53,18 +53,27 @@ pub(super) fn case(case: &Case) -> Result<(), Fault> {
     Ok(())
 }
 
-/// `[geometry]`: exactly one of the tube and the carotid, and its dimensions.
+/// `[geometry]`: exactly one of the tube, the carotid and a surface, and its dimensions.
 fn geometry(g: &Geometry) -> Result<(), Fault> {
-    match (&g.tube, &g.carotid) {
-        (Some(t), None) => geometry::tube(t),
-        (None, Some(c)) => geometry::carotid(c),
-        (None, None) => Err(field(
+    let given: Vec<&str> = [
+        ("[geometry.tube]", g.tube.is_some()),
+        ("[geometry.carotid]", g.carotid.is_some()),
+        ("[geometry.surface]", g.surface.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(name, set)| set.then_some(name))
+    .collect();
+    match (&g.tube, &g.carotid, &g.surface) {
+        (Some(t), None, None) => geometry::tube(t),
+        (None, Some(c), None) => geometry::carotid(c),
+        (None, None, Some(s)) => geometry::surface(s),
+        _ if given.is_empty() => Err(field(
             "geometry",
-            "expected one of [geometry.tube] or [geometry.carotid]".into(),
+            "expected one of [geometry.tube], [geometry.carotid] or [geometry.surface]".into(),
         )),
-        (Some(_), Some(_)) => Err(field(
+        _ => Err(field(
             "geometry",
-            "expected one geometry, found both [geometry.tube] and [geometry.carotid]".into(),
+            format!("expected one geometry, found {}", given.join(" and ")),
         )),
     }
 }
@@ -90,20 +99,20 @@ fn mesh(m: &MeshSettings, geometry: &Geometry) -> Result<(), Fault> {
             "(a factor on every size's inverse)",
         )?;
     }
-    if geometry.tube.is_some() && (m.apex_size.is_some() || m.sinus_size.is_some()) {
+    if geometry.carotid.is_none() && (m.apex_size.is_some() || m.sinus_size.is_some()) {
         return Err(field(
             "mesh.apex_size",
             "apex and sinus sizes apply to the carotid only".into(),
         ));
     }
-    if geometry.carotid.is_some() && m.lumen_size.is_some() {
+    if geometry.tube.is_none() && m.lumen_size.is_some() {
         return Err(field(
             "mesh.lumen_size",
             "a lumen size applies to the tube only".into(),
         ));
     }
     if let Some(s) = &m.stokes_layer {
-        if geometry.carotid.is_some() {
+        if geometry.tube.is_none() {
             return Err(field(
                 "mesh.stokes_layer",
                 "a lumen sized by the Stokes layer applies to the tube only".into(),

@@ -1,9 +1,9 @@
 //! A lumen surface of your own (`[geometry.surface]`) through the geometry and mesh stages, as a
 //! user runs them: a tube written as an STL in millimetres, its openings named by points, the
 //! wall a tenth of the local diameter thick. Checked: the openings' names and planes, the
-//! closed lumen's volume against the polygonal prism's, the meshed fluid volume converging to
-//! it at second order in the element size (the remeshed lumen's chords), a conforming
-//! interface with every surface tagged, and meshio reading the files.
+//! closed lumen's volume against the polygonal prism's, the meshed fluid volume against it (the
+//! lumen's edge nodes on the input: with them at the straight edges' midpoints it was 2.86% and
+//! 0.74% off), a conforming interface with every surface tagged, and meshio reading the files.
 
 mod common;
 
@@ -50,7 +50,7 @@ fn tube_stl(path: &Path, r: f64, l: f64, m: usize, n: usize) {
 }
 
 #[test]
-fn a_tube_surface_meshes_to_its_volume_at_second_order() {
+fn a_tube_surface_meshes_to_its_volume() {
     let dir = scratch("surface-tube");
     let (r, l, m) = (4.0, 40.0, 48);
     tube_stl(&dir.join("tube.stl"), r, l, m, 60);
@@ -107,8 +107,7 @@ fn a_tube_surface_meshes_to_its_volume_at_second_order() {
             check_with_meshio(&profile);
         }
     }
-    let order = (errors[0] / errors[1]).log2();
-    println!("fluid volume off the surface's: {errors:?}, order {order:.2}");
-    assert!((1.5..2.5).contains(&order), "order {order:.2} ({errors:?})");
-    assert!(errors[1] < 0.01, "{errors:?}");
+    // Measured 0.22% and 0.004%.
+    println!("fluid volume off the surface's: {errors:?}");
+    assert!(errors[0] < 5e-3 && errors[1] < 2e-4, "{errors:?}");
 }

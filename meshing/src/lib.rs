@@ -178,9 +178,25 @@ pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
 const SHELLS: &str = "shells.msh";
 
 /// A surface case's lumen remeshed at `sizes` by gmsh (`surface.geo` → `surface.msh`, its log
-/// `surface.log`) and the
-/// wall's shells built around it ([`layer::shells`]), written as `dir/shells.msh`.
-fn wall_shells(case: &Case, sidecar: &Sidecar, sizes: &Sizes, dir: &Path) -> Result<(), MeshError> {
+/// `surface.log`) and the wall's shells built around it ([`layer::shells`]), written as
+/// `dir/shells.msh`; with them, the geometry stage's lumen triangles (in `case_dir`), which the
+/// meshed lumen's edge nodes are moved onto.
+fn wall_shells(
+    case: &Case,
+    sidecar: &Sidecar,
+    sizes: &Sizes,
+    case_dir: &Path,
+    dir: &Path,
+) -> Result<(layer::Shells, layer::Facets), MeshError> {
+    let input = pipeline::GeometryFiles::in_dir(case_dir).surface;
+    let text = std::fs::read_to_string(&input).map_err(io_err(&input))?;
+    let (points, triangles) = gmsh::read_triangles(&text)
+        .map_err(|e| MeshError::Input(format!("{}: {e}", input.display())))?;
+    let lumen: layer::Facets = triangles
+        .iter()
+        .filter(|t| t.1 == 1)
+        .map(|t| t.0.map(|i| nalgebra::Vector3::from(points[i as usize])))
+        .collect();
     let script = dir.join("surface.geo");
     let remeshed = dir.join("surface.msh");
     let geometry = Path::new("..").join("geometry.msh");
@@ -203,7 +219,8 @@ fn wall_shells(case: &Case, sidecar: &Sidecar, sizes: &Sizes, dir: &Path) -> Res
     let shells = layer::shells(&points, &triangles, sidecar, &thickness)
         .map_err(|e| MeshError::Input(format!("{}: {e}", remeshed.display())))?;
     let path = dir.join(SHELLS);
-    gmsh::write_triangles(&path, &shells.points, &shells.patches()).map_err(io_err(&path))
+    gmsh::write_triangles(&path, &shells.points, &shells.patches()).map_err(io_err(&path))?;
+    Ok((shells, lumen))
 }
 
 /// The files of the mesh stage in a profile folder.
@@ -282,8 +299,12 @@ pub fn run(
     std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
     let files = MeshFiles::in_dir(&dir);
     let sizes = sizes(case, profile, stokes_lumen(case, case_file_dir)?);
+    let shells = if surface {
+        Some(wall_shells(case, &sidecar, &sizes, case_dir, &dir)?)
+    } else {
+        None
+    };
     let script = if surface {
-        wall_shells(case, &sidecar, &sizes, &dir)?;
         layer::volume_script(SHELLS, sidecar.openings.len(), sizes.size)
     } else {
         let brep_rel = Path::new("..").join("geometry.brep");
@@ -304,7 +325,10 @@ pub fn run(
             &dir,
             &files.log,
         )?;
-        let msh = msh::read(&tmp_msh).map_err(MeshError::Input)?;
+        let mut msh = msh::read(&tmp_msh).map_err(MeshError::Input)?;
+        if let Some((shells, input)) = &shells {
+            layer::snap_lumen(&mut msh, shells, input, &sidecar);
+        }
         let (mesh, stats) = tagging::tag(msh, &sidecar)?;
         let report = MeshReport::new(
             case,

@@ -9,6 +9,7 @@
 //! `geometry.msh`); the mesh stage remeshes it and extrudes the wall from it.
 
 pub mod carotid;
+pub mod centerline;
 mod script;
 pub mod surface;
 pub mod tube;

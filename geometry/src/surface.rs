@@ -537,7 +537,8 @@ impl LumenSurface {
 /// The model of a case's surface (`file` relative to `case_file_dir`): read in its unit,
 /// opened where capped, checked, its openings found and named (inlet first, then the outlets
 /// in the case's order), and closed by flat caps. The sidecar gives each opening's plane and
-/// lumen radius, the inlet's diameter as the reference, and the closed lumen's volume and
+/// lumen radius, the centreline from the inlet to each outlet ([`crate::centerline`]), the
+/// inlet's diameter as the reference, and the closed lumen's volume and
 /// wall area as the nominal measures the mesh is checked against; `outer_radius` bounds the
 /// wall's ring in the opening's plane (the lumen's farthest loop vertex plus twice the thickest
 /// wall there can be).
@@ -568,6 +569,7 @@ pub fn model(s: &Surface, case_file_dir: &Path) -> Result<Model, SurfaceError> {
         .map(|(n, _)| found.iter().find(|o| &o.name == n).expect("named").clone())
         .collect();
     let closed = surface.closed(&openings);
+    let centerlines = crate::centerline::centerlines(&closed, &openings).map_err(fail)?;
     let sidecar = Sidecar {
         kind: "surface".into(),
         reference_diameter: 2.0 * openings[0].radius,
@@ -593,7 +595,7 @@ pub fn model(s: &Surface, case_file_dir: &Path) -> Result<Model, SurfaceError> {
                 }
             })
             .collect(),
-        centerlines: Vec::new(),
+        centerlines,
         apex: None,
         sections: Vec::new(),
         refinements: Vec::new(),

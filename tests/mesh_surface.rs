@@ -111,3 +111,151 @@ fn a_tube_surface_meshes_to_its_volume() {
     println!("fluid volume off the surface's: {errors:?}");
     assert!(errors[0] < 5e-3 && errors[1] < 2e-4, "{errors:?}");
 }
+
+/// A main tube (radius 4 mm, 60 mm long, along +x) with two side branches: one at x = 20 mm
+/// along +y (radius 2 mm, its end 20 mm from the axis), one at x = 35 mm at 60° from the
+/// axis in the x–z plane (radius 2.5 mm, 20 mm long). gmsh builds and triangulates the closed
+/// lumen (its openings capped flat); every vertex off the caps then moves by up to 2% of the
+/// mean edge, so the surface is a segmentation's rather than a CAD model's.
+const BRANCHED: &str = "SetFactory(\"OpenCASCADE\");\n\
+    Cylinder(1) = {0, 0, 0, 60, 0, 0, 4};\n\
+    Cylinder(2) = {20, 0, 0, 0, 20, 0, 2};\n\
+    Cylinder(3) = {35, 0, 0, 10, 0, 17.320508075688775, 2.5};\n\
+    BooleanUnion{ Volume{1}; Delete; }{ Volume{2, 3}; Delete; }\n\
+    Mesh.MeshSizeMax = 0.8;\nMesh.MeshSizeMin = 0.4;\nMesh.Binary = 0;\n";
+
+/// The branched artery's openings: name, centre \[mm\], normal out of the lumen.
+fn branched_openings() -> [(&'static str, [f64; 3], [f64; 3]); 4] {
+    let s = 3f64.sqrt() / 2.0;
+    [
+        ("inlet", [0.0, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        ("main", [60.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        ("upper", [20.0, 20.0, 0.0], [0.0, 1.0, 0.0]),
+        ("oblique", [45.0, 0.0, 20.0 * s], [0.5, 0.0, s]),
+    ]
+}
+
+/// The branched artery as a noisy ASCII STL in `dir`.
+fn branched_stl(dir: &Path) -> std::path::PathBuf {
+    std::fs::write(dir.join("branched.geo"), BRANCHED).unwrap();
+    let g = run(
+        &std::env::var("GMSH").unwrap_or("gmsh".into()),
+        &[
+            dir.join("branched.geo").to_str().unwrap(),
+            "-2",
+            "-o",
+            dir.join("clean.stl").to_str().unwrap(),
+        ],
+    );
+    assert_eq!(g.status, 0, "gmsh: {}", g.stderr);
+    let mut s = geometry::surface::read(&dir.join("clean.stl"), 1.0).unwrap();
+    let planes = branched_openings();
+    let on_a_cap = |p: [f64; 3]| {
+        planes.iter().any(|(_, c, n)| {
+            let d: f64 = (0..3).map(|a| (p[a] - c[a]) * n[a]).sum();
+            d.abs() < 1e-4
+        })
+    };
+    let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut uniform = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for p in s.points.iter_mut() {
+        if !on_a_cap(*p) {
+            for x in p.iter_mut() {
+                *x += 0.02 * 0.6 * uniform();
+            }
+        }
+    }
+    let mut text = String::from("solid branched\n");
+    for t in &s.triangles {
+        text.push_str("facet normal 0 0 0\nouter loop\n");
+        for &i in t {
+            let v = s.points[i as usize];
+            writeln!(text, "vertex {:e} {:e} {:e}", v[0], v[1], v[2]).unwrap();
+        }
+        text.push_str("endloop\nendfacet\n");
+    }
+    text.push_str("endsolid branched\n");
+    let path = dir.join("branched.stl");
+    std::fs::write(&path, text).unwrap();
+    s.triangles.clear();
+    path
+}
+
+/// The branched artery through the geometry stage: its flat caps removed and its four openings
+/// found and named by points near them, planes and radii the construction's; a centreline to
+/// each outlet as long as the construction's polyline through the branch's root on the main
+/// axis with its corner (a turn θ) rounded by an arc no wider than the main tube's radius R:
+/// shorter by at most (2 tan(θ/2) − θ) R, longer by at most the voxels' staircase (0.3%).
+#[test]
+fn a_three_outlet_artery_has_its_openings_and_centrelines() {
+    let dir = scratch("surface-branched");
+    branched_stl(&dir);
+    let openings = branched_openings();
+    let mut text = String::from(
+        "[geometry.surface]\nfile = \"branched.stl\"\nunit = \"mm\"\ninlet = [0.3, 0.5, 0.0]\n",
+    );
+    text.push_str("outlets = { ");
+    for (name, c, n) in &openings[1..] {
+        // A point a little off the centre, inside the lumen.
+        let p = [0, 1, 2].map(|a| c[a] - 0.5 * n[a] + 0.3);
+        write!(text, "{name} = [{}, {}, {}], ", p[0], p[1], p[2]).unwrap();
+    }
+    text.truncate(text.len() - 2);
+    text.push_str(" }\nwall_thickness_ratio = 0.1\ncaps = { flat = 5.0, rim = 45.0 }\n");
+    let case = dir.join("branched.toml");
+    std::fs::write(&case, text).unwrap();
+    let out = dir.join("out");
+    let start = std::time::Instant::now();
+    let g = run(
+        env!("CARGO_BIN_EXE_geometry"),
+        &[case.to_str().unwrap(), "--out", out.to_str().unwrap()],
+    );
+    assert_eq!(g.status, 0, "geometry: {}", g.stderr);
+    println!("geometry stage {:.2} s", start.elapsed().as_secs_f64());
+    let sidecar = pipeline::Sidecar::read(&out.join("geometry.json")).unwrap();
+    let radii = [4.0, 4.0, 2.0, 2.5];
+    let names: Vec<&str> = sidecar.openings.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["inlet", "main", "oblique", "upper"],
+        "inlet, then the case's order"
+    );
+    for (k, (name, c, n)) in openings.iter().enumerate() {
+        let o = sidecar.opening(name).unwrap();
+        let off = (0..3)
+            .map(|a| (o.center[a] * 1e3 - c[a]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(off < 0.01 * radii[k], "{name}: centre {:?}", o.center);
+        let turn: f64 = (0..3).map(|a| o.normal[a] * n[a]).sum();
+        assert!(turn > 0.9999, "{name}: normal {:?}", o.normal);
+        // gmsh's polygon inscribed in the circle, edges up to 0.8 mm: 16 sides or more on the
+        // 2 mm branch, so its area radius is at least 0.987 r.
+        let r = o.lumen_radius * 1e3;
+        assert!(r < radii[k] && r > 0.985 * radii[k], "{name}: radius {r}");
+    }
+    let roots = [[60.0, 0.0, 0.0], [20.0, 0.0, 0.0], [35.0, 0.0, 0.0]];
+    let turns = [0.0, 90f64.to_radians(), 60f64.to_radians()];
+    for (k, (name, c, _)) in openings[1..].iter().enumerate() {
+        let line = sidecar
+            .centerlines
+            .iter()
+            .find(|l| l.name == *name)
+            .unwrap();
+        let length = geometry::centerline::length(line) * 1e3;
+        let dist =
+            |a: [f64; 3], b: [f64; 3]| (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt();
+        let polyline = dist([0.0; 3], roots[k]) + dist(roots[k], *c);
+        let rounded = polyline - (2.0 * (0.5 * turns[k]).tan() - turns[k]) * 4.0;
+        println!("{name}: centreline {length:.3} mm, polyline {polyline:.3}, rounded {rounded:.3}");
+        assert!(
+            length >= rounded && length < polyline * 1.003,
+            "{name}: {length}"
+        );
+    }
+}

@@ -536,7 +536,7 @@ impl LumenSurface {
 
 /// The model of a case's surface (`file` relative to `case_file_dir`): read in its unit,
 /// opened where capped, checked, its openings found and named (inlet first, then the outlets
-/// in the case's order), and closed by flat caps. The sidecar gives each opening's plane and
+/// in the case's order), extended (`flow_extensions`, checked again) and closed by flat caps. The sidecar gives each opening's plane and
 /// lumen radius, the centreline from the inlet to each outlet ([`crate::centerline`]), the
 /// inlet's diameter as the reference, and the closed lumen's volume and
 /// wall area as the nominal measures the mesh is checked against; `outer_radius` bounds the
@@ -568,6 +568,23 @@ pub fn model(s: &Surface, case_file_dir: &Path) -> Result<Model, SurfaceError> {
         .iter()
         .map(|(n, _)| found.iter().find(|o| &o.name == n).expect("named").clone())
         .collect();
+    let lengths: Vec<f64> = openings
+        .iter()
+        .enumerate()
+        .map(|(k, o)| {
+            let factor = match k {
+                0 => s.flow_extensions.inlet,
+                _ => s.flow_extensions.outlets,
+            };
+            factor * 2.0 * o.radius
+        })
+        .collect();
+    let (surface, openings) = surface.extended(&openings, &lengths);
+    if lengths.iter().any(|&l| l > 0.0) {
+        surface
+            .check()
+            .map_err(|e| fail(format!("with its flow extensions: {e}")))?;
+    }
     let closed = surface.closed(&openings);
     let centerlines = crate::centerline::centerlines(&closed, &openings).map_err(fail)?;
     let sidecar = Sidecar {
@@ -622,6 +639,56 @@ pub struct Closed {
 }
 
 impl LumenSurface {
+    /// The surface with each of `openings` extended straight along its normal by `lengths[k]`
+    /// \[m\] (0 for none): the loop, moved onto its fitted plane, swept in layers about an edge
+    /// of the loop long, and the openings moved to the extensions' ends.
+    pub fn extended(&self, openings: &[Opening], lengths: &[f64]) -> (LumenSurface, Vec<Opening>) {
+        let mut out = self.clone();
+        let mut moved = Vec::new();
+        for (o, &length) in openings.iter().zip(lengths) {
+            let mut o = o.clone();
+            if length <= 0.0 {
+                moved.push(o);
+                continue;
+            }
+            let (c, n) = (Vector3::from(o.centre), Vector3::from(o.normal));
+            let l = o.loop_vertices.clone();
+            for &v in &l {
+                let x = Vector3::from(out.points[v as usize]);
+                out.points[v as usize] = (x - (x - c).dot(&n) * n).into();
+            }
+            let edge = (0..l.len())
+                .map(|k| (out.vertex(l[k]) - out.vertex(l[(k + 1) % l.len()])).norm())
+                .sum::<f64>()
+                / l.len() as f64;
+            let layers = (length / edge).ceil().max(1.0) as usize;
+            let mut last = l.clone();
+            for j in 1..=layers {
+                let shift = length * j as f64 / layers as f64 * n;
+                let next: Vec<u32> = l
+                    .iter()
+                    .map(|&v| {
+                        out.points.push((out.vertex(v) + shift).into());
+                        (out.points.len() - 1) as u32
+                    })
+                    .collect();
+                // The loop runs as its wall triangles run it; the strip beyond runs it back.
+                for k in 0..l.len() {
+                    let (a, b) = (last[k], last[(k + 1) % l.len()]);
+                    let (a2, b2) = (next[k], next[(k + 1) % l.len()]);
+                    out.triangles.push([b, a, a2]);
+                    out.triangles.push([b, a2, b2]);
+                }
+                last = next;
+            }
+            o.centre = (c + length * n).into();
+            o.loop_vertices = last;
+            o.planarity = 0.0;
+            moved.push(o);
+        }
+        (out, moved)
+    }
+
     /// The lumen closed by a flat cap over each of `openings` (found on this surface): the
     /// loop's vertices moved onto the opening's fitted plane (by at most its planarity × radius),
     /// so that cap and wall meet in one plane the mesh stage can tag, and the cap a fan from
@@ -949,6 +1016,45 @@ mod tests {
             s.triangles.len(),
             o.len(),
             start.elapsed().as_secs_f64() - checked
+        );
+    }
+
+    /// Flow extensions of one and two diameters make the tube 3 diameters longer: a valid
+    /// surface, its openings at the new ends with the same normals and radii, the closed volume
+    /// the longer prism's, its centreline the longer axis.
+    #[test]
+    fn flow_extensions_lengthen_the_tube() {
+        let (r, l, m) = (0.004, 0.04, 36);
+        let s = tube(r, l, m, 30);
+        let openings = s.openings(&names(l), 0.05, 1.0).unwrap();
+        let d = 2.0 * openings[0].radius;
+        let (e, moved) = s.extended(&openings, &[d, 2.0 * d]);
+        e.check().unwrap();
+        let ends = vec![
+            ("inlet".to_string(), [-d, 0.0, 0.0]),
+            ("outlet".to_string(), [l + 2.0 * d, 0.0, 0.0]),
+        ];
+        assert_eq!(e.openings(&ends, 0.05, 1.0).unwrap().len(), 2);
+        assert!(
+            (moved[0].centre[0] + d).abs() < 1e-12,
+            "{:?}",
+            moved[0].centre
+        );
+        assert!((moved[1].centre[0] - l - 2.0 * d).abs() < 1e-12);
+        for (a, b) in openings.iter().zip(&moved) {
+            assert_eq!(a.normal, b.normal);
+            let found = e.fit(b.loop_vertices.clone());
+            assert!((found.radius - a.radius).abs() < 1e-12 * r);
+        }
+        let closed = e.closed(&moved);
+        let prism = 0.5 * m as f64 * r * r * (2.0 * PI / m as f64).sin();
+        let total = l + 3.0 * d;
+        assert!((closed.volume() - prism * total).abs() < 1e-9 * prism * total);
+        let c = crate::centerline::centerlines(&closed, &moved).unwrap();
+        let length = crate::centerline::length(&c[0]);
+        assert!(
+            (length - total).abs() < 3e-3 * total,
+            "{length} against {total}"
         );
     }
 }

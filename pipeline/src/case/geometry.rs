@@ -123,6 +123,10 @@ pub struct Surface {
     pub reach: f64,
     /// A closed surface's flat caps, to be removed so that its openings appear.
     pub caps: Option<Caps>,
+    /// Straight extensions of the openings along their normals, in their diameters (VaMPy's
+    /// flow extensions): the flow enters and leaves through developed profiles.
+    #[serde(default)]
+    pub flow_extensions: FlowExtensions,
     /// The openings' lumen diameters \[m\], inlet first, as the geometry stage measured them
     /// (its sidecar's); filled by [`crate::case::Case::measure`].
     #[serde(skip)]
@@ -158,6 +162,16 @@ impl Caps {
     fn default_rim() -> f64 {
         45.0
     }
+}
+
+/// Flow extensions' lengths, × each opening's diameter; 0 for none.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct FlowExtensions {
+    #[serde(default)]
+    pub inlet: f64,
+    #[serde(default)]
+    pub outlets: f64,
 }
 
 /// The length unit of a surface file.

@@ -186,6 +186,15 @@ pub(super) fn surface(s: &Surface) -> Result<(), Fault> {
         "(× the opening's radius)",
     )?;
     in_range(&f("reach"), s.reach, 0.01, 10.0, "(× the opening's radius)")?;
+    let e = &s.flow_extensions;
+    in_range(&f("flow_extensions.inlet"), e.inlet, 0.0, 50.0, "diameters")?;
+    in_range(
+        &f("flow_extensions.outlets"),
+        e.outlets,
+        0.0,
+        50.0,
+        "diameters",
+    )?;
     if let Some(c) = &s.caps {
         in_range(&f("caps.flat"), c.flat, 0.01, 30.0, "degrees")?;
         in_range(

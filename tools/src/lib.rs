@@ -18,6 +18,17 @@ pub fn load_case(path: &Path) -> Case {
     Case::load(path).unwrap_or_else(|e| fail(e))
 }
 
+/// The case with a surface's measures (its openings' diameters) from the geometry stage's
+/// sidecar in `dir`, or exit naming the missing sidecar; the parametric kinds as they are.
+pub fn measured(mut case: Case, dir: &Path) -> Case {
+    if case.geometry.surface.is_some() {
+        let path = pipeline::GeometryFiles::in_dir(dir).sidecar;
+        let sidecar = pipeline::Sidecar::read(&path).unwrap_or_else(|e| fail(e));
+        case.measure(&sidecar);
+    }
+    case
+}
+
 /// The folder a case file's own relative paths (its waveforms) are read from: the file's.
 pub fn case_file_dir(case_file: &Path) -> PathBuf {
     case_file.parent().map(PathBuf::from).unwrap_or_default()

@@ -45,6 +45,7 @@ fn main() {
     let args = Args::parse();
     let case = tools::load_case(&args.case);
     let dir = tools::case_dir(&case, args.out.as_deref());
+    let case = tools::measured(case, &dir);
     let profile = tools::profile(&case, args.profile.as_deref());
     let names = tools::simulation_names(&case, &args.simulations, &args.case, "run");
     let mesh_dir = dir.join(profile.name());

@@ -149,12 +149,16 @@ impl Plan {
     }
 }
 
-/// The bifurcation-plane grid over the fluid's extent in that plane: (i, j, a, b, point).
+/// The bifurcation-plane grid over the fluid's extent in that plane: (i, j, a, b, point); none
+/// for a surface, which has no bifurcation plane of its own.
 pub fn midplane_points(
     sidecar: &Sidecar,
     mesh: &TaggedMesh,
     sidecar_path: &Path,
 ) -> Result<Vec<PlanePoint>, ExtractError> {
+    if sidecar.kind == "surface" {
+        return Ok(Vec::new());
+    }
     let plane =
         sample::bifurcation_plane(sidecar).map_err(|e| ExtractError::input(sidecar_path, e))?;
     let (origin, ea, eb) = (plane.origin, plane.a, plane.b);

@@ -60,7 +60,11 @@ impl Sampling {
             .map_err(ExtractError::Other)?;
         let sidecar_path = paths.geometry_dir.join("geometry.json");
         let is_tube = matches!(case.geometry_kind(), GeometryKind::Tube(_));
-        let section_names: &[&str] = if is_tube { &["mid"] } else { &["A", "B"] };
+        let section_names: Vec<&str> = match case.geometry_kind() {
+            GeometryKind::Tube(_) => vec!["mid"],
+            GeometryKind::Carotid(_) => vec!["A", "B"],
+            GeometryKind::Surface(_) => sidecar.sections.iter().map(|s| s.name.as_str()).collect(),
+        };
         let frames = section_names
             .iter()
             .map(|&s| {

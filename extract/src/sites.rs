@@ -26,7 +26,7 @@ pub struct Site {
 /// Carotid: `ica_outer_A` and `ica_inner_A` (section A's plane, bifurcation plane, non-divider
 /// and divider side), `sinus_center` (non-divider wall at `sinus_max`), `apex`, `cca` (two
 /// CCA diameters downstream of the inlet, on the ICA side of the bifurcation plane).
-/// Tube: `mid` (the wall at mid-length).
+/// Tube: `mid` (the wall at mid-length). A surface: the case's `sites`.
 pub fn find_sites(
     sidecar: &Sidecar,
     mesh: &TaggedMesh,
@@ -42,6 +42,10 @@ pub fn find_sites(
     if sidecar.kind == "tube" {
         let mid = section("mid")?;
         nominal.push(("mid", mid.origin + mid.a * mid.radius));
+    } else if sidecar.kind == "surface" {
+        for s in &sidecar.sites {
+            nominal.push((s.name.as_str(), Vector3::from(s.point)));
+        }
     } else {
         let a = section("A")?;
         let sinus = section("sinus_max")?;

@@ -381,6 +381,7 @@ fn sidecar(k: &Construction, outer_scale: f64) -> Sidecar {
                 radius: k.r_sinus + 0.5 * k.l_taper,
             },
         ],
+        sites: vec![],
         nominal: Nominal::default(),
     }
 }

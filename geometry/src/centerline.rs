@@ -8,7 +8,7 @@
 use crate::surface::{Closed, Opening};
 use nalgebra::Vector3;
 use pipeline::nearest::Nearest;
-use pipeline::sidecar::Centerline;
+use pipeline::sidecar::{Centerline, Section};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -332,6 +332,38 @@ fn resample(path: &[Vector3<f64>], step: f64) -> Vec<Vector3<f64>> {
     }
     out.push(*path.last().expect("a point"));
     out
+}
+
+/// The plane `name` across centreline `c` at arc length `distance` \[m\] from its start: its
+/// point and radius there (linear between points), normal along it, `in_plane` the axis of
+/// the three least aligned with the normal, made orthogonal to it.
+pub fn section(c: &Centerline, name: &str, distance: f64) -> Result<Section, String> {
+    let p: Vec<Vector3<f64>> = c.points.iter().map(|&x| Vector3::from(x)).collect();
+    let mut before = 0.0;
+    for k in 0..p.len() - 1 {
+        let step = (p[k + 1] - p[k]).norm();
+        if before + step >= distance && step > 0.0 {
+            let u = (distance - before) / step;
+            let normal = (p[k + 1] - p[k]) / step;
+            let axis = (0..3)
+                .map(|a| Vector3::ith(a, 1.0))
+                .min_by(|x, y| x.dot(&normal).abs().total_cmp(&y.dot(&normal).abs()))
+                .expect("three axes");
+            let in_plane = (axis - axis.dot(&normal) * normal).normalize();
+            return Ok(Section {
+                name: name.to_string(),
+                origin: (p[k] + u * (p[k + 1] - p[k])).into(),
+                normal: normal.into(),
+                in_plane: in_plane.into(),
+                lumen_radius: c.radii[k] + u * (c.radii[k + 1] - c.radii[k]),
+            });
+        }
+        before += step;
+    }
+    Err(format!(
+        "section '{name}': {distance:.4e} m along the centreline to '{}' is past its end ({before:.4e} m)",
+        c.name
+    ))
 }
 
 /// The length of a centreline's polyline \[m\].

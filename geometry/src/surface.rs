@@ -612,10 +612,28 @@ pub fn model(s: &Surface, case_file_dir: &Path) -> Result<Model, SurfaceError> {
                 }
             })
             .collect(),
+        sections: s
+            .sections
+            .iter()
+            .map(|(name, at)| {
+                let line = centerlines
+                    .iter()
+                    .find(|c| c.name == at.centerline)
+                    .expect("validated: an outlet's");
+                crate::centerline::section(line, name, at.distance * scale).map_err(fail)
+            })
+            .collect::<Result<_, _>>()?,
         centerlines,
         apex: None,
-        sections: Vec::new(),
         refinements: Vec::new(),
+        sites: s
+            .sites
+            .iter()
+            .map(|(name, p)| sidecar::NamedPoint {
+                name: name.clone(),
+                point: p.map(|x| x * scale),
+            })
+            .collect(),
         nominal: sidecar::Nominal {
             fluid_volume: Some(closed.volume()),
             wall_volume: None,

@@ -53,6 +53,7 @@ pub fn model(t: &Tube) -> Model {
             lumen_radius: r,
         }],
         refinements: vec![],
+        sites: vec![],
         nominal: Nominal {
             fluid_volume: Some(PI * r * r * l),
             wall_volume: Some(PI * (ro * ro - r * r) * l),

@@ -566,6 +566,7 @@ mod tests {
             apex: None,
             sections: vec![],
             refinements: vec![],
+            sites: vec![],
             nominal: Nominal::default(),
         }
     }

@@ -23,6 +23,10 @@ pub struct Sidecar {
     pub sections: Vec<Section>,
     /// Regions the mesher refines.
     pub refinements: Vec<Refinement>,
+    /// Named points near the lumen whose wall shear stress the extraction records (a surface
+    /// case's `sites`; the parametric kinds' sites follow from their sections).
+    #[serde(default)]
+    pub sites: Vec<NamedPoint>,
     /// Exact measures of the geometry where they are known in closed form (the tube), for checks.
     pub nominal: Nominal,
 }
@@ -60,6 +64,12 @@ pub struct Section {
     pub in_plane: Point,
     /// Lumen radius of the construction at this section.
     pub lumen_radius: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct NamedPoint {
+    pub name: String,
+    pub point: Point,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

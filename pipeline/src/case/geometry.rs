@@ -127,6 +127,13 @@ pub struct Surface {
     /// flow extensions): the flow enters and leaves through developed profiles.
     #[serde(default)]
     pub flow_extensions: FlowExtensions,
+    /// The planes the extraction samples, by name: each across the centreline to an outlet.
+    #[serde(default)]
+    pub sections: BTreeMap<String, SectionAt>,
+    /// The lumen sites whose wall shear stress history is recorded, by name: a point near
+    /// each, snapped to the lumen by the extraction.
+    #[serde(default)]
+    pub sites: BTreeMap<String, [f64; 3]>,
     /// The openings' lumen diameters \[m\], inlet first, as the geometry stage measured them
     /// (its sidecar's); filled by [`crate::case::Case::measure`].
     #[serde(skip)]
@@ -162,6 +169,15 @@ impl Caps {
     fn default_rim() -> f64 {
         45.0
     }
+}
+
+/// A section across the centreline from the inlet to outlet `centerline`, at arc length
+/// `distance` along it from the inlet (the file's unit), normal to it.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SectionAt {
+    pub centerline: String,
+    pub distance: f64,
 }
 
 /// Flow extensions' lengths, × each opening's diameter; 0 for none.

@@ -186,6 +186,35 @@ pub(super) fn surface(s: &Surface) -> Result<(), Fault> {
         "(× the opening's radius)",
     )?;
     in_range(&f("reach"), s.reach, 0.01, 10.0, "(× the opening's radius)")?;
+    for (name, at) in &s.sections {
+        let key = f(&format!("sections.{name}"));
+        if !s.outlets.contains_key(&at.centerline) {
+            return Err(field(
+                &format!("{key}.centerline"),
+                format!(
+                    "'{}' must name an outlet (the centreline from the inlet to it)",
+                    at.centerline
+                ),
+            ));
+        }
+        if !at.distance.is_finite() || at.distance < 0.0 {
+            return Err(field(
+                &format!("{key}.distance"),
+                format!(
+                    "{} must be a distance from the inlet, 0 or more",
+                    at.distance
+                ),
+            ));
+        }
+    }
+    for (name, point) in &s.sites {
+        if point.iter().any(|x| !x.is_finite()) {
+            return Err(field(
+                &f(&format!("sites.{name}")),
+                format!("{point:?} must be a finite point"),
+            ));
+        }
+    }
     let e = &s.flow_extensions;
     in_range(&f("flow_extensions.inlet"), e.inlet, 0.0, 50.0, "diameters")?;
     in_range(

@@ -49,6 +49,39 @@ fn tube_stl(path: &Path, r: f64, l: f64, m: usize, n: usize) {
     std::fs::write(path, s).unwrap();
 }
 
+/// The coarse tube's steady flow at Re 40 (Q = 1e-6 m³/s, μ = 4e-3 Pa·s), solved and
+/// extracted: the flow through the outlet is the inflow (to 1e-12 of it) and the WSS at the
+/// site mid-tube is Poiseuille's 4μQ/(πR³) with R the polygon's area radius (measured 1.1%
+/// off at 1,593 fluid tetrahedra).
+fn poiseuille(case: &str, out: &str, dir: &Path, radius: f64) {
+    for stage in [env!("CARGO_BIN_EXE_solve"), env!("CARGO_BIN_EXE_extract")] {
+        let s = run(
+            stage,
+            &[case, "steady", "--out", out, "--profile", "coarse"],
+        );
+        assert_eq!(s.status, 0, "{stage}: {}", s.stderr);
+    }
+    let extract = dir.join("coarse").join("steady").join("extract");
+    let column = |file: &str, name: &str| -> Vec<f64> {
+        let t = pipeline::table::read_parquet(&extract.join(file)).unwrap();
+        t.column(name)
+            .unwrap()
+            .f64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect()
+    };
+    let flows = column("openings.parquet", "flow");
+    assert!(
+        (flows[0] + 1e-6).abs() < 1e-12 * 1e-6 && (flows[0] + flows[1]).abs() < 1e-12 * 1e-6,
+        "{flows:?}"
+    );
+    let wss = column("wss_history.parquet", "wss_axial")[0];
+    let exact = 4.0 * 4e-3 * 1e-6 / (PI * radius.powi(3));
+    println!("WSS at the site {wss:.5} Pa against Poiseuille's {exact:.5}");
+    assert!((wss - exact).abs() < 0.03 * exact, "{wss} against {exact}");
+}
+
 #[test]
 fn a_tube_surface_meshes_to_its_volume() {
     let dir = scratch("surface-tube");
@@ -63,7 +96,14 @@ fn a_tube_surface_meshes_to_its_volume() {
             format!(
                 "[mesh]\nrefinement = {refinement:?}\n\n[geometry.surface]\nfile = \"tube.stl\"\n\
                  unit = \"mm\"\ninlet = [0.5, 0.0, 0.0]\noutlets = {{ outlet = [39.0, 1.0, 0.0] }}\n\
-                 wall_thickness_ratio = 0.1\n"
+                 wall_thickness_ratio = 0.1\n\
+                 sites = {{ top = [20.0, 4.0, 0.0] }}\n\
+                 sections = {{ mid = {{ centerline = \"outlet\", distance = 20.0 }} }}\n\n\
+                 [fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\n\
+                 [simulation.steady]\n\
+                 solver = {{ linear = \"direct\", nonlinear_tolerance = 1e-10 }}\n\
+                 boundary.inlet = {{ velocity = {{ profile = \"parabolic\", flow = 1e-6 }} }}\n\
+                 boundary.outlet = {{ pressure = 0.0 }}\n"
             ),
         )
         .unwrap();
@@ -105,6 +145,13 @@ fn a_tube_surface_meshes_to_its_volume() {
         errors.push(rel_err(fluid, closed));
         if refinement == 2.0 {
             check_with_meshio(&profile);
+        } else {
+            poiseuille(
+                c,
+                o,
+                &out,
+                r * 1e-3 * ((2.0 * PI / m as f64).sin() * m as f64 / (2.0 * PI)).sqrt(),
+            );
         }
     }
     // Measured 0.22% and 0.004%.

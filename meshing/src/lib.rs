@@ -180,14 +180,14 @@ const SHELLS: &str = "shells.msh";
 /// A surface case's lumen remeshed at `sizes` by gmsh (`surface.geo` → `surface.msh`, its log
 /// `surface.log`) and the wall's shells built around it ([`layer::shells`]), written as
 /// `dir/shells.msh`; with them, the geometry stage's lumen triangles (in `case_dir`), which the
-/// meshed lumen's edge nodes are moved onto.
+/// meshed lumen's edge nodes are moved onto, and gmsh's time for the remeshing.
 fn wall_shells(
     case: &Case,
     sidecar: &Sidecar,
     sizes: &Sizes,
     case_dir: &Path,
     dir: &Path,
-) -> Result<(layer::Shells, layer::Facets), MeshError> {
+) -> Result<(layer::Shells, layer::Facets, f64), MeshError> {
     let input = pipeline::GeometryFiles::in_dir(case_dir).surface;
     let text = std::fs::read_to_string(&input).map_err(io_err(&input))?;
     let (points, triangles) = gmsh::read_triangles(&text)
@@ -206,7 +206,7 @@ fn wall_shells(
         layer::remesh_script(&geometry.to_string_lossy(), sizes.size),
     )
     .map_err(io_err(&script))?;
-    gmsh::run(
+    let remesh = gmsh::run(
         Path::new("surface.geo"),
         &["-2", "-format", "msh22", "-o", "surface.msh"],
         dir,
@@ -220,7 +220,7 @@ fn wall_shells(
         .map_err(|e| MeshError::Input(format!("{}: {e}", remeshed.display())))?;
     let path = dir.join(SHELLS);
     gmsh::write_triangles(&path, &shells.points, &shells.patches()).map_err(io_err(&path))?;
-    Ok((shells, lumen))
+    Ok((shells, lumen, remesh.seconds))
 }
 
 /// The files of the mesh stage in a profile folder.
@@ -326,11 +326,11 @@ pub fn run(
             &files.log,
         )?;
         let mut msh = msh::read(&tmp_msh).map_err(MeshError::Input)?;
-        if let Some((shells, input)) = &shells {
+        if let Some((shells, input, _)) = &shells {
             layer::snap_lumen(&mut msh, shells, input, &sidecar);
         }
         let (mesh, stats) = tagging::tag(msh, &sidecar)?;
-        let report = MeshReport::new(
+        let mut report = MeshReport::new(
             case,
             profile,
             &sizes,
@@ -340,6 +340,8 @@ pub fn run(
             &run,
             start.elapsed().as_secs_f64(),
         );
+        // A surface's gmsh time is both runs': the remeshing and the volumes.
+        report.gmsh_seconds += shells.as_ref().map_or(0.0, |s| s.2);
         mesh.write(&files.volume, &files.boundary)?;
         report
             .write(&files.report_json, &files.report_parquet)

@@ -3,7 +3,9 @@
 //! wall a tenth of the local diameter thick. Checked: the openings' names and planes, the
 //! closed lumen's volume against the polygonal prism's, the meshed fluid volume against it (the
 //! lumen's edge nodes on the input: with them at the straight edges' midpoints it was 2.86% and
-//! 0.74% off), a conforming interface with every surface tagged, and meshio reading the files.
+//! 0.74% off), a conforming interface with every surface tagged, meshio reading the files, and
+//! a steady flow solved and extracted; then a three-outlet artery and the parametric carotid's
+//! own lumen through the same path.
 
 mod common;
 
@@ -51,7 +53,7 @@ fn tube_stl(path: &Path, r: f64, l: f64, m: usize, n: usize) {
 
 /// The coarse tube's steady flow at Re 40 (Q = 1e-6 m³/s, μ = 4e-3 Pa·s), solved and
 /// extracted: the flow through the outlet is the inflow (to 1e-12 of it) and the WSS at the
-/// site mid-tube is Poiseuille's 4μQ/(πR³) with R the polygon's area radius (measured 1.1%
+/// site mid-tube is Poiseuille's 4μQ/(πR³) with R the polygon's area radius (measured 1.8%
 /// off at 1,593 fluid tetrahedra).
 fn poiseuille(case: &str, out: &str, dir: &Path, radius: f64) {
     for stage in [env!("CARGO_BIN_EXE_solve"), env!("CARGO_BIN_EXE_extract")] {
@@ -154,9 +156,9 @@ fn a_tube_surface_meshes_to_its_volume() {
             );
         }
     }
-    // Measured 0.22% and 0.004%.
+    // Measured 0.026% and 0.0063%.
     println!("fluid volume off the surface's: {errors:?}");
-    assert!(errors[0] < 5e-3 && errors[1] < 2e-4, "{errors:?}");
+    assert!(errors[0] < 1e-3 && errors[1] < 2e-4, "{errors:?}");
 }
 
 /// A main tube (radius 4 mm, 60 mm long, along +x) with two side branches: one at x = 20 mm
@@ -350,9 +352,9 @@ fn lumen_stl(mesh: &pipeline::TaggedMesh, path: &Path, n: usize) {
 /// as 16 flat ones) and named by the parametric openings' centres, through the surface path at
 /// the same profile. The STL encloses the parametric mesh's fluid volume to 0.5% (measured
 /// 0.20%: the flat facets); the surface mesh conforms, with every opening and ring tagged.
-/// Its fluid volume is 1.96% below the STL's: the 0.5% is not met (the tagging
-/// straightens 1,196 curved edges of thin wall elements, flattening the lumen there), and
-/// the bound here guards the measured value.
+/// Its fluid volume is 0.77% below the STL's: the 0.5% is not met (the tagging
+/// straightens 412 curved edges of thin wall elements, flattening the lumen there; 1.96% and
+/// 1,196 before the shifts were carried inside), and the bound here guards the measured value.
 #[test]
 fn the_parametric_carotid_round_trips_through_its_lumen_surface() {
     let dir = scratch("surface-round-trip");
@@ -411,6 +413,6 @@ fn the_parametric_carotid_round_trips_through_its_lumen_surface() {
         100.0 * (meshed / stl - 1.0)
     );
     assert!(rel_err(stl, reference) < 5e-3);
-    assert!(rel_err(meshed, stl) < 0.025);
+    assert!(rel_err(meshed, stl) < 0.015);
     assert_eq!(own.centerlines.len(), 2);
 }

@@ -486,6 +486,7 @@ pub fn snap_lumen(
     }
     let nearest = pipeline::nearest::Nearest::new(surface);
     let mut moved = 0;
+    let mut shift: HashMap<u32, Vector3<f64>> = HashMap::new();
     for &(i, j) in &lumen_edges {
         let Some(&node) = node_of.get(&(i, j)) else {
             continue;
@@ -501,12 +502,85 @@ pub fn snap_lumen(
         }
         msh.points[node as usize] = y.into();
         moved += 1;
+        shift.insert(node, y - x);
         let (oi, oj) = (outer_of[&i], outer_of[&j]);
         if let Some(&outer) = node_of.get(&(oi.min(oj), oi.max(oj))) {
             msh.points[outer as usize] = (v(msh.points[outer as usize]) + (y - x)).into();
+            shift.insert(outer, y - x);
         }
     }
+    smooth_inside(msh, &shift);
     moved
+}
+
+/// Carry the lumen's and the outer surface's edge-node shifts into the other edge nodes, each
+/// the mean of the shifts of the edge nodes it shares a tetrahedron with (ten Jacobi sweeps;
+/// the surfaces' own stay fixed), so a thin wall element curves with its faces rather than
+/// inverting.
+fn smooth_inside(msh: &mut crate::msh::MshTets, shifted: &HashMap<u32, Vector3<f64>>) {
+    // The boundary's other edge nodes (the caps', the rings') stay where they are.
+    let mut faces: HashMap<[u32; 3], (usize, [u32; 3])> = HashMap::new();
+    for t in &msh.tets {
+        for skip in 0..4 {
+            let corners: Vec<usize> = (0..4).filter(|&c| c != skip).collect();
+            let mut key = [t[corners[0]], t[corners[1]], t[corners[2]]];
+            key.sort_unstable();
+            let edge = |a: usize, b: usize| {
+                let k = GMSH_TET10_EDGES
+                    .iter()
+                    .position(|&(p, q)| (p, q) == (a, b) || (p, q) == (b, a))
+                    .expect("an edge");
+                t[4 + k]
+            };
+            let nodes = [
+                edge(corners[0], corners[1]),
+                edge(corners[1], corners[2]),
+                edge(corners[0], corners[2]),
+            ];
+            faces.entry(key).or_insert((0, nodes)).0 += 1;
+        }
+    }
+    let mut fixed = shifted.clone();
+    for (count, nodes) in faces.values() {
+        if *count == 1 {
+            for &n in nodes {
+                fixed.entry(n).or_insert_with(Vector3::zeros);
+            }
+        }
+    }
+    let fixed = &fixed;
+    let mut neighbours: HashMap<u32, Vec<u32>> = HashMap::new();
+    for t in &msh.tets {
+        for &a in &t[4..] {
+            if fixed.contains_key(&a) {
+                continue;
+            }
+            let list = neighbours.entry(a).or_default();
+            list.extend(t[4..].iter().copied().filter(|&b| b != a));
+        }
+    }
+    let mut shift: HashMap<u32, Vector3<f64>> =
+        neighbours.keys().map(|&a| (a, Vector3::zeros())).collect();
+    for _ in 0..10 {
+        let last = shift.clone();
+        for (a, list) in &neighbours {
+            let sum: Vector3<f64> = list
+                .iter()
+                .map(|b| {
+                    fixed
+                        .get(b)
+                        .or_else(|| last.get(b))
+                        .copied()
+                        .unwrap_or_default()
+                })
+                .sum();
+            shift.insert(*a, sum / list.len() as f64);
+        }
+    }
+    for (a, d) in shift {
+        let p = v(msh.points[a as usize]) + d;
+        msh.points[a as usize] = p.into();
+    }
 }
 
 #[cfg(test)]

@@ -21,7 +21,7 @@ pub struct Sampling {
     pub sites: Vec<Site>,
     pub plan: Plan,
     /// The case's openings and their surface tags, in the case's order.
-    pub openings: Vec<(&'static str, SurfaceTag)>,
+    pub openings: Vec<(String, SurfaceTag)>,
     /// The tube's wall, for a tube.
     pub tube: Option<TubeWall>,
     /// Whether the fields carry a displacement (the wall moves).
@@ -92,8 +92,11 @@ impl Sampling {
         };
         let openings = case
             .openings()
-            .iter()
-            .map(|&n| (n, SurfaceTag::from_name(n).expect("an opening tag")))
+            .into_iter()
+            .map(|n| {
+                let tag = SurfaceTag::from_name(&n).expect("an opening tag");
+                (n, tag)
+            })
             .collect();
         let first = Snapshot::read(&mesh, &steps[0])?;
         let moving = first.displacement.is_some();

@@ -185,8 +185,8 @@ impl StepOutput {
             ]);
         }
         let mut opening_values = Vec::new();
-        for &(name, tag) in &sampling.openings {
-            let (q, p) = openings::opening_flow(mesh, tag, &snap.velocity, &snap.pressure);
+        for (name, tag) in &sampling.openings {
+            let (q, p) = openings::opening_flow(mesh, *tag, &snap.velocity, &snap.pressure);
             rows.openings
                 .push(&[U(step as u64), F(time), S(name), F(q), F(p)]);
             opening_values.push((q, p));

@@ -140,7 +140,7 @@ impl Conditions {
         if let Some(wall) = sim.wall.elastic() {
             conditions.wall_ends(case, sim_name, wall, mesh, sidecar)?;
         }
-        for name in case.openings() {
+        for name in &case.openings() {
             let field = format!("simulation.{sim_name}.boundary.{name}");
             let tag = SurfaceTag::from_name(name).expect("openings are surface tags");
             let faces: Vec<usize> = faces_of(mesh, tag).collect();
@@ -150,7 +150,7 @@ impl Conditions {
                     tag.id()
                 ));
             }
-            let Some(bc) = sim.boundary.get(*name) else {
+            let Some(bc) = sim.boundary.get(name) else {
                 conditions.traction_free.extend(faces);
                 continue;
             };
@@ -217,7 +217,7 @@ impl Conditions {
         mesh: &TaggedMesh,
         sidecar: &Sidecar,
     ) -> Result<(), String> {
-        for name in case.openings() {
+        for name in &case.openings() {
             let (disk, ring) = SurfaceTag::opening(name).expect("openings have rings");
             let held = match wall.ends {
                 WallEnds::Clamped => [true; 3],

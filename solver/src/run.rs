@@ -137,10 +137,10 @@ impl<'m> Run<'m> {
         recorder.writes = writes;
         let openings = case
             .openings()
-            .iter()
+            .into_iter()
             .map(|n| {
-                let tag = SurfaceTag::from_name(n).expect("an opening");
-                (n.to_string(), faces_of(mesh, tag).collect())
+                let tag = SurfaceTag::from_name(&n).expect("an opening");
+                (n, faces_of(mesh, tag).collect())
             })
             .collect();
         Ok(Run {

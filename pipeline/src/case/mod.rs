@@ -149,12 +149,13 @@ impl Case {
         }
     }
 
-    /// The openings of this case's geometry, inlet first.
-    pub fn openings(&self) -> &'static [&'static str] {
-        match self.geometry_kind() {
+    /// The names of the openings of this case's geometry, inlet first.
+    pub fn openings(&self) -> Vec<String> {
+        let names: &[&str] = match self.geometry_kind() {
             GeometryKind::Tube(_) => &["inlet", "outlet"],
             GeometryKind::Carotid(_) => &["inlet", "outlet_ica", "outlet_eca"],
-        }
+        };
+        names.iter().map(|n| n.to_string()).collect()
     }
 }
 

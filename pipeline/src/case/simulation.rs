@@ -17,8 +17,9 @@ pub struct Simulation {
     /// The state the time stepping starts from.
     #[serde(default)]
     pub start: Start,
-    /// Conditions on the openings by name (`inlet`, `outlet`, `outlet_ica`, `outlet_eca`); an
-    /// opening not listed is traction-free.
+    /// Conditions on the openings by name ([`crate::case::Case::openings`]: `inlet`, `outlet`
+    /// for the tube, `inlet`, `outlet_ica`, `outlet_eca` for the carotid); an opening not
+    /// listed is traction-free.
     #[serde(default)]
     pub boundary: BTreeMap<String, BoundaryCondition>,
     #[serde(default)]

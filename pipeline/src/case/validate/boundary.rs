@@ -8,11 +8,11 @@ use crate::case::{
 };
 
 /// Every opening's condition, then the balance of the flow rates (`p`: `simulation.NAME`).
-pub(super) fn boundary(p: &str, sim: &Simulation, openings: &[&str]) -> Result<(), Fault> {
+pub(super) fn boundary(p: &str, sim: &Simulation, openings: &[String]) -> Result<(), Fault> {
     let mut velocity_flows = Vec::new();
     for (opening, bc) in &sim.boundary {
         let f = format!("{p}.boundary.{opening}");
-        if !openings.contains(&opening.as_str()) {
+        if !openings.contains(opening) {
             return Err(field(
                 &f,
                 format!(

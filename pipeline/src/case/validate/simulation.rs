@@ -25,7 +25,7 @@ pub(super) fn simulation(case: &Case, name: &str, sim: &Simulation) -> Result<()
     }
     start(case, name, sim)?;
     wall(&p, sim)?;
-    boundary::boundary(&p, sim, case.openings())?;
+    boundary::boundary(&p, sim, &case.openings())?;
     solver(&p, &sim.solver)?;
     output(&p, &sim.output)
 }

@@ -11,17 +11,6 @@ use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 
-const TAGS: [SurfaceTag; 8] = [
-    SurfaceTag::Lumen,
-    SurfaceTag::Outer,
-    SurfaceTag::Inlet,
-    SurfaceTag::OutletIca,
-    SurfaceTag::OutletEca,
-    SurfaceTag::InletRing,
-    SurfaceTag::OutletIcaRing,
-    SurfaceTag::OutletEcaRing,
-];
-
 /// Area enclosed by the cut of the lumen surface with a plane, counting only the loop within
 /// `clip` of `origin`. Each curved face is split into flat sub-triangles fine enough that the
 /// chord error is negligible; each cut segment is oriented by the face's outward normal so
@@ -32,7 +21,7 @@ fn section_area(mesh: &TaggedMesh, origin: [f64; 3], normal: [f64; 3], clip: f64
     let k = 8;
     let mut area = 0.0;
     for f in 0..mesh.faces.len() {
-        if mesh.face_tags[f] != SurfaceTag::Lumen {
+        if mesh.face_tags[f] != SurfaceTag::LUMEN {
             continue;
         }
         let x = mesh.face_nodes(f);
@@ -86,11 +75,13 @@ fn section_area(mesh: &TaggedMesh, origin: [f64; 3], normal: [f64; 3], clip: f64
 fn coarse_carotid_is_conforming_closed_and_true_to_its_parameters() {
     let dir = scratch("carotid-coarse");
     let (mesh, sidecar, _) = geometry_and_mesh("carotid.toml", &dir, "coarse");
-    check_conformity(&mesh, &TAGS);
+    check_conformity(&mesh, &sidecar, &["inlet", "outlet_ica", "outlet_eca"]);
 
     // Openings: areas within 3% of π(d/2)² for their diameters.
     for o in &sidecar.openings {
-        let (disk, _) = SurfaceTag::opening(&o.name).unwrap();
+        let (disk, _) = sidecar
+            .opening_tags(&o.name, &dir.join("geometry.json"))
+            .unwrap();
         let got = mesh.tag_area(disk);
         let want = PI * o.lumen_radius * o.lumen_radius;
         println!(
@@ -109,10 +100,7 @@ fn coarse_carotid_is_conforming_closed_and_true_to_its_parameters() {
     // The lumen surface plus the openings is closed: every edge is shared by two faces.
     let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
     for (f, tag) in mesh.faces.iter().zip(&mesh.face_tags) {
-        if matches!(
-            tag,
-            SurfaceTag::Lumen | SurfaceTag::Inlet | SurfaceTag::OutletIca | SurfaceTag::OutletEca
-        ) {
+        if *tag == SurfaceTag::LUMEN || tag.is_disk() {
             for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])] {
                 *edges.entry((a.min(b), a.max(b))).or_default() += 1;
             }
@@ -129,7 +117,7 @@ fn coarse_carotid_is_conforming_closed_and_true_to_its_parameters() {
     // No fluid element has all four vertices on the lumen: the moving mesh could not keep it.
     let mut on_lumen = vec![false; mesh.points.len()];
     for (f, tag) in mesh.faces.iter().zip(&mesh.face_tags) {
-        if *tag == SurfaceTag::Lumen {
+        if *tag == SurfaceTag::LUMEN {
             for &v in &f[..3] {
                 on_lumen[v as usize] = true;
             }

@@ -7,15 +7,6 @@ use common::*;
 use fem::measure::Measure;
 use pipeline::mesh::{Region, SurfaceTag};
 
-const TAGS: [SurfaceTag; 6] = [
-    SurfaceTag::Lumen,
-    SurfaceTag::Outer,
-    SurfaceTag::Inlet,
-    SurfaceTag::Outlet,
-    SurfaceTag::InletRing,
-    SurfaceTag::OutletRing,
-];
-
 /// Fluid volume πR²L, wall volume π((R+h)² − R²)L and lumen area 2πRL within `tol`.
 fn check_measures(profile: &str, tol: f64) {
     let dir = scratch(&format!("tube-{profile}"));
@@ -23,7 +14,7 @@ fn check_measures(profile: &str, tol: f64) {
     let n = &sidecar.nominal;
     let fluid = mesh.region_volume(Region::Fluid);
     let wall = mesh.region_volume(Region::Wall);
-    let lumen = mesh.tag_area(SurfaceTag::Lumen);
+    let lumen = mesh.tag_area(SurfaceTag::LUMEN);
     let errs = [
         ("fluid volume", rel_err(fluid, n.fluid_volume.unwrap())),
         ("wall volume", rel_err(wall, n.wall_volume.unwrap())),
@@ -38,7 +29,7 @@ fn check_measures(profile: &str, tol: f64) {
             100.0 * tol
         );
     }
-    check_conformity(&mesh, &TAGS);
+    check_conformity(&mesh, &sidecar, &["inlet", "outlet"]);
     check_with_meshio(&dir.join(profile));
 }
 

@@ -11,7 +11,7 @@ use crate::tube::TubeWall;
 use crate::{ExtractError, ExtractPaths, Options};
 use pipeline::case::{Case, GeometryKind, Simulation};
 use pipeline::mesh::{SurfaceTag, TaggedMesh};
-use pipeline::sidecar::Sidecar;
+use pipeline::sidecar::{GeometryFiles, Sidecar};
 
 /// What an extraction samples, fixed before its first step.
 pub struct Sampling {
@@ -20,7 +20,7 @@ pub struct Sampling {
     pub recovery: WallShearRecovery,
     pub sites: Vec<Site>,
     pub plan: Plan,
-    /// The case's openings and their surface tags, in the case's order.
+    /// The case's openings and their disks' surface tags, in the case's order.
     pub openings: Vec<(String, SurfaceTag)>,
     /// The tube's wall, for a tube.
     pub tube: Option<TubeWall>,
@@ -56,9 +56,8 @@ impl Sampling {
         }
         let mesh =
             TaggedMesh::read(&volume, &boundary).map_err(|e| ExtractError::Other(e.to_string()))?;
-        let sidecar = Sidecar::read(&paths.geometry_dir.join("geometry.json"))
-            .map_err(ExtractError::Other)?;
-        let sidecar_path = paths.geometry_dir.join("geometry.json");
+        let sidecar_path = GeometryFiles::in_dir(&paths.geometry_dir).sidecar;
+        let sidecar = Sidecar::read(&sidecar_path).map_err(ExtractError::Other)?;
         let is_tube = matches!(case.geometry_kind(), GeometryKind::Tube(_));
         let section_names: &[&str] = if is_tube { &["mid"] } else { &["A", "B"] };
         let frames = section_names
@@ -94,10 +93,12 @@ impl Sampling {
             .openings()
             .into_iter()
             .map(|n| {
-                let tag = SurfaceTag::from_name(&n).expect("an opening tag");
-                (n, tag)
+                let (disk, _) = sidecar
+                    .opening_tags(&n, &sidecar_path)
+                    .map_err(ExtractError::Other)?;
+                Ok((n, disk))
             })
-            .collect();
+            .collect::<Result<_, ExtractError>>()?;
         let first = Snapshot::read(&mesh, &steps[0])?;
         let moving = first.displacement.is_some();
         let fixed = (!moving).then(|| plan.place(first.current_mesh(&mesh)));

@@ -47,7 +47,7 @@ impl Lumen {
         let mut faces = Vec::new();
         let mut connectivity = Vec::new();
         for (f, &tag) in mesh.face_tags.iter().enumerate() {
-            if tag != SurfaceTag::Lumen {
+            if tag != SurfaceTag::LUMEN {
                 continue;
             }
             faces.push(f);

@@ -71,7 +71,7 @@ impl TubeAxis {
 /// The outer wall's nodes within the generator's wedge, by increasing z: (node, z).
 pub fn generator_nodes(mesh: &TaggedMesh, axis: &TubeAxis) -> Vec<(u32, f64)> {
     let mut nodes: Vec<u32> = (0..mesh.faces.len())
-        .filter(|&f| mesh.face_tags[f] == SurfaceTag::Outer)
+        .filter(|&f| mesh.face_tags[f] == SurfaceTag::OUTER)
         .flat_map(|f| mesh.faces[f])
         .collect();
     nodes.sort_unstable();

@@ -95,10 +95,10 @@ fn seeds() -> bool {
             tri(&t1, 0, 1, 3),
         ],
         face_tags: vec![
-            SurfaceTag::Inlet,
-            SurfaceTag::Outlet,
-            SurfaceTag::Lumen,
-            SurfaceTag::Outer,
+            SurfaceTag::disk(0),
+            SurfaceTag::disk(1),
+            SurfaceTag::LUMEN,
+            SurfaceTag::OUTER,
         ],
         face_cells: vec![0, 0, 0, 1],
     };

@@ -6,7 +6,7 @@ use crate::tagging::{radius_ratio, TaggingStats};
 use fem::measure::Measure;
 use pipeline::case::{Case, Profile};
 use pipeline::gmsh::GmshRun;
-use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
+use pipeline::mesh::{Region, TaggedMesh};
 use pipeline::Sidecar;
 use polars::prelude::*;
 use rayon::prelude::*;
@@ -103,11 +103,12 @@ impl MeshReport {
                 vertex[v as usize] = true;
             }
         }
-        let surfaces = SurfaceTag::ALL
-            .iter()
-            .filter(|&&t| mesh.count_tag(t) > 0)
-            .map(|&t| SurfaceReport {
-                name: t.name().into(),
+        let surfaces = sidecar
+            .surfaces()
+            .into_iter()
+            .filter(|&(t, _)| mesh.count_tag(t) > 0)
+            .map(|(t, name)| SurfaceReport {
+                name,
                 id: t.id(),
                 faces: mesh.count_tag(t),
                 area: mesh.tag_area(t),

@@ -186,6 +186,13 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
         tets,
         volumes,
     } = msh;
+    if sidecar.openings.len() > SurfaceTag::MAX_OPENINGS {
+        return invalid(format!(
+            "the geometry sidecar has {} openings, expected at most {}",
+            sidecar.openings.len(),
+            SurfaceTag::MAX_OPENINGS
+        ));
+    }
     let mut tets: Vec<[u32; 10]> = tets.iter().map(to_vtk_order).collect();
     let misplaced = tets
         .par_iter()
@@ -221,7 +228,9 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
             entities.len()
         ));
     }
-    let inlet = &sidecar.openings[0];
+    let Some(inlet) = sidecar.openings.first() else {
+        return invalid("the geometry sidecar has no openings, expected the inlet first");
+    };
     let probe = [0, 1, 2].map(|i| inlet.center[i] - 0.5 * inlet.lumen_radius * inlet.normal[i]);
     let holder = tets
         .par_iter()
@@ -298,21 +307,22 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
 
     let tol = 1e-6 * sidecar.reference_diameter;
     let classify_boundary = |key: &[u32; 3], region: Region| -> Result<SurfaceTag, TaggingError> {
-        for o in &sidecar.openings {
+        for (k, o) in sidecar.openings.iter().enumerate() {
             let on_plane = key.iter().all(|&i| {
                 let d = sub(points[i as usize], o.center);
                 dot(d, o.normal).abs() < tol
                     && norm2(d).sqrt() < o.outer_radius * (1.0 + 1e-6) + tol
             });
             if on_plane {
-                let (disk, ring) = SurfaceTag::opening(&o.name).ok_or_else(|| {
-                    TaggingError::Invalid(format!("unknown opening '{}'", o.name))
-                })?;
-                return Ok(if region == Region::Fluid { disk } else { ring });
+                return Ok(if region == Region::Fluid {
+                    SurfaceTag::disk(k)
+                } else {
+                    SurfaceTag::ring(k)
+                });
             }
         }
         match region {
-            Region::Wall => Ok(SurfaceTag::Outer),
+            Region::Wall => Ok(SurfaceTag::OUTER),
             Region::Fluid => invalid(format!(
                 "a fluid boundary face at {:?} lies on no opening: the fluid is not enclosed by the wall",
                 points[key[0] as usize]
@@ -358,7 +368,7 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
                         (b.1, b.2)
                     };
                     faces.push(face_nodes(t, f));
-                    face_tags.push(SurfaceTag::Lumen);
+                    face_tags.push(SurfaceTag::LUMEN);
                     face_cells.push(t);
                 }
             }

@@ -47,71 +47,80 @@ impl Region {
     }
 }
 
-/// Surface tags, with the ids written in the boundary file's `tag` cell array. Rings are the
-/// wall's end faces at the opening of the same name.
+/// A surface tag: the id written in the boundary file's `tag` cell array. 1 is the fluid–wall
+/// interface Γ ([`SurfaceTag::LUMEN`]), 2 the outside of the wall ([`SurfaceTag::OUTER`]); the
+/// opening k of the geometry sidecar (its index in `Sidecar::openings`, inlet first) is the
+/// lumen's disk 100 + k ([`SurfaceTag::disk`]) and the wall's end ring around it 200 + k
+/// ([`SurfaceTag::ring`]). Names belong to the sidecar, which orders the openings:
+/// `Sidecar::opening_tags` and `Sidecar::surface_name`.
+///
+/// ```
+/// use pipeline::mesh::SurfaceTag;
+///
+/// assert_eq!((SurfaceTag::disk(2).id(), SurfaceTag::ring(2).id()), (102, 202));
+/// assert_eq!(SurfaceTag::from_id(202), Some(SurfaceTag::ring(2)));
+/// assert_eq!(SurfaceTag::ring(2).opening(), Some(2));
+/// assert!(SurfaceTag::disk(0).is_disk() && !SurfaceTag::LUMEN.is_disk());
+/// assert_eq!(SurfaceTag::from_id(12), None);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-#[repr(u8)]
-pub enum SurfaceTag {
-    /// The fluid–wall interface Γ.
-    Lumen = 1,
-    /// The outside of the wall.
-    Outer = 2,
-    Inlet = 10,
-    Outlet = 11,
-    OutletIca = 12,
-    OutletEca = 13,
-    InletRing = 20,
-    OutletRing = 21,
-    OutletIcaRing = 22,
-    OutletEcaRing = 23,
-}
+pub struct SurfaceTag(i32);
 
 impl SurfaceTag {
-    pub const ALL: [SurfaceTag; 10] = [
-        SurfaceTag::Lumen,
-        SurfaceTag::Outer,
-        SurfaceTag::Inlet,
-        SurfaceTag::Outlet,
-        SurfaceTag::OutletIca,
-        SurfaceTag::OutletEca,
-        SurfaceTag::InletRing,
-        SurfaceTag::OutletRing,
-        SurfaceTag::OutletIcaRing,
-        SurfaceTag::OutletEcaRing,
-    ];
+    /// The fluid–wall interface Γ.
+    pub const LUMEN: SurfaceTag = SurfaceTag(1);
+    /// The outside of the wall.
+    pub const OUTER: SurfaceTag = SurfaceTag(2);
+    /// Openings a geometry may have: the disks' ids 100..200 and the rings' 200..300.
+    pub const MAX_OPENINGS: usize = 100;
+    const FIRST_DISK: i32 = 100;
+    const FIRST_RING: i32 = 200;
 
-    pub fn id(self) -> i32 {
-        self as i32
+    /// The lumen's disk at opening `k` (inlet first), id 100 + k.
+    ///
+    /// # Panics
+    /// If `k` is not below [`SurfaceTag::MAX_OPENINGS`]; a sidecar with more openings is
+    /// refused where it is read.
+    pub fn disk(k: usize) -> SurfaceTag {
+        assert!(k < Self::MAX_OPENINGS, "opening {k}: at most 100 openings");
+        SurfaceTag(Self::FIRST_DISK + k as i32)
     }
 
-    pub fn name(self) -> &'static str {
-        match self {
-            SurfaceTag::Lumen => "lumen",
-            SurfaceTag::Outer => "outer",
-            SurfaceTag::Inlet => "inlet",
-            SurfaceTag::Outlet => "outlet",
-            SurfaceTag::OutletIca => "outlet_ica",
-            SurfaceTag::OutletEca => "outlet_eca",
-            SurfaceTag::InletRing => "inlet_ring",
-            SurfaceTag::OutletRing => "outlet_ring",
-            SurfaceTag::OutletIcaRing => "outlet_ica_ring",
-            SurfaceTag::OutletEcaRing => "outlet_eca_ring",
+    /// The wall's end ring around opening `k`, id 200 + k; panics as [`SurfaceTag::disk`].
+    pub fn ring(k: usize) -> SurfaceTag {
+        assert!(k < Self::MAX_OPENINGS, "opening {k}: at most 100 openings");
+        SurfaceTag(Self::FIRST_RING + k as i32)
+    }
+
+    pub fn id(self) -> i32 {
+        self.0
+    }
+
+    /// The tag of a boundary file's id: 1, 2, 100–199 or 200–299.
+    pub fn from_id(id: i32) -> Option<SurfaceTag> {
+        let tag = SurfaceTag(id);
+        (tag == Self::LUMEN || tag == Self::OUTER || tag.opening().is_some()).then_some(tag)
+    }
+
+    /// The index of the opening this disk or ring is at.
+    pub fn opening(self) -> Option<usize> {
+        if self.is_disk() {
+            Some((self.0 - Self::FIRST_DISK) as usize)
+        } else if self.is_ring() {
+            Some((self.0 - Self::FIRST_RING) as usize)
+        } else {
+            None
         }
     }
 
-    pub fn from_id(id: i32) -> Option<SurfaceTag> {
-        SurfaceTag::ALL.into_iter().find(|t| t.id() == id)
+    /// Whether this is an opening's disk (a fluid face), not its ring.
+    pub fn is_disk(self) -> bool {
+        (Self::FIRST_DISK..Self::FIRST_DISK + Self::MAX_OPENINGS as i32).contains(&self.0)
     }
 
-    pub fn from_name(name: &str) -> Option<SurfaceTag> {
-        SurfaceTag::ALL.into_iter().find(|t| t.name() == name)
-    }
-
-    /// The opening disk of the fluid named `name`, and the wall's ring around it.
-    pub fn opening(name: &str) -> Option<(SurfaceTag, SurfaceTag)> {
-        let disk = SurfaceTag::from_name(name)?;
-        let ring = SurfaceTag::from_name(&format!("{name}_ring"))?;
-        Some((disk, ring))
+    /// Whether this is the wall's end ring at an opening.
+    pub fn is_ring(self) -> bool {
+        (Self::FIRST_RING..Self::FIRST_RING + Self::MAX_OPENINGS as i32).contains(&self.0)
     }
 }
 

@@ -1,7 +1,36 @@
 //! The geometry stage's sidecar (`geometry.json`): what later stages need to know about the
 //! geometry that a mesh does not say — where the openings are, the centerlines, the apex, and
 //! the planes of the sections the extraction samples. Coordinates in metres.
+//!
+//! The order of its openings (inlet first) is what names the mesh's surface tags: opening k is
+//! the lumen's disk 100 + k and the wall's ring 200 + k ([`SurfaceTag`]), and
+//! [`Sidecar::opening_tags`] and [`Sidecar::surfaces`] are the one place a name becomes a tag
+//! and a tag a name.
+//!
+//! ```
+//! use pipeline::mesh::SurfaceTag;
+//! use pipeline::sidecar::Sidecar;
+//! use std::path::Path;
+//!
+//! let file = Path::new("out/t/geometry.json");
+//! let opening = |name: &str| format!(
+//!     r#"{{"name": "{name}", "center": [0, 0, 0], "normal": [0, 0, 1],
+//!         "lumen_radius": 1, "outer_radius": 2}}"#
+//! );
+//! let text = format!(
+//!     r#"{{"kind": "tube", "reference_diameter": 0.01, "openings": [{}, {}],
+//!         "centerlines": [], "apex": null, "sections": [], "refinements": [], "nominal": {{}}}}"#,
+//!     opening("inlet"),
+//!     opening("outlet"),
+//! );
+//! let sidecar = Sidecar::parse(&text, file).unwrap();
+//! assert_eq!(sidecar.opening_tags("outlet", file), Ok((SurfaceTag::disk(1), SurfaceTag::ring(1))));
+//! assert_eq!(sidecar.surface_name(SurfaceTag::ring(1)).as_deref(), Some("outlet_ring"));
+//! let e = sidecar.opening_tags("lca", file).unwrap_err();
+//! assert!(e.starts_with("out/t/geometry.json: openings: no opening 'lca'"), "{e}");
+//! ```
 
+use crate::mesh::SurfaceTag;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -13,7 +42,8 @@ pub struct Sidecar {
     pub kind: String,
     /// Diameter that mesh sizes are relative to (tube D or CCA D) \[m\].
     pub reference_diameter: f64,
-    /// Inlet first, then the outlets.
+    /// Inlet first, then the outlets; at most [`SurfaceTag::MAX_OPENINGS`]. The index of an
+    /// opening here is its surface tags' ([`Sidecar::opening_tags`]).
     pub openings: Vec<Opening>,
     pub centerlines: Vec<Centerline>,
     /// The tip of the flow divider (carotid only).
@@ -30,7 +60,8 @@ pub struct Sidecar {
 /// A planar opening of the lumen with its wall's end ring.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Opening {
-    /// Surface tag name of the lumen disk: `inlet`, `outlet`, `outlet_ica`, `outlet_eca`.
+    /// Name of the lumen's disk there (`inlet`, `outlet`, `outlet_ica`, or a user's own); its
+    /// wall ring is `NAME_ring`.
     pub name: String,
     pub center: Point,
     /// Unit normal pointing out of the domain.
@@ -81,6 +112,65 @@ impl Sidecar {
         self.openings.iter().find(|o| o.name == name)
     }
 
+    /// The surface tags of opening `name`: (the lumen's disk, the wall's ring), 100 + k and
+    /// 200 + k for the opening k of [`Sidecar::openings`]. `file` is where this sidecar was
+    /// read; an opening it does not have is one line naming the file, the field and the name.
+    pub fn opening_tags(
+        &self,
+        name: &str,
+        file: &Path,
+    ) -> Result<(SurfaceTag, SurfaceTag), String> {
+        match self.openings.iter().position(|o| o.name == name) {
+            Some(k) if k < SurfaceTag::MAX_OPENINGS => {
+                Ok((SurfaceTag::disk(k), SurfaceTag::ring(k)))
+            }
+            Some(k) => Err(format!(
+                "{}: openings: '{name}' is opening {}, expected at most {}",
+                file.display(),
+                k + 1,
+                SurfaceTag::MAX_OPENINGS
+            )),
+            None => Err(format!(
+                "{}: openings: no opening '{name}', expected one of {} (rerun the geometry \
+                 stage if the case has changed)",
+                file.display(),
+                self.openings
+                    .iter()
+                    .map(|o| o.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
+        }
+    }
+
+    /// The name of surface tag `tag`: `lumen`, `outer`, an opening's name for its disk, and
+    /// `NAME_ring` for its ring; `None` for an opening this sidecar does not have.
+    pub fn surface_name(&self, tag: SurfaceTag) -> Option<String> {
+        match tag {
+            SurfaceTag::LUMEN => Some("lumen".into()),
+            SurfaceTag::OUTER => Some("outer".into()),
+            _ => {
+                let name = &self.openings.get(tag.opening()?)?.name;
+                Some(if tag.is_ring() {
+                    format!("{name}_ring")
+                } else {
+                    name.clone()
+                })
+            }
+        }
+    }
+
+    /// Every surface tag of a mesh of this geometry with its name: `lumen`, `outer`, then each
+    /// opening's disk and ring, in the order of [`Sidecar::openings`].
+    pub fn surfaces(&self) -> Vec<(SurfaceTag, String)> {
+        let k = self.openings.len().min(SurfaceTag::MAX_OPENINGS);
+        [SurfaceTag::LUMEN, SurfaceTag::OUTER]
+            .into_iter()
+            .chain((0..k).flat_map(|k| [SurfaceTag::disk(k), SurfaceTag::ring(k)]))
+            .map(|t| (t, self.surface_name(t).expect("a tag of this sidecar")))
+            .collect()
+    }
+
     pub fn section(&self, name: &str) -> Option<&Section> {
         self.sections.iter().find(|s| s.name == name)
     }
@@ -116,7 +206,36 @@ impl Sidecar {
                 ));
             }
         }
+        sidecar
+            .check_openings()
+            .map_err(|e| format!("{}: not a geometry sidecar: openings: {e}", path.display()))?;
         Ok(sidecar)
+    }
+
+    /// At most [`SurfaceTag::MAX_OPENINGS`] openings, and names that tell every surface apart:
+    /// none empty, and the openings' names and their rings' `NAME_ring` all different and
+    /// neither `lumen` nor `outer`.
+    fn check_openings(&self) -> Result<(), String> {
+        let n = self.openings.len();
+        if n > SurfaceTag::MAX_OPENINGS {
+            return Err(format!(
+                "{n} openings, expected at most {} (the disks' tags are 100 + k, the rings' 200 + k)",
+                SurfaceTag::MAX_OPENINGS
+            ));
+        }
+        if self.openings.iter().any(|o| o.name.is_empty()) {
+            return Err("an opening has an empty name, expected a name for each".into());
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        for name in self.surfaces().into_iter().map(|(_, name)| name) {
+            if !seen.insert(name.clone()) {
+                return Err(format!(
+                    "'{name}' names two surfaces, expected the openings' names and their \
+                     NAME_ring all different and neither 'lumen' nor 'outer'"
+                ));
+            }
+        }
+        Ok(())
     }
 
     pub fn write(&self, path: &Path) -> std::io::Result<()> {

@@ -429,7 +429,15 @@ impl TaggedMesh {
             .map(|&t| {
                 SurfaceTag::from_id(t as i32)
                     .filter(|_| t.fract() == 0.0)
-                    .ok_or_else(|| fail(boundary, format!("tag: unknown surface id {t}")))
+                    .ok_or_else(|| {
+                        fail(
+                            boundary,
+                            format!(
+                                "tag: unknown surface id {t}, expected 1 (lumen), 2 (outer), \
+                                 100–199 (the openings) or 200–299 (their rings)"
+                            ),
+                        )
+                    })
             })
             .collect::<Result<Vec<_>, _>>()?;
         // The owning tetrahedron of each face indexes the volume's cells: checked here, not
@@ -683,10 +691,11 @@ mod tests {
         }
     }
 
-    /// A boundary face naming a tetrahedron the volume does not have, or a tag array of two
-    /// components, is the reader's error, not an index out of bounds in a later stage.
+    /// A boundary face naming a tetrahedron the volume does not have, a tag array of two
+    /// components, or a tag id outside 1, 2, 100–299 is the reader's error, not an index out of
+    /// bounds or a nameless surface in a later stage.
     #[test]
-    fn tagged_mesh_checks_the_faces_owning_cells() {
+    fn tagged_mesh_checks_the_faces_owning_cells_and_tags() {
         let points: Vec<[f64; 3]> = (0..10).map(|i| [i as f64, 0.0, 0.0]).collect();
         let volume = Grid {
             points: points.clone(),
@@ -696,7 +705,7 @@ mod tests {
             point_data: vec![],
             cell_data: vec![Field::ids("region", [1])],
         };
-        let boundary = |cell: i64, tag_components: usize| Grid {
+        let boundary = |cell: i64, tag_components: usize, tag: f64| Grid {
             points: points.clone(),
             nodes_per_cell: 6,
             cell_type: VTK_QUADRATIC_TRIANGLE,
@@ -706,17 +715,35 @@ mod tests {
                 Field {
                     name: "tag".into(),
                     components: tag_components,
-                    values: vec![10.0; tag_components],
+                    values: vec![tag; tag_components],
                     integer: true,
                 },
                 Field::ids("cell", [cell]),
             ],
         };
         let (v, b) = (Path::new("mesh.vtu"), Path::new("boundary.vtu"));
-        let read = |cell, components| {
-            TaggedMesh::from_grids(volume.clone(), v, boundary(cell, components), b)
+        let read_tagged = |cell, components, tag| {
+            TaggedMesh::from_grids(volume.clone(), v, boundary(cell, components, tag), b)
         };
+        let read = |cell, components| read_tagged(cell, components, 100.0);
         assert_eq!(read(0, 1).unwrap().face_cells, vec![0]);
+        for (id, tag) in [
+            (1.0, SurfaceTag::LUMEN),
+            (2.0, SurfaceTag::OUTER),
+            (199.0, SurfaceTag::disk(99)),
+            (200.0, SurfaceTag::ring(0)),
+        ] {
+            assert_eq!(read_tagged(0, 1, id).unwrap().face_tags, vec![tag]);
+        }
+        for id in [0.0, 12.0, 99.0, 100.5, 300.0, f64::NAN] {
+            assert_eq!(
+                read_tagged(0, 1, id).unwrap_err().to_string(),
+                format!(
+                    "boundary.vtu: cannot read VTU: tag: unknown surface id {id}, expected 1 \
+                     (lumen), 2 (outer), 100–199 (the openings) or 200–299 (their rings)"
+                )
+            );
+        }
         assert_eq!(
             read(1, 1).unwrap_err().to_string(),
             "boundary.vtu: cannot read VTU: cell: tetrahedron 1, expected 0 to 0 of the volume"

@@ -25,6 +25,7 @@ use linalg::{LinearSolver, LuFactor};
 use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
+use pipeline::sidecar::Sidecar;
 use solver::{fluid_element, pressure_operators, Fluid, GeneralizedAlpha, History, Weights};
 use std::path::Path;
 use std::time::Instant;
@@ -66,6 +67,10 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
     meshing::run(&case, &dir, &dir, Profile::Coarse).unwrap();
     let p = dir.join("coarse");
     let mesh = TaggedMesh::read(&p.join("mesh.vtu"), &p.join("boundary.vtu")).unwrap();
+    let sidecar_file = dir.join("geometry.json");
+    let sidecar = Sidecar::read(&sidecar_file).unwrap();
+    let disk = |name: &str| sidecar.opening_tags(name, &sidecar_file).unwrap().0;
+    let (inlet, outlet) = (disk("inlet"), disk("outlet"));
 
     let fluid = Fluid {
         density: 1000.0,
@@ -103,11 +108,11 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
 
     // Velocity conditions (lumen last: no-slip on the inlet's rim); the outlet is traction-free.
     let mut fixed = vec![None; mesh.points.len()];
-    for tag in [SurfaceTag::Inlet, SurfaceTag::Lumen] {
+    for tag in [inlet, SurfaceTag::LUMEN] {
         for (f, &t) in mesh.faces.iter().zip(&mesh.face_tags) {
             if t == tag {
                 for &n in f {
-                    fixed[n as usize] = Some(if tag == SurfaceTag::Lumen {
+                    fixed[n as usize] = Some(if tag == SurfaceTag::LUMEN {
                         0.0
                     } else {
                         poiseuille(&mesh.points[n as usize])
@@ -182,7 +187,7 @@ fn run(size_mm: f64, repeat: usize, blocks: usize) -> Row {
         pressure_operators(&mesh, &cells, &tets, &dofs, &assembler, &reference);
     let mut zero = vec![0.0; np];
     for (f, &t) in mesh.faces.iter().zip(&mesh.face_tags) {
-        if t == SurfaceTag::Outlet {
+        if t == outlet {
             for &v in &f[..3] {
                 ppattern.fix_row(
                     &mut lap,

@@ -86,15 +86,15 @@ fn radial_distance(x: &[f64; 3], center: &[f64; 3], normal: &Vector3<f64>) -> f6
 }
 
 impl Conditions {
-    /// Resolve a simulation's conditions on `mesh`, with the openings' geometry from the
-    /// geometry sidecar and waveform files relative to `case_dir`. Errors are one line naming
-    /// the case field or the file.
+    /// Resolve a simulation's conditions on `mesh`, with the openings' geometry and surface
+    /// tags from the geometry sidecar (read from `sidecar_file`) and waveform files relative to
+    /// `case_dir`. Errors are one line naming the case field or the file.
     pub(crate) fn new(
         case: &Case,
         sim_name: &str,
         sim: &Simulation,
         mesh: &TaggedMesh,
-        sidecar: &Sidecar,
+        (sidecar, sidecar_file): (&Sidecar, &Path),
         case_dir: &Path,
     ) -> Result<Conditions, String> {
         let props = case
@@ -106,7 +106,7 @@ impl Conditions {
         };
         let rule = QuadratureRule::tri(4);
         let windkessels = analytic::windkessel::case_outlets(case, sim_name, case_dir)?;
-        let lumen: BTreeSet<u32> = faces_of(mesh, SurfaceTag::Lumen)
+        let lumen: BTreeSet<u32> = faces_of(mesh, SurfaceTag::LUMEN)
             .flat_map(|f| mesh.faces[f])
             .collect();
         let mut conditions = Conditions {
@@ -138,11 +138,11 @@ impl Conditions {
             rule,
         };
         if let Some(wall) = sim.wall.elastic() {
-            conditions.wall_ends(case, sim_name, wall, mesh, sidecar)?;
+            conditions.wall_ends(case, sim_name, wall, mesh, (sidecar, sidecar_file))?;
         }
         for name in &case.openings() {
             let field = format!("simulation.{sim_name}.boundary.{name}");
-            let tag = SurfaceTag::from_name(name).expect("openings are surface tags");
+            let (tag, _) = sidecar.opening_tags(name, sidecar_file)?;
             let faces: Vec<usize> = faces_of(mesh, tag).collect();
             if faces.is_empty() {
                 return Err(format!(
@@ -208,17 +208,18 @@ impl Conditions {
         Ok(conditions)
     }
 
-    /// The wall's end rings and outer load, and what the mesh motion holds at the openings.
+    /// The wall's end rings and outer load, and what the mesh motion holds at the openings;
+    /// `sidecar_file` is where `sidecar` was read.
     fn wall_ends(
         &mut self,
         case: &Case,
         sim_name: &str,
         wall: &ElasticWall,
         mesh: &TaggedMesh,
-        sidecar: &Sidecar,
+        (sidecar, sidecar_file): (&Sidecar, &Path),
     ) -> Result<(), String> {
         for name in &case.openings() {
-            let (disk, ring) = SurfaceTag::opening(name).expect("openings have rings");
+            let (disk, ring) = sidecar.opening_tags(name, sidecar_file)?;
             let held = match wall.ends {
                 WallEnds::Clamped => [true; 3],
                 WallEnds::Sliding => {
@@ -239,8 +240,7 @@ impl Conditions {
             let nodes: BTreeSet<u32> = faces_of(mesh, ring).flat_map(|f| mesh.faces[f]).collect();
             if nodes.is_empty() {
                 return Err(format!(
-                    "the mesh has no '{}' faces (boundary.vtu tag {}): the wall's end ring at '{name}'",
-                    ring.name(),
+                    "the mesh has no '{name}_ring' faces (boundary.vtu tag {}): the wall's end ring at '{name}'",
                     ring.id()
                 ));
             }
@@ -251,7 +251,7 @@ impl Conditions {
         }
         if wall.external_pressure != 0.0 {
             self.outer_pressure = Some((
-                faces_of(mesh, SurfaceTag::Outer).collect(),
+                faces_of(mesh, SurfaceTag::OUTER).collect(),
                 wall.external_pressure,
             ));
         }

@@ -126,13 +126,7 @@ impl MeshMotion {
         let mut held_rows: Vec<Option<Held>> = vec![None; n];
         for f in 0..mesh.faces.len() {
             let tag = mesh.face_tags[f];
-            if !matches!(
-                tag,
-                SurfaceTag::Inlet
-                    | SurfaceTag::Outlet
-                    | SurfaceTag::OutletIca
-                    | SurfaceTag::OutletEca
-            ) {
+            if !tag.is_disk() {
                 continue;
             }
             let held = opening_held(tag);
@@ -143,7 +137,7 @@ impl MeshMotion {
             }
         }
         for f in 0..mesh.faces.len() {
-            if mesh.face_tags[f] == SurfaceTag::Lumen {
+            if mesh.face_tags[f] == SurfaceTag::LUMEN {
                 for &node in &mesh.faces[f] {
                     for c in 0..3 {
                         held_rows[dofs.velocity_dof(node, c).expect("fluid node")] =

@@ -18,8 +18,8 @@ use crate::wall::Solid;
 use crate::windkessel;
 use nalgebra::Vector3;
 use pipeline::case::{Case, Simulation};
-use pipeline::mesh::{SurfaceTag, TaggedMesh};
-use pipeline::sidecar::Sidecar;
+use pipeline::mesh::TaggedMesh;
+use pipeline::sidecar::{GeometryFiles, Sidecar};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -101,8 +101,16 @@ impl<'m> Run<'m> {
             case.fluid
                 .expect("validated: a case with simulations has [fluid]"),
         );
-        let conditions = Conditions::new(case, name, &sim, mesh, sidecar, &paths.case_file_dir)
-            .map_err(SolveError::Input)?;
+        let sidecar_file = GeometryFiles::in_dir(&paths.geometry_dir).sidecar;
+        let conditions = Conditions::new(
+            case,
+            name,
+            &sim,
+            mesh,
+            (sidecar, &sidecar_file),
+            &paths.case_file_dir,
+        )
+        .map_err(SolveError::Input)?;
         let solid = sim.wall.elastic().map(|w| Solid::of(case, w));
         let mut system = FlowSystem::new(mesh, fluid, solid);
         let mut modes = HeldModes::new(&system, &conditions, solid.is_none());
@@ -139,10 +147,12 @@ impl<'m> Run<'m> {
             .openings()
             .into_iter()
             .map(|n| {
-                let tag = SurfaceTag::from_name(&n).expect("an opening");
-                (n, faces_of(mesh, tag).collect())
+                let (disk, _) = sidecar
+                    .opening_tags(&n, &sidecar_file)
+                    .map_err(SolveError::Input)?;
+                Ok((n, faces_of(mesh, disk).collect()))
             })
-            .collect();
+            .collect::<Result<_, SolveError>>()?;
         Ok(Run {
             sim,
             system,
@@ -436,7 +446,7 @@ pub fn run_simulation(
     }
     let mesh =
         TaggedMesh::read(&volume, &boundary).map_err(|e| SolveError::Input(e.to_string()))?;
-    let sidecar = Sidecar::read(&paths.geometry_dir.join("geometry.json"))
+    let sidecar = Sidecar::read(&GeometryFiles::in_dir(&paths.geometry_dir).sidecar)
         .map_err(|e| SolveError::Input(e.to_string()))?;
     let mut run = Run::new(case, name, &mesh, &sidecar, paths)?;
     run.quiet = quiet || !run.writes();

@@ -313,7 +313,7 @@ impl<'w> StaticWall<'w> {
         }
         let lu = LuFactor::new(&system.pattern, &values)
             .map_err(|e| SolveError::Input(format!("the wall's static solve: {e}")))?;
-        let lumen = faces_of(run.system.mesh, SurfaceTag::Lumen).collect();
+        let lumen = faces_of(run.system.mesh, SurfaceTag::LUMEN).collect();
         Ok(StaticWall {
             system,
             lu,

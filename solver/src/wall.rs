@@ -221,7 +221,7 @@ pub fn support_matrices(
     let position: HashMap<usize, usize> = cells.iter().enumerate().map(|(e, &t)| (t, e)).collect();
     let rule = QuadratureRule::tri(4);
     let mut out: HashMap<usize, Box<[[f64; 10]; 10]>> = Default::default();
-    for f in (0..mesh.faces.len()).filter(|&f| mesh.face_tags[f] == SurfaceTag::Outer) {
+    for f in (0..mesh.faces.len()).filter(|&f| mesh.face_tags[f] == SurfaceTag::OUTER) {
         let t = mesh.face_cells[f] as usize;
         let e = position[&t];
         let local: [usize; 6] = std::array::from_fn(|a| {

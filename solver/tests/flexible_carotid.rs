@@ -103,12 +103,18 @@ fn a_moving_wall_conserves_mass_and_volume_and_keeps_newmark() {
             })
             .collect()
     };
-    let openings = fluid_faces(&[
-        SurfaceTag::Inlet,
-        SurfaceTag::OutletIca,
-        SurfaceTag::OutletEca,
-    ]);
-    let lumen = fluid_faces(&[SurfaceTag::Lumen]);
+    let disks: Vec<SurfaceTag> = case
+        .openings()
+        .iter()
+        .map(|name| {
+            let (disk, _) = sidecar
+                .opening_tags(name, &dir.join("geometry.json"))
+                .unwrap();
+            disk
+        })
+        .collect();
+    let openings = fluid_faces(&disks);
+    let lumen = fluid_faces(&[SurfaceTag::LUMEN]);
     let boundary: Vec<usize> = openings.iter().chain(&lumen).copied().collect();
     assert!(!openings.is_empty() && !lumen.is_empty());
 

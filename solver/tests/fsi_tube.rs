@@ -93,7 +93,7 @@ fn wave(size: f64, dt: f64) -> Wave {
     run.quiet = true;
     // Outer-wall nodes within 1 mm of each station, and their radial unit vectors.
     let outer: std::collections::BTreeSet<u32> = (0..mesh.faces.len())
-        .filter(|&f| mesh.face_tags[f] == SurfaceTag::Outer)
+        .filter(|&f| mesh.face_tags[f] == SurfaceTag::OUTER)
         .flat_map(|f| mesh.faces[f])
         .collect();
     let groups: Vec<Vec<(usize, [f64; 2])>> = STATIONS

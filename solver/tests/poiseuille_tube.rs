@@ -16,6 +16,7 @@ use linalg::{DirectLu, LinearSolver};
 use nalgebra::Vector3;
 use pipeline::case::{Case, Profile};
 use pipeline::mesh::{Region, SurfaceTag, TaggedMesh};
+use pipeline::sidecar::Sidecar;
 use solver::{fluid_element, Fluid, History, Weights};
 use std::path::Path;
 
@@ -31,6 +32,10 @@ fn poiseuille_in_the_coarse_tube() {
         &dir.join("coarse").join("boundary.vtu"),
     )
     .unwrap();
+    let sidecar_file = dir.join("geometry.json");
+    let sidecar = Sidecar::read(&sidecar_file).unwrap();
+    let disk = |name: &str| sidecar.opening_tags(name, &sidecar_file).unwrap().0;
+    let (inlet, outlet) = (disk("inlet"), disk("outlet"));
 
     let fluid = Fluid {
         density: 1000.0,
@@ -78,11 +83,11 @@ fn poiseuille_in_the_coarse_tube() {
 
     // Velocity conditions, lumen last so that the no-slip wins on the openings' rims.
     let mut fixed = vec![None; mesh.points.len()];
-    for tag in [SurfaceTag::Inlet, SurfaceTag::Outlet, SurfaceTag::Lumen] {
+    for tag in [inlet, outlet, SurfaceTag::LUMEN] {
         for (f, &t) in mesh.faces.iter().zip(&mesh.face_tags) {
             if t == tag {
                 for &n in f {
-                    let u = if tag == SurfaceTag::Lumen {
+                    let u = if tag == SurfaceTag::LUMEN {
                         0.0
                     } else {
                         exact(&mesh.points[n as usize])
@@ -146,7 +151,7 @@ fn poiseuille_in_the_coarse_tube() {
         }
         pa / a
     };
-    let dp = mean_p(SurfaceTag::Inlet) - mean_p(SurfaceTag::Outlet);
+    let dp = mean_p(inlet) - mean_p(outlet);
     let q = u_mean * std::f64::consts::PI * r * r;
     let dp_exact = analytic::poiseuille::pressure_drop(fluid.viscosity, l, q, r);
     let dp_err = (dp - dp_exact).abs() / dp_exact;
@@ -170,7 +175,7 @@ fn poiseuille_in_the_coarse_tube() {
     let (mut worst_tau, mut sum, mut area): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for f in 0..mesh.faces.len() {
         let c = mesh.face_nodes(f)[0][0];
-        if mesh.face_tags[f] != SurfaceTag::Lumen || c < 0.2 * l || c > 0.8 * l {
+        if mesh.face_tags[f] != SurfaceTag::LUMEN || c < 0.2 * l || c > 0.8 * l {
             continue;
         }
         let s = shear.face(&mesh, &dofs, &x, fluid.viscosity, f);

@@ -14,7 +14,6 @@ use analytic::windkessel::Rcr;
 use common::{build_tube, coarse_paths};
 use extract::openings::opening_flow;
 use nalgebra::Vector3;
-use pipeline::mesh::SurfaceTag;
 use solver::Run;
 use std::f64::consts::PI;
 
@@ -79,6 +78,9 @@ fn run(name: &str, outlet: &str, periods: f64) -> Sampled {
     let _ = std::fs::remove_dir_all(&paths.out_dir);
     let mut run = Run::new(&case, "pulse", &mesh, &sidecar, &paths).unwrap();
     run.quiet = true;
+    let (outlet, _) = sidecar
+        .opening_tags("outlet", &dir.join("geometry.json"))
+        .unwrap();
     let dofs = run.system.dofs.clone();
     let mut s = Sampled {
         time: Vec::new(),
@@ -98,7 +100,7 @@ fn run(name: &str, outlet: &str, periods: f64) -> Sampled {
             let pressure: Vec<f64> = (0..mesh.points.len() as u32)
                 .map(|n| dofs.pressure_dof(n).map_or(0.0, |d| x[d]))
                 .collect();
-            let (q, p) = opening_flow(&mesh, SurfaceTag::Outlet, &velocity, &pressure);
+            let (q, p) = opening_flow(&mesh, outlet, &velocity, &pressure);
             s.time.push(state.time);
             s.flow.push(q);
             s.pressure.push(p);

@@ -213,7 +213,7 @@ fn run_sampled(
     let shear = extract::wss::WallShear::default();
     let middle: Vec<usize> = (0..mesh.faces.len())
         .filter(|&f| {
-            mesh.face_tags[f] == SurfaceTag::Lumen && {
+            mesh.face_tags[f] == SurfaceTag::LUMEN && {
                 let c = mesh.face_nodes(f);
                 let x = (c[0][0] + c[1][0] + c[2][0]) / 3.0;
                 x > l / 3.0 && x < 2.0 * l / 3.0

@@ -113,13 +113,27 @@ pub fn rel_err(got: f64, want: f64) -> f64 {
 }
 
 /// The conformity checks of the mesh issue, recomputed from the written files:
-/// every expected tag is present; each `lumen` face is a face of exactly one fluid and one wall
+/// the sidecar's openings are `openings`, in that order, and every surface of the sidecar
+/// (`lumen`, `outer`, each opening's disk and ring) has faces and no other tag has;
+/// each `lumen` face is a face of exactly one fluid and one wall
 /// tetrahedron and every fluid–wall face is tagged `lumen`; boundary tags sit on exactly one
 /// tetrahedron of the right region (no fluid tetrahedron has a face on `outer`); no curved
 /// tetrahedron is inverted.
-pub fn check_conformity(mesh: &TaggedMesh, expected_tags: &[SurfaceTag]) {
-    for &t in expected_tags {
-        assert!(mesh.count_tag(t) > 0, "tag {} is empty", t.name());
+pub fn check_conformity(mesh: &TaggedMesh, sidecar: &Sidecar, openings: &[&str]) {
+    let names: Vec<&str> = sidecar.openings.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, openings, "the sidecar's openings");
+    let surfaces = sidecar.surfaces();
+    assert_eq!(surfaces.len(), 2 + 2 * openings.len());
+    for (t, name) in &surfaces {
+        assert!(mesh.count_tag(*t) > 0, "tag {name} ({}) is empty", t.id());
+    }
+    let name = |t: SurfaceTag| {
+        sidecar
+            .surface_name(t)
+            .unwrap_or_else(|| panic!("tag {} is no surface of the sidecar", t.id()))
+    };
+    for &t in &mesh.face_tags {
+        name(t);
     }
     let mut owners: HashMap<[u32; 3], Vec<Region>> = HashMap::new();
     for (t, tet) in mesh.tets.iter().enumerate() {
@@ -138,29 +152,29 @@ pub fn check_conformity(mesh: &TaggedMesh, expected_tags: &[SurfaceTag]) {
     for (f, tag) in mesh.faces.iter().zip(&mesh.face_tags) {
         let o = owners
             .get(&key(f))
-            .unwrap_or_else(|| panic!("{} face is no tetrahedron's face", tag.name()));
-        match tag {
-            SurfaceTag::Lumen => {
+            .unwrap_or_else(|| panic!("{} face is no tetrahedron's face", name(*tag)));
+        match *tag {
+            SurfaceTag::LUMEN => {
                 lumen += 1;
                 assert!(
                     o.len() == 2 && o.contains(&Region::Fluid) && o.contains(&Region::Wall),
                     "a lumen face is shared by {o:?}"
                 );
             }
-            SurfaceTag::Outer => {
+            SurfaceTag::OUTER => {
                 assert_eq!(o, &vec![Region::Wall], "an outer face belongs to {o:?}")
             }
-            t if t.name().ends_with("_ring") => assert_eq!(
+            t if t.is_ring() => assert_eq!(
                 o,
                 &vec![Region::Wall],
                 "a {} face belongs to {o:?}",
-                t.name()
+                name(t)
             ),
             t => assert_eq!(
                 o,
                 &vec![Region::Fluid],
                 "a {} face belongs to {o:?}",
-                t.name()
+                name(t)
             ),
         }
     }

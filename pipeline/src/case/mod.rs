@@ -149,7 +149,9 @@ impl Case {
         }
     }
 
-    /// The names of the openings of this case's geometry, inlet first.
+    /// The names of the openings of this case's geometry, inlet first: the order of the
+    /// geometry sidecar's openings, which number their surface tags
+    /// ([`crate::sidecar::Sidecar::opening_tags`]).
     pub fn openings(&self) -> Vec<String> {
         let names: &[&str] = match self.geometry_kind() {
             GeometryKind::Tube(_) => &["inlet", "outlet"],

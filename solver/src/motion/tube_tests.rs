@@ -81,7 +81,7 @@ fn max_abs(v: &[f64]) -> f64 {
 
 fn lumen_nodes(mesh: &TaggedMesh) -> Vec<u32> {
     let mut nodes: Vec<u32> = (0..mesh.faces.len())
-        .filter(|&f| mesh.face_tags[f] == SurfaceTag::Lumen)
+        .filter(|&f| mesh.face_tags[f] == SurfaceTag::LUMEN)
         .flat_map(|f| mesh.faces[f].to_vec())
         .collect();
     nodes.sort_unstable();
@@ -91,7 +91,7 @@ fn lumen_nodes(mesh: &TaggedMesh) -> Vec<u32> {
 
 fn opening_nodes(mesh: &TaggedMesh) -> Vec<u32> {
     let mut nodes: Vec<u32> = (0..mesh.faces.len())
-        .filter(|&f| matches!(mesh.face_tags[f], SurfaceTag::Inlet | SurfaceTag::Outlet))
+        .filter(|&f| mesh.face_tags[f].is_disk())
         .flat_map(|f| mesh.faces[f].to_vec())
         .collect();
     nodes.sort_unstable();

@@ -43,12 +43,7 @@ fn supported_system(mesh: &TaggedMesh, support: f64, nu: f64) -> FlowSystem<'_> 
 /// The velocity unknowns of the end rings' nodes (clamped).
 fn ring_dofs(mesh: &TaggedMesh, s: &FlowSystem) -> Vec<usize> {
     let mut d: Vec<usize> = (0..mesh.faces.len())
-        .filter(|&f| {
-            matches!(
-                mesh.face_tags[f],
-                SurfaceTag::InletRing | SurfaceTag::OutletRing
-            )
-        })
+        .filter(|&f| mesh.face_tags[f].is_ring())
         .flat_map(|f| mesh.faces[f])
         .flat_map(|n| (0..3).map(move |c| (n, c)))
         .map(|(n, c)| s.dofs.velocity_dof(n, c).unwrap())
@@ -168,7 +163,7 @@ fn check_lame(name: &str, support: f64, nu: f64, p: f64) {
     // The pressure pushes the lumen outwards: lumen faces' normals point out of the fluid,
     // into the wall, so the load is +p n.
     let rule = fem::quadrature::QuadratureRule::tri(4);
-    for f in (0..full.faces.len()).filter(|&f| full.face_tags[f] == SurfaceTag::Lumen) {
+    for f in (0..full.faces.len()).filter(|&f| full.face_tags[f] == SurfaceTag::LUMEN) {
         let x = full.face_nodes(f);
         for (l, w) in rule.points.iter().zip(&rule.weights) {
             let l = [l[0], l[1], l[2]];
@@ -205,7 +200,10 @@ fn check_lame(name: &str, support: f64, nu: f64, p: f64) {
         "{name}: ν = {nu}, the middle third's axial strain {eps_z:.3e} (radial strain at the lumen {:.3e})",
         exact(a) / a
     );
-    for (tag, r) in [(SurfaceTag::Lumen, a), (SurfaceTag::Outer, b)] {
+    for (name, tag, r) in [
+        ("lumen", SurfaceTag::LUMEN, a),
+        ("outer", SurfaceTag::OUTER, b),
+    ] {
         let want = exact(r);
         let nodes: std::collections::BTreeSet<u32> = (0..full.faces.len())
             .filter(|&f| full.face_tags[f] == tag)
@@ -224,21 +222,15 @@ fn check_lame(name: &str, support: f64, nu: f64, p: f64) {
         let mean = sum / nodes.len() as f64;
         let err = (mean - want) / want;
         println!(
-            "{}: mean radial displacement {mean:.5e} m against Lamé {want:.5e} m at r = {r} ({:+.2}%), worst node {:.2}% ({} nodes)",
-            tag.name(),
+            "{name}: mean radial displacement {mean:.5e} m against Lamé {want:.5e} m at r = {r} ({:+.2}%), worst node {:.2}% ({} nodes)",
             100.0 * err,
             100.0 * worst,
             nodes.len()
         );
         // Measured: means within 0.09% (ν = 0.49) and 0.02% (ν = 0.3); worst nodes 1.31%
         // and 0.31%, the P2 field's scatter at one element through the wall.
-        assert!(err.abs() < 0.005, "{}: {:.2}% off", tag.name(), 100.0 * err);
-        assert!(
-            worst < 0.02,
-            "{}: worst node {:.2}% off",
-            tag.name(),
-            100.0 * worst
-        );
+        assert!(err.abs() < 0.005, "{name}: {:.2}% off", 100.0 * err);
+        assert!(worst < 0.02, "{name}: worst node {:.2}% off", 100.0 * worst);
     }
 }
 

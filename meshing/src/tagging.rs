@@ -395,6 +395,178 @@ pub fn tag(msh: MshTets, sidecar: &Sidecar) -> Result<(TaggedMesh, TaggingStats)
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::Path;
+
+    /// Where the four-opening sidecar of [`four_openings`] says it was read from.
+    const SIDECAR: &str = "out/segmented/geometry.json";
+
+    /// The openings of [`four_openings`]: a name, the plane's center and outward normal.
+    const OPENINGS: [(&str, Point, Point); 4] = [
+        ("inlet", [0.0, 0.5, 0.5], [-1.0, 0.0, 0.0]),
+        ("lca", [1.0, 0.5, 0.5], [1.0, 0.0, 0.0]),
+        ("branch_2", [0.5, 1.0, 0.5], [0.0, 1.0, 0.0]),
+        ("rca", [0.5, 0.5, 1.0], [0.0, 0.0, 1.0]),
+    ];
+
+    /// A fluid unit cube (volume 1) on two wall cubes (volume 2), below it in y and in z, each
+    /// cut into Kuhn's six straight 10-node tetrahedra (conforming across the cubes), in
+    /// gmsh's node order; and a sidecar whose four openings are the fluid cube's other four
+    /// sides (an inlet, then three outlets with a user's names), their rings reaching over the
+    /// wall cubes' faces in those planes.
+    fn four_openings() -> (MshTets, Sidecar) {
+        let mut points: Vec<Point> = Vec::new();
+        let mut index: HashMap<[i64; 3], u32> = HashMap::new();
+        // Points on the half-integer lattice, keyed by twice their coordinates.
+        let mut node = |p: [i64; 3]| -> u32 {
+            *index.entry(p).or_insert_with(|| {
+                points.push(p.map(|c| c as f64 / 2.0));
+                points.len() as u32 - 1
+            })
+        };
+        let mut msh = MshTets::default();
+        for (corner, volume) in [([0, 0, 0], 1), ([0, -1, 0], 2), ([0, 0, -1], 2)] {
+            for axes in [
+                [0, 1, 2],
+                [0, 2, 1],
+                [1, 0, 2],
+                [1, 2, 0],
+                [2, 0, 1],
+                [2, 1, 0],
+            ] {
+                let mut v = [[0i64; 3]; 4];
+                v[0] = corner.map(|c: i64| 2 * c);
+                for (i, &a) in axes.iter().enumerate() {
+                    v[i + 1] = v[i];
+                    v[i + 1][a] += 2;
+                }
+                let m = |i: usize, j: usize| [0, 1, 2].map(|c| (v[i][c] + v[j][c]) / 2);
+                // gmsh: edge nodes on (0,1) (1,2) (2,0) (3,0) (3,2) (3,1).
+                let all = [
+                    v[0],
+                    v[1],
+                    v[2],
+                    v[3],
+                    m(0, 1),
+                    m(1, 2),
+                    m(2, 0),
+                    m(3, 0),
+                    m(3, 2),
+                    m(3, 1),
+                ];
+                msh.tets.push(all.map(&mut node));
+                msh.volumes.push(volume);
+            }
+        }
+        msh.points = points;
+        let openings: Vec<String> = OPENINGS
+            .iter()
+            .map(|(name, c, n)| {
+                format!(
+                    r#"{{"name": "{name}", "center": {c:?}, "normal": {n:?},
+                        "lumen_radius": 0.5, "outer_radius": 1.6}}"#
+                )
+            })
+            .collect();
+        let text = format!(
+            r#"{{"kind": "surface", "reference_diameter": 1.0, "openings": [{}],
+                "centerlines": [], "apex": null, "sections": [], "refinements": [],
+                "nominal": {{}}}}"#,
+            openings.join(", ")
+        );
+        (msh, Sidecar::parse(&text, Path::new(SIDECAR)).unwrap())
+    }
+
+    /// An inlet and three outlets named by a user, in a sidecar: each fluid face on opening
+    /// k's plane is its disk 100 + k and each wall face there its ring 200 + k, which name back
+    /// to the opening (`NAME_ring`); the fluid–wall faces are `lumen`, the wall's other faces
+    /// `outer`; the mesh report counts them by name in the sidecar's order. A fifth name is
+    /// refused in one line naming the sidecar and the name.
+    #[test]
+    fn a_sidecars_openings_number_the_disks_and_rings_and_name_them_back() {
+        let (msh, sidecar) = four_openings();
+        let (mesh, stats) = tag(msh, &sidecar).unwrap();
+        assert_eq!((stats.caps_to_wall, stats.straightened_edges), (0, 0));
+        for (k, (name, ..)) in OPENINGS.iter().enumerate() {
+            let (disk, ring) = sidecar.opening_tags(name, Path::new(SIDECAR)).unwrap();
+            assert_eq!((disk.id(), ring.id()), (100 + k as i32, 200 + k as i32));
+        }
+        // Each face's name, from its vertices and its tetrahedron's region alone.
+        for f in 0..mesh.faces.len() {
+            let x = mesh.face_nodes(f);
+            let region = mesh.regions[mesh.face_cells[f] as usize];
+            let on = OPENINGS
+                .iter()
+                .find(|(_, c, n)| x.iter().all(|p| dot(sub(*p, *c), *n).abs() < 1e-12));
+            let want = match (on, region) {
+                (Some((name, ..)), Region::Fluid) => name.to_string(),
+                (Some((name, ..)), Region::Wall) => format!("{name}_ring"),
+                (None, Region::Fluid) => "lumen".into(),
+                (None, Region::Wall) => "outer".into(),
+            };
+            let tag = mesh.face_tags[f];
+            assert_eq!(
+                sidecar.surface_name(tag),
+                Some(want),
+                "face {f}, tag {}",
+                tag.id()
+            );
+        }
+
+        let case = pipeline::Case::parse(
+            "[geometry.tube]\ndiameter = 1.0\nlength = 1.0\n",
+            Path::new("cases/segmented.toml"),
+            "segmented",
+        )
+        .unwrap();
+        let profile = pipeline::case::Profile::Coarse;
+        let sizes = crate::sizes(&case, profile, None);
+        let run = pipeline::gmsh::GmshRun {
+            seconds: 0.0,
+            log: String::new(),
+            warnings: Vec::new(),
+        };
+        let report = crate::report::MeshReport::new(
+            &case, profile, &sizes, &sidecar, &mesh, &stats, &run, 0.0,
+        );
+        let counted: Vec<(&str, i32, usize)> = report
+            .surfaces
+            .iter()
+            .map(|s| (s.name.as_str(), s.id, s.faces))
+            .collect();
+        assert_eq!(
+            counted,
+            [
+                ("lumen", 1, 4),
+                ("outer", 2, 8),
+                ("inlet", 100, 2),
+                ("inlet_ring", 200, 4),
+                ("lca", 101, 2),
+                ("lca_ring", 201, 4),
+                ("branch_2", 102, 2),
+                ("branch_2_ring", 202, 2),
+                ("rca", 103, 2),
+                ("rca_ring", 203, 2),
+            ]
+        );
+        let summary = report.summary();
+        assert!(
+            summary.lines().any(|l| l.split_whitespace().take(3).eq([
+                "branch_2_ring",
+                "2",
+                "faces"
+            ])),
+            "{summary}"
+        );
+
+        let e = sidecar
+            .opening_tags("branch_5", Path::new(SIDECAR))
+            .unwrap_err();
+        assert_eq!(
+            e,
+            "out/segmented/geometry.json: openings: no opening 'branch_5', expected one of \
+             inlet, lca, branch_2, rca (rerun the geometry stage if the case has changed)"
+        );
+    }
 
     fn tet(v: [u32; 4]) -> [u32; 10] {
         [v[0], v[1], v[2], v[3], 0, 0, 0, 0, 0, 0]

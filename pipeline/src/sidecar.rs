@@ -292,4 +292,105 @@ mod tests {
         );
         assert!(!e.contains('\n'));
     }
+
+    /// A sidecar whose openings are named `names`, in that order.
+    fn with_openings(names: &[String]) -> String {
+        let openings: Vec<String> = names
+            .iter()
+            .map(|n| {
+                format!(
+                    r#"{{"name": "{n}", "center": [0, 0, 0], "normal": [0, 0, 1],
+                        "lumen_radius": 1, "outer_radius": 2}}"#
+                )
+            })
+            .collect();
+        format!(
+            r#"{{"kind": "surface", "reference_diameter": 0.01, "openings": [{}],
+                "centerlines": [], "apex": null, "sections": [], "refinements": [],
+                "nominal": {{}}}}"#,
+            openings.join(", ")
+        )
+    }
+
+    /// The openings' order numbers their tags, and every surface has its own name: up to 100
+    /// openings read (the last is tagged 199 and 299), 101 are refused, and so are names that
+    /// would make two surfaces one (twice the same, `lumen`, `NAME_ring` of another, empty),
+    /// each in one line naming the file and the field.
+    #[test]
+    fn openings_number_the_tags_and_name_every_surface_once() {
+        let path = Path::new("out/x/geometry.json");
+        let names = |n: usize| -> Vec<String> {
+            std::iter::once("inlet".to_string())
+                .chain((1..n).map(|k| format!("branch_{k}")))
+                .collect()
+        };
+        let hundred = Sidecar::parse(&with_openings(&names(100)), path).unwrap();
+        assert_eq!(
+            hundred.opening_tags("branch_99", path),
+            Ok((SurfaceTag::disk(99), SurfaceTag::ring(99)))
+        );
+        assert_eq!(
+            (SurfaceTag::disk(99).id(), SurfaceTag::ring(99).id()),
+            (199, 299)
+        );
+        let surfaces = hundred.surfaces();
+        assert_eq!(surfaces.len(), 202);
+        let first: Vec<(i32, &str)> = surfaces[..6]
+            .iter()
+            .map(|(t, n)| (t.id(), n.as_str()))
+            .collect();
+        assert_eq!(
+            first,
+            [
+                (1, "lumen"),
+                (2, "outer"),
+                (100, "inlet"),
+                (200, "inlet_ring"),
+                (101, "branch_1"),
+                (201, "branch_1_ring")
+            ]
+        );
+        for (tag, name) in &surfaces {
+            assert_eq!(hundred.surface_name(*tag).as_ref(), Some(name));
+        }
+        assert_eq!(
+            hundred
+                .surface_name(SurfaceTag::from_id(150).unwrap())
+                .as_deref(),
+            Some("branch_50")
+        );
+        let three = Sidecar::parse(&with_openings(&names(3)), path).unwrap();
+        assert_eq!(three.surface_name(SurfaceTag::disk(3)), None);
+
+        let refused = |names: &[String]| Sidecar::parse(&with_openings(names), path).unwrap_err();
+        assert_eq!(
+            refused(&names(101)),
+            "out/x/geometry.json: not a geometry sidecar: openings: 101 openings, expected at \
+             most 100 (the disks' tags are 100 + k, the rings' 200 + k)"
+        );
+        let named = |extra: &str| {
+            let mut n = names(3);
+            n.push(extra.to_string());
+            refused(&n)
+        };
+        for (extra, twice) in [
+            ("branch_1", "branch_1"),
+            ("lumen", "lumen"),
+            ("branch_1_ring", "branch_1_ring"),
+        ] {
+            assert_eq!(
+                named(extra),
+                format!(
+                    "out/x/geometry.json: not a geometry sidecar: openings: '{twice}' names two \
+                     surfaces, expected the openings' names and their NAME_ring all different \
+                     and neither 'lumen' nor 'outer'"
+                )
+            );
+        }
+        assert_eq!(
+            named(""),
+            "out/x/geometry.json: not a geometry sidecar: openings: an opening has an empty \
+             name, expected a name for each"
+        );
+    }
 }

@@ -49,10 +49,14 @@ impl Region {
 
 /// A surface tag: the id written in the boundary file's `tag` cell array. 1 is the fluid–wall
 /// interface Γ ([`SurfaceTag::LUMEN`]), 2 the outside of the wall ([`SurfaceTag::OUTER`]); the
-/// opening k of the geometry sidecar (its index in `Sidecar::openings`, inlet first) is the
+/// opening k of the geometry sidecar (its index in [`Sidecar::openings`], inlet first) is the
 /// lumen's disk 100 + k ([`SurfaceTag::disk`]) and the wall's end ring around it 200 + k
 /// ([`SurfaceTag::ring`]). Names belong to the sidecar, which orders the openings:
-/// `Sidecar::opening_tags` and `Sidecar::surface_name`.
+/// [`Sidecar::opening_tags`] and [`Sidecar::surface_name`].
+///
+/// [`Sidecar::openings`]: crate::sidecar::Sidecar::openings
+/// [`Sidecar::opening_tags`]: crate::sidecar::Sidecar::opening_tags
+/// [`Sidecar::surface_name`]: crate::sidecar::Sidecar::surface_name
 ///
 /// ```
 /// use pipeline::mesh::SurfaceTag;

@@ -16,15 +16,6 @@ use std::f64::consts::PI;
 use std::fmt::Write;
 use std::path::Path;
 
-const TAGS: [SurfaceTag; 6] = [
-    SurfaceTag::Lumen,
-    SurfaceTag::Outer,
-    SurfaceTag::Inlet,
-    SurfaceTag::Outlet,
-    SurfaceTag::InletRing,
-    SurfaceTag::OutletRing,
-];
-
 /// An open tube along +x in millimetres: radius `r`, length `l`, `m` vertices around, `n`
 /// rings, as ASCII STL (full precision), its triangles facing into the lumen.
 fn tube_stl(path: &Path, r: f64, l: f64, m: usize, n: usize) {
@@ -97,15 +88,15 @@ fn a_tube_surface_meshes_to_its_volume() {
             &case,
             format!(
                 "[mesh]\nrefinement = {refinement:?}\n\n[geometry.surface]\nfile = \"tube.stl\"\n\
-                 unit = \"mm\"\ninlet = [0.5, 0.0, 0.0]\noutlets = {{ outlet = [39.0, 1.0, 0.0] }}\n\
+                 unit = \"mm\"\ninlet = [0.5, 0.0, 0.0]\noutlets = {{ distal = [39.0, 1.0, 0.0] }}\n\
                  wall_thickness_ratio = 0.1\n\
                  sites = {{ top = [20.0, 4.0, 0.0] }}\n\
-                 sections = {{ mid = {{ centerline = \"outlet\", distance = 20.0 }} }}\n\n\
+                 sections = {{ mid = {{ centerline = \"distal\", distance = 20.0 }} }}\n\n\
                  [fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\n\
                  [simulation.steady]\n\
                  solver = {{ linear = \"direct\", nonlinear_tolerance = 1e-10 }}\n\
                  boundary.inlet = {{ velocity = {{ profile = \"parabolic\", flow = 1e-6 }} }}\n\
-                 boundary.outlet = {{ pressure = 0.0 }}\n"
+                 boundary.distal = {{ pressure = 0.0 }}\n"
             ),
         )
         .unwrap();
@@ -123,7 +114,7 @@ fn a_tube_surface_meshes_to_its_volume() {
         }
         let sidecar = pipeline::Sidecar::read(&out.join("geometry.json")).unwrap();
         let names: Vec<&str> = sidecar.openings.iter().map(|o| o.name.as_str()).collect();
-        assert_eq!(names, ["inlet", "outlet"]);
+        assert_eq!(names, ["inlet", "distal"]);
         let (inlet, outlet) = (&sidecar.openings[0], &sidecar.openings[1]);
         assert_eq!(inlet.normal.map(|x| x.round()), [-1.0, 0.0, 0.0]);
         assert_eq!(outlet.normal.map(|x| x.round()), [1.0, 0.0, 0.0]);
@@ -142,7 +133,7 @@ fn a_tube_surface_meshes_to_its_volume() {
         let mesh =
             pipeline::TaggedMesh::read(&profile.join("mesh.vtu"), &profile.join("boundary.vtu"))
                 .unwrap();
-        check_conformity(&mesh, &TAGS);
+        check_conformity(&mesh, &sidecar, &["inlet", "distal"]);
         let fluid = mesh.region_volume(Region::Fluid);
         errors.push(rel_err(fluid, closed));
         if refinement == 2.0 {
@@ -313,7 +304,7 @@ fn a_three_outlet_artery_has_its_openings_and_centrelines() {
 /// lattice of `n` intervals an edge (n² flat triangles), in metres.
 fn lumen_stl(mesh: &pipeline::TaggedMesh, path: &Path, n: usize) {
     let mut s = String::from("solid lumen\n");
-    for f in (0..mesh.faces.len()).filter(|&f| mesh.face_tags[f] == SurfaceTag::Lumen) {
+    for f in (0..mesh.faces.len()).filter(|&f| mesh.face_tags[f] == SurfaceTag::LUMEN) {
         let x = mesh.face_nodes(f);
         let at = |i: usize, j: usize| -> [f64; 3] {
             let (l1, l2) = (i as f64 / n as f64, j as f64 / n as f64);
@@ -393,19 +384,7 @@ fn the_parametric_carotid_round_trips_through_its_lumen_surface() {
     let profile = out.join("coarse");
     let mesh = pipeline::TaggedMesh::read(&profile.join("mesh.vtu"), &profile.join("boundary.vtu"))
         .unwrap();
-    check_conformity(
-        &mesh,
-        &[
-            SurfaceTag::Lumen,
-            SurfaceTag::Outer,
-            SurfaceTag::Inlet,
-            SurfaceTag::OutletIca,
-            SurfaceTag::OutletEca,
-            SurfaceTag::InletRing,
-            SurfaceTag::OutletIcaRing,
-            SurfaceTag::OutletEcaRing,
-        ],
-    );
+    check_conformity(&mesh, &own, &["inlet", "outlet_ica", "outlet_eca"]);
     let meshed = mesh.region_volume(Region::Fluid);
     println!(
         "fluid volume: parametric {reference:.5e}, its STL {stl:.5e} ({:.3}%), the surface's mesh {meshed:.5e} ({:.3}% off the STL)",

@@ -125,18 +125,20 @@ impl Sidecar {
                 Ok((SurfaceTag::disk(k), SurfaceTag::ring(k)))
             }
             Some(k) => Err(format!(
-                "{}: openings: '{name}' is opening {}, expected at most {}",
+                "{}: openings: '{}' is opening {}, expected at most {}",
                 file.display(),
+                name.escape_debug(),
                 k + 1,
                 SurfaceTag::MAX_OPENINGS
             )),
             None => Err(format!(
-                "{}: openings: no opening '{name}', expected one of {} (rerun the geometry \
-                 stage if the case has changed)",
+                "{}: openings: no opening '{}', expected one of {} (rerun the geometry stage \
+                 if the case has changed)",
                 file.display(),
+                name.escape_debug(),
                 self.openings
                     .iter()
-                    .map(|o| o.name.as_str())
+                    .map(|o| o.name.escape_debug().to_string())
                     .collect::<Vec<_>>()
                     .join(", ")
             )),
@@ -230,8 +232,9 @@ impl Sidecar {
         for name in self.surfaces().into_iter().map(|(_, name)| name) {
             if !seen.insert(name.clone()) {
                 return Err(format!(
-                    "'{name}' names two surfaces, expected the openings' names and their \
-                     NAME_ring all different and neither 'lumen' nor 'outer'"
+                    "'{}' names two surfaces, expected the openings' names and their \
+                     NAME_ring all different and neither 'lumen' nor 'outer'",
+                    name.escape_debug()
                 ));
             }
         }
@@ -315,7 +318,7 @@ mod tests {
     /// The openings' order numbers their tags, and every surface has its own name: up to 100
     /// openings read (the last is tagged 199 and 299), 101 are refused, and so are names that
     /// would make two surfaces one (twice the same, `lumen`, `NAME_ring` of another, empty),
-    /// each in one line naming the file and the field.
+    /// each in one line naming the file and the field (a name's line break escaped).
     #[test]
     fn openings_number_the_tags_and_name_every_surface_once() {
         let path = Path::new("out/x/geometry.json");
@@ -373,13 +376,9 @@ mod tests {
             n.push(extra.to_string());
             refused(&n)
         };
-        for (extra, twice) in [
-            ("branch_1", "branch_1"),
-            ("lumen", "lumen"),
-            ("branch_1_ring", "branch_1_ring"),
-        ] {
+        for twice in ["branch_1", "lumen", "branch_1_ring"] {
             assert_eq!(
-                named(extra),
+                named(twice),
                 format!(
                     "out/x/geometry.json: not a geometry sidecar: openings: '{twice}' names two \
                      surfaces, expected the openings' names and their NAME_ring all different \
@@ -387,6 +386,12 @@ mod tests {
                 )
             );
         }
+        // A name with a line break (JSON's \n) is quoted with it escaped: still one line.
+        let e = refused(&["inlet".into(), "a\\nb".into(), "a\\nb".into()]);
+        assert!(
+            !e.contains('\n') && e.contains(": openings: 'a\\nb' names two surfaces"),
+            "{e}"
+        );
         assert_eq!(
             named(""),
             "out/x/geometry.json: not a geometry sidecar: openings: an opening has an empty \

@@ -226,7 +226,7 @@ fn branched_stl(dir: &Path) -> std::path::PathBuf {
     path
 }
 
-/// The branched artery through the geometry stage: its flat caps removed and its four openings
+/// The branched artery through the stages: its flat caps removed and its four openings
 /// found and named by points near them, planes and radii the construction's; a centreline to
 /// each outlet as long as the construction's polyline through the branch's root on the main
 /// axis with its corner (a turn θ) rounded by an arc no wider than the main tube's radius R:
@@ -247,6 +247,13 @@ fn a_three_outlet_artery_has_its_openings_and_centrelines() {
     }
     text.truncate(text.len() - 2);
     text.push_str(" }\nwall_thickness_ratio = 0.1\ncaps = { flat = 5.0, rim = 45.0 }\n");
+    text.push_str(
+        "\n[fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\n[simulation.steady]\n\
+         solver = { linear = \"direct\", nonlinear_tolerance = 1e-10 }\n\
+         boundary.inlet = { velocity = { profile = \"parabolic\", flow = 1e-6 } }\n\
+         boundary.main = { pressure = 0.0 }\nboundary.upper = { pressure = 0.0 }\n\
+         boundary.oblique = { pressure = 0.0 }\n",
+    );
     let case = dir.join("branched.toml");
     std::fs::write(&case, text).unwrap();
     let out = dir.join("out");
@@ -298,6 +305,90 @@ fn a_three_outlet_artery_has_its_openings_and_centrelines() {
             "{name}: {length}"
         );
     }
+
+    // The mesh: every opening and its ring tagged by its name; the wall 0.1 × the local
+    // diameter thick, the outer surface's mean distance from the axis less the lumen's, on the
+    // main tube's straight stretch (x from 5 to 15 mm, r = 4 mm) and the upper branch's (y
+    // from 8 to 16 mm, r = 2 mm). The diameter is taken across to the far wall's chords: with
+    // edges up to 2 mm (the coarse size), m ≥ 2πr/2 mm sides, between r(1 + cos(π/m)) and 2r
+    // (measured 0.7915 and 0.3821 mm, against 0.8 and 0.4 for the circle).
+    let (c, o) = (case.to_str().unwrap(), out.to_str().unwrap());
+    let m = run(
+        env!("CARGO_BIN_EXE_mesh"),
+        &[c, "--out", o, "--profile", "coarse"],
+    );
+    assert_eq!(m.status, 0, "mesh: {}", m.stderr);
+    println!("{}", m.stdout);
+    let profile = out.join("coarse");
+    let mesh = pipeline::TaggedMesh::read(&profile.join("mesh.vtu"), &profile.join("boundary.vtu"))
+        .unwrap();
+    check_conformity(&mesh, &sidecar, &["inlet", "main", "oblique", "upper"]);
+    type Stretch = (&'static str, fn([f64; 3]) -> Option<f64>, f64);
+    let stretches: [Stretch; 2] = [
+        (
+            "main",
+            |p| (p[0] > 5.0 && p[0] < 15.0).then(|| p[1].hypot(p[2])),
+            4.0,
+        ),
+        (
+            "upper",
+            |p| (p[1] > 8.0 && p[1] < 16.0).then(|| (p[0] - 20.0).hypot(p[2])),
+            2.0,
+        ),
+    ];
+    for (name, distance, r) in stretches {
+        let mean = |tag: SurfaceTag| {
+            let mut nodes: Vec<u32> = (0..mesh.faces.len())
+                .filter(|&f| mesh.face_tags[f] == tag)
+                .flat_map(|f| mesh.faces[f][..3].to_vec())
+                .collect();
+            nodes.sort_unstable();
+            nodes.dedup();
+            let d: Vec<f64> = nodes
+                .iter()
+                .filter_map(|&n| distance(mesh.points[n as usize].map(|x| x * 1e3)))
+                .collect();
+            d.iter().sum::<f64>() / d.len() as f64
+        };
+        let h = mean(SurfaceTag::OUTER) - mean(SurfaceTag::LUMEN);
+        let sides = 2.0 * PI * r / 2.0;
+        let (lo, hi) = (0.1 * r * (1.0 + (PI / sides).cos()), 0.2 * r);
+        println!("{name}: wall {h:.4} mm, between {lo:.4} and {hi:.4} mm");
+        assert!(h > 0.99 * lo && h < 1.01 * hi, "{name}: {h}");
+    }
+
+    // A steady flow into the inlet leaves through the three outlets, to 1e-9 of it.
+    for stage in [env!("CARGO_BIN_EXE_solve"), env!("CARGO_BIN_EXE_extract")] {
+        let s = run(stage, &[c, "steady", "--out", o, "--profile", "coarse"]);
+        assert_eq!(s.status, 0, "{stage}: {}", s.stderr);
+    }
+    let table = pipeline::table::read_parquet(
+        &profile
+            .join("steady")
+            .join("extract")
+            .join("openings.parquet"),
+    )
+    .unwrap();
+    let flows: Vec<f64> = table
+        .column("flow")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    let names: Vec<String> = table
+        .column("opening")
+        .unwrap()
+        .str()
+        .unwrap()
+        .into_no_null_iter()
+        .map(String::from)
+        .collect();
+    println!("flows {names:?} {flows:?}");
+    assert_eq!(names, ["inlet", "main", "oblique", "upper"]);
+    assert!((flows[0] + 1e-6).abs() < 1e-9 * 1e-6);
+    assert!(flows[1..].iter().all(|&q| q > 0.0), "{flows:?}");
+    assert!(flows.iter().sum::<f64>().abs() < 1e-9 * 1e-6, "{flows:?}");
 }
 
 /// The parametric carotid's curved lumen as an STL: each quadratic lumen face evaluated on a
@@ -384,7 +475,7 @@ fn the_parametric_carotid_round_trips_through_its_lumen_surface() {
     let profile = out.join("coarse");
     let mesh = pipeline::TaggedMesh::read(&profile.join("mesh.vtu"), &profile.join("boundary.vtu"))
         .unwrap();
-    check_conformity(&mesh, &own, &["inlet", "outlet_ica", "outlet_eca"]);
+    check_conformity(&mesh, &own, &["inlet", "outlet_eca", "outlet_ica"]);
     let meshed = mesh.region_volume(Region::Fluid);
     println!(
         "fluid volume: parametric {reference:.5e}, its STL {stl:.5e} ({:.3}%), the surface's mesh {meshed:.5e} ({:.3}% off the STL)",

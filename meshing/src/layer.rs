@@ -9,6 +9,9 @@ use nalgebra::Vector3;
 use pipeline::Sidecar;
 use std::collections::HashMap;
 
+/// Sweeps of neighbour averaging of the wall's offset directions.
+const OFFSET_SMOOTHING: usize = 5;
+
 /// The closed lumen remeshed, and the wall's surfaces around it, over shared points.
 #[derive(Debug, Clone, Default)]
 pub struct Shells {
@@ -190,6 +193,36 @@ pub fn shells(
         }
     }
     out.diameter = diameter(&out, &normal, &rim, &sidecar.openings)?;
+    // The offset's directions: the normals averaged over their neighbours, so that where the
+    // lumen turns sharply (a branch's root) neighbouring points do not move across each other.
+    let mut around: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for t in &out.lumen {
+        for k in 0..3 {
+            around[t[k] as usize].push(t[(k + 1) % 3]);
+        }
+    }
+    let mut offset = normal.clone();
+    for _ in 0..OFFSET_SMOOTHING {
+        let last = offset.clone();
+        for i in 0..n {
+            if around[i].is_empty() {
+                continue;
+            }
+            let mut m = last[i]
+                + around[i]
+                    .iter()
+                    .map(|&j| last[j as usize])
+                    .sum::<Vector3<f64>>();
+            if let Some(k) = rim[i] {
+                let nk = v(sidecar.openings[k].normal);
+                m -= m.dot(&nk) * nk;
+            }
+            if m.norm() > 0.0 {
+                offset[i] = m.normalize();
+            }
+        }
+    }
+    let normal = offset;
     let mut outer_index = vec![u32::MAX; n];
     let on_lumen: Vec<bool> = {
         let mut on = vec![false; n];

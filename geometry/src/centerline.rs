@@ -377,28 +377,8 @@ pub fn length(c: &Centerline) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::surface::LumenSurface;
+    use crate::surface::tests::tube;
     use std::f64::consts::PI;
-
-    /// A tube along +x, radius `r`, length `l`, `m` around, `n` rings, normals outward.
-    fn tube(r: f64, l: f64, m: usize, n: usize) -> LumenSurface {
-        let mut points = Vec::new();
-        for k in 0..=n {
-            for j in 0..m {
-                let a = 2.0 * PI * j as f64 / m as f64;
-                points.push([l * k as f64 / n as f64, r * a.cos(), r * a.sin()]);
-            }
-        }
-        let id = |k: usize, j: usize| (k * m + j % m) as u32;
-        let mut triangles = Vec::new();
-        for k in 0..n {
-            for j in 0..m {
-                triangles.push([id(k, j), id(k, j + 1), id(k + 1, j)]);
-                triangles.push([id(k, j + 1), id(k + 1, j + 1), id(k + 1, j)]);
-            }
-        }
-        LumenSurface { points, triangles }
-    }
 
     /// A straight tube's centreline is its axis: its length the tube's (measured 0.107% over,
     /// the voxels' staircase left by the smoothing), every

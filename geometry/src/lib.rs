@@ -11,6 +11,7 @@
 pub mod carotid;
 pub mod centerline;
 mod script;
+pub mod segmented;
 pub mod surface;
 pub mod tube;
 
@@ -39,7 +40,7 @@ pub fn model(case: &Case, case_file_dir: &Path) -> Result<Model, BuildError> {
     Ok(match case.geometry_kind() {
         GeometryKind::Tube(t) => tube::model(t),
         GeometryKind::Carotid(c) => carotid::model(c),
-        GeometryKind::Surface(s) => surface::model(s, case_file_dir)?,
+        GeometryKind::Surface(s) => segmented::model(s, case_file_dir)?,
     })
 }
 

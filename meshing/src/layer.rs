@@ -10,7 +10,7 @@ use pipeline::Sidecar;
 use std::collections::HashMap;
 
 /// Sweeps of neighbour averaging of the wall's offset directions.
-const OFFSET_SMOOTHING: usize = 5;
+pub const OFFSET_SMOOTHING: usize = 5;
 
 /// The closed lumen remeshed, and the wall's surfaces around it, over shared points.
 #[derive(Debug, Clone, Default)]
@@ -97,9 +97,10 @@ fn v(p: [f64; 3]) -> Vector3<f64> {
 /// The shells around the remeshed closed lumen (`points`, and each triangle with its gmsh
 /// surface): a surface whose every point lies in an opening's plane (to 1e-6 of the reference
 /// diameter) within its `outer_radius` is that opening's cap, the rest is the lumen. The wall's
-/// outer surface is each lumen point x moved to x + h(d) m, m its normal (area-weighted, out of
-/// the fluid; on a cap's rim turned into the cap's plane, so the ring stays in it), d the
-/// lumen's [`diameter`] there and `thickness` the case's rule.
+/// outer surface is each lumen point x moved to x + h(d) m: m its normal (area-weighted, out of
+/// the fluid) averaged over its neighbours [`OFFSET_SMOOTHING`] times, on a cap's rim turned
+/// into the cap's plane so that the ring stays in it; d the lumen's diameter there along its
+/// inward normal; h the case's `thickness` rule.
 pub fn shells(
     points: &[[f64; 3]],
     triangles: &[([u32; 3], i32)],

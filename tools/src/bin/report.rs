@@ -55,6 +55,8 @@ fn main() {
         .map(|n| {
             let file = args.cases_dir.join(format!("{n}.toml"));
             let case = Case::load(&file).unwrap_or_else(|e| tools::fail(e));
+            let dir = args.out.join(&case.name);
+            let case = tools::measured(case, &dir);
             StudyCase { file, case }
         })
         .collect();

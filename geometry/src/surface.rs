@@ -531,6 +531,15 @@ impl LumenSurface {
     }
 }
 
+/// An opening's loop vertices moved onto its fitted plane.
+fn onto_plane(points: &mut [[f64; 3]], o: &Opening) {
+    let (c, n) = (Vector3::from(o.centre), Vector3::from(o.normal));
+    for &v in &o.loop_vertices {
+        let x = Vector3::from(points[v as usize]);
+        points[v as usize] = (x - (x - c).dot(&n) * n).into();
+    }
+}
+
 /// A lumen closed over its openings, as the mesh stage takes it: every triangle's normal out of
 /// the lumen.
 #[derive(Debug, Clone, PartialEq)]
@@ -556,10 +565,7 @@ impl LumenSurface {
             }
             let (c, n) = (Vector3::from(o.centre), Vector3::from(o.normal));
             let l = o.loop_vertices.clone();
-            for &v in &l {
-                let x = Vector3::from(out.points[v as usize]);
-                out.points[v as usize] = (x - (x - c).dot(&n) * n).into();
-            }
+            onto_plane(&mut out.points, &o);
             let edge = (0..l.len())
                 .map(|k| (out.vertex(l[k]) - out.vertex(l[(k + 1) % l.len()])).norm())
                 .sum::<f64>()
@@ -606,11 +612,7 @@ impl LumenSurface {
             .collect();
         let mut caps = Vec::new();
         for o in openings {
-            let (c, n) = (Vector3::from(o.centre), Vector3::from(o.normal));
-            for &v in &o.loop_vertices {
-                let x = Vector3::from(points[v as usize]);
-                points[v as usize] = (x - (x - c).dot(&n) * n).into();
-            }
+            onto_plane(&mut points, o);
             let centre = points.len() as u32;
             points.push(o.centre);
             let l = &o.loop_vertices;

@@ -247,6 +247,10 @@ fn a_three_outlet_artery_has_its_openings_and_centrelines() {
     }
     text.truncate(text.len() - 2);
     text.push_str(" }\nwall_thickness_ratio = 0.1\ncaps = { flat = 5.0, rim = 45.0 }\n");
+    // A site on the main tube's floor and a section across it, both 1.25 diameters
+    // upstream of the first branch.
+    text.push_str("sites = { floor = [10.0, 0.0, -4.0] }\n");
+    text.push_str("sections = { proximal = { centerline = \"main\", distance = 10.0 } }\n");
     text.push_str(
         "\n[fluid]\ndensity = 1000.0\nviscosity = 4e-3\n\n[simulation.steady]\n\
          solver = { linear = \"direct\", nonlinear_tolerance = 1e-10 }\n\
@@ -256,7 +260,8 @@ fn a_three_outlet_artery_has_its_openings_and_centrelines() {
     );
     let case = dir.join("branched.toml");
     std::fs::write(&case, text).unwrap();
-    let out = dir.join("out");
+    // The study folder as `just` lays it out: out/<case>/, for the report.
+    let out = dir.join("study").join("branched");
     let start = std::time::Instant::now();
     let g = run(
         env!("CARGO_BIN_EXE_geometry"),
@@ -389,6 +394,62 @@ fn a_three_outlet_artery_has_its_openings_and_centrelines() {
     assert!((flows[0] + 1e-6).abs() < 1e-9 * 1e-6);
     assert!(flows[1..].iter().all(|&q| q > 0.0), "{flows:?}");
     assert!(flows.iter().sum::<f64>().abs() < 1e-9 * 1e-6, "{flows:?}");
+    report_of_the_branched_artery(&dir, &out, &flows);
+}
+
+/// The report on the three-outlet artery: its section's profile figure, the outlets' shares
+/// of the outflow as the extraction's flows give them, and the section's peak velocity and
+/// the site's WSS near Poiseuille's for the main tube (the flow fully developed from the parabolic inlet at Re 40, 1.25
+/// diameters upstream of the first branch).
+fn report_of_the_branched_artery(dir: &Path, out: &Path, flows: &[f64]) {
+    let study = out.parent().unwrap();
+    let s = run(
+        env!("CARGO_BIN_EXE_report"),
+        &[
+            "--out",
+            study.to_str().unwrap(),
+            "--profile",
+            "coarse",
+            "--cases",
+            "branched",
+            "--cases-dir",
+            dir.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(s.status, 0, "report: {}", s.stderr);
+    let page = study.join("report").join("coarse");
+    let html = std::fs::read_to_string(page.join("index.html")).unwrap();
+    assert!(page
+        .join("figures")
+        .join("fig5_branched_steady_profiles.png")
+        .exists());
+    assert!(html.contains("axial velocity at sections proximal"));
+    let cell = |row: &str| -> f64 {
+        let at = html.find(row).unwrap_or_else(|| panic!("no row {row}"));
+        let rest = &html[at..];
+        let td = &rest[rest.find("<td").unwrap()..];
+        let value = &td[td.find('>').unwrap() + 1..td.find("</td>").unwrap()];
+        value.parse().unwrap_or_else(|_| panic!("{row}: {value}"))
+    };
+    for (k, name) in ["main", "oblique", "upper"].iter().enumerate() {
+        let share = cell(&format!("{name}'s share of the mean outflow"));
+        let want = flows[k + 1] / 1e-6;
+        assert!(
+            (share - want).abs() < 6e-4,
+            "{name}: {share} against {want}"
+        );
+    }
+    let peak = cell("section proximal: peak axial velocity");
+    let centre = 2.0 * 1e-6 / (PI * 4e-3f64.powi(2));
+    println!("report: peak velocity at the section {peak:.3} m/s against Poiseuille's {centre:.4}");
+    assert!(
+        (peak - centre).abs() < 0.03 * centre,
+        "{peak} against {centre}"
+    );
+    let wss = cell("floor: cycle-mean axial WSS [Pa]");
+    let exact = 4.0 * 4e-3 * 1e-6 / (PI * 4e-3f64.powi(3));
+    println!("report: WSS at the floor {wss:.4} Pa against Poiseuille's {exact:.4}");
+    assert!((wss - exact).abs() < 0.05 * exact, "{wss} against {exact}");
 }
 
 /// The parametric carotid's curved lumen as an STL: each quadratic lumen face evaluated on a

@@ -21,8 +21,8 @@ pub fn quantities(dir: &Path, period: f64) -> Result<Vec<(String, f64)>, ReportE
     let mut out = Vec::new();
     if let Some(h) = site_histories(dir, Some(period))? {
         for (site, c) in h.sites {
-            out.push((mean_wss(site), c.mean));
-            out.push((peak_wss(site), c.peak));
+            out.push((mean_wss(&site), c.mean));
+            out.push((peak_wss(&site), c.peak));
         }
     }
     if let Some((u, _)) = section_a(dir, period)? {

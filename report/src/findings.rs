@@ -3,11 +3,12 @@
 //! their logs' inflow and lumen volume. Only measured numbers; the sentences are generated
 //! from them.
 
-use crate::figures::select::{compared, period, step_near};
+use crate::figures::select::{compared, period, steady, step_near};
 use crate::format::{escape, extremes, num, table, volume_text};
 use crate::gci::{mean_wss, peak_wss, Row};
 use crate::study::{
-    site_title, Contents, Findings, RunRow, Study, StudyCase, CAROTID_SITES, SECTION_A_PHASE,
+    distinct, ordered_sites, site_title, Contents, Findings, RunRow, Study, StudyCase,
+    CAROTID_SITES, SECTION_A_PHASE,
 };
 use crate::table::{ReportError, Table};
 use analytic::windkessel::MMHG;
@@ -28,9 +29,18 @@ pub struct SiteCycle {
     pub negative: f64,
 }
 
-/// [`SiteCycle`] of samples (t, τ) sorted by t spanning one cycle; None under two samples.
+/// [`SiteCycle`] of samples (t, τ) sorted by t spanning one cycle; a single sample (a steady
+/// state) is its own cycle; None without samples.
 pub fn site_cycle(points: &[(f64, f64)]) -> Option<SiteCycle> {
     let (first, last) = (points.first()?, points.last()?);
+    if let [(_, v)] = points {
+        return Some(SiteCycle {
+            mean: *v,
+            peak: *v,
+            min: *v,
+            negative: f64::from(u8::from(*v < 0.0)),
+        });
+    }
     let span = last.0 - first.0;
     if points.len() < 2 || span <= 0.0 {
         return None;
@@ -81,19 +91,20 @@ struct RunFindings {
     flexible: bool,
     set_up: SetUp,
     cycles: Option<f64>,
-    sites: Vec<(&'static str, SiteCycle)>,
+    sites: Vec<(String, SiteCycle)>,
     /// (relative difference, site) of the worst site.
-    periodicity: Option<(f64, &'static str)>,
+    periodicity: Option<(f64, String)>,
     /// The solve stage's last periodicity check (`time.periodic`).
     checked: Option<Checked>,
     /// (peak axial velocity [m/s], the phase t/T it was sampled at).
     section_a: Option<(f64, f64)>,
     inflow: Option<(f64, f64)>,
     lumen_volume: Option<(f64, f64)>,
-    /// Over the last cycle: the inlet's mean pressure range [Pa], and the ECA's share of the
-    /// cycle-mean outflow.
+    /// Over the last cycle (a steady run: its state): the inlet's mean pressure range [Pa],
+    /// each outlet's share of the mean outflow, and each section's peak axial velocity [m/s].
     inlet_pressure: Option<(f64, f64)>,
-    eca_share: Option<f64>,
+    outflow_shares: Vec<(String, f64)>,
+    section_peaks: Vec<(String, f64)>,
 }
 
 /// How a transient run's openings are driven, which sets how a flexible wall fills.
@@ -149,10 +160,14 @@ impl SetUp {
 /// The findings of every carotid case with transient runs, into `out.findings`.
 pub fn all(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
     for c in &study.cases {
-        if !matches!(c.case.geometry_kind(), GeometryKind::Carotid(_)) {
-            continue;
+        let mut names = compared(c);
+        match c.case.geometry_kind() {
+            GeometryKind::Carotid(_) => {}
+            // A surface has no figure of the paper's to validate its steady runs against: they
+            // are findings too.
+            GeometryKind::Surface(_) => names.extend(steady(c).into_iter().map(String::as_str)),
+            GeometryKind::Tube(_) => continue,
         }
-        let names = compared(c);
         if names.is_empty() {
             continue;
         }
@@ -170,8 +185,11 @@ pub fn all(study: &Study, out: &mut Contents) -> Result<(), ReportError> {
                 .map_or("—".to_string(), |r| r.mesh.clone());
             let mesh = format!("{} profile ({mesh})", study.profile);
             let levels = crate::gci::read(study, c)?.unwrap_or_default();
-            out.findings
-                .push(tabulate(&c.case.name, mesh, &runs, &levels));
+            let mut f = tabulate(&c.case.name, mesh, &runs, &levels);
+            if runs.iter().any(|r| r.cycles.is_none()) {
+                f.heading = "its runs, the steady ones at their state".into();
+            }
+            out.findings.push(f);
         }
     }
     Ok(())
@@ -199,7 +217,8 @@ fn run(
         inflow: None,
         lumen_volume: None,
         inlet_pressure: None,
-        eca_share: None,
+        outflow_shares: Vec::new(),
+        section_peaks: Vec::new(),
     };
     if let Some(h) = site_histories(&dir, t_period)? {
         r.sites = h.sites;
@@ -230,6 +249,7 @@ fn run(
     if let Some(p) = t_period {
         r.section_a = section_a(&dir, p)?;
     }
+    r.section_peaks = section_peaks(&dir, t_period)?;
     let ocols = [
         openings::OPENING,
         openings::TIME,
@@ -253,12 +273,18 @@ fn run(
                 .collect()
         };
         r.inlet_pressure = extremes(&last("inlet", &pressure));
-        let mean = |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
-        if let (Some(ica), Some(eca)) = (
-            mean(last("outlet_ica", &flow)),
-            mean(last("outlet_eca", &flow)),
-        ) {
-            r.eca_share = Some(eca / (ica + eca));
+        let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let outlets: Vec<(String, f64)> = distinct(&opening)
+            .into_iter()
+            .filter(|o| o != "inlet")
+            .map(|o| {
+                let q = mean(last(&o, &flow));
+                (o, q)
+            })
+            .collect();
+        let total: f64 = outlets.iter().map(|o| o.1).sum();
+        if total != 0.0 {
+            r.outflow_shares = outlets.into_iter().map(|(o, q)| (o, q / total)).collect();
         }
     }
     let log_path = dir.join(log::PATH);
@@ -276,8 +302,8 @@ fn run(
 /// A run's WSS sites over its last cycle, from `wss_history`: each site's cycle, the worst
 /// site's cycle-to-cycle difference, and how many periods the histories cover.
 pub struct SiteHistories {
-    pub sites: Vec<(&'static str, SiteCycle)>,
-    pub periodicity: Option<(f64, &'static str)>,
+    pub sites: Vec<(String, SiteCycle)>,
+    pub periodicity: Option<(f64, String)>,
     pub cycles: Option<f64>,
 }
 
@@ -303,7 +329,7 @@ pub fn site_histories(
     };
     let end = time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let first = time.iter().copied().fold(f64::INFINITY, f64::min);
-    for s in CAROTID_SITES {
+    for s in ordered_sites(&site) {
         let mut points: Vec<(f64, f64)> = (0..site.len())
             .filter(|&i| site[i] == s)
             .map(|i| (time[i], wss[i]))
@@ -318,13 +344,13 @@ pub fn site_histories(
             .copied()
             .filter(|p| p.0 >= start - 1e-12)
             .collect();
+        if let Some(d) = period.and_then(|p| cycle_difference(&points, p)) {
+            if h.periodicity.as_ref().is_none_or(|(w, _)| d > *w) {
+                h.periodicity = Some((d, s.clone()));
+            }
+        }
         if let Some(sc) = site_cycle(&last) {
             h.sites.push((s, sc));
-        }
-        if let Some(d) = period.and_then(|p| cycle_difference(&points, p)) {
-            if h.periodicity.is_none_or(|(w, _)| d > w) {
-                h.periodicity = Some((d, s));
-            }
         }
     }
     // The first sample is a step after the run's start: count that step in.
@@ -379,24 +405,57 @@ pub fn section_a(dir: &Path, period: f64) -> Result<Option<(f64, f64)>, ReportEr
     Ok(peak.is_finite().then_some((peak, (ts - start) / period)))
 }
 
+/// Each section's peak axial velocity inside the lumen over the last cycle of the run in `dir`
+/// (the whole run without a period), in the table's order; empty without `profiles`.
+fn section_peaks(dir: &Path, period: Option<f64>) -> Result<Vec<(String, f64)>, ReportError> {
+    let pcols = [
+        profiles::SECTION,
+        profiles::TIME,
+        profiles::AXIAL_VELOCITY,
+        profiles::INSIDE,
+    ];
+    let Some(t) = Table::read(&dir.join(profiles::PATH), &pcols)? else {
+        return Ok(Vec::new());
+    };
+    let (section, time, u, inside) = (
+        t.str(profiles::SECTION)?,
+        t.f64(profiles::TIME)?,
+        t.f64(profiles::AXIAL_VELOCITY)?,
+        t.flag(profiles::INSIDE)?,
+    );
+    let end = time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let start = period.map_or(f64::NEG_INFINITY, |p| end - p - 1e-9 * p);
+    Ok(distinct(&section)
+        .into_iter()
+        .map(|s| {
+            let peak = (0..section.len())
+                .filter(|&i| section[i] == s && inside[i] && time[i] >= start)
+                .map(|i| u[i])
+                .filter(|v| v.is_finite())
+                .fold(f64::NEG_INFINITY, f64::max);
+            (s, peak)
+        })
+        .filter(|(_, peak)| peak.is_finite())
+        .collect())
+}
+
 /// The table (a row per quantity, a column per run) and the sentences of one case.
 fn tabulate(case: &str, mesh: String, runs: &[RunFindings], levels: &[Row]) -> Findings {
     let mut rows: Vec<(String, Vec<String>)> = Vec::new();
+    // A row no run has a number for is left out.
     let mut row = |label: String, cell: &dyn Fn(&RunFindings) -> Option<String>| {
-        let cells: Vec<String> = runs
-            .iter()
-            .map(|r| cell(r).unwrap_or_else(|| "—".into()))
-            .collect();
-        rows.push((label, cells));
+        let cells: Vec<Option<String>> = runs.iter().map(cell).collect();
+        if cells.iter().any(Option::is_some) {
+            let cells = cells.into_iter().map(|c| c.unwrap_or_else(|| "—".into()));
+            rows.push((label, cells.collect()));
+        }
     };
     row("cycles covered".into(), &|r| {
         r.cycles.map(|c| format!("{c:.2}"))
     });
     let site = |r: &RunFindings, s: &str| r.sites.iter().find(|x| x.0 == s).map(|x| x.1);
-    for s in CAROTID_SITES {
-        if !runs.iter().any(|r| site(r, s).is_some()) {
-            continue;
-        }
+    for s in sites_of(runs) {
+        let s = s.as_str();
         let t = site_title(s);
         row(format!("{t}: cycle-mean axial WSS [Pa]"), &|r| {
             site(r, s).map(|x| format!("{:.3}", x.mean))
@@ -416,6 +475,7 @@ fn tabulate(case: &str, mesh: String, runs: &[RunFindings], levels: &[Row]) -> F
         "periodicity: max over sites of |last − previous cycle| / site's peak".into(),
         &|r| {
             r.periodicity
+                .as_ref()
                 .map(|(d, s)| format!("{:.1}% ({})", 100.0 * d, site_title(s)))
         },
     );
@@ -460,10 +520,27 @@ fn tabulate(case: &str, mesh: String, runs: &[RunFindings], levels: &[Row]) -> F
                 })
         },
     );
-    row(
-        "ECA's share of the cycle-mean outflow, last cycle".into(),
-        &|r| r.eca_share.map(|f| format!("{f:.3}")),
-    );
+    let named = |pick: &dyn Fn(&RunFindings) -> &Vec<(String, f64)>| {
+        distinct(
+            &runs
+                .iter()
+                .flat_map(|r| pick(r).iter().map(|x| x.0.clone()))
+                .collect::<Vec<_>>(),
+        )
+    };
+    let value = |v: &[(String, f64)], name: &str| v.iter().find(|x| x.0 == name).map(|x| x.1);
+    for o in named(&|r| &r.outflow_shares) {
+        row(
+            format!("{o}'s share of the mean outflow, last cycle"),
+            &|r| value(&r.outflow_shares, &o).map(|f| format!("{f:.3}")),
+        );
+    }
+    for sec in named(&|r| &r.section_peaks) {
+        row(
+            format!("section {sec}: peak axial velocity over the last cycle [m/s]"),
+            &|r| value(&r.section_peaks, &sec).map(|u| format!("{u:.3}")),
+        );
+    }
     row("lumen volume, over the run".into(), &|r| {
         r.lumen_volume.map(volume_text)
     });
@@ -476,6 +553,7 @@ fn tabulate(case: &str, mesh: String, runs: &[RunFindings], levels: &[Row]) -> F
     mesh_study.dedup();
     Findings {
         case: case.into(),
+        heading: "the transient runs".into(),
         mesh,
         mesh_study,
         runs: runs.iter().map(|r| r.name.clone()).collect(),
@@ -508,9 +586,11 @@ fn rigid_against_flexible(runs: &[RunFindings], levels: &[Row]) -> (Vec<Vec<Stri
         }
     };
     let periodicity = |r: &RunFindings| {
-        r.periodicity.map_or("not measured".to_string(), |(d, _)| {
-            format!("{:.1}%", 100.0 * d)
-        })
+        r.periodicity
+            .as_ref()
+            .map_or("not measured".to_string(), |(d, _)| {
+                format!("{:.1}%", 100.0 * d)
+            })
     };
     let mut rows = Vec::new();
     for r in runs.iter().filter(|r| r.flexible) {
@@ -605,7 +685,7 @@ fn mesh_error(r: &RunFindings, levels: &[Row]) -> String {
 /// cycle means at the sinus against the first run's, and how periodic each run is.
 fn sentences(runs: &[RunFindings]) -> Vec<String> {
     let mut out = Vec::new();
-    for s in CAROTID_SITES {
+    for s in sites_of(runs) {
         let negative: Vec<String> = runs
             .iter()
             .filter_map(|r| {
@@ -616,7 +696,7 @@ fn sentences(runs: &[RunFindings]) -> Vec<String> {
         if !negative.is_empty() {
             out.push(format!(
                 "{}: the axial WSS is negative for {} of the last cycle.",
-                site_title(s),
+                site_title(&s),
                 negative.join(", ")
             ));
         }
@@ -656,7 +736,7 @@ fn sentences(runs: &[RunFindings]) -> Vec<String> {
                 r.name, c.cycle
             ));
         }
-        match (r.periodicity, r.cycles) {
+        match (&r.periodicity, r.cycles) {
             (Some((d, s)), _) => out.push(format!(
                 "{}: its last two cycles differ by up to {:.1}% of the site's peak ({}).",
                 r.name,
@@ -673,6 +753,15 @@ fn sentences(runs: &[RunFindings]) -> Vec<String> {
     out
 }
 
+/// The sites any of `runs` sampled, the carotid's in their order first.
+fn sites_of(runs: &[RunFindings]) -> Vec<String> {
+    let names: Vec<String> = runs
+        .iter()
+        .flat_map(|r| r.sites.iter().map(|x| x.0.clone()))
+        .collect();
+    ordered_sites(&names)
+}
+
 /// A watched quantity's name in a sentence: a site's title, or the log's quantity.
 fn quantity_title(q: &str) -> String {
     match CAROTID_SITES.iter().find(|&&s| s == q) {
@@ -685,10 +774,10 @@ fn quantity_title(q: &str) -> String {
 pub fn section(s: &mut String, findings: &[Findings]) {
     s.push_str("<h2 id=\"findings\">Findings</h2>\n");
     if findings.is_empty() {
-        s.push_str("<p>No transient carotid run has tables to compare.</p>\n");
+        s.push_str("<p>No transient carotid run nor any run of a surface case has tables to compare.</p>\n");
     }
     for f in findings {
-        let _ = writeln!(s, "<h3>{}: the transient runs</h3>", escape(&f.case));
+        let _ = writeln!(s, "<h3>{}: {}</h3>", escape(&f.case), escape(&f.heading));
         let measured = if f.mesh_study.is_empty() {
             "none carries a mesh-convergence error (GCI), which has not been measured".to_string()
         } else {
@@ -764,5 +853,12 @@ mod tests {
         // A crossing inside a step counts the part below zero: −1 → 3 is negative a quarter.
         let ramp = site_cycle(&[(0.0, -1.0), (1.0, 3.0)]).unwrap();
         assert!((ramp.negative - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_steady_state_is_its_own_cycle() {
+        let c = site_cycle(&[(0.3, -0.5)]).unwrap();
+        assert_eq!((c.mean, c.peak, c.min, c.negative), (-0.5, -0.5, -0.5, 1.0));
+        assert!(site_cycle(&[]).is_none());
     }
 }

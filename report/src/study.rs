@@ -162,6 +162,8 @@ pub struct RunRow {
 /// runs against the rigid one at the sinus.
 pub struct Findings {
     pub case: String,
+    /// What the runs are: the transient ones, or all of them.
+    pub heading: String,
     /// The mesh the runs share: its profile and what the mesh report counts.
     pub mesh: String,
     /// The runs a mesh-convergence study of the case covers.
@@ -183,16 +185,45 @@ pub const SECTION_A_PHASE: f64 = 0.03;
 /// WSS sites of the carotid, in the order the panels show them (the extract stage's names).
 pub const CAROTID_SITES: [&str; 5] = ["ica_outer_A", "ica_inner_A", "sinus_center", "apex", "cca"];
 
-/// A site's name on the page and in the panels' titles.
-pub fn site_title(s: &str) -> &'static str {
+/// A site's name on the page and in the panels' titles: the carotid's by what they are, a
+/// surface case's as its case file names it.
+pub fn site_title(s: &str) -> String {
     match s {
         "ica_outer_A" => "ICA outer (non-divider) wall, section A",
         "ica_inner_A" => "ICA inner (divider) wall, section A",
         "sinus_center" => "Centre of the sinus",
         "apex" => "Apex",
         "cca" => "CCA",
-        _ => "",
+        _ => s,
     }
+    .to_string()
+}
+
+/// The distinct names of `names` (a table's column), the carotid's sites first in
+/// [`CAROTID_SITES`]' order, then the others as first seen.
+pub fn ordered_sites(names: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = CAROTID_SITES
+        .iter()
+        .filter(|s| names.iter().any(|n| n == *s))
+        .map(|s| s.to_string())
+        .collect();
+    for n in distinct(names) {
+        if !out.contains(&n) {
+            out.push(n);
+        }
+    }
+    out
+}
+
+/// The distinct names of `names` (a table's column), as first seen.
+pub fn distinct(names: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for n in names {
+        if out.last() != Some(n) && !out.contains(n) {
+            out.push(n.clone());
+        }
+    }
+    out
 }
 
 /// The tube's dimensions \[m\], if the case is the tube.

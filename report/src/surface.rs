@@ -1,7 +1,7 @@
 //! Shaded views of a field on the lumen surface: orthographic projection, the quadratic
 //! triangles split into their four linear sub-triangles, a z-buffer rasteriser into an RGB
 //! image, Lambert shading and a colour scale clipped at percentiles. The carotid's figures
-//! (`figures::carotid::indices`) place two such views per run.
+//! (`figures::artery::indices`) place two such views per run.
 
 use crate::plot::viridis;
 

@@ -1,10 +1,11 @@
 //! The figures, in the paper's order: what each reads, which instant it shows, and how.
 //!
-//! A module per figure, by geometry (`tube`, `carotid`) or for both (`waveforms`); each reads
-//! its tables into a small struct (`load`) and draws that (`draw`). `select` picks the
-//! simulations and steps a figure shows; `validation` fills the page's validation table.
+//! A module per figure, by geometry (`tube`, `artery`: the carotid and a surface) or for all
+//! (`waveforms`); each reads its tables into a small struct (`load`) and draws that (`draw`).
+//! `select` picks the simulations and steps a figure shows; `validation` fills the page's
+//! validation table.
 
-mod carotid;
+mod artery;
 pub(crate) mod select;
 mod tube;
 mod validation;
@@ -39,17 +40,21 @@ pub fn all(study: &Study, dir: &Path, out: &mut Contents) -> Result<(), ReportEr
                 tube::womersley::figure(study, c, dir, out)?;
             }
             "carotid" => {
-                carotid::profiles::figure(study, c, dir, out)?;
-                carotid::midplane::figure(study, c, dir, out)?;
+                artery::profiles::figure(study, c, dir, out)?;
+                artery::midplane::figure(study, c, dir, out)?;
             }
-            _ => {}
+            // A surface's sections and sites are its case file's: the carotid's figures of
+            // them, without the bifurcation plane and section A's phase of the paper.
+            _ => artery::profiles::figure(study, c, dir, out)?,
         }
         waveforms::figure(c, dir, out)?;
-        if kind(c) == "carotid" {
-            carotid::wss::figure(study, c, dir, out)?;
-            carotid::section_a::figure(study, c, dir, out)?;
-            carotid::indices::figure(study, c, dir, out)?;
-            carotid::spectrum::figure(study, c, dir, out)?;
+        if kind(c) != "tube" {
+            artery::wss::figure(study, c, dir, out)?;
+            if kind(c) == "carotid" {
+                artery::section_a::figure(study, c, dir, out)?;
+            }
+            artery::indices::figure(study, c, dir, out)?;
+            artery::spectrum::figure(study, c, dir, out)?;
         }
         validation::table(study, c, out)?;
     }

@@ -30,7 +30,7 @@ pub(super) fn flexible_simulations(c: &StudyCase) -> impl Iterator<Item = &str> 
 }
 
 /// The steady simulations of a case (no [time]), by name.
-pub(super) fn steady(c: &StudyCase) -> Vec<&String> {
+pub(crate) fn steady(c: &StudyCase) -> Vec<&String> {
     c.case
         .simulation
         .iter()

@@ -1,6 +1,6 @@
 //! Fig. 6: the steady flow's pressure on the bifurcation's mid-plane.
 
-use crate::figures::carotid::spacing;
+use crate::figures::artery::spacing;
 use crate::figures::select::steady;
 use crate::figures::{read_or_note, save, MM};
 use crate::plot::{Field, FieldPanel, Mark, Scale};

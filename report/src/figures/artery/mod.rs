@@ -1,6 +1,7 @@
-//! The carotid bifurcation's figures, in the paper's order: the steady flow's profiles
-//! (Fig. 5) and mid-plane pressure (Fig. 6), the pulsatile runs' WSS histories (Figs. 8–9) and
-//! section A (Fig. 10), the wall's shear as surface views and the spectra at the openings.
+//! The figures of an artery, the parametric carotid bifurcation in the paper's order: the
+//! steady flow's profiles (Fig. 5) and mid-plane pressure (Fig. 6), the pulsatile runs' WSS
+//! histories (Figs. 8–9) and section A (Fig. 10), the wall's shear as surface views and the
+//! spectra at the openings; a surface case's sections and sites through the same figures.
 
 pub(super) mod indices;
 pub(super) mod midplane;

@@ -1,20 +1,25 @@
-//! Fig. 5: the steady flow's axial velocity across sections A and B, along both lines.
+//! Fig. 5: the steady flow's axial velocity across sections A and B, along both lines; for a
+//! surface case, across each section its case file names.
 
 use crate::figures::select::steady;
 use crate::figures::{read_or_note, save};
 use crate::plot::{LinePanel, Lines, Series};
+use crate::study::distinct;
 use crate::study::{Contents, Study, StudyCase};
 use crate::table::ReportError;
+use pipeline::case::GeometryKind;
 use pipeline::tables::profiles;
 use std::path::Path;
 
-/// The sections and the lines across each, as the extract stage names them.
-const SECTIONS: [&str; 2] = ["A", "B"];
+/// The lines across each section, as the extract stage names them.
 const LINES: [&str; 2] = ["bifurcation", "perpendicular"];
 
-/// A steady run's profiles at its last step, inside the lumen: (s/R, axial velocity [m/s])
-/// along `LINES[l]` of `SECTIONS[s]` at `[s][l]`, sorted by s/R.
-struct Profiles([[Vec<(f64, f64)>; 2]; 2]);
+/// A steady run's profiles at its last step, inside the lumen: per section in the table's
+/// order, its name and (s/R, axial velocity [m/s]) along each of [`LINES`], sorted by s/R.
+struct Profiles(Vec<(String, [Curve; 2])>);
+
+/// (s/R, axial velocity [m/s]) along one line.
+type Curve = Vec<(f64, f64)>;
 
 /// Axial velocity across sections A and B of the steady case, both lines (Fig. 5).
 pub fn figure(
@@ -71,7 +76,13 @@ fn load(
         points
     };
     Ok(Some(Profiles(
-        SECTIONS.map(|sec| LINES.map(|ln| profile(sec, ln))),
+        distinct(&section)
+            .into_iter()
+            .map(|sec| {
+                let lines = LINES.map(|ln| profile(&sec, ln));
+                (sec, lines)
+            })
+            .collect(),
     )))
 }
 
@@ -84,13 +95,16 @@ fn draw(
     out: &mut Contents,
 ) -> Result<(), ReportError> {
     let mut panels = Vec::new();
-    for (sec, lines) in SECTIONS.iter().zip(profiles.0) {
+    let names: Vec<String> = profiles.0.iter().map(|p| p.0.clone()).collect();
+    let carotid = matches!(c.case.geometry_kind(), GeometryKind::Carotid(_));
+    for (sec, lines) in profiles.0 {
         let mut series = Vec::new();
         for (k, (ln, points)) in LINES.iter().zip(lines).enumerate() {
             if !points.is_empty() {
                 series.push(Series {
-                    label: match *ln {
-                        "bifurcation" => "bifurcation plane (divider → non-divider)".into(),
+                    label: match (*ln, carotid) {
+                        ("bifurcation", true) => "bifurcation plane (divider → non-divider)".into(),
+                        ("bifurcation", false) => "first line".into(),
                         _ => "perpendicular".into(),
                     },
                     points,
@@ -111,22 +125,40 @@ fn draw(
     if panels.is_empty() {
         return Ok(());
     }
+    let (title, caption) = if carotid {
+        (
+            format!(
+                "Fig. 5 — {} {name}: axial velocity at sections A and B",
+                c.case.name
+            ),
+            "Axial velocity along the line in the bifurcation plane, from the divider wall \
+             (s/R = −1) to the non-divider wall (s/R = 1), and along the perpendicular line, \
+             at sections A and B (2 and 5 CCA radii downstream of the apex); the last step."
+                .to_string(),
+        )
+    } else {
+        (
+            format!(
+                "{} {name}: axial velocity at sections {}",
+                c.case.name,
+                names.join(", ")
+            ),
+            "Axial velocity along two perpendicular lines through each section's centre \
+             (s/R = ±1 a radius from it, R the centreline's radius there); the last step."
+                .to_string(),
+        )
+    };
+    let columns = panels.len().min(2);
     save(
         &Lines {
             panels,
-            columns: 2,
+            columns,
             panel_size: (640, 460),
         },
         dir,
         format!("fig5_{}_{name}_profiles", c.case.name),
-        format!(
-            "Fig. 5 — {} {name}: axial velocity at sections A and B",
-            c.case.name
-        ),
-        "Axial velocity along the line in the bifurcation plane, from the divider wall \
-         (s/R = −1) to the non-divider wall (s/R = 1), and along the perpendicular line, \
-         at sections A and B (2 and 5 CCA radii downstream of the apex); the last step."
-            .into(),
+        title,
+        caption,
         out,
     )
 }

@@ -5,20 +5,21 @@
 use crate::figures::select::{compared, period};
 use crate::figures::{read_or_note, save};
 use crate::plot::{LinePanel, Lines, Series};
-use crate::study::{site_title as title, Contents, Study, StudyCase, CAROTID_SITES};
+use crate::study::{ordered_sites, site_title as title, Contents, Study, StudyCase};
 use crate::table::ReportError;
+use pipeline::case::GeometryKind;
 use pipeline::tables::{log, wss_history};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// A run's axial WSS [Pa] over its last cycle at each site it sampled, in [`CAROTID_SITES`]'
-/// order: (x, τ) sorted by x, x the phase t/T (or t without a period).
+/// A run's axial WSS [Pa] over its last cycle at each site it sampled, in
+/// [`ordered_sites`]' order: (x, τ) sorted by x, x the phase t/T (or t without a period).
 struct History {
     simulation: String,
     /// The run's colour: its place among the compared runs, present or not.
     colour: usize,
     x_label: String,
-    sites: Vec<(&'static str, Vec<(f64, f64)>)>,
+    sites: Vec<(String, Vec<(f64, f64)>)>,
     /// The inflow [mL/s] and the lumen volume [mm³] over the last cycle, from the log.
     inflow: Vec<(f64, f64)>,
     volume: Vec<(f64, f64)>,
@@ -65,8 +66,8 @@ fn load(
     let (x, start, x_label) = cycle_axis(&time, period(c, name));
     let groups = group(&site);
     let mut sites = Vec::new();
-    for s in CAROTID_SITES {
-        let Some(rows) = groups.get(s) else { continue };
+    for s in ordered_sites(&site) {
+        let Some(rows) = groups.get(&s) else { continue };
         let mut points: Vec<(f64, f64)> = rows
             .iter()
             .filter(|&&i| time[i] >= start - 1e-12)
@@ -151,7 +152,12 @@ fn draw(
         },
         dir,
         format!("fig8_{}_wss_histories", c.case.name),
-        format!("Fig. 8 — {}: WSS histories at the sinus sites", c.case.name),
+        match c.case.geometry_kind() {
+            GeometryKind::Carotid(_) => {
+                format!("Fig. 8 — {}: WSS histories at the sinus sites", c.case.name)
+            }
+            _ => format!("{}: WSS histories at the case's sites", c.case.name),
+        },
         caption.into(),
         out,
     )
@@ -188,10 +194,14 @@ fn driver_panels(histories: &[History]) -> Vec<LinePanel> {
     .collect()
 }
 
-/// The panel of each site some run sampled, in [`CAROTID_SITES`]' order, a curve per run;
+/// The panel of each site some run sampled, in [`ordered_sites`]' order, a curve per run;
 /// the x axis as the last run read.
 fn site_panels(histories: Vec<History>) -> Vec<LinePanel> {
-    let mut per_site: BTreeMap<&str, Vec<Series>> = BTreeMap::new();
+    let names: Vec<String> = histories
+        .iter()
+        .flat_map(|h| h.sites.iter().map(|s| s.0.clone()))
+        .collect();
+    let mut per_site: BTreeMap<String, Vec<Series>> = BTreeMap::new();
     let mut x_label = String::from("t [s]");
     for h in histories {
         x_label = h.x_label;
@@ -205,11 +215,11 @@ fn site_panels(histories: Vec<History>) -> Vec<LinePanel> {
         }
     }
     let y_label = "axial WSS [Pa]";
-    CAROTID_SITES
+    ordered_sites(&names)
         .iter()
         .filter_map(|s| {
             per_site.remove(s).map(|series| LinePanel {
-                title: title(s).into(),
+                title: title(s),
                 x_label: x_label.clone(),
                 y_label: y_label.into(),
                 series,

@@ -1,7 +1,7 @@
 //! Fig. 10: the axial velocity and the secondary-velocity arrows at section A, at one phase of
 //! the last cycle, rigid beside flexible.
 
-use crate::figures::carotid::spacing;
+use crate::figures::artery::spacing;
 use crate::figures::select::{compared, period, step_near};
 use crate::figures::{read_or_note, save, MM};
 use crate::plot::{Field, FieldPanel, Mark, Scale};

@@ -345,16 +345,11 @@ pub fn section(c: &Centerline, name: &str, distance: f64) -> Result<Section, Str
         if before + step >= distance && step > 0.0 {
             let u = (distance - before) / step;
             let normal = (p[k + 1] - p[k]) / step;
-            let axis = (0..3)
-                .map(|a| Vector3::ith(a, 1.0))
-                .min_by(|x, y| x.dot(&normal).abs().total_cmp(&y.dot(&normal).abs()))
-                .expect("three axes");
-            let in_plane = (axis - axis.dot(&normal) * normal).normalize();
             return Ok(Section {
                 name: name.to_string(),
                 origin: (p[k] + u * (p[k + 1] - p[k])).into(),
                 normal: normal.into(),
-                in_plane: in_plane.into(),
+                in_plane: across(normal).into(),
                 lumen_radius: c.radii[k] + u * (c.radii[k + 1] - c.radii[k]),
             });
         }
@@ -364,6 +359,42 @@ pub fn section(c: &Centerline, name: &str, distance: f64) -> Result<Section, Str
         "section '{name}': {distance:.4e} m along the centreline to '{}' is past its end ({before:.4e} m)",
         c.name
     ))
+}
+
+/// The section through `origin` normal to `normal`, its radius that of the centreline point
+/// of `lines` nearest `origin`.
+pub fn plane_section(
+    lines: &[Centerline],
+    name: &str,
+    origin: [f64; 3],
+    normal: [f64; 3],
+) -> Section {
+    let normal = Vector3::from(normal).normalize();
+    let o = Vector3::from(origin);
+    let lumen_radius = lines
+        .iter()
+        .flat_map(|c| c.points.iter().zip(&c.radii))
+        .min_by(|a, b| {
+            let d = |p: &[f64; 3]| (Vector3::from(*p) - o).norm();
+            d(a.0).total_cmp(&d(b.0))
+        })
+        .map_or(0.0, |(_, &r)| r);
+    Section {
+        name: name.to_string(),
+        origin,
+        normal: normal.into(),
+        in_plane: across(normal).into(),
+        lumen_radius,
+    }
+}
+
+/// A unit vector normal to `normal`: the coordinate axis least along it, made normal to it.
+pub fn across(normal: Vector3<f64>) -> Vector3<f64> {
+    let axis = (0..3)
+        .map(|a| Vector3::ith(a, 1.0))
+        .min_by(|x, y| x.dot(&normal).abs().total_cmp(&y.dot(&normal).abs()))
+        .expect("three axes");
+    (axis - axis.dot(&normal) * normal).normalize()
 }
 
 /// The length of a centreline's polyline \[m\].

@@ -91,16 +91,44 @@ pub fn model(s: &Surface, case_file_dir: &Path) -> Result<Model, SurfaceError> {
             .sections
             .iter()
             .map(|(name, at)| {
-                let line = centerlines
-                    .iter()
-                    .find(|c| c.name == at.centerline)
-                    .expect("validated: an outlet's");
-                crate::centerline::section(line, name, at.distance * scale).map_err(fail)
+                let mut section = match (&at.centerline, at.distance, at.origin, at.normal) {
+                    (Some(to), Some(distance), _, _) => {
+                        let line = centerlines
+                            .iter()
+                            .find(|c| &c.name == to)
+                            .expect("validated: an outlet's");
+                        crate::centerline::section(line, name, distance * scale).map_err(fail)?
+                    }
+                    (_, _, Some(origin), Some(normal)) => crate::centerline::plane_section(
+                        &centerlines,
+                        name,
+                        origin.map(|x| x * scale),
+                        normal,
+                    ),
+                    _ => unreachable!("validated: a centreline's or a plane's"),
+                };
+                if let Some(e) = at.in_plane {
+                    let n = Vector3::from(section.normal);
+                    let e = Vector3::from(e);
+                    section.in_plane = (e - e.dot(&n) * n).normalize().into();
+                }
+                if let Some(r) = at.radius {
+                    section.lumen_radius = r * scale;
+                }
+                Ok(section)
             })
             .collect::<Result<_, _>>()?,
         centerlines,
         apex: None,
-        refinements: Vec::new(),
+        refinements: s
+            .refine
+            .iter()
+            .map(|(name, z)| sidecar::Refinement {
+                name: name.clone(),
+                center: z.center.map(|x| x * scale),
+                radius: z.radius * scale,
+            })
+            .collect(),
         sites: s
             .sites
             .iter()

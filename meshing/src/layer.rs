@@ -5,6 +5,7 @@
 //! plane, and gmsh meshes the fluid and the wall volumes inside these shells
 //! (docs/geometry.md, "A surface of your own").
 
+use crate::sizes::Sizes;
 use nalgebra::Vector3;
 use pipeline::Sidecar;
 use std::collections::HashMap;
@@ -28,8 +29,10 @@ pub struct Shells {
 }
 
 /// The first gmsh run's script: the closed lumen (`surface`, the geometry stage's
-/// `geometry.msh`) reparametrised patch by patch and remeshed at `size` \[m\].
-pub fn remesh_script(surface: &str, size: f64) -> String {
+/// `geometry.msh`) reparametrised patch by patch and remeshed at `sizes`, the background
+/// `field` giving the refinement zones ([`crate::size_field`]).
+pub fn remesh_script(surface: &str, sizes: &Sizes, field: &str) -> String {
+    let size = sizes.size;
     format!(
         "// Written by the mesh stage: the lumen remeshed.\n\
          Merge \"{surface}\";\n\
@@ -39,15 +42,17 @@ pub fn remesh_script(surface: &str, size: f64) -> String {
          CreateGeometry;\n\
          Mesh.MeshSizeMax = {size:e};\nMesh.MeshSizeMin = {min:e};\n\
          Mesh.MeshSizeFromPoints = 0;\nMesh.MeshSizeExtendFromBoundary = 0;\n\
-         Mesh.Algorithm = 6;\nMesh.SaveAll = 1;\nGeneral.NumThreads = 1;\n",
-        min = 0.25 * size
+         Mesh.Algorithm = 6;\nMesh.SaveAll = 1;\nGeneral.NumThreads = 1;\n{field}",
+        min = 0.25 * sizes.finest()
     )
 }
 
 /// The second gmsh run's script: the fluid inside the lumen and the caps, the wall between the
-/// lumen, its outer surface and the rings, meshed at `size` \[m\] with quadratic elements
+/// lumen, its outer surface and the rings, meshed at `sizes` (`field` as for
+/// [`remesh_script`]) with quadratic elements
 /// (edge nodes at the straight edges' midpoints: the shells are flat triangles).
-pub fn volume_script(shells: &str, openings: usize, size: f64) -> String {
+pub fn volume_script(shells: &str, openings: usize, sizes: &Sizes, field: &str) -> String {
+    let size = sizes.size;
     let caps: Vec<String> = (0..openings).map(|k| (2 + k).to_string()).collect();
     let rings: Vec<String> = (0..openings)
         .map(|k| (3 + openings + k).to_string())
@@ -61,11 +66,11 @@ pub fn volume_script(shells: &str, openings: usize, size: f64) -> String {
          Mesh.MeshSizeFromPoints = 0;\n\
          Mesh.Algorithm3D = 1;\nMesh.Optimize = 1;\n\
          Mesh.ElementOrder = 2;\nMesh.HighOrderOptimize = 0;\n\
-         Mesh.SaveAll = 1;\nGeneral.NumThreads = 1;\n",
+         Mesh.SaveAll = 1;\nGeneral.NumThreads = 1;\n{field}",
         caps = caps.join(", "),
         outer = 2 + openings,
         rings = rings.join(", "),
-        min = 0.25 * size
+        min = 0.25 * sizes.finest()
     )
 }
 

@@ -92,10 +92,22 @@ pub fn sizes(case: &Case, profile: Profile, stokes: Option<StokesLumen>) -> Size
         (GeometryKind::Surface(_), Profile::Paper) => (0.15, None, None, 0),
     };
     let r = m.refinement.unwrap_or(1.0);
+    let global = d * m.size.unwrap_or(size) / r;
+    let mut zones = std::collections::BTreeMap::new();
+    if let Some(a) = apex {
+        zones.insert("apex".to_string(), d * m.apex_size.unwrap_or(a) / r);
+    }
+    if let Some(s) = sinus {
+        zones.insert("sinus".to_string(), d * m.sinus_size.unwrap_or(s) / r);
+    }
+    if let GeometryKind::Surface(s) = case.geometry_kind() {
+        for (name, zone) in &s.refine {
+            zones.insert(name.clone(), zone.size * global);
+        }
+    }
     Sizes {
-        size: d * m.size.unwrap_or(size) / r,
-        apex: apex.map(|a| d * m.apex_size.unwrap_or(a) / r),
-        sinus: sinus.map(|s| d * m.sinus_size.unwrap_or(s) / r),
+        size: global,
+        zones,
         lumen: m
             .lumen_size
             .map(|l| d * l)
@@ -114,11 +126,10 @@ pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
     s.push_str("// Written by the mesh stage.\n");
     s.push_str(&format!("Merge \"{brep}\";\n"));
     s.push_str(&format!("Mesh.MeshSizeMax = {};\n", g(sizes.size)));
-    let finest = [Some(sizes.size), sizes.apex, sizes.sinus, sizes.lumen]
-        .into_iter()
-        .flatten()
-        .fold(f64::INFINITY, f64::min);
-    s.push_str(&format!("Mesh.MeshSizeMin = {};\n", g(0.25 * finest)));
+    s.push_str(&format!(
+        "Mesh.MeshSizeMin = {};\n",
+        g(0.25 * sizes.finest())
+    ));
     // Sizes come from the fields below, not from the CAD points' characteristic lengths.
     s.push_str("Mesh.MeshSizeFromPoints = 0;\nMesh.MeshSizeExtendFromBoundary = 0;\n");
     s.push_str("Mesh.Algorithm = 6;\nMesh.Algorithm3D = 1;\nMesh.Optimize = 1;\n");
@@ -135,15 +146,23 @@ pub fn mesh_script(brep: &str, sidecar: &Sidecar, sizes: &Sizes) -> String {
         if sizes.smooth_high_order { 3 } else { 0 }
     ));
     s.push_str("Mesh.SaveAll = 1;\nGeneral.NumThreads = 1;\n");
+    s.push_str(&size_field(sidecar, sizes));
+    s
+}
+
+/// The gmsh size fields of `sizes` and the background field their minimum: the global size,
+/// each refinement zone's (h inside it, growing by 0.3 per unit distance outside, capped at
+/// the global size), the tube's lumen size.
+pub fn size_field(sidecar: &Sidecar, sizes: &Sizes) -> String {
+    let g = |v: f64| format!("{v:e}");
+    let mut s = String::new();
     let mut fields = Vec::new();
-    let zones = [("apex", sizes.apex), ("sinus", sizes.sinus)];
-    for (name, h) in zones {
-        let (Some(h), Some(r)) = (h, sidecar.refinements.iter().find(|r| r.name == name)) else {
+    for r in &sidecar.refinements {
+        let Some(&h) = sizes.zones.get(&r.name) else {
             continue;
         };
         let id = fields.len() + 1;
         let c = r.center;
-        // h inside the zone, growing by 0.3 per unit distance outside it, capped at the global size.
         s.push_str(&format!(
             "Field[{id}] = MathEval;\nField[{id}].F = \"min({}, max({}, {} + 0.3*(Sqrt((x-({}))^2+(y-({}))^2+(z-({}))^2) - {})))\";\n",
             g(sizes.size), g(h), g(h), g(c[0]), g(c[1]), g(c[2]), g(r.radius)
@@ -203,7 +222,11 @@ fn wall_shells(
     let log = dir.join("surface.log");
     std::fs::write(
         &script,
-        layer::remesh_script(&geometry.to_string_lossy(), sizes.size),
+        layer::remesh_script(
+            &geometry.to_string_lossy(),
+            sizes,
+            &size_field(sidecar, sizes),
+        ),
     )
     .map_err(io_err(&script))?;
     let remesh = gmsh::run(
@@ -305,7 +328,12 @@ pub fn run(
         None
     };
     let script = if surface {
-        layer::volume_script(SHELLS, sidecar.openings.len(), sizes.size)
+        layer::volume_script(
+            SHELLS,
+            sidecar.openings.len(),
+            &sizes,
+            &size_field(&sidecar, &sizes),
+        )
     } else {
         let brep_rel = Path::new("..").join("geometry.brep");
         mesh_script(&brep_rel.to_string_lossy(), &sidecar, &sizes)

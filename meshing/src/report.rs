@@ -118,7 +118,7 @@ impl MeshReport {
             case: case.name.clone(),
             kind: sidecar.kind.clone(),
             profile: profile.name().into(),
-            sizes: *sizes,
+            sizes: sizes.clone(),
             nodes: mesh.points.len(),
             vertices: vertex.iter().filter(|&&v| v).count(),
             regions,

@@ -1,12 +1,12 @@
 //! The element sizes a mesh is made with: what the stage computes and the report records.
 
 /// Element sizes in metres.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Sizes {
     pub size: f64,
-    /// Carotid only: at the apex and in the sinus.
-    pub apex: Option<f64>,
-    pub sinus: Option<f64>,
+    /// The size inside each of the sidecar's refinement zones, by name: the carotid's apex and
+    /// sinus, a surface case's `refine` zones.
+    pub zones: std::collections::BTreeMap<String, f64>,
     /// Tube only: on the lumen surface.
     pub lumen: Option<f64>,
     /// Where `lumen` came from when the case sizes it by the Stokes layer.
@@ -19,6 +19,16 @@ pub struct Sizes {
     /// Smooth the curved elements elastically (gmsh's `HighOrderOptimize = 3`): needed where a
     /// thin wall meets curved surfaces (the carotid); the tube's elements are valid without.
     pub smooth_high_order: bool,
+}
+
+impl Sizes {
+    /// The smallest of the sizes \[m\].
+    pub fn finest(&self) -> f64 {
+        self.zones
+            .values()
+            .chain(&self.lumen)
+            .fold(self.size, |a, &b| a.min(b))
+    }
 }
 
 /// The lumen's size from the flow (`[mesh] stokes_layer`): h = δ_N / elements, with

@@ -134,6 +134,10 @@ pub struct Surface {
     /// each, snapped to the lumen by the extraction.
     #[serde(default)]
     pub sites: BTreeMap<String, [f64; 3]>,
+    /// Zones meshed finer, by name: a ball (`center`, `radius` in the file's unit) inside
+    /// which the elements are `size` × the profile's, growing back outside it.
+    #[serde(default)]
+    pub refine: BTreeMap<String, Zone>,
     /// The openings' lumen diameters \[m\], inlet first, as the geometry stage measured them
     /// (its sidecar's); filled by [`crate::case::Case::measure`].
     #[serde(skip)]
@@ -171,13 +175,30 @@ impl Caps {
     }
 }
 
-/// A section across the centreline from the inlet to outlet `centerline`, at arc length
-/// `distance` along it from the inlet (the file's unit), normal to it.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+/// A plane the extraction samples: across the centreline from the inlet to outlet
+/// `centerline` at arc length `distance` along it from the inlet, normal to it; or through
+/// `origin`, normal to `normal` (pointing downstream). Lengths in the file's unit. `in_plane`
+/// is the direction of the first profile line (by default the coordinate axis least along the
+/// normal, made normal to it); `radius` scales the profiles' s/R (by default the centreline's
+/// radius there, or the nearest centreline point's).
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SectionAt {
-    pub centerline: String,
-    pub distance: f64,
+    pub centerline: Option<String>,
+    pub distance: Option<f64>,
+    pub origin: Option<[f64; 3]>,
+    pub normal: Option<[f64; 3]>,
+    pub in_plane: Option<[f64; 3]>,
+    pub radius: Option<f64>,
+}
+
+/// A ball of finer elements: `size` × the mesh profile's element size inside it.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Zone {
+    pub center: [f64; 3],
+    pub radius: f64,
+    pub size: f64,
 }
 
 /// Flow extensions' lengths, × each opening's diameter; 0 for none.

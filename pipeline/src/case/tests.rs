@@ -463,6 +463,12 @@ fn a_surface_case_parses_and_refuses_what_it_cannot_mesh() {
     let s = c.geometry.surface.as_ref().unwrap();
     assert_eq!(s.unit.metres(), 1e-3);
     assert_eq!((s.planarity, s.reach), (0.05, 1.0));
+    let plane = format!(
+        "{ok}sections = {{ a = {{ origin = [1.0, 2.0, 3.0], normal = [1.0, 0.0, 0.0], radius = 2.0 }} }}\n"
+    );
+    let c = parse(&plane).unwrap();
+    let a = &c.geometry.surface.as_ref().unwrap().sections["a"];
+    assert_eq!((a.origin, a.radius), (Some([1.0, 2.0, 3.0]), Some(2.0)));
     let one = "outlets = { a = [1.0, 0.0, 0.0] }\n";
     let cases = [
         (
@@ -522,6 +528,22 @@ fn a_surface_case_parses_and_refuses_what_it_cannot_mesh() {
         (
             format!("{base}{one}wall_thickness = 1e-3\n[mesh]\napex_size = 0.1\n"),
             "mesh.apex_size",
+        ),
+        (
+            format!("{base}{one}wall_thickness = 1e-3\nsections = {{ s = {{ centerline = \"b\", distance = 1.0 }} }}\n"),
+            "geometry.surface.sections.s.centerline",
+        ),
+        (
+            format!("{base}{one}wall_thickness = 1e-3\nsections = {{ s = {{ centerline = \"a\", origin = [0.0, 0.0, 0.0] }} }}\n"),
+            "geometry.surface.sections.s: must be either",
+        ),
+        (
+            format!("{base}{one}wall_thickness = 1e-3\nsections = {{ s = {{ origin = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 0.0] }} }}\n"),
+            "geometry.surface.sections.s.normal",
+        ),
+        (
+            format!("{base}{one}wall_thickness = 1e-3\nsections = {{ s = {{ origin = [0.0, 0.0, 0.0], normal = [1.0, 0.0, 0.0], in_plane = [2.0, 0.0, 0.0] }} }}\n"),
+            "geometry.surface.sections.s.in_plane",
         ),
     ];
     for (text, expected) in cases {

@@ -188,24 +188,91 @@ pub(super) fn surface(s: &Surface) -> Result<(), Fault> {
     in_range(&f("reach"), s.reach, 0.01, 10.0, "(× the opening's radius)")?;
     for (name, at) in &s.sections {
         let key = f(&format!("sections.{name}"));
-        if !s.outlets.contains_key(&at.centerline) {
+        let finite = |v: &[f64; 3]| v.iter().all(|x| x.is_finite());
+        match (&at.centerline, at.distance, at.origin, at.normal) {
+            (Some(line), Some(distance), None, None) => {
+                if !s.outlets.contains_key(line) {
+                    return Err(field(
+                        &format!("{key}.centerline"),
+                        format!(
+                            "'{line}' must name an outlet (the centreline from the inlet to it)"
+                        ),
+                    ));
+                }
+                if !distance.is_finite() || distance < 0.0 {
+                    return Err(field(
+                        &format!("{key}.distance"),
+                        format!("{distance} must be a distance from the inlet, 0 or more"),
+                    ));
+                }
+            }
+            (None, None, Some(origin), Some(normal)) => {
+                if !finite(&origin) {
+                    return Err(field(
+                        &format!("{key}.origin"),
+                        format!("{origin:?} must be a finite point"),
+                    ));
+                }
+                if !finite(&normal) || normal.iter().all(|&x| x == 0.0) {
+                    return Err(field(
+                        &format!("{key}.normal"),
+                        format!("{normal:?} must be a finite, nonzero direction"),
+                    ));
+                }
+            }
+            _ => {
+                return Err(field(
+                    &key,
+                    "must be either { centerline = OUTLET, distance = D } or \
+                     { origin = [x, y, z], normal = [x, y, z] }"
+                        .to_string(),
+                ))
+            }
+        }
+        if let Some(e) = at.in_plane {
+            let n = at.normal.unwrap_or([0.0; 3]);
+            let along = (e[0] * n[0] + e[1] * n[1] + e[2] * n[2]).abs();
+            let (ne, nn) = (
+                e.iter().map(|x| x * x).sum::<f64>().sqrt(),
+                n.iter().map(|x| x * x).sum::<f64>().sqrt(),
+            );
+            if !finite(&e) || ne == 0.0 || (nn > 0.0 && along > 0.99 * ne * nn) {
+                return Err(field(
+                    &format!("{key}.in_plane"),
+                    format!("{e:?} must be a finite direction not along the normal"),
+                ));
+            }
+        }
+        if let Some(r) = at.radius {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(field(
+                    &format!("{key}.radius"),
+                    format!("{r} must be a positive length"),
+                ));
+            }
+        }
+    }
+    for (name, z) in &s.refine {
+        let key = f(&format!("refine.{name}"));
+        if z.center.iter().any(|x| !x.is_finite()) {
             return Err(field(
-                &format!("{key}.centerline"),
-                format!(
-                    "'{}' must name an outlet (the centreline from the inlet to it)",
-                    at.centerline
-                ),
+                &format!("{key}.center"),
+                format!("{:?} must be a finite point", z.center),
             ));
         }
-        if !at.distance.is_finite() || at.distance < 0.0 {
+        if !(z.radius.is_finite() && z.radius > 0.0) {
             return Err(field(
-                &format!("{key}.distance"),
-                format!(
-                    "{} must be a distance from the inlet, 0 or more",
-                    at.distance
-                ),
+                &format!("{key}.radius"),
+                format!("{} must be a positive length", z.radius),
             ));
         }
+        in_range(
+            &format!("{key}.size"),
+            z.size,
+            0.05,
+            1.0,
+            "(× the profile's size)",
+        )?;
     }
     for (name, point) in &s.sites {
         if point.iter().any(|x| !x.is_finite()) {

@@ -451,6 +451,19 @@ fn tuned_windkessels_parse_and_refuse_what_they_cannot_tune() {
 
 /// A surface case parses with its openings in the case's order (inlet first) and its defaults;
 /// each fault is one line naming its field.
+/// The README's "Your own artery" case file, in full, is a valid case.
+#[test]
+fn the_readme_surface_case_parses() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md"))
+        .expect("README.md");
+    let section = &readme[readme.find("## Your own artery").expect("the section")..];
+    let start = section.find("```toml\n").expect("a case file") + 8;
+    let text = &section[start..start + section[start..].find("```").expect("its end")];
+    let c = parse(text).unwrap();
+    assert_eq!(c.openings(), ["inlet", "eca", "ica"]);
+    assert_eq!(c.simulation.len(), 2);
+}
+
 #[test]
 fn a_surface_case_parses_and_refuses_what_it_cannot_mesh() {
     let base =

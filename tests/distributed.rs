@@ -1,7 +1,7 @@
 //! The solve on two MPI ranks (`--features mpi`, `just test-mpi`) against the serial solve on
 //! the same mesh: the coarse steady carotid (MUMPS against UMFPACK, Newton to 1e-8) and the
 //! first ten steps of the flexible tube's pressure wave (FGMRES on frozen factors, Newton on
-//! the moving mesh). The serial reference runs in this process, which never starts MPI, so it
+//! the moving mesh; then on the fluid–wall split). The serial reference runs in this process, which never starts MPI, so it
 //! takes the serial strategies; the distributed run is `mpirun -n 2 solve`, as a user runs it.
 //! A restart of a two-rank run's checkpoint on one rank must carry on as the serial run, and
 //! held flows (an outlet's pressure with a held profile, and the pressure level: held modes
@@ -241,6 +241,27 @@ fn ten_steps_of_the_tube_wave_on_two_ranks_are_the_serial_steps() {
         "tube wave, 5 steps on 2 ranks + 5 on 1",
         &fields(&runs.serial, "wave"),
         &fields(&resumed, "wave"),
+        "step_000010.vtu",
+        BOUND,
+    );
+
+    // The fluid–wall split (eq. 28) on two ranks: no factorisation of the whole system.
+    let time = "time = { dt = 1e-4, end = 0.001, rho_inf = 0.5 }";
+    assert!(text.contains(time), "the wave's time settings");
+    let split = runs.fresh("split", "wave");
+    let case = split.join("tube.toml");
+    let solver = format!("{time}\nsolver = {{ linear = \"split\" }}");
+    std::fs::write(&case, text.replacen(time, &solver, 1)).unwrap();
+    let solved = solve_on(2, &case, "wave", &split, &[]);
+    assert!(
+        solved.stdout.contains("fluid–wall split"),
+        "{}",
+        solved.stdout
+    );
+    assert_same_fields(
+        "tube wave, the split on 2 ranks",
+        &fields(&runs.serial, "wave"),
+        &fields(&split, "wave"),
         "step_000010.vtu",
         BOUND,
     );

@@ -68,10 +68,25 @@ extern "C" {
     ) -> c_int;
     fn fsi_ksp_fields(
         ksp: Handle,
+        a: *const c_char,
+        n_a: c_int,
+        ia: *const c_int,
+        b: *const c_char,
+        n_b: c_int,
+        ib: *const c_int,
+    ) -> c_int;
+    fn fsi_ksp_split(
+        ksp: Handle,
+        n_f: c_int,
+        f: *const c_int,
+        n_w: c_int,
+        w: *const c_int,
         n_u: c_int,
         u: *const c_int,
         n_p: c_int,
         p: *const c_int,
+        unit: *const f64,
+        m: c_int,
     ) -> c_int;
     fn fsi_ksp_tolerance(ksp: Handle, rtol: f64) -> c_int;
     fn fsi_ksp_operators(ksp: Handle, a: Handle, p: Handle, reuse: c_int) -> c_int;
@@ -465,10 +480,49 @@ impl Ksp {
         Ok(Ksp(ksp))
     }
 
-    /// The unknowns (global, this rank's) of a fieldsplit's "u" and "p" fields.
-    pub fn fields(&mut self, u: &[i32], p: &[i32]) -> Result<()> {
+    /// The two fields of a fieldsplit, each by its name and its unknowns (global, this rank's).
+    pub fn fields(&mut self, (a, ia): (&str, &[i32]), (b, ib): (&str, &[i32])) -> Result<()> {
+        let (a, b) = (c_string(a), c_string(b));
         check("PCFieldSplitSetIS", unsafe {
-            fsi_ksp_fields(self.0, int(u.len()), u.as_ptr(), int(p.len()), p.as_ptr())
+            fsi_ksp_fields(
+                self.0,
+                a.as_ptr(),
+                int(ia.len()),
+                ia.as_ptr(),
+                b.as_ptr(),
+                int(ib.len()),
+                ib.as_ptr(),
+            )
+        })
+    }
+
+    /// The preconditioner as the fluid–wall split (eq. 28), on a KSP made with the PC type
+    /// "composite": the volume mode's correction, then a multiplicative fieldsplit of the
+    /// fluid `f` and the wall `w` (global indices, this rank's), the fluid by a fieldsplit of
+    /// `u` and `p` (indices in the fluid block's numbering). `unit` is this rank's entries of
+    /// the pressure indicator. The fieldsplit's options have the prefix `sub_1_`.
+    pub fn split(
+        &mut self,
+        f: &[i32],
+        w: &[i32],
+        u: &[i32],
+        p: &[i32],
+        unit: &[f64],
+    ) -> Result<()> {
+        check("PCComposite (the fluid–wall split)", unsafe {
+            fsi_ksp_split(
+                self.0,
+                int(f.len()),
+                f.as_ptr(),
+                int(w.len()),
+                w.as_ptr(),
+                int(u.len()),
+                u.as_ptr(),
+                int(p.len()),
+                p.as_ptr(),
+                unit.as_ptr(),
+                int(unit.len()),
+            )
         })
     }
 

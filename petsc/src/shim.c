@@ -166,18 +166,150 @@ int fsi_ksp_create(const char *ksp_type, const char *pc_type, const char *packag
     return KSPSetFromOptions(*ksp);
 }
 
-/* The velocity and pressure unknowns (global indices owned here) of a fieldsplit. */
-int fsi_ksp_fields(KSP ksp, int n_u, const int *u, int n_p, const int *p) {
+/* The two splits `a` and `b` of the fieldsplit `pc`, each by its unknowns owned here (global
+ * indices in the numbering of the matrix the fieldsplit sees). With `split` >= 0, of the
+ * fieldsplit nested in split number `split` of `pc`, made one here: called before the first
+ * setup, so that the nested one has its splits when it is set up. */
+static PetscErrorCode split_fields(PC pc, int split, const char *a, int n_a, const int *ia,
+                                   const char *b, int n_b, const int *ib) {
+    IS is_a, is_b;
+    PetscErrorCode ierr;
+    if (split >= 0) {
+        KSP *sub;
+        PetscInt n;
+        if ((ierr = PCFieldSplitGetSubKSP(pc, &n, &sub))) return ierr;
+        if (split >= n) {
+            PetscFree(sub);
+            return PETSC_ERR_ARG_OUTOFRANGE;
+        }
+        ierr = KSPGetPC(sub[split], &pc);
+        PetscFree(sub);
+        if (ierr) return ierr;
+        if ((ierr = PCSetType(pc, PCFIELDSPLIT))) return ierr;
+    }
+    if ((ierr = ISCreateGeneral(PETSC_COMM_WORLD, n_a, ia, PETSC_COPY_VALUES, &is_a))) return ierr;
+    if ((ierr = ISCreateGeneral(PETSC_COMM_WORLD, n_b, ib, PETSC_COPY_VALUES, &is_b))) return ierr;
+    if ((ierr = PCFieldSplitSetIS(pc, a, is_a))) return ierr;
+    if ((ierr = PCFieldSplitSetIS(pc, b, is_b))) return ierr;
+    if ((ierr = ISDestroy(&is_a))) return ierr;
+    return ISDestroy(&is_b);
+}
+
+/* The two fields `a` and `b` of the KSP's fieldsplit. */
+int fsi_ksp_fields(KSP ksp, const char *a, int n_a, const int *ia, const char *b, int n_b,
+                   const int *ib) {
     PC pc;
-    IS is_u, is_p;
     PetscErrorCode ierr = KSPGetPC(ksp, &pc);
     if (ierr) return ierr;
-    if ((ierr = ISCreateGeneral(PETSC_COMM_WORLD, n_u, u, PETSC_COPY_VALUES, &is_u))) return ierr;
-    if ((ierr = ISCreateGeneral(PETSC_COMM_WORLD, n_p, p, PETSC_COPY_VALUES, &is_p))) return ierr;
-    if ((ierr = PCFieldSplitSetIS(pc, "u", is_u))) return ierr;
-    if ((ierr = PCFieldSplitSetIS(pc, "p", is_p))) return ierr;
-    if ((ierr = ISDestroy(&is_u))) return ierr;
-    return ISDestroy(&is_p);
+    return split_fields(pc, -1, a, n_a, ia, b, n_b, ib);
+}
+
+/* The fluid–wall split's volume mode (method.md eq. 28): z a unit pressure with the wall's
+ * response to it, z_W = -A_WW^-1 A_WF z_F, by the split's own wall solver; its correction
+ * x = z (z^T r) / (z^T A z). */
+typedef struct {
+    PC split;      /* the fluid–wall fieldsplit after it in the composite */
+    Vec unit;      /* 1 on every pressure unknown, 0 elsewhere */
+    Vec z, az;     /* the mode and A z, of the current matrix once `fresh` */
+    double energy; /* z^T A z */
+    int fresh;
+} Volume;
+
+static PetscErrorCode volume_setup(PC pc) {
+    Volume *v;
+    PetscErrorCode ierr = PCShellGetContext(pc, &v);
+    if (ierr) return ierr;
+    v->fresh = 0;
+    return 0;
+}
+
+static PetscErrorCode volume_mode(PC pc, Volume *v) {
+    Mat A, P;
+    KSP *sub;
+    PetscInt n;
+    IS wall;
+    Vec r_w, z_w, y_w;
+    PetscErrorCode ierr;
+    if ((ierr = PCGetOperators(pc, &A, &P))) return ierr;
+    /* The wall's solver is the fieldsplit's, set up for this matrix first. */
+    if ((ierr = PCSetUp(v->split))) return ierr;
+    if (!v->z) {
+        if ((ierr = VecDuplicate(v->unit, &v->z))) return ierr;
+        if ((ierr = VecDuplicate(v->unit, &v->az))) return ierr;
+    }
+    if ((ierr = MatMult(P, v->unit, v->az))) return ierr;
+    if ((ierr = PCFieldSplitGetSubKSP(v->split, &n, &sub))) return ierr;
+    if ((ierr = PCFieldSplitGetIS(v->split, "w", &wall))) return ierr;
+    if ((ierr = VecGetSubVector(v->az, wall, &r_w))) return ierr;
+    if ((ierr = VecDuplicate(r_w, &z_w))) return ierr;
+    ierr = KSPSolve(sub[n - 1], r_w, z_w);
+    PetscFree(sub);
+    if (ierr) return ierr;
+    if ((ierr = VecRestoreSubVector(v->az, wall, &r_w))) return ierr;
+    if ((ierr = VecCopy(v->unit, v->z))) return ierr;
+    if ((ierr = VecGetSubVector(v->z, wall, &y_w))) return ierr;
+    if ((ierr = VecAXPY(y_w, -1.0, z_w))) return ierr;
+    if ((ierr = VecRestoreSubVector(v->z, wall, &y_w))) return ierr;
+    if ((ierr = VecDestroy(&z_w))) return ierr;
+    if ((ierr = MatMult(P, v->z, v->az))) return ierr;
+    if ((ierr = VecDot(v->z, v->az, &v->energy))) return ierr;
+    v->fresh = 1;
+    return 0;
+}
+
+static PetscErrorCode volume_apply(PC pc, Vec r, Vec y) {
+    Volume *v;
+    PetscScalar zr;
+    PetscErrorCode ierr = PCShellGetContext(pc, &v);
+    if (ierr) return ierr;
+    if (!v->fresh && (ierr = volume_mode(pc, v))) return ierr;
+    if ((ierr = VecDot(v->z, r, &zr))) return ierr;
+    if ((ierr = VecCopy(v->z, y))) return ierr;
+    return VecScale(y, v->energy != 0.0 ? zr / v->energy : 0.0);
+}
+
+static PetscErrorCode volume_destroy(PC pc) {
+    Volume *v;
+    PetscErrorCode ierr = PCShellGetContext(pc, &v);
+    if (ierr) return ierr;
+    VecDestroy(&v->unit);
+    VecDestroy(&v->z);
+    VecDestroy(&v->az);
+    return PetscFree(v);
+}
+
+/* The KSP's preconditioner as the fluid–wall split (eq. 28): a multiplicative composite of the
+ * volume mode's correction and a multiplicative fieldsplit of the fluid `f` (its velocity and
+ * every pressure; inside it a fieldsplit of `u` and `p`, numbered in the fluid block) and the
+ * wall `w`. `unit` is this rank's `m` entries of the pressure indicator. Its options have the
+ * prefix sub_1_ (the fieldsplit's: -sub_1_fieldsplit_w_pc_type, ...). */
+int fsi_ksp_split(KSP ksp, int n_f, const int *f, int n_w, const int *w, int n_u, const int *u,
+                  int n_p, const int *p, const double *unit, int m) {
+    PC pc, volume, split;
+    Volume *v;
+    PetscScalar *a;
+    PetscErrorCode ierr = KSPGetPC(ksp, &pc);
+    if (ierr) return ierr;
+    if ((ierr = PCSetType(pc, PCCOMPOSITE))) return ierr;
+    if ((ierr = PCCompositeSetType(pc, PC_COMPOSITE_MULTIPLICATIVE))) return ierr;
+    if ((ierr = PCCompositeAddPCType(pc, PCSHELL))) return ierr;
+    if ((ierr = PCCompositeAddPCType(pc, PCFIELDSPLIT))) return ierr;
+    if ((ierr = PCCompositeGetPC(pc, 0, &volume))) return ierr;
+    if ((ierr = PCCompositeGetPC(pc, 1, &split))) return ierr;
+    if ((ierr = split_fields(split, -1, "f", n_f, f, "w", n_w, w))) return ierr;
+    if ((ierr = split_fields(split, 0, "u", n_u, u, "p", n_p, p))) return ierr;
+    if ((ierr = PCSetFromOptions(split))) return ierr;
+    if ((ierr = PetscNew(&v))) return ierr;
+    v->split = split;
+    if ((ierr = VecCreateMPI(PETSC_COMM_WORLD, m, PETSC_DETERMINE, &v->unit))) return ierr;
+    if ((ierr = VecGetArray(v->unit, &a))) return ierr;
+    for (int i = 0; i < m; i++) a[i] = unit[i];
+    if ((ierr = VecRestoreArray(v->unit, &a))) return ierr;
+    if ((ierr = PCShellSetContext(volume, v))) return ierr;
+    if ((ierr = PCShellSetSetUp(volume, volume_setup))) return ierr;
+    if ((ierr = PCShellSetApply(volume, volume_apply))) return ierr;
+    if ((ierr = PCShellSetDestroy(volume, volume_destroy))) return ierr;
+    return PCShellSetName(volume, "volume mode (eq. 28)");
 }
 
 int fsi_ksp_tolerance(KSP ksp, double rtol) {

@@ -212,6 +212,12 @@ enum Kind {
     /// Schur complement by B diag(A)⁻¹ Bᵀ under hypre's BoomerAMG (`iterative` on a rigid
     /// wall).
     Fieldsplit,
+    /// FGMRES with the fluid–wall split's counterpart (eq. 28): the volume mode's correction,
+    /// then a multiplicative fieldsplit, the fluid (its velocity and every pressure) by the
+    /// rigid wall's fieldsplit on it, then the wall's velocity by MUMPS's LU of its block,
+    /// kept while the time step is (`split`, and `iterative` with a flexible wall from
+    /// `strategy::SPLIT_FROM` unknowns).
+    Split,
 }
 
 /// The strategy a distributed run uses for the (serial) `method`, or why there is none.
@@ -227,10 +233,10 @@ fn kind(method: LinearMethod) -> Result<(Kind, &'static str), String> {
             Kind::Fieldsplit,
             "PETSc: FGMRES, fieldsplit (ILU(0) velocity, BoomerAMG Schur)",
         )),
-        LinearMethod::Split => Err(
-            "solver.linear = \"split\" has no distributed form yet: use \"frozen-lu\" or \"direct\""
-                .into(),
-        ),
+        LinearMethod::Split => Ok((
+            Kind::Split,
+            "PETSc: FGMRES, fluid–wall split (volume mode, fieldsplit fluid, MUMPS LU wall)",
+        )),
     }
 }
 
@@ -254,8 +260,12 @@ pub struct Distributed {
     /// The solver of `solve` (the matrix itself) and of `solve_with` (a matrix-free operator).
     plain: Option<(Ksp, FactorAge)>,
     coupled: Option<(Ksp, FactorAge)>,
+    /// The fluid's and the wall's unknowns of this rank (PETSc's numbering), of `Kind::Split`.
+    fluid_rows: Vec<i32>,
+    wall_rows: Vec<i32>,
     tol: f64,
     iterations: usize,
+    mass_weight: f64,
 }
 
 impl Distributed {
@@ -309,6 +319,41 @@ impl Distributed {
                 petsc::option_default(name, value).map_err(fail)?;
             }
         }
+        if kind == Kind::Split {
+            // The fieldsplit is the second of the composite's preconditioners (`sub_1_`).
+            for (name, value) in [
+                ("-sub_1_pc_fieldsplit_type", "multiplicative"),
+                ("-sub_1_fieldsplit_f_ksp_type", "preonly"),
+                ("-sub_1_fieldsplit_f_pc_fieldsplit_type", "schur"),
+                ("-sub_1_fieldsplit_f_pc_fieldsplit_schur_fact_type", "upper"),
+                (
+                    "-sub_1_fieldsplit_f_pc_fieldsplit_schur_precondition",
+                    "selfp",
+                ),
+                ("-sub_1_fieldsplit_f_fieldsplit_u_ksp_type", "preonly"),
+                ("-sub_1_fieldsplit_f_fieldsplit_u_pc_type", "bjacobi"),
+                ("-sub_1_fieldsplit_f_fieldsplit_u_sub_pc_type", "ilu"),
+                ("-sub_1_fieldsplit_f_fieldsplit_p_ksp_type", "preonly"),
+                ("-sub_1_fieldsplit_f_fieldsplit_p_pc_type", "hypre"),
+                ("-sub_1_fieldsplit_w_ksp_type", "preonly"),
+                ("-sub_1_fieldsplit_w_pc_type", "lu"),
+                ("-sub_1_fieldsplit_w_pc_factor_mat_solver_type", "mumps"),
+                // The wall is linear: its block changes only by the fluid's share of the
+                // lumen rows, so its factor is kept while the time step is (as the serial
+                // split's).
+                ("-sub_1_fieldsplit_w_ksp_reuse_preconditioner", "true"),
+            ] {
+                petsc::option_default(name, value).map_err(fail)?;
+            }
+        }
+        let (mut fluid_rows, mut wall_rows) = (Vec::new(), Vec::new());
+        for &d in layout.local() {
+            let wall = d < layout.n_velocity && system.wall_node[d / 3];
+            match wall {
+                true => wall_rows.push(layout.global[d]),
+                false => fluid_rows.push(layout.global[d]),
+            }
+        }
         petsc::option_default("-ksp_gmres_restart", RESTART).map_err(fail)?;
         Ok(Distributed {
             kind,
@@ -325,8 +370,11 @@ impl Distributed {
             gather,
             plain: None,
             coupled: None,
+            fluid_rows,
+            wall_rows,
             tol: 1e-12,
             iterations: 0,
+            mass_weight: 0.0,
         })
     }
 
@@ -347,18 +395,45 @@ impl Distributed {
             (Kind::Direct, false) => ("preonly", "lu", Some("mumps")),
             (Kind::Direct | Kind::Frozen, _) => ("fgmres", "lu", Some("mumps")),
             (Kind::Fieldsplit, _) => ("fgmres", "fieldsplit", None),
+            (Kind::Split, _) => ("fgmres", "composite", None),
         };
         let mut ksp = Ksp::new(ksp_type, pc_type, package, self.tol, MAX_LINEAR)?;
-        if self.kind == Kind::Fieldsplit {
-            let (mut u_rows, mut p_rows) = (Vec::new(), Vec::new());
-            for &d in self.layout.local() {
-                let g = self.layout.global[d];
-                match d < self.layout.n_velocity {
-                    true => u_rows.push(g),
-                    false => p_rows.push(g),
+        let layout = &self.layout;
+        match self.kind {
+            Kind::Fieldsplit => {
+                let (mut u_rows, mut p_rows) = (Vec::new(), Vec::new());
+                for &d in layout.local() {
+                    match d < layout.n_velocity {
+                        true => u_rows.push(layout.global[d]),
+                        false => p_rows.push(layout.global[d]),
+                    }
                 }
+                ksp.fields(("u", &u_rows), ("p", &p_rows))?;
             }
-            ksp.fields(&u_rows, &p_rows)?;
+            Kind::Split => {
+                // The fluid's block numbers its rows by the ranks' fluid unknowns in turn,
+                // each rank's velocity before its pressure (PETSc's order within the rank).
+                let world = petsc::world().expect("PETSc initialised before a distributed solve");
+                let mut counts = vec![0.0; world.size];
+                counts[world.rank] = self.fluid_rows.len() as f64;
+                world.sum(&mut counts)?;
+                let first = counts[..world.rank].iter().sum::<f64>() as i32;
+                let velocity = self
+                    .fluid_rows
+                    .iter()
+                    .filter(|&&g| layout.order[g as usize] < layout.n_velocity)
+                    .count() as i32;
+                let all = first + self.fluid_rows.len() as i32;
+                let u: Vec<i32> = (first..first + velocity).collect();
+                let p: Vec<i32> = (first + velocity..all).collect();
+                let unit: Vec<f64> = layout
+                    .local()
+                    .iter()
+                    .map(|&d| f64::from(u8::from(d >= layout.n_velocity)))
+                    .collect();
+                ksp.split(&self.fluid_rows, &self.wall_rows, &u, &p, &unit)?;
+            }
+            Kind::Direct | Kind::Frozen => {}
         }
         Ok(ksp)
     }
@@ -491,9 +566,14 @@ impl LinearSolver for Distributed {
         self.tol = tolerance;
     }
 
-    fn renew(&mut self, _mass_weight: f64) {
+    fn renew(&mut self, mass_weight: f64) {
         for (_, age) in self.plain.iter_mut().chain(self.coupled.iter_mut()) {
             age.stale = true;
+        }
+        // The split's wall factor holds for one time step's weights (as the serial split's).
+        if self.kind == Kind::Split && mass_weight != self.mass_weight {
+            self.mass_weight = mass_weight;
+            self.forget();
         }
     }
 

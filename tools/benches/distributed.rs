@@ -2,7 +2,7 @@
 //! `mpirun -n 1` and `-n 2` on the same mesh (strong scaling) for the coarse steady carotid
 //! (MUMPS LU) and the first ten steps of the flexible tube wave (FGMRES on frozen MUMPS
 //! factors, Newton on the moving mesh); the tube at about twice the unknowns on two ranks
-//! beside the coarse tube on one (weak scaling). Per run: assembly and solve seconds per
+//! beside the coarse tube on one (weak scaling); both tubes again on the fluid–wall split. Per run: assembly and solve seconds per
 //! step (medians over the steps, from `log.parquet`), the whole step, the peak memory per
 //! rank and the MPI traffic per rank (PETSc's `-log_view` and `-memory_view`, and the bytes the
 //! solve counts gathering whole vectors, which PETSc's log undercounts). Then, for the
@@ -178,8 +178,24 @@ fn main() {
     // About twice the coarse tube's unknowns: the element size × 2^(-1/3).
     let fine = wave.replace("profile = \"coarse\"", "profile = \"coarse\"\nsize = 0.119");
     assert_ne!(fine, wave);
-    let mut meshes = Vec::new();
-    for (name, text) in [("tube", &wave), ("tube-fine", &fine)] {
+    // The same two on the fluid–wall split (eq. 28) instead of frozen factors.
+    let time = "time = { dt = 1e-4, end = 0.001, rho_inf = 0.5 }";
+    let split = |text: &str| {
+        text.replacen(
+            time,
+            &format!("{time}\nsolver = {{ linear = \"split\" }}"),
+            1,
+        )
+    };
+    let (wave_split, fine_split) = (split(&wave), split(&fine));
+    assert_ne!(wave_split, wave);
+    let (mut meshes, mut splits) = (Vec::new(), Vec::new());
+    for (name, text) in [
+        ("tube", &wave),
+        ("tube-fine", &fine),
+        ("tube-split", &wave_split),
+        ("tube-fine-split", &fine_split),
+    ] {
         let case_dir = dir.join(name);
         std::fs::create_dir_all(&case_dir).unwrap();
         let case = case_dir.join("tube.toml");
@@ -189,7 +205,10 @@ fn main() {
             let r = run(exe, &[c, "--out", o]);
             assert_eq!(r.status, 0, "{}{}", r.stdout, r.stderr);
         }
-        meshes.push((case, case_dir, "wave"));
+        match name.ends_with("split") {
+            true => splits.push((case, case_dir, "wave")),
+            false => meshes.push((case, case_dir, "wave")),
+        }
     }
     let carotid = repo().join("cases").join("carotid.toml");
     let carotid_dir = dir.join("carotid");
@@ -213,6 +232,20 @@ fn main() {
     let (case, out, simulation) = &meshes[1];
     let fine = solve_on(2, case, simulation, out);
     print_row("tube-fine wave", 2, &fine);
+    let (case, out, simulation) = &splits[0];
+    for ranks in [1, 2] {
+        print_row(
+            "tube wave, split",
+            ranks,
+            &solve_on(ranks, case, simulation, out),
+        );
+    }
+    let (case, out, simulation) = &splits[1];
+    print_row(
+        "tube-fine wave, split",
+        2,
+        &solve_on(2, case, simulation, out),
+    );
     println!();
     println!("Strong scaling (1 rank / 2 ranks, same mesh):");
     for (what, one, two) in &strong {

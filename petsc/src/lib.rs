@@ -87,7 +87,9 @@ extern "C" {
         p: *const c_int,
         unit: *const f64,
         m: c_int,
+        pinned: c_int,
     ) -> c_int;
+    fn fsi_ksp_split_pin(ksp: Handle, pin: c_int) -> c_int;
     fn fsi_ksp_tolerance(ksp: Handle, rtol: f64) -> c_int;
     fn fsi_ksp_operators(ksp: Handle, a: Handle, p: Handle, reuse: c_int) -> c_int;
     fn fsi_ksp_solve(
@@ -500,14 +502,15 @@ impl Ksp {
     /// "composite": the volume mode's correction, then a multiplicative fieldsplit of the
     /// fluid `f` and the wall `w` (global indices, this rank's), the fluid by a fieldsplit of
     /// `u` and `p` (indices in the fluid block's numbering). `unit` is this rank's entries of
-    /// the pressure indicator. The fieldsplit's options have the prefix `sub_1_`.
+    /// the pressure indicator; `pinned` the fluid block's row (its numbering) of the pressure
+    /// [`Ksp::pin`] holds, on the one rank that gives it. The fieldsplit's options have the
+    /// prefix `sub_1_`.
     pub fn split(
         &mut self,
-        f: &[i32],
-        w: &[i32],
-        u: &[i32],
-        p: &[i32],
+        (f, w): (&[i32], &[i32]),
+        (u, p): (&[i32], &[i32]),
         unit: &[f64],
+        pinned: Option<i32>,
     ) -> Result<()> {
         check("PCComposite (the fluid–wall split)", unsafe {
             fsi_ksp_split(
@@ -522,7 +525,16 @@ impl Ksp {
                 p.as_ptr(),
                 unit.as_ptr(),
                 int(unit.len()),
+                pinned.unwrap_or(-1),
             )
+        })
+    }
+
+    /// Whether the split ([`Ksp::split`]) holds its pinned pressure for the next matrix: when
+    /// the fluid block leaves the pressure free by a constant.
+    pub fn pin(&mut self, pin: bool) -> Result<()> {
+        check("PCShellGetContext", unsafe {
+            fsi_ksp_split_pin(self.0, pin as c_int)
         })
     }
 

@@ -213,6 +213,10 @@ typedef struct {
     Vec z, az;     /* the mode and A z, of the current matrix once `fresh` */
     double energy; /* z^T A z */
     int fresh;
+    /* The fluid block's row (its numbering, this rank's, or -1) of the pressure held when the
+     * fluid block leaves the pressure free by a constant (`pin`), as the serial split's. */
+    PetscInt pinned;
+    int pin;
 } Volume;
 
 static PetscErrorCode volume_setup(PC pc) {
@@ -233,6 +237,20 @@ static PetscErrorCode volume_mode(PC pc, Volume *v) {
     if ((ierr = PCGetOperators(pc, &A, &P))) return ierr;
     /* The wall's solver is the fieldsplit's, set up for this matrix first. */
     if ((ierr = PCSetUp(v->split))) return ierr;
+    if ((ierr = PCFieldSplitGetSubKSP(v->split, &n, &sub))) return ierr;
+    if (v->pin) {
+        /* One pressure held in the fluid block (its row reduced to a unit diagonal), so that
+         * its Schur approximation is not singular; the volume mode carries the level. */
+        Mat Af, Pf;
+        ierr = KSPGetOperators(sub[0], &Af, &Pf);
+        if (!ierr) ierr = MatSetOption(Pf, MAT_KEEP_NONZERO_PATTERN, PETSC_TRUE);
+        if (!ierr) ierr = MatZeroRows(Pf, v->pinned >= 0, &v->pinned, 1.0, NULL, NULL);
+        if (ierr) {
+            PetscFree(sub);
+            return ierr;
+        }
+    }
+    PetscFree(sub);
     if (!v->z) {
         if ((ierr = VecDuplicate(v->unit, &v->z))) return ierr;
         if ((ierr = VecDuplicate(v->unit, &v->az))) return ierr;
@@ -284,7 +302,7 @@ static PetscErrorCode volume_destroy(PC pc) {
  * wall `w`. `unit` is this rank's `m` entries of the pressure indicator. Its options have the
  * prefix sub_1_ (the fieldsplit's: -sub_1_fieldsplit_w_pc_type, ...). */
 int fsi_ksp_split(KSP ksp, int n_f, const int *f, int n_w, const int *w, int n_u, const int *u,
-                  int n_p, const int *p, const double *unit, int m) {
+                  int n_p, const int *p, const double *unit, int m, int pinned) {
     PC pc, volume, split;
     Volume *v;
     PetscScalar *a;
@@ -301,6 +319,7 @@ int fsi_ksp_split(KSP ksp, int n_f, const int *f, int n_w, const int *w, int n_u
     if ((ierr = PCSetFromOptions(split))) return ierr;
     if ((ierr = PetscNew(&v))) return ierr;
     v->split = split;
+    v->pinned = pinned;
     if ((ierr = VecCreateMPI(PETSC_COMM_WORLD, m, PETSC_DETERMINE, &v->unit))) return ierr;
     if ((ierr = VecGetArray(v->unit, &a))) return ierr;
     for (int i = 0; i < m; i++) a[i] = unit[i];
@@ -310,6 +329,18 @@ int fsi_ksp_split(KSP ksp, int n_f, const int *f, int n_w, const int *w, int n_u
     if ((ierr = PCShellSetApply(volume, volume_apply))) return ierr;
     if ((ierr = PCShellSetDestroy(volume, volume_destroy))) return ierr;
     return PCShellSetName(volume, "volume mode (eq. 28)");
+}
+
+/* Whether the split of `ksp` (fsi_ksp_split) holds its pinned pressure for the next matrix. */
+int fsi_ksp_split_pin(KSP ksp, int pin) {
+    PC pc, volume;
+    Volume *v;
+    PetscErrorCode ierr = KSPGetPC(ksp, &pc);
+    if (ierr) return ierr;
+    if ((ierr = PCCompositeGetPC(pc, 0, &volume))) return ierr;
+    if ((ierr = PCShellGetContext(volume, &v))) return ierr;
+    v->pin = pin;
+    return 0;
 }
 
 int fsi_ksp_tolerance(KSP ksp, double rtol) {

@@ -215,8 +215,7 @@ enum Kind {
     /// FGMRES with the fluid–wall split's counterpart (eq. 28): the volume mode's correction,
     /// then a multiplicative fieldsplit, the fluid (its velocity and every pressure) by the
     /// rigid wall's fieldsplit on it, then the wall's velocity by MUMPS's LU of its block,
-    /// kept while the time step is (`split`, and `iterative` with a flexible wall from
-    /// `strategy::SPLIT_FROM` unknowns).
+    /// kept while the time step is (`split`).
     Split,
 }
 
@@ -388,6 +387,35 @@ impl Distributed {
             .set_rows(&self.rows, &self.row_ptr, &self.cols, &self.buffer)?)
     }
 
+    /// Whether the fluid's block of the matrix `values` leaves the pressure free by a constant:
+    /// Bᵀ1 zero on every fluid velocity row (to 1e-10 of the rows' largest |B|1), as when every
+    /// opening's velocity is imposed or held with the lumen held (docs/fsi.md, the split).
+    fn pressure_free(&self, values: &[f64]) -> bool {
+        let (mut sum, mut size) = (0.0f64, 0.0f64);
+        for (i, &g) in self.rows.iter().enumerate() {
+            let d = self.layout.order[g as usize];
+            if d >= self.layout.n_velocity || self.wall_rows.binary_search(&g).is_ok() {
+                continue;
+            }
+            let (mut s, mut a) = (0.0, 0.0);
+            for k in self.row_ptr[i] as usize..self.row_ptr[i + 1] as usize {
+                if self.layout.order[self.cols[k] as usize] >= self.layout.n_velocity {
+                    let v = values[self.positions[k]];
+                    (s, a) = (s + v, a + v.abs());
+                }
+            }
+            (sum, size) = (sum.max(s.abs()), size.max(a));
+        }
+        let world = petsc::world().expect("PETSc initialised before a distributed solve");
+        let mut largest = vec![0.0; 2 * world.size];
+        (largest[2 * world.rank], largest[2 * world.rank + 1]) = (sum, size);
+        sum_over_ranks(&mut largest);
+        let (sum, size) = largest
+            .chunks(2)
+            .fold((0.0f64, 0.0f64), |(s, a), c| (s.max(c[0]), a.max(c[1])));
+        sum <= 1e-10 * size
+    }
+
     /// A new Krylov solver of this kind; `operator` says whether it applies an operator other
     /// than the preconditioning matrix (then FGMRES even for a direct solve).
     fn krylov(&self, operator: bool) -> Result<Ksp, LinearError> {
@@ -431,7 +459,8 @@ impl Distributed {
                     .iter()
                     .map(|&d| f64::from(u8::from(d >= layout.n_velocity)))
                     .collect();
-                ksp.split(&self.fluid_rows, &self.wall_rows, &u, &p, &unit)?;
+                let pinned = (world.rank == 0 && !p.is_empty()).then_some(p[0]);
+                ksp.split((&self.fluid_rows, &self.wall_rows), (&u, &p), &unit, pinned)?;
             }
             Kind::Direct | Kind::Frozen => {}
         }
@@ -469,6 +498,9 @@ impl Distributed {
             None => (self.krylov(coupled)?, FactorAge::default()),
         };
         ksp.set_tolerance(self.tol)?;
+        if self.kind == Kind::Split {
+            ksp.pin(self.pressure_free(values))?;
+        }
         // Frozen factors: the preconditioner of an earlier matrix while it pays.
         let reuse = self.kind == Kind::Frozen && age.solves > 0 && !age.stale;
         let mut solved = self.solve_once(&mut ksp, product, reuse)?;

@@ -114,8 +114,12 @@ impl<'m> Run<'m> {
         let solid = sim.wall.elastic().map(|w| Solid::of(case, w));
         let mut system = FlowSystem::new(mesh, fluid, solid);
         let mut modes = HeldModes::new(&system, &conditions, solid.is_none());
-        let (method, linear_note) =
-            strategy::choose(sim.solver.linear, solid.is_some(), system.n_dofs());
+        let (method, linear_note) = strategy::choose(
+            sim.solver.linear,
+            solid.is_some(),
+            system.n_dofs(),
+            distributed(),
+        );
         let pressure_fixed = conditions.pressure_level_vertices(mesh);
         // On several ranks, PETSc's solvers, and rank 0 writes.
         let (linear, writes, engine) =
@@ -457,6 +461,14 @@ pub fn run_simulation(
         run.initial = run.start(case, name, &sidecar, paths)?;
     }
     run.run_cycles(restart, &mut |_| {}, periodic)
+}
+
+/// Whether this process is one of MPI ranks that solve together.
+fn distributed() -> bool {
+    #[cfg(feature = "mpi")]
+    return petsc::world().is_some();
+    #[cfg(not(feature = "mpi"))]
+    false
 }
 
 /// The run's linear solver for `method`, whether this process writes the run's files, and

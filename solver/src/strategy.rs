@@ -40,14 +40,20 @@ pub const SPLIT_FROM: usize = 150_000;
 
 /// The strategy a run of `unknowns` uses for `method` as its case names it, and why it
 /// differs when it does. With a flexible wall, `iterative` runs on frozen factors below
-/// [`SPLIT_FROM`] unknowns and on the split of eq. 28 from there, on one process or on MPI
-/// ranks alike; `split` on a rigid wall has no wall to split.
+/// [`SPLIT_FROM`] unknowns and on the split of eq. 28 from there (on MPI ranks on frozen
+/// factors at any size: the distributed split is not yet reliable on held openings,
+/// docs/distributed.md); `split` on a rigid wall has no wall to split.
 pub fn choose(
     method: LinearMethod,
     flexible: bool,
     unknowns: usize,
+    distributed: bool,
 ) -> (LinearMethod, Option<String>) {
     match method {
+        LinearMethod::Iterative if flexible && distributed => (
+            LinearMethod::FrozenLu,
+            Some("with a flexible wall on MPI ranks, frozen factors: the distributed split diverges where every opening's flow is held (docs/distributed.md)".to_string()),
+        ),
         LinearMethod::Iterative if flexible && unknowns < SPLIT_FROM => (
             LinearMethod::FrozenLu,
             Some(format!("with a flexible wall below {SPLIT_FROM} unknowns, frozen factors: faster there, where they fit")),
@@ -455,29 +461,31 @@ mod tests {
     use crate::test_support::cube;
     use pipeline::case::Stabilisation;
 
-    /// The rule of `choose`, case by case: what the case names runs unless a wall or the size
-    /// says otherwise, and every change says why.
+    /// The rule of `choose`, case by case: what the case names runs unless a wall, the size or
+    /// the ranks say otherwise, and every change says why.
     #[test]
-    fn the_strategy_follows_the_wall_and_the_size() {
+    fn the_strategy_follows_the_wall_the_size_and_the_ranks() {
         use LinearMethod::*;
         let (small, large) = (SPLIT_FROM - 1, SPLIT_FROM);
         let cases = [
-            // (named, flexible, unknowns) → runs
-            ((Iterative, false, large), Iterative),
-            ((Iterative, false, small), Iterative),
-            ((Iterative, true, small), FrozenLu),
-            ((Iterative, true, large), Split),
-            ((Split, false, large), Iterative),
-            ((Split, true, small), Split),
-            ((FrozenLu, true, large), FrozenLu),
-            ((Direct, true, large), Direct),
-            ((Direct, false, small), Direct),
+            // (named, flexible, unknowns, distributed) → runs
+            ((Iterative, false, large, false), Iterative),
+            ((Iterative, false, small, true), Iterative),
+            ((Iterative, true, small, false), FrozenLu),
+            ((Iterative, true, large, false), Split),
+            ((Iterative, true, large, true), FrozenLu),
+            ((Split, false, large, false), Iterative),
+            ((Split, true, small, false), Split),
+            ((Split, true, large, true), Split),
+            ((FrozenLu, true, large, false), FrozenLu),
+            ((Direct, true, large, true), Direct),
+            ((Direct, false, small, false), Direct),
         ];
-        for ((named, flexible, unknowns), runs) in cases {
-            let (chosen, why) = choose(named, flexible, unknowns);
+        for ((named, flexible, unknowns, distributed), runs) in cases {
+            let (chosen, why) = choose(named, flexible, unknowns, distributed);
             assert_eq!(
                 chosen, runs,
-                "{named:?}, flexible {flexible}, {unknowns} unknowns"
+                "{named:?}, flexible {flexible}, {unknowns} unknowns, distributed {distributed}"
             );
             assert_eq!(
                 why.is_some(),

@@ -15,6 +15,7 @@ extern "C" {
     fn fsi_finalize() -> c_int;
     fn fsi_rank(rank: *mut c_int, size: *mut c_int) -> c_int;
     fn fsi_sum(x: *mut f64, n: c_int) -> c_int;
+    fn fsi_max(x: *mut f64, n: c_int) -> c_int;
     fn fsi_barrier() -> c_int;
     fn fsi_abort(code: c_int) -> c_int;
     fn fsi_partition(
@@ -171,6 +172,13 @@ impl World {
     pub fn sum(&self, x: &mut [f64]) -> Result<()> {
         check("MPI_Allreduce", unsafe {
             fsi_sum(x.as_mut_ptr(), int(x.len()))
+        })
+    }
+
+    /// The largest over the ranks, entry by entry, in place.
+    pub fn max(&self, x: &mut [f64]) -> Result<()> {
+        check("MPI_Allreduce", unsafe {
+            fsi_max(x.as_mut_ptr(), int(x.len()))
         })
     }
 

@@ -22,6 +22,10 @@ int fsi_sum(double *x, int n) {
     return MPI_Allreduce(MPI_IN_PLACE, x, n, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
 }
 
+int fsi_max(double *x, int n) {
+    return MPI_Allreduce(MPI_IN_PLACE, x, n, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+}
+
 int fsi_barrier(void) { return MPI_Barrier(PETSC_COMM_WORLD); }
 
 int fsi_abort(int code) { return MPI_Abort(PETSC_COMM_WORLD, code); }

@@ -390,7 +390,7 @@ impl Distributed {
     /// Whether the fluid's block of the matrix `values` leaves the pressure free by a constant:
     /// Bᵀ1 zero on every fluid velocity row (to 1e-10 of the rows' largest |B|1), as when every
     /// opening's velocity is imposed or held with the lumen held (docs/fsi.md, the split).
-    fn pressure_free(&self, values: &[f64]) -> bool {
+    fn pressure_free(&self, values: &[f64]) -> Result<bool, LinearError> {
         let (mut sum, mut size) = (0.0f64, 0.0f64);
         for (i, &g) in self.rows.iter().enumerate() {
             let d = self.layout.order[g as usize];
@@ -406,14 +406,11 @@ impl Distributed {
             }
             (sum, size) = (sum.max(s.abs()), size.max(a));
         }
-        let world = petsc::world().expect("PETSc initialised before a distributed solve");
-        let mut largest = vec![0.0; 2 * world.size];
-        (largest[2 * world.rank], largest[2 * world.rank + 1]) = (sum, size);
-        sum_over_ranks(&mut largest);
-        let (sum, size) = largest
-            .chunks(2)
-            .fold((0.0f64, 0.0f64), |(s, a), c| (s.max(c[0]), a.max(c[1])));
-        sum <= 1e-10 * size
+        let mut largest = [sum, size];
+        petsc::world()
+            .expect("PETSc initialised before a distributed solve")
+            .max(&mut largest)?;
+        Ok(largest[0] <= 1e-10 * largest[1])
     }
 
     /// A new Krylov solver of this kind; `operator` says whether it applies an operator other
@@ -499,7 +496,7 @@ impl Distributed {
         };
         ksp.set_tolerance(self.tol)?;
         if self.kind == Kind::Split {
-            ksp.pin(self.pressure_free(values))?;
+            ksp.pin(self.pressure_free(values)?)?;
         }
         // Frozen factors: the preconditioner of an earlier matrix while it pays.
         let reuse = self.kind == Kind::Frozen && age.solves > 0 && !age.stale;
